@@ -1,0 +1,10 @@
+add_library(famc_codec
+  status.cc
+  famc_stream.cc
+  trace_tsv.cc
+  demo_stream.cc
+  io/file_io.cc
+  syntax/visitors.cc)
+famc_generate_syntax(famc_codec TABLE ${PROJECT_SOURCE_DIR}/syntax/famc.xml NAME famc_syntax)
+target_include_directories(famc_codec PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
+target_link_libraries(famc_codec PUBLIC fmt::fmt)

@@ -1,0 +1,73 @@
+#include "codec/io/file_io.h"
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+
+namespace famc {
+
+namespace {
+Status io_error(const std::string& path, const char* what) {
+  return Status(StatusCode::kIoError, path + ": " + what + ": " + std::strerror(errno));
+}
+}  // namespace
+
+StatusOr<std::vector<uint8_t>> read_file(const std::string& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return io_error(path, "cannot open");
+  struct stat st {};
+  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+    ::close(fd);
+    errno = errno ? errno : EINVAL;
+    return Status(StatusCode::kIoError, path + ": not a regular file");
+  }
+  std::vector<uint8_t> bytes(static_cast<size_t>(st.st_size));
+  size_t got = 0;
+  while (got < bytes.size()) {
+    const ssize_t n = ::read(fd, bytes.data() + got, bytes.size() - got);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      ::close(fd);
+      return io_error(path, "cannot read");
+    }
+    got += static_cast<size_t>(n);
+  }
+  ::close(fd);
+  return bytes;
+}
+
+Status write_file_atomic(const std::string& path, const uint8_t* data, size_t size) {
+  std::string tmp = path + ".famc-tmp-XXXXXX";
+  const int fd = ::mkstemp(tmp.data());
+  if (fd < 0) return io_error(path, "cannot create a temporary file beside it");
+  size_t done = 0;
+  while (done < size) {
+    const ssize_t n = ::write(fd, data + done, size - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      Status st = io_error(path, "cannot write");
+      ::close(fd);
+      ::unlink(tmp.c_str());
+      return st;
+    }
+    done += static_cast<size_t>(n);
+  }
+  ::fchmod(fd, 0644);
+  if (::close(fd) != 0) {
+    Status st = io_error(path, "cannot write");
+    ::unlink(tmp.c_str());
+    return st;
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    Status st = io_error(path, "cannot rename the temporary file onto it");
+    ::unlink(tmp.c_str());
+    return st;
+  }
+  return Status();
+}
+
+}  // namespace famc

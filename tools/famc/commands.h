@@ -1,0 +1,48 @@
+// The subcommands of the famc command line.
+#pragma once
+
+#include <cstdio>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "codec/status.h"
+
+namespace famc::cli {
+
+inline constexpr const char* kVersion = "0.1.0";
+
+struct Args {
+  std::vector<std::string> positional;
+  std::map<std::string, std::string> options;
+  std::string option(const std::string& name, const std::string& fallback = "") const {
+    auto it = options.find(name);
+    return it == options.end() ? fallback : it->second;
+  }
+};
+
+struct Command {
+  const char* name;
+  const char* synopsis;
+  const char* summary;
+  const char* options;
+  int (*run)(const Command&, int argc, char** argv);
+};
+
+// Fills `out`; returns false when the command must stop with `exit_code` (help, usage error).
+bool parse_args(const Command& c, int argc, char** argv,
+                const std::vector<std::string>& value_options, Args& out, int& exit_code);
+void print_command_help(const Command& c, FILE* out);
+int usage_error(const Command& c, const std::string& what);
+// Prints "famc: CONTEXT: MESSAGE (code)" on stderr and returns exit code 1.
+int report(const Status& st, const std::string& context);
+
+int cmd_info(const Command&, int argc, char** argv);
+int cmd_trace(const Command&, int argc, char** argv);
+int cmd_rewrite(const Command&, int argc, char** argv);
+int cmd_demo(const Command&, int argc, char** argv);
+
+// Shared by info and demo.
+std::string stream_summary(const std::string& name, const std::vector<uint8_t>& bytes, Status& st);
+
+}  // namespace famc::cli

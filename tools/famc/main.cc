@@ -1,0 +1,118 @@
+// famc: the command line. Thin: parse options, call the library, print, set the exit code.
+//   0 success, 1 the input is invalid or a file could not be read or written, 2 bad usage.
+
+#include <cstdio>
+#include <cstring>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "codec/famc_stream.h"
+#include "codec/io/file_io.h"
+#include "codec/trace_tsv.h"
+#include "tools/famc/commands.h"
+
+namespace famc::cli {
+
+namespace {
+
+const Command kCommands[] = {
+    {"info", "STREAM", "Summarise a stream: segments, frames, transform, attributes, bytes per part.",
+     "", cmd_info},
+    {"trace", "STREAM [-o FILE]",
+     "Print the canonical syntax trace (offset, element, value, comment), as the reference decoder's trace.tsv.",
+     "  -o FILE   write the trace to FILE instead of standard output (nothing is written if parsing fails)\n",
+     cmd_trace},
+    {"rewrite", "IN OUT", "Parse every segment of IN and write it back to OUT (byte-identical for a conforming stream).",
+     "", cmd_rewrite},
+    {"demo", "[-o DIR]",
+     "Write a small stream with the generated writer (DIR/demo.famc, DIR/demo.trace.tsv), then info and trace it.",
+     "  -o DIR    where to write (default: famc-demo in the current directory)\n", cmd_demo},
+};
+
+void print_usage(FILE* out) {
+  std::fprintf(out,
+               "famc %s: MPEG-4 AFX FAMC bitstream toolkit\n\n"
+               "usage: famc COMMAND [ARGS]\n\ncommands:\n",
+               kVersion);
+  for (const Command& c : kCommands) std::fprintf(out, "  %-8s %s\n", c.name, c.summary);
+  std::fprintf(out, "\n'famc COMMAND --help' describes one command.\n");
+}
+
+}  // namespace
+
+void print_command_help(const Command& c, FILE* out) {
+  std::fprintf(out, "usage: famc %s %s\n\n%s\n", c.name, c.synopsis, c.summary);
+  if (*c.options) std::fprintf(out, "\noptions:\n%s", c.options);
+}
+
+int usage_error(const Command& c, const std::string& what) {
+  std::fprintf(stderr, "famc %s: %s\n", c.name, what.c_str());
+  std::fprintf(stderr, "usage: famc %s %s\n", c.name, c.synopsis);
+  return 2;
+}
+
+int report(const Status& st, const std::string& context) {
+  std::fprintf(stderr, "famc: %s: %s (%s)\n", context.c_str(), st.message().c_str(),
+               status_code_name(st.code()));
+  return 1;
+}
+
+bool parse_args(const Command& c, int argc, char** argv, const std::vector<std::string>& value_options,
+                Args& out, int& exit_code) {
+  for (int i = 0; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "-h" || a == "--help") {
+      print_command_help(c, stdout);
+      exit_code = 0;
+      return false;
+    }
+    if (a.size() > 1 && a[0] == '-') {
+      bool known = false;
+      for (const std::string& o : value_options) known = known || o == a;
+      if (!known) {
+        exit_code = usage_error(c, "unknown option '" + a + "'");
+        return false;
+      }
+      if (i + 1 >= argc) {
+        exit_code = usage_error(c, "option '" + a + "' needs a value");
+        return false;
+      }
+      out.options[a] = argv[++i];
+      continue;
+    }
+    out.positional.push_back(a);
+  }
+  return true;
+}
+
+}  // namespace famc::cli
+
+int main(int argc, char** argv) {
+  using namespace famc::cli;
+  if (argc < 2) {
+    print_usage(stderr);
+    return 2;
+  }
+  const std::string cmd = argv[1];
+  if (cmd == "-h" || cmd == "--help" || cmd == "help") {
+    if (cmd == "help" && argc > 2) {
+      for (const Command& c : kCommands)
+        if (argv[2] == std::string(c.name)) {
+          print_command_help(c, stdout);
+          return 0;
+        }
+    }
+    print_usage(stdout);
+    return 0;
+  }
+  if (cmd == "--version") {
+    std::printf("famc %s\n", kVersion);
+    return 0;
+  }
+  for (const Command& c : kCommands)
+    if (cmd == c.name) return c.run(c, argc - 2, argv + 2);
+  std::fprintf(stderr, "famc: unknown command '%s'\n\n", cmd.c_str());
+  print_usage(stderr);
+  return 2;
+}
