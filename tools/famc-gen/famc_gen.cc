@@ -904,7 +904,7 @@ class Emitter {
           std::set<std::string> seen;
           for (const auto& [nm, cpp] : t.names)
             if (seen.insert(nm).second) values += (values.empty() ? "" : ", ") + std::string("{") + cpp_string(nm) + ", " + cpp + "}";
-          o += "  if (!(" + t.cpp + ")) return v.check_failed(kC_" + s.name + "_" + std::to_string(i) + ", {" + values + "});\n";
+          o += "  if (!(" + t.cpp + ")) FAMC_TRY(v.check_failed(kC_" + s.name + "_" + std::to_string(i) + ", {" + values + "}));\n";
           continue;
         }
       }

@@ -1,0 +1,20 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# famc_test(<name> SOURCES ... [LIBS ...]): one GoogleTest binary, its tests registered with ctest.
+function(famc_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE famc_codec GTest::gtest_main ${T_LIBS})
+  target_compile_definitions(${name} PRIVATE
+    FAMC_SHARED_DIR="${FAMC_SHARED_DIR}"
+    FAMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    FAMC_BINARY_DIR="${CMAKE_BINARY_DIR}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+famc_test(stream_syntax_test SOURCES stream_syntax_test.cc test_util.cc)
+famc_test(conformance_syntax_test SOURCES conformance_syntax_test.cc test_util.cc)
+
+# Unit tests of descriptors, visitors and the generator.
+include(${CMAKE_CURRENT_SOURCE_DIR}/syntax_tests.cmake)

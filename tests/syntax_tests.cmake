@@ -1,0 +1,1 @@
+# Unit tests of descriptors, visitors and the generator (being written).

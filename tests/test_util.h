@@ -1,0 +1,31 @@
+// Helpers shared by the tests: where the reference material is, reading files and traces.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace famc::test {
+
+// ../shared beside the source tree, or "" when it is not there (tests then skip).
+std::string shared_dir();
+
+// Every reference stream with a trace: conformance/streams, bench and data/reference.
+std::vector<std::string> reference_streams();
+
+std::vector<uint8_t> read_bytes(const std::string& path);
+std::string read_text(const std::string& path);
+
+// Lines of a canonical trace, '#' lines dropped, cut to columns 1-3 (offset, element, value).
+// With drop_ld_buffer_lines, also drops the elements inside LD frame buffers (LD.coord.*,
+// LD.normal.*, LD.color.*), which need the entropy decoder.
+std::vector<std::string> trace_columns(const std::string& text, bool drop_ld_buffer_lines);
+
+// "" if equal, else a description of the first differing line.
+std::string first_difference(const std::vector<std::string>& ours,
+                             const std::vector<std::string>& reference);
+
+// "dance_t1_q10" for ".../dance_t1_q10.famc".
+std::string stem(const std::string& path);
+
+}  // namespace famc::test
