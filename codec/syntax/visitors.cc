@@ -148,7 +148,7 @@ Status SyntaxReader::need(const char* leaf, size_t bits, size_t at) const {
   if (lim.by == nullptr)
     return error(StatusCode::kTruncated, leaf, at,
                  "the stream ends at byte " + std::to_string(lim.end_bit / 8) + ": needs " +
-                     amount(bits) + ", " + amount(left) + " left (truncated stream)");
+                     amount(bits) + ", " + amount(left) + " left");
   return error(StatusCode::kInvalidStream, leaf, at,
                "needs " + amount(bits) + ", but only " + amount(left) +
                    " are left before byte " + std::to_string(lim.end_bit / 8) +
@@ -284,7 +284,7 @@ Status SyntaxReader::push_extent(const FieldDesc& d, uint64_t bytes, size_t star
                        std::to_string(lim.end_bit / 8);
     if (lim.by == nullptr)
       return error(StatusCode::kTruncated, d.name, at,
-                   what + ", the end of the stream (truncated stream)");
+                   what + ", the end of the stream");
     return error(StatusCode::kInvalidStream, d.name, at,
                  what + ", the end that " + lim.by + " declares");
   }
