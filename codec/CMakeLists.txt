@@ -4,7 +4,12 @@ add_library(famc_codec
   trace_tsv.cc
   demo_stream.cc
   io/file_io.cc
-  syntax/visitors.cc)
+  syntax/visitors.cc
+  entropy/cabac_tables.cc
+  entropy/partition_coder.cc
+  entropy/weights_coder.cc
+  entropy/normal_predictor_coder.cc
+  entropy/residual_coder.cc)
 famc_generate_syntax(famc_codec TABLE ${PROJECT_SOURCE_DIR}/syntax/famc.xml NAME famc_syntax)
 target_include_directories(famc_codec PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_link_libraries(famc_codec PUBLIC fmt::fmt)

@@ -14,6 +14,7 @@ function(famc_test name)
 endfunction()
 
 famc_test(stream_syntax_test SOURCES stream_syntax_test.cc test_util.cc)
+famc_test(entropy_blocks_test SOURCES entropy_blocks_test.cc test_util.cc symbols_util.cc)
 famc_test(conformance_syntax_test SOURCES conformance_syntax_test.cc test_util.cc)
 
 # Unit tests of descriptors, visitors and the generator.

@@ -98,6 +98,34 @@ std::string first_difference(const std::vector<std::string>& ours,
   return "";
 }
 
+std::map<std::string, CaseRow> conformance_cases() {
+  std::map<std::string, CaseRow> out;
+  const std::string dir = shared_dir();
+  if (dir.empty()) return out;
+  std::istringstream in(read_text(dir + "/conformance/cases.tsv"));
+  std::string line;
+  std::vector<std::string> header;
+  auto split = [](const std::string& l) {
+    std::vector<std::string> cells;
+    std::istringstream ss(l);
+    std::string c;
+    while (std::getline(ss, c, '\t')) cells.push_back(c);
+    return cells;
+  };
+  while (std::getline(in, line)) {
+    if (line.empty()) continue;
+    auto cells = split(line);
+    if (header.empty()) {
+      header = cells;
+      continue;
+    }
+    CaseRow row;
+    for (size_t i = 0; i < cells.size() && i < header.size(); ++i) row[header[i]] = cells[i];
+    out[cells[0]] = row;
+  }
+  return out;
+}
+
 std::string stem(const std::string& path) {
   const size_t slash = path.find_last_of('/');
   std::string s = slash == std::string::npos ? path : path.substr(slash + 1);

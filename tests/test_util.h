@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -24,6 +25,11 @@ std::vector<std::string> trace_columns(const std::string& text, bool drop_ld_buf
 // "" if equal, else a description of the first differing line.
 std::string first_difference(const std::vector<std::string>& ours,
                              const std::vector<std::string>& reference);
+
+// One row of ../shared/conformance/cases.tsv, by column name ("vertices", "LD_L", ...).
+using CaseRow = std::map<std::string, std::string>;
+// case name -> row; empty without the shared material.
+std::map<std::string, CaseRow> conformance_cases();
 
 // "dance_t1_q10" for ".../dance_t1_q10.famc".
 std::string stem(const std::string& path);

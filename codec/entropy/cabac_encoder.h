@@ -1,0 +1,116 @@
+// The H.264/AVC arithmetic encoding engine (ITU-T H.264 clause 9.3.4), producing the
+// bytes the FAMC reference encoder produces: the first bit is dropped, outstanding bits
+// resolve at the next decided bit, and the final flush writes bit 9, bit 8, a 1, then zeros
+// to the byte boundary.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "codec/entropy/cabac_context.h"
+#include "codec/entropy/cabac_tables.h"
+
+namespace famc::cabac {
+
+class Encoder {
+ public:
+  void decision(Context& c, int bin) {
+    const uint32_t lps = kRangeTabLps[c.state][(range_ >> 6) & 3];
+    range_ -= lps;
+    if (bin != c.mps) {
+      low_ += range_;
+      range_ = lps;
+      if (c.state == 0) c.mps = static_cast<uint8_t>(1 - c.mps);
+      c.state = kTransIdxLps[c.state];
+    } else {
+      c.state = kTransIdxMps[c.state];
+    }
+    renorm();
+  }
+
+  void bypass(int bin) {
+    low_ <<= 1;
+    if (bin) low_ += range_;
+    if (low_ >= 1024) {
+      put_bit(1);
+      low_ -= 1024;
+    } else if (low_ < 512) {
+      put_bit(0);
+    } else {
+      low_ -= 512;
+      ++outstanding_;
+    }
+  }
+
+  void bypass_bits(uint32_t v, int n) {
+    for (int i = n - 1; i >= 0; --i) bypass(static_cast<int>((v >> i) & 1));
+  }
+
+  // A terminate bin; 1 ends the stream (flush).
+  void terminate(int bin) {
+    range_ -= 2;
+    if (bin) {
+      low_ += range_;
+      range_ = 2;
+      renorm();
+      put_bit((low_ >> 9) & 1);
+      write_bit((low_ >> 8) & 1);
+      write_bit(1);
+      while (nbits_ != 0) write_bit(0);
+      finished_ = true;
+    } else {
+      renorm();
+    }
+  }
+
+  bool finished() const { return finished_; }
+  const std::vector<uint8_t>& bytes() const { return out_; }
+  std::vector<uint8_t> take() { return std::move(out_); }
+  uint32_t low() const { return low_; }
+  uint32_t range() const { return range_; }
+  uint32_t outstanding() const { return outstanding_; }
+
+ private:
+  void renorm() {
+    while (range_ < 256) {
+      if (low_ < 256) {
+        put_bit(0);
+      } else if (low_ >= 512) {
+        low_ -= 512;
+        put_bit(1);
+      } else {
+        low_ -= 256;
+        ++outstanding_;
+      }
+      range_ <<= 1;
+      low_ <<= 1;
+    }
+  }
+  void put_bit(uint32_t b) {
+    if (first_) {
+      first_ = false;
+    } else {
+      write_bit(b);
+    }
+    for (; outstanding_ > 0; --outstanding_) write_bit(1 - b);
+  }
+  void write_bit(uint32_t b) {
+    acc_ = (acc_ << 1) | b;
+    if (++nbits_ == 8) {
+      out_.push_back(static_cast<uint8_t>(acc_));
+      acc_ = 0;
+      nbits_ = 0;
+    }
+  }
+
+  uint32_t low_ = 0;
+  uint32_t range_ = 510;
+  uint32_t outstanding_ = 0;
+  bool first_ = true;
+  bool finished_ = false;
+  uint32_t acc_ = 0;
+  int nbits_ = 0;
+  std::vector<uint8_t> out_;
+};
+
+}  // namespace famc::cabac

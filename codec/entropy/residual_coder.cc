@@ -1,0 +1,210 @@
+#include "codec/entropy/residual_coder.h"
+
+#include <algorithm>
+#include <string>
+
+#include "codec/entropy/binarization.h"
+#include "codec/entropy/block_status.h"
+
+namespace famc::cabac {
+
+namespace {
+
+constexpr int kCells = 64;         // significance and last contexts
+constexpr int kUnaryLength = 16;   // unary prefix bins of a level before the Exp-Golomb suffix
+constexpr int kDimQuantBits = 2;   // prediction dimensions are coded in steps of 4
+
+struct Contexts {
+  Context cbp = Context::from_init(64);
+  Context sig[kCells];
+  Context last[kCells];
+  Context unary[2];
+  Context skip = Context::from_init(64);
+  Context pred = Context::from_init(64);
+  Context dim = Context::from_init(64);
+  Contexts() {
+    for (auto& c : sig) c = Context::from_init(64);
+    for (auto& c : last) c = Context::from_init(64);
+    for (auto& c : unary) c = Context::from_init(64);
+  }
+};
+
+int cell_size(int len) { return (len + kCells - 1) / kCells; }
+
+}  // namespace
+
+StatusOr<ResidualBlock> decode_residual_block(const uint8_t* data, size_t size, int nbr, int len) {
+  if (nbr < 0 || len < 1)
+    return Status(StatusCode::kInvalidStream, "residual block of " + std::to_string(nbr) + " vectors of length " +
+                                                  std::to_string(len));
+  ResidualBlock b;
+  b.nbr = nbr;
+  b.len = len;
+  const size_t n = static_cast<size_t>(nbr) * static_cast<size_t>(len) * 3;
+  b.residual.assign(n, 0);
+  Decoder d(data, size);
+  Contexts ctx;
+  const int cell = cell_size(len);
+
+  // 1. Significance map; positions kept in coding order v, c, k.
+  std::vector<uint32_t> significant;
+  for (int v = 0; v < nbr; ++v) {
+    for (int c = 0; c < 3; ++c) {
+      if (!d.decision(ctx.cbp)) continue;
+      for (int k = 0; k < len; ++k) {
+        if (!d.decision(ctx.sig[k / cell])) continue;
+        significant.push_back(static_cast<uint32_t>(b.index(v, k, c)));
+        if (k + 1 >= len) break;
+        if (d.decision(ctx.last[k / cell])) break;
+        if (k + 2 == len) {  // the final coefficient is inferred significant
+          significant.push_back(static_cast<uint32_t>(b.index(v, k + 1, c)));
+          break;
+        }
+      }
+    }
+    if ((v & 255) == 0 && d.overrun()) return finish_block(d, size);
+  }
+
+  // 2. Level parameters, LSB first.
+  const int g0 = d.bypass();
+  const int g1 = d.bypass();
+  const int g2 = d.bypass();
+  b.gol_par = 1 + (g0 | g1 << 1 | g2 << 2);
+  b.cut_off = 1 + d.bypass();
+
+  // 3. Absolute levels.
+  bool overflow = false;
+  for (size_t i = 0; i < significant.size(); ++i) {
+    int level = 1;
+    int bin = 0;
+    while (bin < kUnaryLength && d.decision(ctx.unary[std::min(bin, b.cut_off - 1)])) ++bin;
+    if (bin < kUnaryLength) {
+      level = 1 + bin;
+    } else {
+      const uint32_t rest = decode_eg_bypass(d, b.gol_par, overflow);
+      if (overflow || rest > static_cast<uint32_t>(INT32_MAX - kUnaryLength - 1))
+        return Status(StatusCode::kInvalidStream, "a level's Exp-Golomb suffix is too long");
+      level = kUnaryLength + 1 + static_cast<int>(rest);
+    }
+    b.residual[significant[i]] = level;
+    if ((i & 1023) == 0 && d.overrun()) return finish_block(d, size);
+  }
+  // 4. Signs.
+  for (uint32_t at : significant)
+    if (d.bypass()) b.residual[at] = -b.residual[at];
+
+  // 5. Inter-vector prediction parameters.
+  const size_t pairs = static_cast<size_t>(nbr) * 3;
+  b.pred.assign(pairs, 0);
+  b.dim.assign(pairs, 0);
+  b.skip.assign(pairs, 0);
+  int prev_dim[3] = {1, 1, 1};
+  for (int v = 1; v < nbr; ++v) {
+    for (int c = 0; c < 3; ++c) {
+      const size_t at = static_cast<size_t>(v) * 3 + static_cast<size_t>(c);
+      if (d.decision(ctx.skip)) {
+        b.skip[at] = 1;
+        b.pred[at] = b.pred[at - 3];
+        b.dim[at] = b.pred[at] ? b.dim[at - 3] : 0;
+        continue;
+      }
+      const uint32_t pred = decode_ueg2(d, ctx.pred, overflow);
+      if (overflow || pred > static_cast<uint32_t>(v))
+        return Status(StatusCode::kInvalidStream, "vector " + std::to_string(v) + ": prediction from " +
+                                                      std::to_string(pred) + " vectors back");
+      b.pred[at] = static_cast<int32_t>(pred);
+      if (pred == 0) continue;
+      const uint32_t q = decode_ueg2(d, ctx.dim, overflow);
+      if (overflow || q > static_cast<uint32_t>((len + 4) >> kDimQuantBits))
+        return Status(StatusCode::kInvalidStream, "vector " + std::to_string(v) + ": prediction dimension step " +
+                                                      std::to_string(q) + " is too large");
+      const int dim_res = static_cast<int>(q) << kDimQuantBits;
+      int dim = prev_dim[c];
+      if (dim_res != 0) {
+        bool negative;
+        if (prev_dim[c] + dim_res >= len + 4) negative = true;
+        else if (prev_dim[c] - dim_res >= 0) negative = d.bypass() != 0;
+        else negative = false;
+        dim = negative ? prev_dim[c] - dim_res : prev_dim[c] + dim_res;
+      }
+      b.dim[at] = dim;
+      prev_dim[c] = dim;
+    }
+    if ((v & 255) == 0 && d.overrun()) return finish_block(d, size);
+  }
+  FAMC_TRY(finish_block(d, size));
+
+  // 6. Apply the prediction, in increasing v.
+  b.values = b.residual;
+  for (int v = 1; v < nbr; ++v)
+    for (int c = 0; c < 3; ++c) {
+      const size_t at = static_cast<size_t>(v) * 3 + static_cast<size_t>(c);
+      if (!b.pred[at]) continue;
+      const int from = v - b.pred[at];
+      const int kmax = std::min(len, b.dim[at]);
+      for (int k = 0; k < kmax; ++k) b.values[b.index(v, k, c)] += b.values[b.index(from, k, c)];
+    }
+  return b;
+}
+
+std::vector<uint8_t> encode_residual_block(const ResidualBlock& b) {
+  Encoder e;
+  Contexts ctx;
+  const int len = b.len;
+  const int cell = cell_size(len);
+  std::vector<uint32_t> significant;
+  for (int v = 0; v < b.nbr; ++v)
+    for (int c = 0; c < 3; ++c) {
+      int last_nz = -1;
+      for (int k = 0; k < len; ++k)
+        if (b.residual[b.index(v, k, c)]) last_nz = k;
+      e.decision(ctx.cbp, last_nz >= 0);
+      if (last_nz < 0) continue;
+      for (int k = 0; k < len; ++k) {
+        const bool sig = b.residual[b.index(v, k, c)] != 0;
+        e.decision(ctx.sig[k / cell], sig);
+        if (!sig) continue;
+        significant.push_back(static_cast<uint32_t>(b.index(v, k, c)));
+        if (k + 1 >= len) break;
+        e.decision(ctx.last[k / cell], k == last_nz);
+        if (k == last_nz) break;
+        if (k + 2 == len) {
+          significant.push_back(static_cast<uint32_t>(b.index(v, k + 1, c)));
+          break;
+        }
+      }
+    }
+  const int g = b.gol_par - 1, u = b.cut_off - 1;
+  e.bypass(g & 1);
+  e.bypass((g >> 1) & 1);
+  e.bypass((g >> 2) & 1);
+  e.bypass(u & 1);
+  for (uint32_t at : significant) {
+    const uint32_t level = static_cast<uint32_t>(std::abs(b.residual[at]));
+    const uint32_t ones = std::min<uint32_t>(level - 1, kUnaryLength);
+    for (uint32_t i = 0; i < ones; ++i) e.decision(ctx.unary[std::min<int>(static_cast<int>(i), b.cut_off - 1)], 1);
+    if (ones < kUnaryLength) e.decision(ctx.unary[std::min<int>(static_cast<int>(ones), b.cut_off - 1)], 0);
+    else encode_eg_bypass(e, level - kUnaryLength - 1, b.gol_par);
+  }
+  for (uint32_t at : significant) e.bypass(b.residual[at] < 0);
+  int prev_dim[3] = {1, 1, 1};
+  for (int v = 1; v < b.nbr; ++v)
+    for (int c = 0; c < 3; ++c) {
+      const size_t at = static_cast<size_t>(v) * 3 + static_cast<size_t>(c);
+      const int pred = b.pred[at], dim = b.dim[at];
+      const bool skip = pred == b.pred[at - 3] && dim == (pred ? b.dim[at - 3] : 0);
+      e.decision(ctx.skip, skip);
+      if (skip) continue;
+      encode_ueg2(e, ctx.pred, static_cast<uint32_t>(pred));
+      if (!pred) continue;
+      const int dim_res = std::abs(dim - prev_dim[c]);
+      encode_ueg2(e, ctx.dim, static_cast<uint32_t>(dim_res >> kDimQuantBits));
+      if (dim_res != 0 && prev_dim[c] + dim_res < len + 4 && prev_dim[c] - dim_res >= 0)
+        e.bypass(dim < prev_dim[c]);
+      prev_dim[c] = dim;
+    }
+  e.terminate(1);
+  return e.take();
+}
+
+}  // namespace famc::cabac
