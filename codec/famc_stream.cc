@@ -27,7 +27,13 @@ void StreamState::advance(const AnimationSegment& seg) {
 
 Status parse_stream(const uint8_t* data, size_t size, const SegmentCallback& on_segment,
                     TraceSink* trace) {
+  return parse_stream(data, size, on_segment, trace, nullptr);
+}
+
+Status parse_stream(const uint8_t* data, size_t size, const SegmentCallback& on_segment,
+                    TraceSink* trace, syntax_rt::SyntaxReader::PayloadObserver payloads) {
   syntax_rt::SyntaxReader reader(data, size, trace);
+  if (payloads) reader.set_payload_observer(std::move(payloads));
   StreamState state;
   size_t index = 0;
   while (reader.byte_pos() < size) {

@@ -32,6 +32,10 @@ using SegmentCallback =
 Status parse_stream(const uint8_t* data, size_t size, const SegmentCallback& on_segment,
                     TraceSink* trace = nullptr);
 
+// The same, with a reader hook that learns where each payload starts.
+Status parse_stream(const uint8_t* data, size_t size, const SegmentCallback& on_segment,
+                    TraceSink* trace, syntax_rt::SyntaxReader::PayloadObserver payloads);
+
 struct Stream {
   std::vector<AnimationSegment> segments;
 };

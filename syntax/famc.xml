@@ -107,15 +107,29 @@
     <member name="frame" type="LDFrame" count="numberOfCodedFrames" index="j" args="j" trace="frame" mark="LD frame (decoding order {j})"/>
   </struct>
 
-  <struct name="Vx3Block" doc="One attribute of one spatial layer inside an LD frame buffer. The CABAC streams carry no length: their extent is found by decoding them.">
+  <struct name="Vx3Block" doc="One attribute of one spatial layer inside an LD frame buffer. The CABAC streams carry no length: their extent is found by decoding them (args: what the decoder needs).">
+    <param name="nValues" doc="Vertices of the spatial layer."/>
     <param name="hasPredBits" doc="The attribute's prediction mode is 3 or 4."/>
     <field name="sigMapInitProb" type="u8" max="127" doc="Context initialisation value of the significance stream."/>
-    <cabac name="sigMapAndSigns" doc="Significance bins, then bypass signs, then terminate."/>
+    <cabac name="sigMapAndSigns" args="nValues, sigMapInitProb" doc="A significance bin per value (v, then x y z), then a bypass sign per significant value, then terminate."/>
     <field name="absInitProb" type="u8" max="127"/>
-    <field name="numberOfAbsValuesBitPlanes" type="u8" max="32"/>
-    <cabac name="absValuesMinusOne" doc="Bit-planes of |r|-1, MSB first, over significant values."/>
+    <field name="numberOfAbsValuesBitPlanes" type="u8" max="31" doc="Bits of the largest magnitude."/>
+    <cabac name="absValuesMinusOne" args="absInitProb, numberOfAbsValuesBitPlanes" doc="Bit-planes of |r|-1, MSB first, over the significant values."/>
     <field name="bitsInitProb" type="u8" max="127" cond="hasPredBits"/>
-    <cabac name="predBits" cond="hasPredBits" doc="One bin per vertex: 1 = linear predictor."/>
+    <cabac name="predBits" cond="hasPredBits" args="nValues, bitsInitProb" doc="One bin per vertex: 1 = linear predictor."/>
+  </struct>
+
+  <struct name="LDLayerBuffer" doc="The part of an LD frame buffer that codes one spatial layer: a Vx3 block per animated attribute.">
+    <param name="nValues"/>
+    <param name="hasCoord"/>
+    <param name="hasNormal"/>
+    <param name="hasColor"/>
+    <param name="coordPredBits"/>
+    <param name="normalPredBits"/>
+    <param name="colorPredBits"/>
+    <member name="coord" type="Vx3Block" cond="hasCoord" args="nValues, coordPredBits"/>
+    <member name="normal" type="Vx3Block" cond="hasNormal" args="nValues, normalPredBits"/>
+    <member name="color" type="Vx3Block" cond="hasColor" args="nValues, colorPredBits"/>
   </struct>
 
   <struct name="AnimationSegment" doc="One animation segment (access unit). A FAMC stream is a plain concatenation of them.">

@@ -4,7 +4,11 @@
 
 #include <gtest/gtest.h>
 
+#include "codec/entropy/ld_side_info_coder.h"
 #include "codec/entropy/normal_predictor_coder.h"
+#include "codec/entropy/vx3_coder.h"
+#include "codec/ld/ld_frame_buffer.h"
+#include "codec/ld/ld_segment_layers.h"
 #include "codec/entropy/partition_coder.h"
 #include "codec/entropy/residual_coder.h"
 #include "codec/entropy/weights_coder.h"
@@ -19,6 +23,8 @@ struct Case {
   std::string name;
   size_t vertices = 0;
 };
+
+void PrintTo(const Case& c, std::ostream* os) { *os << c.name; }
 
 std::vector<Case> cases() {
   std::vector<Case> out;
@@ -121,6 +127,83 @@ TEST_P(ReferenceBlocks, ScalableResidualLayers) {
                     len, static_cast<int>(symbols_.at(seg(s, "normalPredictors")).count));
     }
   }
+}
+
+// The Vx3 blocks of every LD frame whose layer sizes need no decimation (one layer, or a
+// transmitted decomposition): residuals as the reference decoded them, exact stream
+// extents, identical bytes when re-encoded.
+TEST_P(ReferenceBlocks, LdFrameBuffers) {
+  StaticMesh mesh;
+  mesh.coords.resize(GetParam().vertices);
+  std::vector<size_t> previous;
+  size_t checked = 0;
+  for (size_t s = 0; s < stream_.segments.size(); ++s) {
+    const AnimationSegment& a = stream_.segments[s];
+    if (a.transformType < 2) continue;
+    auto sizes = ld_layer_sizes(a.LD, mesh, previous);
+    if (!sizes.ok()) {
+      ASSERT_EQ(sizes.status().code(), StatusCode::kUnsupported) << sizes.status().message();
+      break;  // needs the decimation from connectivity; later segments may reuse it
+    }
+    previous = *sizes;
+    for (size_t j = 0; j < a.LD.frame.size(); ++j) {
+      const syntax::LDFrame& f = a.LD.frame[j];
+      auto c = parse_ld_frame_buffer(f, 0, *sizes, a.LD.numberOfEncodedLayers,
+                                     {a.isCoordAnimated != 0, a.isNormalAnimated != 0, a.isColorAnimated != 0}, nullptr);
+      ASSERT_TRUE(c.ok()) << "frame " << j << ": " << c.status().message();
+      for (size_t l = 0; l < c->layers.size(); ++l) {
+        const std::string prefix = seg(s, "LD.frame[" + std::to_string(j) + "].layer[" + std::to_string(l) + "].");
+        struct Attr {
+          const char* name;
+          bool on;
+          const std::vector<LDAttributeResiduals>* decoded;
+          const syntax::Vx3Block* block;
+          int mode;
+        };
+        for (const Attr& at : {Attr{"coord", a.isCoordAnimated != 0, &c->coord, &c->layers[l].coord, f.coordPredMode},
+                               Attr{"normal", a.isNormalAnimated != 0, &c->normal, &c->layers[l].normal, f.normalPredMode}}) {
+          if (!at.on) continue;
+          const LDAttributeResiduals& res = (*at.decoded)[l];
+          EXPECT_EQ(test::compare_symbols(symbols_, prefix + at.name + ".r", res.r), "");
+          const bool pred = at.mode == 3 || at.mode == 4;
+          if (pred) {
+            std::vector<int32_t> bits(res.pred_bits.begin(), res.pred_bits.end());
+            EXPECT_EQ(test::compare_symbols(symbols_, prefix + at.name + ".predBits", bits), "");
+          }
+          const cabac::Vx3Streams enc = cabac::encode_vx3(res.r, at.block->sigMapInitProb, at.block->absInitProb,
+                                                          pred ? &res.pred_bits : nullptr, at.block->bitsInitProb);
+          EXPECT_EQ(enc.sig_map_and_signs, at.block->sigMapAndSigns) << prefix << at.name;
+          EXPECT_EQ(enc.abs_values, at.block->absValuesMinusOne) << prefix << at.name;
+          EXPECT_EQ(enc.number_of_abs_values_bit_planes, at.block->numberOfAbsValuesBitPlanes);
+          if (pred) {
+            EXPECT_EQ(enc.pred_bits, at.block->predBits);
+          }
+          ++checked;
+        }
+      }
+    }
+  }
+  if (checked == 0) GTEST_SKIP() << "no LD frame whose layers are known without the decimation";
+}
+
+TEST_P(ReferenceBlocks, LdTransmittedDecomposition) {
+  size_t checked = 0;
+  for (size_t s = 0; s < stream_.segments.size(); ++s) {
+    const AnimationSegment& a = stream_.segments[s];
+    if (a.transformType < 2 || !a.LD.newLayeredDecompositionNeeded || !a.LD.layeredDecompositionIsEncoded) continue;
+    const int32_t layers = static_cast<int32_t>(a.LD.numberOfDecomposedLayers);
+    const auto& vb = a.LD.compressedPartitionBuffer;
+    auto vl = cabac::decode_vertex_layers(vb.data(), vb.size(), layers, GetParam().vertices);
+    ASSERT_TRUE(vl.ok()) << vl.status().message();
+    EXPECT_EQ(test::compare_symbols(symbols_, seg(s, "LD.vertexLayer"), *vl), "");
+    EXPECT_EQ(cabac::encode_vertex_layers(*vl, layers), vb);
+    const auto& mb = a.LD.simplificationModeBuffer;
+    auto modes = cabac::decode_simplification_modes(mb.data(), mb.size(), *vl, layers);
+    ASSERT_TRUE(modes.ok()) << modes.status().message();
+    EXPECT_EQ(cabac::encode_simplification_modes(*modes), mb);
+    ++checked;
+  }
+  if (checked == 0) GTEST_SKIP() << "no transmitted decomposition";
 }
 
 std::string case_name(const ::testing::TestParamInfo<Case>& info) { return info.param.name; }

@@ -62,7 +62,7 @@ std::string format_float(const FieldDesc& d, double v) {
 
 Status VisitorBase::error(StatusCode code, const char* leaf, size_t bit_pos,
                           const std::string& what) const {
-  return Status(code, path_.join(leaf) + " at " + position_text(bit_pos) + ": " + what);
+  return Status(code, path_.join(leaf) + " at " + position_text(base_bits_ + bit_pos) + ": " + what);
 }
 
 Status VisitorBase::range_error(const FieldDesc&, const char* leaf, size_t bit_pos,
@@ -133,8 +133,9 @@ Status VisitorBase::check_failed_at(const CheckDesc& c, size_t bit_pos,
 
 // ---------------------------------------------------------------------------- reader
 
-SyntaxReader::SyntaxReader(const uint8_t* data, size_t size, TraceSink* sink)
+SyntaxReader::SyntaxReader(const uint8_t* data, size_t size, TraceSink* sink, size_t base_byte)
     : br_(data, size), sink_(sink) {
+  base_bits_ = 8 * base_byte;
   limits_.push_back({size * 8, nullptr});
 }
 
@@ -147,11 +148,11 @@ Status SyntaxReader::need(const char* leaf, size_t bits, size_t at) const {
   };
   if (lim.by == nullptr)
     return error(StatusCode::kTruncated, leaf, at,
-                 "the stream ends at byte " + std::to_string(lim.end_bit / 8) + ": needs " +
+                 "the data ends at byte " + std::to_string((base_bits_ + lim.end_bit) / 8) + ": needs " +
                      amount(bits) + ", " + amount(left) + " left");
   return error(StatusCode::kInvalidStream, leaf, at,
                "needs " + amount(bits) + ", but only " + amount(left) +
-                   " are left before byte " + std::to_string(lim.end_bit / 8) +
+                   " are left before byte " + std::to_string((base_bits_ + lim.end_bit) / 8) +
                    ", the end that " + lim.by + " declares");
 }
 
@@ -177,14 +178,15 @@ Status SyntaxReader::read_raw(const FieldDesc& d, uint64_t& raw) {
     raw = br_.read_bits(d.bit_width);
     return Status();
   }
-  // Exp-Golomb: leading zeros, a 1, then as many info bits. 32 zeros at most (values < 2^32).
+  // Exp-Golomb: leading zeros, a 1, then as many info bits. 31 zeros at most (values < 2^32 - 1,
+  // the writer's limit): 32 zeros would give 2^32 - 1 .. 2^33 - 2, which 32-bit fields cannot hold.
   int zeros = 0;
   for (;;) {
     FAMC_TRY(need(d.name, 1, at));
     if (br_.read_bits(1)) break;
-    if (++zeros > 32)
+    if (++zeros > 31)
       return error(StatusCode::kInvalidStream, d.name, at,
-                   "Exp-Golomb code with more than 32 leading zeros");
+                   "Exp-Golomb code with more than 31 leading zeros");
   }
   FAMC_TRY(need(d.name, static_cast<size_t>(zeros), at));
   const uint64_t code = ((uint64_t{1} << zeros) | br_.read_bits(zeros)) - 1;
@@ -247,14 +249,18 @@ Status SyntaxReader::payload(const PayloadDesc& d, Bytes& bytes, int64_t size) {
   if (size < 0)
     return error(StatusCode::kInvalidStream, d.name, at,
                  "negative payload size " + std::to_string(size));
-  FAMC_TRY(need(d.name, 8 * static_cast<uint64_t>(size), at));
+  // A size beyond SIZE_MAX / 8 would wrap 8 * size: ask for more bits than any buffer holds.
+  const uint64_t usize = static_cast<uint64_t>(size);
+  FAMC_TRY(need(d.name, usize > SIZE_MAX / 8 ? SIZE_MAX : 8 * static_cast<size_t>(usize), at));
   const uint8_t* p = br_.data() + br_.byte_pos();
   bytes.assign(p, p + size);
   br_.skip_bytes(static_cast<size_t>(size));
+  if (payload_observer_) payload_observer_(d, (base_bits_ + at) / 8, static_cast<size_t>(size));
   return Status();
 }
 
-Status SyntaxReader::unsized(const PayloadDesc& d, Bytes& bytes) {
+Status SyntaxReader::unsized(const PayloadDesc& d, Bytes& bytes,
+                             std::initializer_list<int64_t> args) {
   const size_t at = br_.bit_pos();
   if (!br_.byte_aligned())
     return error(StatusCode::kInvalidStream, d.name, at, "payload is not byte-aligned");
@@ -262,14 +268,14 @@ Status SyntaxReader::unsized(const PayloadDesc& d, Bytes& bytes) {
     return error(StatusCode::kUnsupported, d.name, at,
                  "this CABAC stream carries no length and no decoder was given to measure it");
   const size_t avail = bits_left() / 8;
-  auto n = measurer_(d, br_.data() + br_.byte_pos(), avail);
+  auto n = measurer_(d, br_.data() + br_.byte_pos(), avail, args.begin(), args.size());
   if (!n.ok()) return error(n.status().code(), d.name, at, n.status().message());
   if (*n > avail) return need(d.name, 8 * *n, at);
   const uint8_t* p = br_.data() + br_.byte_pos();
   bytes.assign(p, p + *n);
   br_.skip_bytes(*n);
   if (sink_ && *d.trace_name) {
-    sink_->element(at / 8, path_.join(d.trace_name), std::to_string(*n), "");
+    sink_->element((base_bits_ + at) / 8, path_.join(d.trace_name), std::to_string(*n), "");
   }
   return Status();
 }
@@ -280,8 +286,8 @@ Status SyntaxReader::push_extent(const FieldDesc& d, uint64_t bytes, size_t star
   const size_t at = br_.bit_pos() - d.bit_width;
   if (end > lim.end_bit) {
     std::string what = std::to_string(bytes) + " bytes from byte " +
-                       std::to_string(start_bit / 8) + " run past byte " +
-                       std::to_string(lim.end_bit / 8);
+                       std::to_string((base_bits_ + start_bit) / 8) + " run past byte " +
+                       std::to_string((base_bits_ + lim.end_bit) / 8);
     if (lim.by == nullptr)
       return error(StatusCode::kTruncated, d.name, at,
                    what + ", the end of the stream");
@@ -301,15 +307,15 @@ Status SyntaxReader::pop_extent(const FieldDesc& d, uint64_t bytes, size_t start
   if (br_.bit_pos() != end)
     return error(StatusCode::kInvalidStream, d.name, start_bit,
                  "declares " + std::to_string(bytes) + " bytes, but its elements end at byte " +
-                     std::to_string(br_.bit_pos() / 8) + ", leaving " +
+                     std::to_string((base_bits_ + br_.bit_pos()) / 8) + ", leaving " +
                      std::to_string((end - br_.bit_pos()) / 8) + " bytes unparsed before byte " +
-                     std::to_string(end / 8));
+                     std::to_string((base_bits_ + end) / 8));
   return Status();
 }
 
 void SyntaxReader::trace_line(const FieldDesc& d, size_t at_bit, const std::string& value,
                               const std::string& comment) {
-  sink_->element(at_bit / 8, path_.join(d.name), value, comment);
+  sink_->element((base_bits_ + at_bit) / 8, path_.join(d.name), value, comment);
 }
 
 // ---------------------------------------------------------------------------- writer
@@ -366,7 +372,7 @@ Status SyntaxWriter::payload(const PayloadDesc& d, Bytes& bytes, int64_t size) {
   return Status();
 }
 
-Status SyntaxWriter::unsized(const PayloadDesc& d, Bytes& bytes) {
+Status SyntaxWriter::unsized(const PayloadDesc& d, Bytes& bytes, std::initializer_list<int64_t>) {
   if (!bw_.byte_aligned())
     return error(StatusCode::kInvalidArgument, d.name, bw_.bit_pos(),
                  "payload is not byte-aligned");

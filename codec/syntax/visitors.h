@@ -73,6 +73,7 @@ class VisitorBase {
   Status check_bits(const FieldDesc& d, const uint64_t* parts, size_t bit_pos) const;
 
   ElementPath path_;
+  size_t base_bits_ = 0;  // where the visited data starts in the stream
 };
 
 namespace detail {
@@ -112,12 +113,17 @@ class SyntaxReader : public VisitorBase {
   static constexpr bool kReads = true;
   static constexpr bool kMayFixSizes = false;
   // Finds the length of a payload that carries none (a CABAC stream inside an LD buffer).
-  using Measurer =
-      std::function<StatusOr<size_t>(const PayloadDesc&, const uint8_t* data, size_t avail)>;
+  // `args` are the values the table lists in the element's `args`.
+  using Measurer = std::function<StatusOr<size_t>(const PayloadDesc&, const uint8_t* data,
+                                                  size_t avail, const int64_t* args, size_t nargs)>;
 
-  SyntaxReader(const uint8_t* data, size_t size, TraceSink* sink = nullptr);
+  // `base_byte`: where `data` starts in the stream, for the offsets of traces and errors.
+  SyntaxReader(const uint8_t* data, size_t size, TraceSink* sink = nullptr, size_t base_byte = 0);
 
   void set_measurer(Measurer m) { measurer_ = std::move(m); }
+  // Told where every payload with a size element starts in the stream, and its length.
+  using PayloadObserver = std::function<void(const PayloadDesc&, size_t byte_offset, size_t size)>;
+  void set_payload_observer(PayloadObserver o) { payload_observer_ = std::move(o); }
   bool tracing() const { return sink_ != nullptr; }
   bool fixes_sizes() const { return false; }
   size_t bit_pos() const { return br_.bit_pos(); }
@@ -155,7 +161,7 @@ class SyntaxReader : public VisitorBase {
   Status packed(const FieldDesc& d, uint64_t* parts);
 
   Status payload(const PayloadDesc& d, Bytes& bytes, int64_t size);
-  Status unsized(const PayloadDesc& d, Bytes& bytes);
+  Status unsized(const PayloadDesc& d, Bytes& bytes, std::initializer_list<int64_t> args);
 
   template <class T>
   Status elements(const char* name, std::vector<T>& v, int64_t count, uint64_t min_bits_each) {
@@ -225,6 +231,7 @@ class SyntaxReader : public VisitorBase {
   BitReader br_;
   TraceSink* sink_;
   Measurer measurer_;
+  PayloadObserver payload_observer_;
   std::vector<Limit> limits_;
 };
 
@@ -262,7 +269,7 @@ class SyntaxWriter : public VisitorBase {
   }
   Status packed(const FieldDesc& d, uint64_t* parts);
   Status payload(const PayloadDesc& d, Bytes& bytes, int64_t size);
-  Status unsized(const PayloadDesc& d, Bytes& bytes);
+  Status unsized(const PayloadDesc& d, Bytes& bytes, std::initializer_list<int64_t> args);
   template <class T>
   Status elements(const char* name, std::vector<T>& v, int64_t count, uint64_t) {
     return check_size(name, v.size(), count);
@@ -327,7 +334,7 @@ class SyntaxSizer : public VisitorBase {
     bits_ += 8 * bytes.size();
     return Status();
   }
-  Status unsized(const PayloadDesc&, Bytes& bytes) {
+  Status unsized(const PayloadDesc&, Bytes& bytes, std::initializer_list<int64_t>) {
     bits_ += 8 * bytes.size();
     return Status();
   }

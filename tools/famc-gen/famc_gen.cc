@@ -379,16 +379,16 @@ class Loader {
               it.fixed || !it.min.empty() || !it.max.empty() || it.extent)
             throw TableError(it.line, "packed field '" + it.name +
                                           "' must be a single unsigned fixed-width field without ranges of its own");
-        } else {
-          add_name(it.name, it.line);
         }
+        add_name(it.name, it.line);  // packed fields too: their descriptors share the namespace
       } else if (tag == "payload" || tag == "cabac") {
         allow(c, tag == "payload" ? std::initializer_list<const char*>{"name", "size", "cond", "doc"}
-                                  : std::initializer_list<const char*>{"name", "cond", "doc"});
+                                  : std::initializer_list<const char*>{"name", "cond", "args", "doc"});
         it.kind = tag == "payload" ? Kind::kPayload : Kind::kCabac;
         it.name = need_name(c);
         add_name(it.name, it.line);
         it.size = c.attribute("size").as_string();
+        it.args = c.attribute("args").as_string();
         if (it.kind == Kind::kPayload && it.size.empty())
           throw TableError(it.line, "payload '" + it.name + "' needs a size");
       } else if (tag == "member") {
@@ -838,7 +838,10 @@ class Emitter {
                         " = static_cast<" + s.items[k].type.cpp + ">(s." + it.name + ".size());\n    }\n";
             body += "    FAMC_TRY(v.payload(" + d + ", s." + it.name + ", " + n.cpp + "));\n";
           } else {
-            body += "    FAMC_TRY(v.unsized(" + d + ", s." + it.name + "));\n";
+            std::string args;
+            for (const std::string& a : split_args(it.args))
+              args += (args.empty() ? "" : ", ") + translate(sc, a, it.line, "cabac '" + it.name + "' args").cpp;
+            body += "    FAMC_TRY(v.unsized(" + d + ", s." + it.name + ", {" + args + "}));\n";
           }
           reset += "    s." + it.name + ".clear();\n";
           last_field = it.name;

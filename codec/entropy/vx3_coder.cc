@@ -1,0 +1,123 @@
+#include "codec/entropy/vx3_coder.h"
+
+#include <cstdlib>
+#include <string>
+
+#include "codec/entropy/binarization.h"
+#include "codec/entropy/block_status.h"
+
+namespace famc::cabac {
+
+namespace {
+Status bad_init(int64_t init) {
+  return Status(StatusCode::kInvalidStream,
+                "context initialisation value " + std::to_string(init) + " is not in [0, 127]");
+}
+}  // namespace
+
+StatusOr<size_t> Vx3Decoder::decode_sig_map_and_signs(const uint8_t* data, size_t avail, int64_t values,
+                                                      int64_t init) {
+  if (init < 0 || init > 127) return bad_init(init);
+  if (values < 0 || values > (int64_t{1} << 28))
+    return Status(StatusCode::kInvalidStream, std::to_string(values) + " values in a spatial layer");
+  const size_t n = static_cast<size_t>(values) * 3;
+  r_.assign(n, 0);
+  significant_.clear();
+  pred_.clear();
+  Decoder d(data, avail);
+  Context ctx = Context::from_init(static_cast<int>(init));
+  for (size_t i = 0; i < n; ++i) {
+    if (d.decision(ctx)) {
+      significant_.push_back(static_cast<uint32_t>(i));
+      r_[i] = 1;
+    }
+    if ((i & 1023) == 0 && d.overrun()) break;
+  }
+  for (uint32_t i : significant_)
+    if (d.bypass()) r_[i] = -1;
+  return finish_unsized(d, avail);
+}
+
+StatusOr<size_t> Vx3Decoder::decode_abs_values(const uint8_t* data, size_t avail, int64_t init,
+                                               int64_t planes) {
+  if (init < 0 || init > 127) return bad_init(init);
+  if (planes < 0 || planes > 31)
+    return Status(StatusCode::kInvalidStream, std::to_string(planes) + " magnitude bit-planes");
+  Decoder d(data, avail);
+  Context ctx = Context::from_init(static_cast<int>(init));
+  std::vector<uint32_t> mag(significant_.size(), 0);
+  for (int64_t bp = planes - 1; bp >= 0 && !d.overrun(); --bp)
+    for (size_t i = 0; i < mag.size(); ++i) {
+      mag[i] |= static_cast<uint32_t>(d.decision(ctx)) << bp;
+      if ((i & 1023) == 0 && d.overrun()) break;
+    }
+  for (size_t i = 0; i < mag.size(); ++i) {
+    if (mag[i] > static_cast<uint32_t>(INT32_MAX - 1))
+      return Status(StatusCode::kInvalidStream, "a residual magnitude does not fit in 31 bits");
+    int32_t& r = r_[significant_[i]];
+    r = r < 0 ? -static_cast<int32_t>(mag[i] + 1) : static_cast<int32_t>(mag[i] + 1);
+  }
+  return finish_unsized(d, avail);
+}
+
+StatusOr<size_t> Vx3Decoder::decode_pred_bits(const uint8_t* data, size_t avail, int64_t vertices,
+                                              int64_t init) {
+  if (init < 0 || init > 127) return bad_init(init);
+  if (vertices < 0 || static_cast<size_t>(vertices) * 3 != r_.size())
+    return Status(StatusCode::kInvalidStream, "predictor bits for " + std::to_string(vertices) +
+                                                  " vertices after residuals of " +
+                                                  std::to_string(r_.size() / 3));
+  Decoder d(data, avail);
+  Context ctx = Context::from_init(static_cast<int>(init));
+  pred_.assign(static_cast<size_t>(vertices), 0);
+  for (size_t i = 0; i < pred_.size(); ++i) {
+    pred_[i] = static_cast<uint8_t>(d.decision(ctx));
+    if ((i & 1023) == 0 && d.overrun()) break;
+  }
+  return finish_unsized(d, avail);
+}
+
+Vx3Streams encode_vx3(const std::vector<int32_t>& residuals, int sig_init, int abs_init,
+                      const std::vector<uint8_t>* pred_bits, int pred_init) {
+  Vx3Streams out;
+  std::vector<uint32_t> significant;
+  uint32_t max_abs = 0;
+  {
+    Encoder e;
+    Context ctx = Context::from_init(sig_init);
+    for (size_t i = 0; i < residuals.size(); ++i) {
+      e.decision(ctx, residuals[i] != 0);
+      if (residuals[i]) {
+        significant.push_back(static_cast<uint32_t>(i));
+        const uint32_t a = static_cast<uint32_t>(std::abs(residuals[i]));
+        if (a > max_abs) max_abs = a;
+      }
+    }
+    for (uint32_t i : significant) e.bypass(residuals[i] < 0);
+    e.terminate(1);
+    out.sig_map_and_signs = e.take();
+    out.sig_final_init = ctx.init_value();
+  }
+  out.number_of_abs_values_bit_planes = binary_bits(max_abs);
+  {
+    Encoder e;
+    Context ctx = Context::from_init(abs_init);
+    for (int bp = out.number_of_abs_values_bit_planes - 1; bp >= 0; --bp)
+      for (uint32_t i : significant)
+        e.decision(ctx, static_cast<int>(((static_cast<uint32_t>(std::abs(residuals[i])) - 1) >> bp) & 1));
+    e.terminate(1);
+    out.abs_values = e.take();
+    out.abs_final_init = ctx.init_value();
+  }
+  if (pred_bits) {
+    Encoder e;
+    Context ctx = Context::from_init(pred_init);
+    for (uint8_t b : *pred_bits) e.decision(ctx, b);
+    e.terminate(1);
+    out.pred_bits = e.take();
+    out.pred_final_init = ctx.init_value();
+  }
+  return out;
+}
+
+}  // namespace famc::cabac

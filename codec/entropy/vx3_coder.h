@@ -1,0 +1,46 @@
+// Vx3 blocks of LD frame buffers: integer residual triples of one spatial layer in up to
+// three CABAC streams without length fields (significance + signs, magnitude bit-planes,
+// per-vertex predictor bits). Each stream's extent is what its decoder consumes.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "codec/status.h"
+
+namespace famc::cabac {
+
+class Vx3Decoder {
+ public:
+  // Stream 1: a significance bin per value (vertex-major, then x y z) with one context
+  // initialised from `init`, a bypass sign per significant value, terminate. Returns bytes.
+  StatusOr<size_t> decode_sig_map_and_signs(const uint8_t* data, size_t avail, int64_t values,
+                                            int64_t init);
+  // Stream 2: bit-planes of |r|-1 from `planes`-1 down to 0, over the significant values.
+  StatusOr<size_t> decode_abs_values(const uint8_t* data, size_t avail, int64_t init,
+                                     int64_t planes);
+  // Stream 3: one bin per vertex (1 = linear predictor).
+  StatusOr<size_t> decode_pred_bits(const uint8_t* data, size_t avail, int64_t vertices,
+                                    int64_t init);
+
+  const std::vector<int32_t>& residuals() const { return r_; }  // 3 per vertex
+  const std::vector<uint8_t>& pred_bits() const { return pred_; }
+
+ private:
+  std::vector<int32_t> r_;
+  std::vector<uint32_t> significant_;  // indices into r_, in coding order
+  std::vector<uint8_t> pred_;
+};
+
+// What an encoder writes for one Vx3 block, and the context state each stream ends in
+// (the reference encoder starts the next stream of the same kind from it).
+struct Vx3Streams {
+  std::vector<uint8_t> sig_map_and_signs, abs_values, pred_bits;
+  int number_of_abs_values_bit_planes = 0;
+  int sig_final_init = 0, abs_final_init = 0, pred_final_init = 0;
+};
+
+Vx3Streams encode_vx3(const std::vector<int32_t>& residuals, int sig_init, int abs_init,
+                      const std::vector<uint8_t>* pred_bits, int pred_init);
+
+}  // namespace famc::cabac

@@ -1,0 +1,83 @@
+#include "codec/famc_trace.h"
+
+#include <algorithm>
+
+#include "codec/famc_stream.h"
+#include "codec/ld/ld_frame_buffer.h"
+#include "codec/ld/ld_segment_layers.h"
+#include "codec/trace_tsv.h"
+
+namespace famc {
+
+namespace {
+
+// Keeps every line with the offset it sorts by: an element's own, a mark's that of the
+// element after it. Buffer lines are collected apart and merged in by offset.
+class CollectingTrace : public syntax_rt::TraceSink {
+ public:
+  void element(size_t offset, std::string_view name, std::string_view value,
+               std::string_view comment) override {
+    TsvTrace one;
+    one.element(offset, name, value, comment);
+    for (size_t i = pending_marks_; i < entries_.size(); ++i) entries_[i].offset = offset;
+    pending_marks_ = entries_.size() + 1;
+    entries_.push_back({offset, one.take()});
+  }
+  void mark(std::string_view text) override {
+    TsvTrace one;
+    one.mark(text);
+    entries_.push_back({SIZE_MAX, one.take()});
+  }
+  struct Entry {
+    size_t offset;
+    std::string text;
+  };
+  std::vector<Entry>& entries() { return entries_; }
+
+ private:
+  std::vector<Entry> entries_;
+  size_t pending_marks_ = 0;
+};
+
+}  // namespace
+
+TraceResult trace_stream(const uint8_t* data, size_t size, const StaticMesh* mesh) {
+  TraceResult result;
+  CollectingTrace main, buffers;
+  std::vector<size_t> previous_sizes;
+  std::vector<size_t> buffer_offsets;  // of this segment's LD frame buffers
+  result.status = parse_stream(
+      data, size,
+      [&](AnimationSegment& seg, size_t, size_t) -> Status {
+        const std::vector<size_t> offsets = std::move(buffer_offsets);
+        buffer_offsets.clear();
+        if (seg.transformType < 2) return Status();
+        if (!mesh) {
+          result.unparsed_ld_buffers += seg.LD.frame.size();
+          return Status();
+        }
+        auto sizes = ld_layer_sizes(seg.LD, *mesh, previous_sizes);
+        if (!sizes.ok()) return sizes.status();
+        previous_sizes = *sizes;
+        if (offsets.size() != seg.LD.frame.size())
+          return Status(StatusCode::kInvalidStream, "internal: LD frame buffers not located");
+        for (size_t j = 0; j < seg.LD.frame.size(); ++j) {
+          auto c = parse_ld_frame_buffer(seg.LD.frame[j], offsets[j], *sizes, seg.LD.numberOfEncodedLayers,
+                                         {seg.isCoordAnimated != 0, seg.isNormalAnimated != 0, seg.isColorAnimated != 0},
+                                         &buffers);
+          if (!c.ok()) return c.status();
+        }
+        return Status();
+      },
+      &main, [&](const syntax_rt::PayloadDesc& d, size_t at, size_t) {
+        if (d.name == std::string_view("buffer")) buffer_offsets.push_back(at);
+      });
+  auto& all = main.entries();
+  for (auto& e : buffers.entries()) all.push_back(std::move(e));
+  std::stable_sort(all.begin(), all.end(),
+                   [](const CollectingTrace::Entry& a, const CollectingTrace::Entry& b) { return a.offset < b.offset; });
+  for (const auto& e : all) result.text += e.text;
+  return result;
+}
+
+}  // namespace famc
