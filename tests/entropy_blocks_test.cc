@@ -22,13 +22,17 @@ namespace {
 struct Case {
   std::string name;
   size_t vertices = 0;
+  int transform = 0;
 };
 
 void PrintTo(const Case& c, std::ostream* os) { *os << c.name; }
 
-std::vector<Case> cases() {
+std::vector<Case> cases(bool ld_only) {
   std::vector<Case> out;
-  for (const auto& [name, row] : test::conformance_cases()) out.push_back({name, std::stoul(row.at("vertices"))});
+  for (const auto& [name, row] : test::conformance_cases()) {
+    const int transform = std::stoi(row.at("transform"));
+    if (!ld_only || transform >= 2) out.push_back({name, std::stoul(row.at("vertices")), transform});
+  }
   return out;
 }
 
@@ -132,7 +136,9 @@ TEST_P(ReferenceBlocks, ScalableResidualLayers) {
 // The Vx3 blocks of every LD frame whose layer sizes need no decimation (one layer, or a
 // transmitted decomposition): residuals as the reference decoded them, exact stream
 // extents, identical bytes when re-encoded.
-TEST_P(ReferenceBlocks, LdFrameBuffers) {
+using ReferenceLdBlocks = ReferenceBlocks;
+
+TEST_P(ReferenceLdBlocks, FrameBuffers) {
   StaticMesh mesh;
   mesh.coords.resize(GetParam().vertices);
   std::vector<size_t> previous;
@@ -183,10 +189,10 @@ TEST_P(ReferenceBlocks, LdFrameBuffers) {
       }
     }
   }
-  if (checked == 0) GTEST_SKIP() << "no LD frame whose layers are known without the decimation";
+  if (checked == 0) GTEST_SKIP() << "the layer sizes need the decimation from connectivity";
 }
 
-TEST_P(ReferenceBlocks, LdTransmittedDecomposition) {
+TEST_P(ReferenceLdBlocks, TransmittedDecomposition) {
   size_t checked = 0;
   for (size_t s = 0; s < stream_.segments.size(); ++s) {
     const AnimationSegment& a = stream_.segments[s];
@@ -203,13 +209,15 @@ TEST_P(ReferenceBlocks, LdTransmittedDecomposition) {
     EXPECT_EQ(cabac::encode_simplification_modes(*modes), mb);
     ++checked;
   }
-  if (checked == 0) GTEST_SKIP() << "no transmitted decomposition";
+  if (checked == 0) return;  // derived from connectivity: nothing transmitted to check
 }
 
 std::string case_name(const ::testing::TestParamInfo<Case>& info) { return info.param.name; }
 
 GTEST_ALLOW_UNINSTANTIATED_PARAMETERIZED_TEST(ReferenceBlocks);
-INSTANTIATE_TEST_SUITE_P(Shared, ReferenceBlocks, ::testing::ValuesIn(cases()), case_name);
+INSTANTIATE_TEST_SUITE_P(Shared, ReferenceBlocks, ::testing::ValuesIn(cases(false)), case_name);
+GTEST_ALLOW_UNINSTANTIATED_PARAMETERIZED_TEST(ReferenceLdBlocks);
+INSTANTIATE_TEST_SUITE_P(Shared, ReferenceLdBlocks, ::testing::ValuesIn(cases(true)), case_name);
 
 }  // namespace
 }  // namespace famc

@@ -49,7 +49,12 @@ std::string format_unsigned(const FieldDesc& d, uint64_t v) {
 }
 
 std::string format_integer(const FieldDesc& d, int64_t v) {
-  if (d.format != ValueFormat::kDecimal) return format_unsigned(d, static_cast<uint64_t>(v));
+  if (d.format != ValueFormat::kDecimal) {
+    // Hex shows the field's own bits, not the sign extension.
+    const int w = d.bit_width ? d.bit_width : 64;
+    const uint64_t mask = w >= 64 ? ~uint64_t{0} : (uint64_t{1} << w) - 1;
+    return format_unsigned(d, static_cast<uint64_t>(v) & mask);
+  }
   return std::to_string(v);
 }
 
@@ -73,14 +78,14 @@ Status VisitorBase::range_error(const FieldDesc&, const char* leaf, size_t bit_p
   range += ", " + std::to_string(hi);
   if (hi_expr) range += std::string(" (") + hi_expr + ")";
   range += "]";
-  return error(StatusCode::kInvalidStream, leaf, bit_pos, value + " is out of range " + range);
+  return error(violation_, leaf, bit_pos, value + " is out of range " + range);
 }
 
 Status VisitorBase::check_int(const FieldDesc& d, int64_t v, bool is_unsigned_big, Bounds b,
                               size_t bit_pos) const {
   if (d.has_fixed) {
     if (is_unsigned_big || static_cast<uint64_t>(v) != d.fixed)
-      return error(StatusCode::kInvalidStream, d.name, bit_pos,
+      return error(violation_, d.name, bit_pos,
                    format_integer(d, v) + " is not " + format_unsigned(d, d.fixed));
     return Status();
   }
@@ -98,7 +103,7 @@ Status VisitorBase::check_bits(const FieldDesc& d, const uint64_t* parts, size_t
     const BitFieldDesc& b = d.bits[i];
     if (b.has_range && (parts[i] < b.min || parts[i] > b.max)) {
       std::string leaf = std::string(d.name) + "." + b.name;
-      return error(StatusCode::kInvalidStream, leaf.c_str(), bit_pos,
+      return error(violation_, leaf.c_str(), bit_pos,
                    std::to_string(parts[i]) + " is out of range [" + std::to_string(b.min) + ", " +
                        std::to_string(b.max) + "]");
     }
@@ -128,7 +133,7 @@ Status VisitorBase::check_failed_at(const CheckDesc& c, size_t bit_pos,
     what += ")";
   }
   what += std::string(" [rule ") + c.id + "]";
-  return error(StatusCode::kInvalidStream, c.element, bit_pos, what);
+  return error(violation_, c.element, bit_pos, what);
 }
 
 // ---------------------------------------------------------------------------- reader
@@ -270,7 +275,10 @@ Status SyntaxReader::unsized(const PayloadDesc& d, Bytes& bytes,
   const size_t avail = bits_left() / 8;
   auto n = measurer_(d, br_.data() + br_.byte_pos(), avail, args.begin(), args.size());
   if (!n.ok()) return error(n.status().code(), d.name, at, n.status().message());
-  if (*n > avail) return need(d.name, 8 * *n, at);
+  if (*n > avail)
+    return error(StatusCode::kInvalidStream, d.name, at,
+                 "the decoded stream needs " + std::to_string(*n) + " bytes, " + std::to_string(avail) +
+                     " are left");
   const uint8_t* p = br_.data() + br_.byte_pos();
   bytes.assign(p, p + *n);
   br_.skip_bytes(*n);
@@ -282,9 +290,11 @@ Status SyntaxReader::unsized(const PayloadDesc& d, Bytes& bytes,
 
 Status SyntaxReader::push_extent(const FieldDesc& d, uint64_t bytes, size_t start_bit) {
   const Limit& lim = limits_.back();
-  const uint64_t end = start_bit + 8 * bytes;
   const size_t at = br_.bit_pos() - d.bit_width;
-  if (end > lim.end_bit) {
+  // Compared before multiplying, so that no size wraps around.
+  const bool past = start_bit > lim.end_bit || bytes > (lim.end_bit - start_bit) / 8;
+  const uint64_t end = past ? 0 : start_bit + 8 * bytes;
+  if (past) {
     std::string what = std::to_string(bytes) + " bytes from byte " +
                        std::to_string((base_bits_ + start_bit) / 8) + " run past byte " +
                        std::to_string((base_bits_ + lim.end_bit) / 8);
@@ -389,7 +399,11 @@ Status SyntaxWriter::check_size(const char* name, size_t have, int64_t count) co
 }
 
 Status SyntaxWriter::check_extent(const FieldDesc& d, uint64_t bytes, size_t start_bit) const {
-  const uint64_t actual = (bw_.bit_pos() - start_bit + 7) / 8;
+  const uint64_t bits = bw_.bit_pos() - start_bit;
+  const uint64_t actual = (bits + 7) / 8;
+  if (bits % 8 != 0)
+    return error(StatusCode::kInvalidArgument, d.name, start_bit,
+                 "the struct it measures does not end on a byte boundary");
   if (actual != bytes)
     return error(StatusCode::kInvalidArgument, d.name, start_bit,
                  "says " + std::to_string(bytes) + " bytes, but " + std::to_string(actual) +

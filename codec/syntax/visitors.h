@@ -74,6 +74,8 @@ class VisitorBase {
 
   ElementPath path_;
   size_t base_bits_ = 0;  // where the visited data starts in the stream
+  // A broken rule is the stream's fault when reading, the caller's when writing.
+  StatusCode violation_ = StatusCode::kInvalidStream;
 };
 
 namespace detail {
@@ -240,7 +242,7 @@ class SyntaxWriter : public VisitorBase {
   static constexpr bool kReads = false;
   static constexpr bool kMayFixSizes = false;
 
-  explicit SyntaxWriter(std::vector<uint8_t>& out) : bw_(out) {}
+  explicit SyntaxWriter(std::vector<uint8_t>& out) : bw_(out) { violation_ = StatusCode::kInvalidArgument; }
 
   bool tracing() const { return false; }
   bool fixes_sizes() const { return false; }

@@ -333,6 +333,9 @@ class Loader {
           it.fixed = parse_u64(c.attribute("fixed").as_string());
           if (!it.fixed || it.type.is_float)
             throw TableError(it.line, "field '" + it.name + "': fixed needs an integer type and an integer value");
+          if (*it.fixed > static_cast<uint64_t>(it.type.hi))
+            throw TableError(it.line, "field '" + it.name + "': fixed value " + c.attribute("fixed").as_string() +
+                                          " does not fit in " + it.type.spec);
         }
         it.min = c.attribute("min").as_string();
         it.max = c.attribute("max").as_string();
@@ -344,6 +347,8 @@ class Loader {
         if (!extent.empty() && extent != "struct")
           throw TableError(it.line, "field '" + it.name + "': extent must be 'struct'");
         it.extent = !extent.empty();
+        if (it.extent && (it.type.is_float || it.type.is_signed || it.type.bit_width == 0 || !it.count.empty()))
+          throw TableError(it.line, "field '" + it.name + "': an extent must be a single fixed-width unsigned field");
         if ((it.type.is_float) && (!it.min.empty() || !it.max.empty()))
           throw TableError(it.line, "field '" + it.name + "': min/max are for integer fields");
         if (!it.dflt.empty() && it.cond.empty())
@@ -369,6 +374,11 @@ class Loader {
           if (b.attribute("max")) bits.max = parse_u64(b.attribute("max").as_string());
           if ((b.attribute("min") && !bits.min) || (b.attribute("max") && !bits.max))
             throw TableError(line(b), "bits '" + bits.name + "': min and max must be literals");
+          const uint64_t top = bits.width >= 64 ? UINT64_MAX : (uint64_t{1} << bits.width) - 1;
+          if ((bits.min && *bits.min > top) || (bits.max && *bits.max > top) ||
+              (bits.min && bits.max && *bits.min > *bits.max))
+            throw TableError(line(b), "bits '" + bits.name + "': min/max outside 0.." + std::to_string(top) +
+                                          " or min above max");
           for (const Bits& o : it.bits)
             if (bits.pos < o.pos + o.width && o.pos < bits.pos + bits.width)
               throw TableError(line(b), "bits '" + bits.name + "' overlap bits '" + o.name + "'");
@@ -513,6 +523,9 @@ Translated translate(const Scope& sc, const std::string& expr, int line, const s
   size_t i = 0;
   int depth = 0;
   bool expect_operand = true;
+  // Per open parenthesis: is it a min()/max() call, and how many commas has it seen.
+  std::vector<std::pair<bool, int>> parens;
+  bool next_paren_is_call = false;
   auto fail = [&](const std::string& m) { throw TableError(line, what + ": " + m + " in '" + expr + "'"); };
   while (i < expr.size()) {
     const char c = expr[i];
@@ -553,6 +566,7 @@ Translated translate(const Scope& sc, const std::string& expr, int line, const s
         if (k >= expr.size() || expr[k] != '(') fail("'" + word + "' must be called");
         if (!expect_operand) fail("a call where an operator belongs");
         out.cpp += word == "min" ? "::famc::syntax_rt::min_of" : "::famc::syntax_rt::max_of";
+        next_paren_is_call = true;
         continue;  // the '(' comes next
       }
       if (!expect_operand) fail("a name where an operator belongs");
@@ -575,10 +589,18 @@ Translated translate(const Scope& sc, const std::string& expr, int line, const s
       const std::string o = op;
       if (o == "(") {
         ++depth;
+        parens.push_back({next_paren_is_call, 0});
+        next_paren_is_call = false;
         expect_operand = true;
       } else if (o == ")") {
         if (--depth < 0 || expect_operand) fail("unbalanced ')'");
+        if (parens.back().first && parens.back().second != 1) fail("min() and max() take two arguments");
+        parens.pop_back();
         expect_operand = false;
+      } else if (o == ",") {
+        if (parens.empty() || !parens.back().first || expect_operand) fail("',' outside a min() or max() call");
+        ++parens.back().second;
+        expect_operand = true;
       } else if (o == "!" || o == "~") {
         if (!expect_operand) fail("'" + o + "' where an operator belongs");
       } else if (o == "-" && expect_operand) {
@@ -833,7 +855,7 @@ class Emitter {
             // A size that is one of this struct's own fields can be filled by the sizer.
             for (size_t k = 0; k < i; ++k)
               if (s.items[k].kind == Kind::kField && s.items[k].bits.empty() && s.items[k].name == it.size &&
-                  s.items[k].count.empty())
+                  s.items[k].count.empty() && s.items[k].type.bit_width > 0)
                 body += "    if constexpr (V::kMayFixSizes) {\n      if (v.fixes_sizes()) s." + it.size +
                         " = static_cast<" + s.items[k].type.cpp + ">(s." + it.name + ".size());\n    }\n";
             body += "    FAMC_TRY(v.payload(" + d + ", s." + it.name + ", " + n.cpp + "));\n";
