@@ -4,6 +4,7 @@ add_library(famc_codec
   trace_tsv.cc
   demo_stream.cc
   io/file_io.cc
+  mesh/vrml_reader.cc mesh/mesh_io.cc
   syntax/visitors.cc
   entropy/cabac_tables.cc
   entropy/partition_coder.cc
@@ -18,3 +19,4 @@ add_library(famc_codec
 famc_generate_syntax(famc_codec TABLE ${PROJECT_SOURCE_DIR}/syntax/famc.xml NAME famc_syntax)
 target_include_directories(famc_codec PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_link_libraries(famc_codec PUBLIC fmt::fmt)
+target_link_libraries(famc_codec PRIVATE draco::draco)

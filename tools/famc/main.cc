@@ -19,9 +19,12 @@ namespace {
 const Command kCommands[] = {
     {"info", "STREAM", "Summarise a stream: segments, frames, transform, attributes, bytes per part.",
      "", cmd_info},
-    {"trace", "STREAM [-o FILE]",
+    {"trace", "STREAM [--static-mesh M] [-o FILE]",
      "Print the canonical syntax trace (offset, element, value, comment), as the reference decoder's trace.tsv.",
-     "  -o FILE   write the trace to FILE instead of standard output (nothing is written if parsing fails)\n",
+     "  --static-mesh M  the static mesh (.wrl .off .obj .ply .drc); default NAME.static.wrl beside\n"
+     "                   NAME.famc. Needed for the elements inside LD frame buffers.\n"
+     "  -o FILE          write the trace to FILE instead of standard output (nothing is written if\n"
+     "                   parsing fails)\n",
      cmd_trace},
     {"rewrite", "IN OUT", "Parse every segment of IN and write it back to OUT (byte-identical for a conforming stream).",
      "", cmd_rewrite},

@@ -2,9 +2,14 @@
 
 #include <fmt/format.h>
 
+#include <sys/stat.h>
+
 #include <cstdio>
+#include <optional>
 
 #include "codec/famc_stream.h"
+#include "codec/famc_trace.h"
+#include "codec/mesh/mesh_io.h"
 #include "codec/io/file_io.h"
 #include "codec/trace_tsv.h"
 #include "tools/famc/commands.h"
@@ -114,26 +119,51 @@ int cmd_info(const Command& c, int argc, char** argv) {
   return 0;
 }
 
+// The static mesh a command uses: --static-mesh, else NAME.static.wrl beside NAME.famc
+// when it exists. `required` makes a missing default an error.
+StatusOr<std::optional<StaticMesh>> find_static_mesh(const Args& a, const std::string& stream, bool required) {
+  std::string path = a.option("--static-mesh");
+  if (path.empty()) {
+    std::string base = stream;
+    if (base.size() > 5 && base.compare(base.size() - 5, 5, ".famc") == 0) base.resize(base.size() - 5);
+    path = base + ".static.wrl";
+    struct stat st {};
+    if (::stat(path.c_str(), &st) != 0) {
+      if (required)
+        return Status(StatusCode::kIoError, path + ": no static mesh beside the stream (give --static-mesh)");
+      return std::optional<StaticMesh>();
+    }
+  }
+  auto mesh = read_static_mesh(path);
+  if (!mesh.ok()) return mesh.status();
+  return std::optional<StaticMesh>(std::move(*mesh));
+}
+
 int cmd_trace(const Command& c, int argc, char** argv) {
   Args a;
   int rc = 0;
-  if (!parse_args(c, argc, argv, {"-o"}, a, rc)) return rc;
+  if (!parse_args(c, argc, argv, {"-o", "--static-mesh"}, a, rc)) return rc;
   if (a.positional.size() != 1) return usage_error(c, "expects one STREAM");
   auto bytes = read_file(a.positional[0]);
   if (!bytes.ok()) return report(bytes.status(), "trace");
-  TsvTrace trace;
-  Status st = parse_stream(bytes->data(), bytes->size(),
-                           [](AnimationSegment&, size_t, size_t) { return Status(); }, &trace);
+  auto mesh = find_static_mesh(a, a.positional[0], false);
+  if (!mesh.ok()) return report(mesh.status(), "trace");
+  TraceResult t = trace_stream(bytes->data(), bytes->size(), mesh->has_value() ? &**mesh : nullptr);
+  if (t.unparsed_ld_buffers)
+    std::fprintf(stderr,
+                 "famc trace: %zu LD frame buffer(s) left unparsed: their contents need the static mesh "
+                 "(--static-mesh, or NAME.static.wrl beside the stream)\n",
+                 t.unparsed_ld_buffers);
   const std::string out = a.option("-o");
   if (out.empty()) {
     // Standard output gets the trace up to the error: it shows where parsing stopped.
-    std::fwrite(trace.text().data(), 1, trace.text().size(), stdout);
+    std::fwrite(t.text.data(), 1, t.text.size(), stdout);
     std::fflush(stdout);
-    if (!st.ok()) return report(st, a.positional[0]);
+    if (!t.status.ok()) return report(t.status, a.positional[0]);
     return 0;
   }
-  if (!st.ok()) return report(st, a.positional[0]);
-  Status w = write_file_atomic(out, trace.text());
+  if (!t.status.ok()) return report(t.status, a.positional[0]);
+  Status w = write_file_atomic(out, t.text);
   if (!w.ok()) return report(w, "trace");
   return 0;
 }
