@@ -15,7 +15,8 @@ add_library(famc_codec
   entropy/ld_side_info_coder.cc
   ld/ld_frame_buffer.cc
   ld/ld_segment_layers.cc
-  famc_trace.cc)
+  famc_trace.cc
+  block_trace.cc)
 famc_generate_syntax(famc_codec TABLE ${PROJECT_SOURCE_DIR}/syntax/famc.xml NAME famc_syntax)
 target_include_directories(famc_codec PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_link_libraries(famc_codec PUBLIC fmt::fmt)

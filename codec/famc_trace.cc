@@ -41,16 +41,30 @@ class CollectingTrace : public syntax_rt::TraceSink {
 
 }  // namespace
 
-TraceResult trace_stream(const uint8_t* data, size_t size, const StaticMesh* mesh) {
+TraceResult trace_stream(const uint8_t* data, size_t size, const StaticMesh* mesh, TraceLevel level) {
   TraceResult result;
+  if (level > TraceLevel::kSyntax && !mesh) {
+    result.status = Status(StatusCode::kInvalidArgument,
+                           "tracing below the syntax level decodes the CABAC blocks, which needs the static mesh");
+    return result;
+  }
   CollectingTrace main, buffers;
+  BlockTracer symbols(buffers, level);
+  BlockTracer* block_tracer = level > TraceLevel::kSyntax ? &symbols : nullptr;
   std::vector<size_t> previous_sizes;
   std::vector<size_t> buffer_offsets;  // of this segment's LD frame buffers
+  std::map<std::string, size_t> payloads;  // of this segment's other payloads
   result.status = parse_stream(
       data, size,
       [&](AnimationSegment& seg, size_t, size_t) -> Status {
         const std::vector<size_t> offsets = std::move(buffer_offsets);
         buffer_offsets.clear();
+        const std::map<std::string, size_t> at = std::move(payloads);
+        payloads.clear();
+        if (block_tracer) {
+          FAMC_TRY(trace_segment_blocks(seg, *mesh, at, *block_tracer));
+          block_tracer->flush();
+        }
         if (seg.transformType < 2) return Status();
         if (!mesh) {
           result.unparsed_ld_buffers += seg.LD.frame.size();
@@ -64,13 +78,15 @@ TraceResult trace_stream(const uint8_t* data, size_t size, const StaticMesh* mes
         for (size_t j = 0; j < seg.LD.frame.size(); ++j) {
           auto c = parse_ld_frame_buffer(seg.LD.frame[j], offsets[j], *sizes, seg.LD.numberOfEncodedLayers,
                                          {seg.isCoordAnimated != 0, seg.isNormalAnimated != 0, seg.isColorAnimated != 0},
-                                         &buffers);
+                                         &buffers, block_tracer);
           if (!c.ok()) return c.status();
+          if (block_tracer) block_tracer->flush();
         }
         return Status();
       },
-      &main, [&](const syntax_rt::PayloadDesc& d, size_t at, size_t) {
-        if (d.name == std::string_view("buffer")) buffer_offsets.push_back(at);
+      &main, [&](const std::string& path, size_t at, size_t) {
+        if (path == "LD.frame.buffer") buffer_offsets.push_back(at);
+        else payloads[path] = at;
       });
   auto& all = main.entries();
   for (auto& e : buffers.entries()) all.push_back(std::move(e));

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <string>
 
+#include "codec/block_trace.h"
 #include "codec/mesh/static_mesh.h"
 #include "codec/status.h"
 
@@ -17,6 +18,8 @@ struct TraceResult {
   size_t unparsed_ld_buffers = 0;  // LD frame buffers left opaque (no static mesh)
 };
 
-TraceResult trace_stream(const uint8_t* data, size_t size, const StaticMesh* mesh);
+// Levels above kSyntax decode every CABAC block and need the static mesh.
+TraceResult trace_stream(const uint8_t* data, size_t size, const StaticMesh* mesh,
+                         TraceLevel level = TraceLevel::kSyntax);
 
 }  // namespace famc

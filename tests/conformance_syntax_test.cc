@@ -5,9 +5,13 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <sstream>
 
 #include "codec/famc_stream.h"
+#include "codec/famc_trace.h"
+#include "codec/mesh/mesh_io.h"
 #include "codec/trace_tsv.h"
+#include "tests/symbols_util.h"
 #include "tests/test_util.h"
 
 namespace famc {
@@ -53,6 +57,38 @@ TEST_P(ReferenceStream, TraceMatchesReferenceOutsideLdBuffers) {
   const auto ref = test::trace_columns(test::read_text(ref_path), true);
   ASSERT_FALSE(ref.empty());
   EXPECT_EQ(test::first_difference(ours, ref), "");
+}
+
+// The static mesh of a reference stream: NAME.static.wrl beside it, or the data folder's.
+StatusOr<StaticMesh> mesh_for(const std::string& stream) {
+  const std::string base = stream.substr(0, stream.size() - 5);
+  auto m = read_static_mesh(base + ".static.wrl");
+  if (m.ok()) return m;
+  const std::string dir = stream.substr(0, stream.find_last_of('/') + 1);
+  const std::string name = test::stem(stream);
+  return read_static_mesh(dir + name.substr(0, name.find('_')) + ".static.wrl");
+}
+
+TEST_P(ReferenceStream, FullTraceWithStaticMeshMatchesReference) {
+  auto mesh = mesh_for(GetParam());
+  ASSERT_TRUE(mesh.ok()) << mesh.status().message();
+  TraceResult t = trace_stream(bytes_.data(), bytes_.size(), &*mesh);
+  if (t.status.code() == StatusCode::kUnsupported) GTEST_SKIP() << t.status.message();
+  ASSERT_TRUE(t.status.ok()) << t.status.message();
+  const std::string ref_path = GetParam().substr(0, GetParam().size() - 5) + ".trace.tsv";
+  const auto ours = test::trace_columns(t.text, false);
+  const auto ref = test::trace_columns(test::read_text(ref_path), false);
+  EXPECT_EQ(test::first_difference(ours, ref), "");
+  // The structure marks too (the reference's spatial-layer lines give each layer's size).
+  auto marks = [](const std::string& text) {
+    std::vector<std::string> out;
+    std::istringstream in(text);
+    std::string line;
+    while (std::getline(in, line))
+      if (line.rfind("#   spatial layer", 0) == 0) out.push_back(line);
+    return out;
+  };
+  EXPECT_EQ(marks(t.text), marks(test::read_text(ref_path)));
 }
 
 TEST_P(ReferenceStream, RewriteIsByteIdentical) {
@@ -178,6 +214,80 @@ std::string case_name(const ::testing::TestParamInfo<std::string>& info) {
 
 GTEST_ALLOW_UNINSTANTIATED_PARAMETERIZED_TEST(ReferenceStream);
 INSTANTIATE_TEST_SUITE_P(Shared, ReferenceStream, ::testing::ValuesIn(test::reference_streams()), case_name);
+
+}  // namespace
+}  // namespace famc
+
+namespace famc {
+namespace {
+
+// The levels below the syntax: the syntax lines stay as they are, in order, and what the
+// blocks decode to agrees with the reference decoder's symbol dump.
+TEST(TraceLevels, SymbolAndValueLinesAgreeWithTheReferenceDump) {
+  if (test::shared_dir().empty()) GTEST_SKIP() << "../shared/conformance is not here";
+  for (const char* name : {"dance_t1_K4", "eagle_t1_np3", "dance_t2_L3_p2_auto"}) {
+    SCOPED_TRACE(name);
+    const std::string base = test::shared_dir() + "/conformance/streams/" + name;
+    const auto bytes = test::read_bytes(base + ".famc");
+    auto mesh = read_static_mesh(base + ".static.wrl");
+    ASSERT_TRUE(mesh.ok());
+    TraceResult plain = trace_stream(bytes.data(), bytes.size(), &*mesh);
+    TraceResult values = trace_stream(bytes.data(), bytes.size(), &*mesh, TraceLevel::kValues);
+    ASSERT_TRUE(values.status.ok()) << values.status.message();
+    // The syntax lines are a subsequence of the values trace, in the same order.
+    const auto syntax_lines = test::trace_columns(plain.text, false);
+    const auto all_lines = test::trace_columns(values.text, false);
+    size_t i = 0;
+    for (const std::string& l : all_lines)
+      if (i < syntax_lines.size() && l == syntax_lines[i]) ++i;
+    EXPECT_EQ(i, syntax_lines.size());
+    // Values lines against the dump.
+    const auto dump = test::read_symbols(base + ".symbols.tsv");
+    std::map<std::string, std::vector<int32_t>> arrays;
+    std::istringstream in(values.text);
+    std::string line;
+    while (std::getline(in, line)) {
+      std::istringstream ls(line);
+      std::string offset, element, value;
+      std::getline(ls, offset, '\t');
+      std::getline(ls, element, '\t');
+      std::getline(ls, value, '\t');
+      if (element != "partition.labels" && element != "normalPredictors.pred" && element != "LD.vertexLayer.ids")
+        continue;
+      std::istringstream vs(value);
+      int32_t x;
+      while (vs >> x) arrays[element].push_back(x);
+    }
+    const std::string n = name;
+    EXPECT_EQ(test::compare_symbols(dump, "seg[0].partition.labels", arrays["partition.labels"]), "");
+    if (n == "eagle_t1_np3") {
+      EXPECT_EQ(test::compare_symbols(dump, "seg[0].normalPredictors", arrays["normalPredictors.pred"]), "");
+    }
+    if (n == "dance_t2_L3_p2_auto") {
+      EXPECT_EQ(test::compare_symbols(dump, "seg[0].LD.vertexLayer", arrays["LD.vertexLayer.ids"]), "");
+    }
+  }
+}
+
+TEST(TraceLevels, BinLinesStartFromEachContextsInitialState) {
+  if (test::shared_dir().empty()) GTEST_SKIP() << "../shared/conformance is not here";
+  const std::string base = test::shared_dir() + "/conformance/streams/dance_t1_q10";
+  const auto bytes = test::read_bytes(base + ".famc");
+  auto mesh = read_static_mesh(base + ".static.wrl");
+  ASSERT_TRUE(mesh.ok());
+  TraceResult bins = trace_stream(bytes.data(), bytes.size(), &*mesh, TraceLevel::kBins);
+  ASSERT_TRUE(bins.status.ok()) << bins.status.message();
+  // The partition's run-length context starts from init value 61 (state 2, MPS 0); every
+  // residual context from 64 (state 0, MPS 1); each block ends with a terminate bin of 1.
+  // One run of 1502 vertices: its id in one bypass bin, then UEG2(1501) opens with a 1.
+  EXPECT_NE(bins.text.find("partition.bin\t0\tn=0 bypass range=510"), std::string::npos);
+  EXPECT_NE(bins.text.find("partition.bin\t1\tn=1 ctx=runLength state=2 mps=0 range=510"), std::string::npos);
+  EXPECT_NE(bins.text.find("coordResiduals.layer[0].bin\t1\tn=0 ctx=cbp state=0 mps=1 range=510"), std::string::npos);
+  size_t terminates = 0;
+  for (size_t at = 0; (at = bins.text.find("\t1\tn=", at)) != std::string::npos; ++at)
+    if (bins.text.compare(bins.text.find(' ', at) + 1, 9, "terminate") == 0) ++terminates;
+  EXPECT_EQ(terminates, 5u);  // global motion, partition, affine transforms, weights, coord layer
+}
 
 }  // namespace
 }  // namespace famc

@@ -18,8 +18,11 @@ enum class BinKind : uint8_t { kDecision, kBypass, kTerminate };
 class BinObserver {
  public:
   virtual ~BinObserver() = default;
+  // `bits`: bits the decoder had read before this bin.
   virtual void on_bin(BinKind kind, const Context* ctx, Context before, uint32_t range,
-                      uint32_t offset, int bin) = 0;
+                      uint32_t offset, size_t bits, int bin) = 0;
+  // Block decoders name their contexts, so that a bin trace can say which one a bin used.
+  virtual void name_context(const Context* /*ctx*/, const char* /*name*/, int /*index*/) {}
 };
 
 class Decoder {
@@ -31,6 +34,7 @@ class Decoder {
   int decision(Context& c) {
     const Context before = c;
     const uint32_t range0 = range_, offset0 = offset_;
+    const size_t bits0 = bits_;
     const uint32_t lps = kRangeTabLps[c.state][(range_ >> 6) & 3];
     range_ -= lps;
     int bin;
@@ -46,19 +50,20 @@ class Decoder {
       c.state = kTransIdxLps[c.state];
       renorm();
     }
-    if (observer_) observer_->on_bin(BinKind::kDecision, &c, before, range0, offset0, bin);
+    if (observer_) observer_->on_bin(BinKind::kDecision, &c, before, range0, offset0, bits0, bin);
     return bin;
   }
 
   int bypass() {
     const uint32_t offset0 = offset_;
+    const size_t bits0 = bits_;
     offset_ = (offset_ << 1) | read_bits(1);
     int bin = 0;
     if (offset_ >= range_) {
       offset_ -= range_;
       bin = 1;
     }
-    if (observer_) observer_->on_bin(BinKind::kBypass, nullptr, Context{}, range_, offset0, bin);
+    if (observer_) observer_->on_bin(BinKind::kBypass, nullptr, Context{}, range_, offset0, bits0, bin);
     return bin;
   }
 
@@ -71,13 +76,14 @@ class Decoder {
 
   int terminate() {
     const uint32_t range0 = range_, offset0 = offset_;
+    const size_t bits0 = bits_;
     range_ -= 2;
     int bin = 1;
     if (offset_ < range_) {
       bin = 0;
       if (range_ < 256) renorm();
     }
-    if (observer_) observer_->on_bin(BinKind::kTerminate, nullptr, Context{}, range0, offset0, bin);
+    if (observer_) observer_->on_bin(BinKind::kTerminate, nullptr, Context{}, range0, offset0, bits0, bin);
     return bin;
   }
 
@@ -89,6 +95,10 @@ class Decoder {
   uint32_t range() const { return range_; }
   uint32_t offset() const { return offset_; }
   void set_observer(BinObserver* o) { observer_ = o; }
+  BinObserver* observer() const { return observer_; }
+  void name_context(const Context& c, const char* name, int index = -1) {
+    if (observer_) observer_->name_context(&c, name, index);
+  }
 
  private:
   void renorm() {

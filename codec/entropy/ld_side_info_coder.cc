@@ -13,11 +13,11 @@ constexpr uint32_t kMaxMode = 7;  // half-edge collapse onto ring[0..5], or the 
 }
 
 StatusOr<std::vector<int32_t>> decode_vertex_layers(const uint8_t* data, size_t size, int32_t layers,
-                                                    size_t vertices) {
+                                                    size_t vertices, BinObserver* observer) {
   if (layers < 2)
     return Status(StatusCode::kInvalidStream, "a transmitted decomposition needs at least 2 layers, not " +
                                                   std::to_string(layers));
-  auto p = decode_partition(data, size, layers, vertices);
+  auto p = decode_partition(data, size, layers, vertices, observer);
   if (!p.ok()) return p.status();
   return std::move(p->labels);
 }
@@ -34,13 +34,16 @@ std::vector<size_t> layer_sizes(const std::vector<int32_t>& vertex_layer, int32_
 }
 
 StatusOr<std::vector<std::vector<int32_t>>> decode_simplification_modes(
-    const uint8_t* data, size_t size, const std::vector<int32_t>& vertex_layer, int32_t layers) {
+    const uint8_t* data, size_t size, const std::vector<int32_t>& vertex_layer, int32_t layers,
+    BinObserver* observer) {
   std::vector<std::vector<int32_t>> modes(static_cast<size_t>(layers));
   const std::vector<size_t> sizes = layer_sizes(vertex_layer, layers);
   size_t at = 0;
   for (int32_t l = layers - 1; l >= 1; --l) {
     Decoder d(data + at, size - at);
+    d.set_observer(observer);
     Context ctx = Context::from_init(kInit61);
+    d.name_context(ctx, "mode");
     bool overflow = false;
     auto& list = modes[static_cast<size_t>(l)];
     for (size_t i = 0; i < sizes[static_cast<size_t>(l)]; ++i) {

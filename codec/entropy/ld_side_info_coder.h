@@ -10,13 +10,15 @@
 
 namespace famc::cabac {
 
+class BinObserver;
 StatusOr<std::vector<int32_t>> decode_vertex_layers(const uint8_t* data, size_t size, int32_t layers,
-                                                    size_t vertices);
+                                                    size_t vertices, BinObserver* observer = nullptr);
 std::vector<uint8_t> encode_vertex_layers(const std::vector<int32_t>& vertex_layer, int32_t layers);
 
 // modes[l] = the modes of layer l's vertices in increasing vertex index (modes[0] is empty).
 StatusOr<std::vector<std::vector<int32_t>>> decode_simplification_modes(
-    const uint8_t* data, size_t size, const std::vector<int32_t>& vertex_layer, int32_t layers);
+    const uint8_t* data, size_t size, const std::vector<int32_t>& vertex_layer, int32_t layers,
+    BinObserver* observer = nullptr);
 std::vector<uint8_t> encode_simplification_modes(const std::vector<std::vector<int32_t>>& modes);
 
 // Vertices of each layer, from a vertex-to-layer map.

@@ -8,10 +8,12 @@
 namespace famc::cabac {
 
 StatusOr<std::vector<int32_t>> decode_normal_predictors(const uint8_t* data, size_t size,
-                                                        size_t normals) {
+                                                        size_t normals, BinObserver* observer) {
   std::vector<int32_t> out(normals);
   Decoder d(data, size);
+  d.set_observer(observer);
   Context ctx = Context::from_init(kInit61);
+  d.name_context(ctx, "predictor");
   bool overflow = false;
   for (size_t n = 0; n < normals; ++n) {
     const uint32_t code = decode_ueg2(d, ctx, overflow);

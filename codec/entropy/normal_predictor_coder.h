@@ -9,8 +9,10 @@
 
 namespace famc::cabac {
 
+class BinObserver;
 StatusOr<std::vector<int32_t>> decode_normal_predictors(const uint8_t* data, size_t size,
-                                                        size_t normals);
+                                                        size_t normals,
+                                                        BinObserver* observer = nullptr);
 std::vector<uint8_t> encode_normal_predictors(const std::vector<int32_t>& predictors);
 
 }  // namespace famc::cabac

@@ -12,11 +12,13 @@ int id_bits(int32_t clusters) { return clusters > 1 ? binary_bits(static_cast<ui
 }  // namespace
 
 StatusOr<DecodedPartition> decode_partition(const uint8_t* data, size_t size, int32_t clusters,
-                                            size_t vertices) {
+                                            size_t vertices, BinObserver* observer) {
   DecodedPartition out;
   out.labels.reserve(vertices);
   Decoder d(data, size);
+  d.set_observer(observer);
   Context run_ctx = Context::from_init(kInit61);
+  d.name_context(run_ctx, "runLength");
   const int nbits = id_bits(clusters);
   bool overflow = false;
   while (out.labels.size() < vertices) {

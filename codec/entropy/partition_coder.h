@@ -20,8 +20,9 @@ struct DecodedPartition {
   std::vector<PartitionRun> runs;
 };
 
+class BinObserver;
 StatusOr<DecodedPartition> decode_partition(const uint8_t* data, size_t size, int32_t clusters,
-                                            size_t vertices);
+                                            size_t vertices, BinObserver* observer = nullptr);
 std::vector<uint8_t> encode_partition(const std::vector<int32_t>& labels, int32_t clusters);
 
 }  // namespace famc::cabac

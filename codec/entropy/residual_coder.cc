@@ -33,7 +33,8 @@ int cell_size(int len) { return (len + kCells - 1) / kCells; }
 
 }  // namespace
 
-StatusOr<ResidualBlock> decode_residual_block(const uint8_t* data, size_t size, int nbr, int len) {
+StatusOr<ResidualBlock> decode_residual_block(const uint8_t* data, size_t size, int nbr, int len,
+                                              BinObserver* observer) {
   if (nbr < 0 || len < 1)
     return Status(StatusCode::kInvalidStream, "residual block of " + std::to_string(nbr) + " vectors of length " +
                                                   std::to_string(len));
@@ -43,7 +44,19 @@ StatusOr<ResidualBlock> decode_residual_block(const uint8_t* data, size_t size, 
   const size_t n = static_cast<size_t>(nbr) * static_cast<size_t>(len) * 3;
   b.residual.assign(n, 0);
   Decoder d(data, size);
+  d.set_observer(observer);
   Contexts ctx;
+  if (observer) {
+    d.name_context(ctx.cbp, "cbp");
+    for (int i = 0; i < kCells; ++i) {
+      d.name_context(ctx.sig[i], "sig", i);
+      d.name_context(ctx.last[i], "last", i);
+    }
+    for (int i = 0; i < 2; ++i) d.name_context(ctx.unary[i], "unary", i);
+    d.name_context(ctx.skip, "skip");
+    d.name_context(ctx.pred, "pred");
+    d.name_context(ctx.dim, "dim");
+  }
   const int cell = cell_size(len);
 
   // 1. Significance map; positions kept in coding order v, c, k.

@@ -31,7 +31,9 @@ struct ResidualBlock {
   }
 };
 
-StatusOr<ResidualBlock> decode_residual_block(const uint8_t* data, size_t size, int nbr, int len);
+class BinObserver;
+StatusOr<ResidualBlock> decode_residual_block(const uint8_t* data, size_t size, int nbr, int len,
+                                              BinObserver* observer = nullptr);
 // Encodes `residual`, `gol_par`, `cut_off`, `pred`, `dim` (skip where pred and dim repeat).
 std::vector<uint8_t> encode_residual_block(const ResidualBlock& block);
 

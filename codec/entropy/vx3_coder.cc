@@ -25,7 +25,9 @@ StatusOr<size_t> Vx3Decoder::decode_sig_map_and_signs(const uint8_t* data, size_
   significant_.clear();
   pred_.clear();
   Decoder d(data, avail);
+  d.set_observer(observer_);
   Context ctx = Context::from_init(static_cast<int>(init));
+  d.name_context(ctx, "vx3");
   for (size_t i = 0; i < n; ++i) {
     if (d.decision(ctx)) {
       significant_.push_back(static_cast<uint32_t>(i));
@@ -44,7 +46,9 @@ StatusOr<size_t> Vx3Decoder::decode_abs_values(const uint8_t* data, size_t avail
   if (planes < 0 || planes > 31)
     return Status(StatusCode::kInvalidStream, std::to_string(planes) + " magnitude bit-planes");
   Decoder d(data, avail);
+  d.set_observer(observer_);
   Context ctx = Context::from_init(static_cast<int>(init));
+  d.name_context(ctx, "vx3");
   std::vector<uint32_t> mag(significant_.size(), 0);
   for (int64_t bp = planes - 1; bp >= 0 && !d.overrun(); --bp)
     for (size_t i = 0; i < mag.size(); ++i) {
@@ -68,7 +72,9 @@ StatusOr<size_t> Vx3Decoder::decode_pred_bits(const uint8_t* data, size_t avail,
                                                   " vertices after residuals of " +
                                                   std::to_string(r_.size() / 3));
   Decoder d(data, avail);
+  d.set_observer(observer_);
   Context ctx = Context::from_init(static_cast<int>(init));
+  d.name_context(ctx, "vx3");
   pred_.assign(static_cast<size_t>(vertices), 0);
   for (size_t i = 0; i < pred_.size(); ++i) {
     pred_[i] = static_cast<uint8_t>(d.decision(ctx));

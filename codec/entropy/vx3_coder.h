@@ -10,8 +10,12 @@
 
 namespace famc::cabac {
 
+class BinObserver;
+
 class Vx3Decoder {
  public:
+  void set_observer(BinObserver* o) { observer_ = o; }
+
   // Stream 1: a significance bin per value (vertex-major, then x y z) with one context
   // initialised from `init`, a bypass sign per significant value, terminate. Returns bytes.
   StatusOr<size_t> decode_sig_map_and_signs(const uint8_t* data, size_t avail, int64_t values,
@@ -30,6 +34,7 @@ class Vx3Decoder {
   std::vector<int32_t> r_;
   std::vector<uint32_t> significant_;  // indices into r_, in coding order
   std::vector<uint8_t> pred_;
+  BinObserver* observer_ = nullptr;
 };
 
 // What an encoder writes for one Vx3 block, and the context state each stream ends in

@@ -8,12 +8,15 @@
 namespace famc::cabac {
 
 StatusOr<DecodedWeights> decode_weights(const uint8_t* data, size_t size, int nbits,
-                                        const std::vector<int32_t>& labels, int32_t clusters) {
+                                        const std::vector<int32_t>& labels, int32_t clusters,
+                                        BinObserver* observer) {
   DecodedWeights out;
   Decoder d(data, size);
+  d.set_observer(observer);
   const size_t vertices = labels.size();
   out.filter.resize(vertices);
   Context ctx = Context::from_init(kInit61);
+  d.name_context(ctx, "weights");
   size_t explicit_entries = 0;
   for (size_t v = 0; v < vertices; ++v) out.filter[v] = static_cast<uint8_t>(d.decision(ctx));
 

@@ -15,8 +15,10 @@ struct DecodedWeights {
   std::vector<uint32_t> q;  // for each vertex with filter 1, one per entry of its cluster's list
 };
 
+class BinObserver;
 StatusOr<DecodedWeights> decode_weights(const uint8_t* data, size_t size, int nbits,
-                                        const std::vector<int32_t>& labels, int32_t clusters);
+                                        const std::vector<int32_t>& labels, int32_t clusters,
+                                        BinObserver* observer = nullptr);
 std::vector<uint8_t> encode_weights(const DecodedWeights& w, int nbits);
 
 }  // namespace famc::cabac

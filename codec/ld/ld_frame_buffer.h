@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "codec/block_trace.h"
 #include "codec/status.h"
 #include "codec/syntax/famc_syntax.h"
 #include "codec/syntax/visitors.h"
@@ -33,6 +34,7 @@ struct LDAnimated {
 StatusOr<LDFrameContent> parse_ld_frame_buffer(const syntax::LDFrame& frame, size_t buffer_offset,
                                                const std::vector<size_t>& layer_sizes,
                                                uint32_t encoded_layers, LDAnimated animated,
-                                               syntax_rt::TraceSink* trace);
+                                               syntax_rt::TraceSink* trace,
+                                               BlockTracer* symbols = nullptr);
 
 }  // namespace famc

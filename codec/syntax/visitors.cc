@@ -260,7 +260,8 @@ Status SyntaxReader::payload(const PayloadDesc& d, Bytes& bytes, int64_t size) {
   const uint8_t* p = br_.data() + br_.byte_pos();
   bytes.assign(p, p + size);
   br_.skip_bytes(static_cast<size_t>(size));
-  if (payload_observer_) payload_observer_(d, (base_bits_ + at) / 8, static_cast<size_t>(size));
+  if (payload_observer_)
+    payload_observer_(path_.join(d.name), (base_bits_ + at) / 8, static_cast<size_t>(size));
   return Status();
 }
 
@@ -273,7 +274,7 @@ Status SyntaxReader::unsized(const PayloadDesc& d, Bytes& bytes,
     return error(StatusCode::kUnsupported, d.name, at,
                  "this CABAC stream carries no length and no decoder was given to measure it");
   const size_t avail = bits_left() / 8;
-  auto n = measurer_(d, br_.data() + br_.byte_pos(), avail, args.begin(), args.size());
+  auto n = measurer_(path_.join(d.name), d, br_.data() + br_.byte_pos(), avail, args.begin(), args.size());
   if (!n.ok()) return error(n.status().code(), d.name, at, n.status().message());
   if (*n > avail)
     return error(StatusCode::kInvalidStream, d.name, at,

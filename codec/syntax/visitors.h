@@ -115,16 +115,20 @@ class SyntaxReader : public VisitorBase {
   static constexpr bool kReads = true;
   static constexpr bool kMayFixSizes = false;
   // Finds the length of a payload that carries none (a CABAC stream inside an LD buffer).
-  // `args` are the values the table lists in the element's `args`.
-  using Measurer = std::function<StatusOr<size_t>(const PayloadDesc&, const uint8_t* data,
-                                                  size_t avail, const int64_t* args, size_t nargs)>;
+  // `path`: the element ("LD.coord.sigMapAndSigns"); `args`: the values the table lists in
+  // the element's `args`.
+  using Measurer =
+      std::function<StatusOr<size_t>(const std::string& path, const PayloadDesc&, const uint8_t* data,
+                                     size_t avail, const int64_t* args, size_t nargs)>;
 
   // `base_byte`: where `data` starts in the stream, for the offsets of traces and errors.
   SyntaxReader(const uint8_t* data, size_t size, TraceSink* sink = nullptr, size_t base_byte = 0);
 
   void set_measurer(Measurer m) { measurer_ = std::move(m); }
-  // Told where every payload with a size element starts in the stream, and its length.
-  using PayloadObserver = std::function<void(const PayloadDesc&, size_t byte_offset, size_t size)>;
+  // Told where every payload with a size element starts in the stream, its element path
+  // ("partition.bytes") and its length.
+  using PayloadObserver =
+      std::function<void(const std::string& path, size_t byte_offset, size_t size)>;
   void set_payload_observer(PayloadObserver o) { payload_observer_ = std::move(o); }
   bool tracing() const { return sink_ != nullptr; }
   bool fixes_sizes() const { return false; }

@@ -19,10 +19,14 @@ namespace {
 const Command kCommands[] = {
     {"info", "STREAM", "Summarise a stream: segments, frames, transform, attributes, bytes per part.",
      "", cmd_info},
-    {"trace", "STREAM [--static-mesh M] [-o FILE]",
+    {"trace", "STREAM [--static-mesh M] [--level L] [-o FILE]",
      "Print the canonical syntax trace (offset, element, value, comment), as the reference decoder's trace.tsv.",
      "  --static-mesh M  the static mesh (.wrl .off .obj .ply .drc); default NAME.static.wrl beside\n"
      "                   NAME.famc. Needed for the elements inside LD frame buffers.\n"
+     "  --level L        syntax (default: exactly the reference trace's elements), symbols (also\n"
+     "                   what each CABAC block decodes to: runs, level parameters, counts),\n"
+     "                   values (also every decoded value), bins (also every bin, with its\n"
+     "                   context, state, MPS, range and offset). Needs the static mesh.\n"
      "  -o FILE          write the trace to FILE instead of standard output (nothing is written if\n"
      "                   parsing fails)\n",
      cmd_trace},

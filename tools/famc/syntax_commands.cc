@@ -142,13 +142,21 @@ StatusOr<std::optional<StaticMesh>> find_static_mesh(const Args& a, const std::s
 int cmd_trace(const Command& c, int argc, char** argv) {
   Args a;
   int rc = 0;
-  if (!parse_args(c, argc, argv, {"-o", "--static-mesh"}, a, rc)) return rc;
+  if (!parse_args(c, argc, argv, {"-o", "--static-mesh", "--level"}, a, rc)) return rc;
   if (a.positional.size() != 1) return usage_error(c, "expects one STREAM");
+  const std::string level_name = a.option("--level", "syntax");
+  TraceLevel level;
+  if (level_name == "syntax") level = TraceLevel::kSyntax;
+  else if (level_name == "symbols") level = TraceLevel::kSymbols;
+  else if (level_name == "values") level = TraceLevel::kValues;
+  else if (level_name == "bins") level = TraceLevel::kBins;
+  else return usage_error(c, "--level is syntax, symbols, values or bins, not '" + level_name + "'");
   auto bytes = read_file(a.positional[0]);
   if (!bytes.ok()) return report(bytes.status(), "trace");
-  auto mesh = find_static_mesh(a, a.positional[0], false);
+  auto mesh = find_static_mesh(a, a.positional[0], level > TraceLevel::kSyntax);
   if (!mesh.ok()) return report(mesh.status(), "trace");
-  TraceResult t = trace_stream(bytes->data(), bytes->size(), mesh->has_value() ? &**mesh : nullptr);
+  TraceResult t =
+      trace_stream(bytes->data(), bytes->size(), mesh->has_value() ? &**mesh : nullptr, level);
   if (t.unparsed_ld_buffers)
     std::fprintf(stderr,
                  "famc trace: %zu LD frame buffer(s) left unparsed: their contents need the static mesh "
