@@ -22,3 +22,11 @@ famc_test(mesh_io_test SOURCES mesh_io_test.cc test_util.cc)
 
 # Unit tests of descriptors, visitors and the generator.
 include(${CMAKE_CURRENT_SOURCE_DIR}/syntax_tests.cmake)
+
+# Benchmarks (Google Benchmark), built when the library is there; never run by ctest.
+find_package(benchmark QUIET)
+option(FAMC_BUILD_BENCH "Build the benchmarks in tests/bench" ${benchmark_FOUND})
+if(FAMC_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()
