@@ -6,6 +6,10 @@ add_library(famc_codec
   io/file_io.cc
   mesh/vrml_reader.cc mesh/mesh_io.cc
   syntax/visitors.cc
+  ld/connectivity.cc
+  ld/simplification.cc
+  ld/base_traversal.cc
+  ld/layered_decomposition.cc
   entropy/cabac_tables.cc
   entropy/partition_coder.cc
   entropy/weights_coder.cc

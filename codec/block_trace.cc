@@ -38,8 +38,9 @@ void BlockTracer::on_bin(cabac::BinKind kind, const cabac::Context* ctx, cabac::
   std::string comment;
   if (kind == cabac::BinKind::kDecision) {
     auto it = names_.find(ctx);
-    comment = fmt::format("n={} ctx={} state={} mps={} range={} offset={}", bins_,
-                          it == names_.end() ? "?" : it->second, before.state, before.mps, range, offset);
+    comment =
+        fmt::format("n={} ctx={} state={} mps={} range={} offset={}", bins_,
+                    it == names_.end() ? "?" : it->second, before.state, before.mps, range, offset);
   } else {
     comment = fmt::format("n={} {} range={} offset={}", bins_,
                           kind == cabac::BinKind::kBypass ? "bypass" : "terminate", range, offset);
@@ -65,13 +66,16 @@ struct Blocks {
   }
 };
 
-Status residual_layer(Blocks& b, const std::string& unit, size_t l, const syntax::ScalableResiduals& header,
-                      const syntax::CabacBlock& block, int len, int nbr) {
+Status residual_layer(Blocks& b, const std::string& unit, size_t l,
+                      const syntax::ScalableResiduals& header, const syntax::CabacBlock& block,
+                      int len, int nbr) {
   const std::string name = fmt::format("{}.layer[{}]", unit, l);
   if (!b.begin(name, name + ".bytes")) return Status();
   const int band = len / header.NMaxLayers;
-  const int width = static_cast<int>(l) == header.NMaxLayers - 1 ? len - band * static_cast<int>(l) : band;
-  auto r = cabac::decode_residual_block(block.bytes.data(), block.bytes.size(), nbr, width, b.t.observer());
+  const int width =
+      static_cast<int>(l) == header.NMaxLayers - 1 ? len - band * static_cast<int>(l) : band;
+  auto r = cabac::decode_residual_block(block.bytes.data(), block.bytes.size(), nbr, width,
+                                        b.t.observer());
   if (!r.ok()) return Status(r.status().code(), name + ": " + r.status().message());
   size_t significant = 0, negative = 0, predicted = 0;
   for (int32_t x : r->residual) {
@@ -87,13 +91,16 @@ Status residual_layer(Blocks& b, const std::string& unit, size_t l, const syntax
   b.t.symbol("predictedVectors", std::to_string(predicted));
   if (b.t.level() >= TraceLevel::kValues) {
     for (int v = 0; v < nbr; ++v) {
-      std::vector<int32_t> q(r->values.begin() + static_cast<ptrdiff_t>(r->index(v, 0, 0)),
-                             r->values.begin() + static_cast<ptrdiff_t>(r->index(v, 0, 0) + 3 * static_cast<size_t>(width)));
+      std::vector<int32_t> q(
+          r->values.begin() + static_cast<ptrdiff_t>(r->index(v, 0, 0)),
+          r->values.begin() +
+              static_cast<ptrdiff_t>(r->index(v, 0, 0) + 3 * static_cast<size_t>(width)));
       b.t.values(fmt::format("q[{}]", v), q);
       const size_t at = static_cast<size_t>(v) * 3;
       if (r->pred[at] || r->pred[at + 1] || r->pred[at + 2])
-        b.t.symbol(fmt::format("pred[{}]", v), fmt::format("{} {} {} {} {} {}", r->pred[at], r->dim[at], r->pred[at + 1],
-                                                            r->dim[at + 1], r->pred[at + 2], r->dim[at + 2]));
+        b.t.symbol(fmt::format("pred[{}]", v),
+                   fmt::format("{} {} {} {} {} {}", r->pred[at], r->dim[at], r->pred[at + 1],
+                               r->dim[at + 1], r->pred[at + 2], r->dim[at + 2]));
     }
   }
   return Status();
@@ -108,11 +115,12 @@ Status trace_segment_blocks(const AnimationSegment& seg, const StaticMesh& mesh,
   const size_t vertices = mesh.num_vertices();
   std::vector<int32_t> labels;
   if (seg.isCoordAnimated) {
-    FAMC_TRY(residual_layer(b, "globalMotion", 0, seg.globalMotion, seg.globalMotion.layer.at(0), len, 1));
+    FAMC_TRY(residual_layer(b, "globalMotion", 0, seg.globalMotion, seg.globalMotion.layer.at(0),
+                            len, 1));
     if (b.begin("partition", "partition.bytes")) {
       const auto& bytes = seg.partition.coded.bytes;
-      auto p = cabac::decode_partition(bytes.data(), bytes.size(), seg.partition.numberOfClusters, vertices,
-                                       tracer.observer());
+      auto p = cabac::decode_partition(bytes.data(), bytes.size(), seg.partition.numberOfClusters,
+                                       vertices, tracer.observer());
       if (!p.ok()) return Status(p.status().code(), "partition: " + p.status().message());
       labels = p->labels;
       tracer.symbol("runCount", std::to_string(p->runs.size()));
@@ -122,28 +130,34 @@ Status trace_segment_blocks(const AnimationSegment& seg, const StaticMesh& mesh,
       }
       tracer.values("labels", p->labels);
     }
-    FAMC_TRY(residual_layer(b, "affineTransforms", 0, seg.affineTransforms, seg.affineTransforms.layer.at(0), len,
+    FAMC_TRY(residual_layer(b, "affineTransforms", 0, seg.affineTransforms,
+                            seg.affineTransforms.layer.at(0), len,
                             4 * seg.partition.numberOfClusters));
     if (b.begin("weights", "weights.bytes") && !labels.empty()) {
       const auto& bytes = seg.weights.coded.bytes;
       auto w = cabac::decode_weights(bytes.data(), bytes.size(), seg.weights.nbits, labels,
                                      seg.partition.numberOfClusters, tracer.observer());
       if (!w.ok()) return Status(w.status().code(), "weights: " + w.status().message());
-      tracer.symbol("explicitVertices", std::to_string(std::count(w->filter.begin(), w->filter.end(), 1)));
+      tracer.symbol("explicitVertices",
+                    std::to_string(std::count(w->filter.begin(), w->filter.end(), 1)));
       for (size_t k = 0; k < w->adjacency.size(); ++k) {
         const auto& list = w->adjacency[k];
-        tracer.symbol(fmt::format("adjacency[{}].neighbourCount", k), std::to_string(list.size() - 1));
+        tracer.symbol(fmt::format("adjacency[{}].neighbourCount", k),
+                      std::to_string(list.size() - 1));
         for (size_t n = 1; n < list.size(); ++n)
-          tracer.symbol(fmt::format("adjacency[{}].neighbour[{}]", k, n - 1), std::to_string(list[n]));
+          tracer.symbol(fmt::format("adjacency[{}].neighbour[{}]", k, n - 1),
+                        std::to_string(list[n]));
       }
       tracer.symbol("quantisedWeights", std::to_string(w->q.size()));
       tracer.values("filter", w->filter);
       tracer.values("q", w->q);
     }
   }
-  if (seg.isNormalAnimated && seg.maskPred == 3 && b.begin("normalPredictors", "normalPredictors.bytes")) {
+  if (seg.isNormalAnimated && seg.maskPred == 3 &&
+      b.begin("normalPredictors", "normalPredictors.bytes")) {
     const auto& bytes = seg.normalPredictors.bytes;
-    auto p = cabac::decode_normal_predictors(bytes.data(), bytes.size(), mesh.num_normals(), tracer.observer());
+    auto p = cabac::decode_normal_predictors(bytes.data(), bytes.size(), mesh.num_normals(),
+                                             tracer.observer());
     if (!p.ok()) return Status(p.status().code(), "normalPredictors: " + p.status().message());
     size_t counts[3] = {0, 0, 0};
     for (int32_t x : *p) ++counts[x];
@@ -155,7 +169,8 @@ Status trace_segment_blocks(const AnimationSegment& seg, const StaticMesh& mesh,
   for (size_t l = 0; l < seg.residualLayer.size(); ++l) {
     const auto& layer = seg.residualLayer[l];
     if (seg.isCoordAnimated)
-      FAMC_TRY(residual_layer(b, "coordResiduals", l, seg.coordResiduals, layer.coord, len, static_cast<int>(vertices)));
+      FAMC_TRY(residual_layer(b, "coordResiduals", l, seg.coordResiduals, layer.coord, len,
+                              static_cast<int>(vertices)));
     if (seg.isNormalAnimated && static_cast<int>(l) < seg.normalResiduals.NLayers)
       FAMC_TRY(residual_layer(b, "normalResiduals", l, seg.normalResiduals, layer.normal, len,
                               static_cast<int>(mesh.num_normals())));
@@ -163,22 +178,28 @@ Status trace_segment_blocks(const AnimationSegment& seg, const StaticMesh& mesh,
       FAMC_TRY(residual_layer(b, "colorResiduals", l, seg.colorResiduals, layer.color, len,
                               static_cast<int>(mesh.num_colors())));
   }
-  if (seg.transformType >= 2 && seg.LD.newLayeredDecompositionNeeded && seg.LD.layeredDecompositionIsEncoded) {
+  if (seg.transformType >= 2 && seg.LD.newLayeredDecompositionNeeded &&
+      seg.LD.layeredDecompositionIsEncoded) {
     const int32_t layers = static_cast<int32_t>(seg.LD.numberOfDecomposedLayers);
     std::vector<int32_t> vl;
     if (b.begin("LD.vertexLayer", "LD.compressedPartitionBuffer")) {
       const auto& bytes = seg.LD.compressedPartitionBuffer;
-      auto r = cabac::decode_vertex_layers(bytes.data(), bytes.size(), layers, vertices, tracer.observer());
-      if (!r.ok()) return Status(r.status().code(), "LD.compressedPartitionBuffer: " + r.status().message());
+      auto r = cabac::decode_vertex_layers(bytes.data(), bytes.size(), layers, vertices,
+                                           tracer.observer());
+      if (!r.ok())
+        return Status(r.status().code(), "LD.compressedPartitionBuffer: " + r.status().message());
       vl = *r;
       const auto sizes = cabac::layer_sizes(vl, layers);
-      for (size_t i = 0; i < sizes.size(); ++i) tracer.symbol(fmt::format("layer[{}].vertices", i), std::to_string(sizes[i]));
+      for (size_t i = 0; i < sizes.size(); ++i)
+        tracer.symbol(fmt::format("layer[{}].vertices", i), std::to_string(sizes[i]));
       tracer.values("ids", vl);
     }
     if (!vl.empty() && b.begin("LD.simplificationMode", "LD.simplificationModeBuffer")) {
       const auto& bytes = seg.LD.simplificationModeBuffer;
-      auto m = cabac::decode_simplification_modes(bytes.data(), bytes.size(), vl, layers, tracer.observer());
-      if (!m.ok()) return Status(m.status().code(), "LD.simplificationModeBuffer: " + m.status().message());
+      auto m = cabac::decode_simplification_modes(bytes.data(), bytes.size(), vl, layers,
+                                                  tracer.observer());
+      if (!m.ok())
+        return Status(m.status().code(), "LD.simplificationModeBuffer: " + m.status().message());
       for (size_t l = m->size(); l-- > 1;) {
         tracer.symbol(fmt::format("layer[{}].count", l), std::to_string((*m)[l].size()));
         tracer.values(fmt::format("layer[{}].modes", l), (*m)[l]);

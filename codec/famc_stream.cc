@@ -41,8 +41,7 @@ Status parse_stream(const uint8_t* data, size_t size, const SegmentCallback& on_
     if (trace) trace->mark("---- animation segment " + std::to_string(index) + " ----");
     AnimationSegment seg;
     FAMC_TRY(syntax::visit(reader, seg, state.inheritedDecomposedLayers));
-    if (trace)
-      trace->element(reader.byte_pos(), "end_of_segment", "", "(bytes parsed so far)");
+    if (trace) trace->element(reader.byte_pos(), "end_of_segment", "", "(bytes parsed so far)");
     state.advance(seg);
     FAMC_TRY(on_segment(seg, index, offset));
     ++index;
@@ -116,10 +115,9 @@ StatusOr<SegmentSizes> measure_segment(const AnimationSegment& seg, const Stream
   if (s.transformType >= 2) {
     for (size_t j = 0; j < s.LD.frame.size(); ++j)
       z.ld_frames += bytes_of(s.LD.frame[j], static_cast<int64_t>(j));
-    const size_t ld = bytes_of(s.LD, int64_t{s.isCoordAnimated}, int64_t{s.isNormalAnimated},
-                               int64_t{s.isColorAnimated},
-                               static_cast<int64_t>(s.numberOfFrames) - 1,
-                               state.inheritedDecomposedLayers);
+    const size_t ld = bytes_of(
+        s.LD, int64_t{s.isCoordAnimated}, int64_t{s.isNormalAnimated}, int64_t{s.isColorAnimated},
+        static_cast<int64_t>(s.numberOfFrames) - 1, state.inheritedDecomposedLayers);
     z.ld_header = ld - z.ld_frames;
   }
   z.header = z.total - z.global_motion - z.partition - z.affine_transforms - z.weights -

@@ -54,8 +54,8 @@ Status finalize_sizes(AnimationSegment& seg, const StreamState& state);
 // Bytes a segment takes, and those of its parts, for summaries.
 struct SegmentSizes {
   size_t total = 0, header = 0, global_motion = 0, partition = 0, affine_transforms = 0,
-         weights = 0, normal_predictors = 0, residual_headers = 0, residual_layers = 0,
-         lift_ld = 0, ld_header = 0, ld_frames = 0;
+         weights = 0, normal_predictors = 0, residual_headers = 0, residual_layers = 0, lift_ld = 0,
+         ld_header = 0, ld_frames = 0;
 };
 StatusOr<SegmentSizes> measure_segment(const AnimationSegment& seg, const StreamState& state);
 

@@ -41,18 +41,20 @@ class CollectingTrace : public syntax_rt::TraceSink {
 
 }  // namespace
 
-TraceResult trace_stream(const uint8_t* data, size_t size, const StaticMesh* mesh, TraceLevel level) {
+TraceResult trace_stream(const uint8_t* data, size_t size, const StaticMesh* mesh,
+                         TraceLevel level) {
   TraceResult result;
   if (level > TraceLevel::kSyntax && !mesh) {
-    result.status = Status(StatusCode::kInvalidArgument,
-                           "tracing below the syntax level decodes the CABAC blocks, which needs the static mesh");
+    result.status = Status(
+        StatusCode::kInvalidArgument,
+        "tracing below the syntax level decodes the CABAC blocks, which needs the static mesh");
     return result;
   }
   CollectingTrace main, buffers;
   BlockTracer symbols(buffers, level);
   BlockTracer* block_tracer = level > TraceLevel::kSyntax ? &symbols : nullptr;
-  std::vector<size_t> previous_sizes;
-  std::vector<size_t> buffer_offsets;  // of this segment's LD frame buffers
+  SharedDecomposition previous;
+  std::vector<size_t> buffer_offsets;      // of this segment's LD frame buffers
   std::map<std::string, size_t> payloads;  // of this segment's other payloads
   result.status = parse_stream(
       data, size,
@@ -70,28 +72,35 @@ TraceResult trace_stream(const uint8_t* data, size_t size, const StaticMesh* mes
           result.unparsed_ld_buffers += seg.LD.frame.size();
           return Status();
         }
-        auto sizes = ld_layer_sizes(seg.LD, *mesh, previous_sizes);
-        if (!sizes.ok()) return sizes.status();
-        previous_sizes = *sizes;
+        auto decomposition = ld_segment_decomposition(seg.LD, *mesh, previous);
+        if (!decomposition.ok()) return decomposition.status();
+        previous = *decomposition;
+        const std::vector<size_t> sizes = ld_layer_sizes(**decomposition);
         if (offsets.size() != seg.LD.frame.size())
           return Status(StatusCode::kInvalidStream, "internal: LD frame buffers not located");
         for (size_t j = 0; j < seg.LD.frame.size(); ++j) {
-          auto c = parse_ld_frame_buffer(seg.LD.frame[j], offsets[j], *sizes, seg.LD.numberOfEncodedLayers,
-                                         {seg.isCoordAnimated != 0, seg.isNormalAnimated != 0, seg.isColorAnimated != 0},
-                                         &buffers, block_tracer);
+          auto c = parse_ld_frame_buffer(
+              seg.LD.frame[j], offsets[j], sizes, seg.LD.numberOfEncodedLayers,
+              {seg.isCoordAnimated != 0, seg.isNormalAnimated != 0, seg.isColorAnimated != 0},
+              &buffers, block_tracer);
           if (!c.ok()) return c.status();
           if (block_tracer) block_tracer->flush();
         }
         return Status();
       },
-      &main, [&](const std::string& path, size_t at, size_t) {
-        if (path == "LD.frame.buffer") buffer_offsets.push_back(at);
-        else payloads[path] = at;
+      &main,
+      [&](const std::string& path, size_t at, size_t) {
+        if (path == "LD.frame.buffer")
+          buffer_offsets.push_back(at);
+        else
+          payloads[path] = at;
       });
   auto& all = main.entries();
   for (auto& e : buffers.entries()) all.push_back(std::move(e));
   std::stable_sort(all.begin(), all.end(),
-                   [](const CollectingTrace::Entry& a, const CollectingTrace::Entry& b) { return a.offset < b.offset; });
+                   [](const CollectingTrace::Entry& a, const CollectingTrace::Entry& b) {
+                     return a.offset < b.offset;
+                   });
   for (const auto& e : all) result.text += e.text;
   return result;
 }

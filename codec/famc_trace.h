@@ -13,8 +13,8 @@
 namespace famc {
 
 struct TraceResult {
-  std::string text;             // the trace, up to the error when there is one
-  Status status;                // the first error
+  std::string text;                // the trace, up to the error when there is one
+  Status status;                   // the first error
   size_t unparsed_ld_buffers = 0;  // LD frame buffers left opaque (no static mesh)
 };
 

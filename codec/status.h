@@ -45,7 +45,7 @@ class [[nodiscard]] Status {
 template <class T>
 class [[nodiscard]] StatusOr {
  public:
-  StatusOr(T value) : value_(std::move(value)) {}  // NOLINT: implicit by design
+  StatusOr(T value) : value_(std::move(value)) {}          // NOLINT: implicit by design
   StatusOr(Status status) : status_(std::move(status)) {}  // NOLINT
 
   bool ok() const { return status_.ok(); }
@@ -68,15 +68,14 @@ class [[nodiscard]] StatusOr {
 #define FAMC_CONCAT(a, b) FAMC_CONCAT_INNER(a, b)
 
 // Returns the Status of `expr` from the enclosing function when it is an error.
-#define FAMC_TRY(expr)                             \
-  do {                                             \
-    ::famc::Status famc_try_status_ = (expr);      \
+#define FAMC_TRY(expr)                                   \
+  do {                                                   \
+    ::famc::Status famc_try_status_ = (expr);            \
     if (!famc_try_status_.ok()) return famc_try_status_; \
   } while (0)
 
 // `FAMC_ASSIGN_OR_RETURN(auto x, f())`: unwraps a StatusOr or returns its error.
-#define FAMC_ASSIGN_OR_RETURN(decl, expr)                              \
-  auto FAMC_CONCAT(famc_sor_, __LINE__) = (expr);                      \
-  if (!FAMC_CONCAT(famc_sor_, __LINE__).ok())                          \
-    return FAMC_CONCAT(famc_sor_, __LINE__).status();                  \
+#define FAMC_ASSIGN_OR_RETURN(decl, expr)                                                       \
+  auto FAMC_CONCAT(famc_sor_, __LINE__) = (expr);                                               \
+  if (!FAMC_CONCAT(famc_sor_, __LINE__).ok()) return FAMC_CONCAT(famc_sor_, __LINE__).status(); \
   decl = std::move(FAMC_CONCAT(famc_sor_, __LINE__)).value()

@@ -19,6 +19,7 @@ famc_test(cabac_engine_test SOURCES cabac_engine_test.cc)
 famc_test(entropy_roundtrip_test SOURCES entropy_roundtrip_test.cc)
 famc_test(conformance_syntax_test SOURCES conformance_syntax_test.cc test_util.cc symbols_util.cc)
 famc_test(mesh_io_test SOURCES mesh_io_test.cc test_util.cc)
+famc_test(ld_decomposition_test SOURCES ld_decomposition_test.cc test_util.cc symbols_util.cc)
 
 # Unit tests of descriptors, visitors and the generator.
 include(${CMAKE_CURRENT_SOURCE_DIR}/syntax_tests.cmake)

@@ -119,9 +119,12 @@ TEST_P(CabacRoundTrip, WholeStateAgreesAfterEveryBin) {
   std::vector<uint32_t> ranges;
   ranges.reserve(ops.size());
   for (const Op& op : ops) {
-    if (op.kind == Op::kDecision) e.decision(enc_ctx[static_cast<size_t>(op.ctx)], op.bin);
-    else if (op.kind == Op::kBypass) e.bypass(op.bin);
-    else e.terminate(0);
+    if (op.kind == Op::kDecision)
+      e.decision(enc_ctx[static_cast<size_t>(op.ctx)], op.bin);
+    else if (op.kind == Op::kBypass)
+      e.bypass(op.bin);
+    else
+      e.terminate(0);
     ranges.push_back(e.range());
   }
   e.terminate(1);
@@ -136,7 +139,8 @@ TEST_P(CabacRoundTrip, WholeStateAgreesAfterEveryBin) {
     if (op.kind == Op::kDecision) {
       bin = d.decision(dec_ctx[static_cast<size_t>(op.ctx)]);
       shadow.decision(replay[static_cast<size_t>(op.ctx)], op.bin);
-      ASSERT_EQ(dec_ctx[static_cast<size_t>(op.ctx)], replay[static_cast<size_t>(op.ctx)]) << "bin " << i;
+      ASSERT_EQ(dec_ctx[static_cast<size_t>(op.ctx)], replay[static_cast<size_t>(op.ctx)])
+          << "bin " << i;
     } else if (op.kind == Op::kBypass) {
       bin = d.bypass();
     } else {

@@ -29,7 +29,8 @@ std::vector<size_t> segment_ends(const std::vector<uint8_t>& bytes) {
 }
 
 Status parse_all(const std::vector<uint8_t>& bytes, size_t size) {
-  return parse_stream(bytes.data(), size, [](AnimationSegment&, size_t, size_t) { return Status(); });
+  return parse_stream(bytes.data(), size,
+                      [](AnimationSegment&, size_t, size_t) { return Status(); });
 }
 
 void put_u32(std::vector<uint8_t>& b, size_t at, uint32_t v) {
@@ -49,8 +50,9 @@ class ReferenceStream : public ::testing::TestWithParam<std::string> {
 
 TEST_P(ReferenceStream, TraceMatchesReferenceOutsideLdBuffers) {
   TsvTrace trace;
-  Status st = parse_stream(bytes_.data(), bytes_.size(),
-                           [](AnimationSegment&, size_t, size_t) { return Status(); }, &trace);
+  Status st = parse_stream(
+      bytes_.data(), bytes_.size(), [](AnimationSegment&, size_t, size_t) { return Status(); },
+      &trace);
   ASSERT_TRUE(st.ok()) << st.message();
   const std::string ref_path = GetParam().substr(0, GetParam().size() - 5) + ".trace.tsv";
   const auto ours = test::trace_columns(trace.text(), false);
@@ -140,12 +142,14 @@ TEST_P(ReferenceStream, BrokenStartCodeIsRejected) {
   b[1] ^= 0x40;
   Status st = parse_all(b, b.size());
   ASSERT_FALSE(st.ok());
-  EXPECT_NE(st.message().find("startCode at byte 0: 0x000041F0 is not 0x000001F0"), std::string::npos)
+  EXPECT_NE(st.message().find("startCode at byte 0: 0x000041F0 is not 0x000001F0"),
+            std::string::npos)
       << st.message();
 }
 
 TEST_P(ReferenceStream, WrongSegmentSizeIsRejected) {
-  const uint32_t size = bytes_[4] | bytes_[5] << 8 | bytes_[6] << 16 | static_cast<uint32_t>(bytes_[7]) << 24;
+  const uint32_t size =
+      bytes_[4] | bytes_[5] << 8 | bytes_[6] << 16 | static_cast<uint32_t>(bytes_[7]) << 24;
   for (int64_t delta : {-1, 1, 1000}) {
     auto b = bytes_;
     put_u32(b, 4, static_cast<uint32_t>(size + delta));
@@ -166,8 +170,10 @@ TEST_P(ReferenceStream, WrongCabacSizeIsRejected) {
   ASSERT_TRUE(stream.ok());
   const AnimationSegment& seg = stream->segments[0];
   ASSERT_TRUE(seg.isCoordAnimated);
-  const size_t at = 15 + 4 * (seg.numberOfFrames - 1) + 1 + 24 + 2;  // header, nbits, max, min, layers
-  ASSERT_EQ(static_cast<int32_t>(bytes_[at] | bytes_[at + 1] << 8), seg.globalMotion.layer[0].cabac_size);
+  const size_t at =
+      15 + 4 * (seg.numberOfFrames - 1) + 1 + 24 + 2;  // header, nbits, max, min, layers
+  ASSERT_EQ(static_cast<int32_t>(bytes_[at] | bytes_[at + 1] << 8),
+            seg.globalMotion.layer[0].cabac_size);
   const std::string where = "globalMotion.layer[0].cabac_size at byte " + std::to_string(at);
   {
     auto b = bytes_;
@@ -195,12 +201,14 @@ TEST_P(ReferenceStream, WrongCabacSizeIsRejected) {
 
 TEST_P(ReferenceStream, TrailingBytesAreRejected) {
   for (const std::vector<uint8_t>& tail :
-       {std::vector<uint8_t>{0}, std::vector<uint8_t>{0xF0, 0x01, 0x00}, std::vector<uint8_t>{1, 2, 3, 4, 5}}) {
+       {std::vector<uint8_t>{0}, std::vector<uint8_t>{0xF0, 0x01, 0x00},
+        std::vector<uint8_t>{1, 2, 3, 4, 5}}) {
     auto b = bytes_;
     b.insert(b.end(), tail.begin(), tail.end());
     Status st = parse_all(b, b.size());
     ASSERT_FALSE(st.ok());
-    EXPECT_NE(st.message().find("startCode at byte " + std::to_string(bytes_.size())), std::string::npos)
+    EXPECT_NE(st.message().find("startCode at byte " + std::to_string(bytes_.size())),
+              std::string::npos)
         << st.message();
   }
 }
@@ -213,7 +221,8 @@ std::string case_name(const ::testing::TestParamInfo<std::string>& info) {
 }
 
 GTEST_ALLOW_UNINSTANTIATED_PARAMETERIZED_TEST(ReferenceStream);
-INSTANTIATE_TEST_SUITE_P(Shared, ReferenceStream, ::testing::ValuesIn(test::reference_streams()), case_name);
+INSTANTIATE_TEST_SUITE_P(Shared, ReferenceStream, ::testing::ValuesIn(test::reference_streams()),
+                         case_name);
 
 }  // namespace
 }  // namespace famc
@@ -252,19 +261,24 @@ TEST(TraceLevels, SymbolAndValueLinesAgreeWithTheReferenceDump) {
       std::getline(ls, offset, '\t');
       std::getline(ls, element, '\t');
       std::getline(ls, value, '\t');
-      if (element != "partition.labels" && element != "normalPredictors.pred" && element != "LD.vertexLayer.ids")
+      if (element != "partition.labels" && element != "normalPredictors.pred" &&
+          element != "LD.vertexLayer.ids")
         continue;
       std::istringstream vs(value);
       int32_t x;
       while (vs >> x) arrays[element].push_back(x);
     }
     const std::string n = name;
-    EXPECT_EQ(test::compare_symbols(dump, "seg[0].partition.labels", arrays["partition.labels"]), "");
+    EXPECT_EQ(test::compare_symbols(dump, "seg[0].partition.labels", arrays["partition.labels"]),
+              "");
     if (n == "eagle_t1_np3") {
-      EXPECT_EQ(test::compare_symbols(dump, "seg[0].normalPredictors", arrays["normalPredictors.pred"]), "");
+      EXPECT_EQ(
+          test::compare_symbols(dump, "seg[0].normalPredictors", arrays["normalPredictors.pred"]),
+          "");
     }
     if (n == "dance_t2_L3_p2_auto") {
-      EXPECT_EQ(test::compare_symbols(dump, "seg[0].LD.vertexLayer", arrays["LD.vertexLayer.ids"]), "");
+      EXPECT_EQ(test::compare_symbols(dump, "seg[0].LD.vertexLayer", arrays["LD.vertexLayer.ids"]),
+                "");
     }
   }
 }
@@ -281,8 +295,10 @@ TEST(TraceLevels, BinLinesStartFromEachContextsInitialState) {
   // residual context from 64 (state 0, MPS 1); each block ends with a terminate bin of 1.
   // One run of 1502 vertices: its id in one bypass bin, then UEG2(1501) opens with a 1.
   EXPECT_NE(bins.text.find("partition.bin\t0\tn=0 bypass range=510"), std::string::npos);
-  EXPECT_NE(bins.text.find("partition.bin\t1\tn=1 ctx=runLength state=2 mps=0 range=510"), std::string::npos);
-  EXPECT_NE(bins.text.find("coordResiduals.layer[0].bin\t1\tn=0 ctx=cbp state=0 mps=1 range=510"), std::string::npos);
+  EXPECT_NE(bins.text.find("partition.bin\t1\tn=1 ctx=runLength state=2 mps=0 range=510"),
+            std::string::npos);
+  EXPECT_NE(bins.text.find("coordResiduals.layer[0].bin\t1\tn=0 ctx=cbp state=0 mps=1 range=510"),
+            std::string::npos);
   size_t terminates = 0;
   for (size_t at = 0; (at = bins.text.find("\t1\tn=", at)) != std::string::npos; ++at)
     if (bins.text.compare(bins.text.find(' ', at) + 1, 9, "terminate") == 0) ++terminates;

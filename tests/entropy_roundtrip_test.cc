@@ -71,9 +71,12 @@ TEST_P(Seeded, ExpGolombAndFixedLength) {
   size_t iu = 0, ie = 0, ifx = 0;
   bool overflow = false;
   for (size_t i = 0; i < ks.size(); ++i) {
-    if (widths[i] > 0) ASSERT_EQ(d.bypass_bits(widths[i]), fixed[ifx++]);
-    else if (ks[i] >= 0) ASSERT_EQ(decode_eg_bypass(d, ks[i], overflow), egk[ie++]);
-    else ASSERT_EQ(decode_ueg2(d, dc, overflow), ueg[iu++]);
+    if (widths[i] > 0)
+      ASSERT_EQ(d.bypass_bits(widths[i]), fixed[ifx++]);
+    else if (ks[i] >= 0)
+      ASSERT_EQ(decode_eg_bypass(d, ks[i], overflow), egk[ie++]);
+    else
+      ASSERT_EQ(decode_ueg2(d, dc, overflow), ueg[iu++]);
   }
   EXPECT_FALSE(overflow);
   EXPECT_EQ(dc, c);
@@ -85,7 +88,8 @@ TEST_P(Seeded, ResidualBlock) {
   for (int round = 0; round < 6; ++round) {
     ResidualBlock b;
     b.nbr = 1 + static_cast<int>(below(60));
-    b.len = 1 + static_cast<int>(below(round % 2 ? 200 : 20));  // > 64 uses cells of several coefficients
+    b.len = 1 + static_cast<int>(
+                    below(round % 2 ? 200 : 20));  // > 64 uses cells of several coefficients
     const size_t n = static_cast<size_t>(b.nbr) * static_cast<size_t>(b.len) * 3;
     b.residual.assign(n, 0);
     const uint32_t density = 1 + below(100);
@@ -105,7 +109,8 @@ TEST_P(Seeded, ResidualBlock) {
         if (below(3) == 0) {  // repeat the previous vector's choice (coded as skip)
           b.pred[at] = b.pred[at - 3];
           b.dim[at] = b.pred[at] ? b.dim[at - 3] : 0;
-          if (b.pred[at] && b.dim[at] != prev[c]) {  // a skip does not move prevDim: only code it if reachable
+          if (b.pred[at] &&
+              b.dim[at] != prev[c]) {  // a skip does not move prevDim: only code it if reachable
             b.pred[at] = 0;
             b.dim[at] = 0;
           }
@@ -160,7 +165,8 @@ TEST_P(Seeded, PartitionWeightsAndNormalPredictors) {
   for (int32_t c = 0; c < k; ++c) {
     w.adjacency[static_cast<size_t>(c)].push_back(c);
     for (uint32_t n = below(static_cast<uint32_t>(std::min(k - 1, 5)) + 1); n--;)
-      w.adjacency[static_cast<size_t>(c)].push_back(static_cast<int32_t>(below(static_cast<uint32_t>(k))));
+      w.adjacency[static_cast<size_t>(c)].push_back(
+          static_cast<int32_t>(below(static_cast<uint32_t>(k))));
   }
   for (size_t i = 0; i < v; ++i)
     if (w.filter[i])
@@ -210,7 +216,8 @@ TEST_P(Seeded, Vx3BlocksBackToBack) {
     const Vx3Streams s = encode_vx3(b.r, b.sig, b.abs, b.has_pred ? &b.pred : nullptr, b.bits);
     EXPECT_EQ(s.pred_bits.empty(), !b.has_pred);
     b.planes = s.number_of_abs_values_bit_planes;
-    for (const auto* part : {&s.sig_map_and_signs, &s.abs_values, &s.pred_bits}) buffer.insert(buffer.end(), part->begin(), part->end());
+    for (const auto* part : {&s.sig_map_and_signs, &s.abs_values, &s.pred_bits})
+      buffer.insert(buffer.end(), part->begin(), part->end());
   }
   size_t at = 0;
   for (const Block& b : blocks) {

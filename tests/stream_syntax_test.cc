@@ -13,8 +13,9 @@ namespace {
 
 std::string trace_of(const std::vector<uint8_t>& bytes, Status* status = nullptr) {
   TsvTrace trace;
-  Status st = parse_stream(bytes.data(), bytes.size(),
-                           [](AnimationSegment&, size_t, size_t) { return Status(); }, &trace);
+  Status st = parse_stream(
+      bytes.data(), bytes.size(), [](AnimationSegment&, size_t, size_t) { return Status(); },
+      &trace);
   if (status) *status = st;
   EXPECT_TRUE(status || st.ok()) << st.message();
   return trace.text();
@@ -30,7 +31,8 @@ TEST(DemoStream, MatchesGoldenStreamAndTrace) {
   const std::string dir = std::string(FAMC_SOURCE_DIR) + "/streams/syntax/";
   const auto golden = test::read_bytes(dir + "demo.famc");
   ASSERT_FALSE(golden.empty()) << "regenerate with: famc demo -o streams/syntax";
-  EXPECT_TRUE(demo_bytes() == golden) << "the writer's output changed; if intended, regenerate with: famc demo -o streams/syntax";
+  EXPECT_TRUE(demo_bytes() == golden)
+      << "the writer's output changed; if intended, regenerate with: famc demo -o streams/syntax";
   EXPECT_EQ(trace_of(golden), test::read_text(dir + "demo.trace.tsv"));
 }
 
@@ -46,7 +48,8 @@ TEST(DemoStream, WriteTraceEqualsReadBackTrace) {
   const Stream made = make_demo_stream();
   ASSERT_EQ(stream->segments.size(), made.segments.size());
   EXPECT_EQ(stream->segments[0].coordResiduals.NLayers, 2);
-  EXPECT_EQ(stream->segments[0].residualLayer[1].normal.bytes, made.segments[0].residualLayer[1].normal.bytes);
+  EXPECT_EQ(stream->segments[0].residualLayer[1].normal.bytes,
+            made.segments[0].residualLayer[1].normal.bytes);
   EXPECT_EQ(stream->segments[1].LD.frame[2].refFrameNumberOffsetDec1, 1);
 }
 
@@ -56,7 +59,8 @@ TEST(DemoStream, PrefixOfWholeSegmentsIsValidAndEverythingElseIsTruncated) {
   ASSERT_TRUE(stream.ok());
   const size_t first = stream->segments[0].animationSegmentSize;
   for (size_t n = 0; n < bytes.size(); ++n) {
-    Status st = parse_stream(bytes.data(), n, [](AnimationSegment&, size_t, size_t) { return Status(); });
+    Status st =
+        parse_stream(bytes.data(), n, [](AnimationSegment&, size_t, size_t) { return Status(); });
     if (n == first) {
       EXPECT_TRUE(st.ok()) << st.message();
     } else {
@@ -135,9 +139,11 @@ TEST(StreamReader, ReuseOfADecompositionNeedsAnEarlierOne) {
   std::vector<uint8_t> bytes;
   ASSERT_TRUE(write_segment(ld, with_previous, bytes).ok());
   // Alone in a stream, nothing precedes it.
-  Status st = parse_stream(bytes.data(), bytes.size(), [](AnimationSegment&, size_t, size_t) { return Status(); });
+  Status st = parse_stream(bytes.data(), bytes.size(),
+                           [](AnimationSegment&, size_t, size_t) { return Status(); });
   EXPECT_NE(st.message().find("LD.mask at byte"), std::string::npos) << st.message();
-  EXPECT_NE(st.message().find("no earlier LD segment defined one"), std::string::npos) << st.message();
+  EXPECT_NE(st.message().find("no earlier LD segment defined one"), std::string::npos)
+      << st.message();
   // After an LD segment, it parses and inherits numberOfDecomposedLayers.
   std::vector<uint8_t> two;
   StreamState state;
@@ -165,7 +171,8 @@ TEST(StreamReader, LayerCountBeyondCoordinateLayersIsRejected) {
   ASSERT_TRUE(finalize_sizes(seg, state).ok());
   std::vector<uint8_t> out;
   Status st = write_segment(seg, state, out);
-  EXPECT_NE(st.message().find("normalResiduals.NLayers must not exceed coordResiduals.NLayers"), std::string::npos)
+  EXPECT_NE(st.message().find("normalResiduals.NLayers must not exceed coordResiduals.NLayers"),
+            std::string::npos)
       << st.message();
 }
 

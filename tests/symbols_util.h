@@ -47,7 +47,8 @@ std::string compare_symbols(const std::map<std::string, SymbolLine>& dump, const
         first += text[i];
       }
     }
-    return name + ": md5 differs; ours begin '" + first + "', the reference's '" + it->second.first + "'";
+    return name + ": md5 differs; ours begin '" + first + "', the reference's '" +
+           it->second.first + "'";
   }
   return "";
 }

@@ -66,6 +66,8 @@ inline void encode_ueg2(Encoder& e, Context& c, uint32_t v) {
 }
 
 // Number of bits of the binary representation of v (0 for 0), the reference's nBinaryBits.
-inline int binary_bits(uint32_t v) { return v ? 32 - __builtin_clz(v) : 0; }
+inline int binary_bits(uint32_t v) {
+  return v ? 32 - __builtin_clz(v) : 0;
+}
 
 }  // namespace famc::cabac

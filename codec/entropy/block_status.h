@@ -18,9 +18,9 @@ inline Status finish_block(Decoder& d, size_t size) {
     return Status(StatusCode::kInvalidStream,
                   "the CABAC stream does not end with a terminate bin of 1");
   if (d.bytes_consumed() != size)
-    return Status(StatusCode::kInvalidStream,
-                  "the CABAC stream ends after " + std::to_string(d.bytes_consumed()) + " of its " +
-                      std::to_string(size) + " bytes");
+    return Status(StatusCode::kInvalidStream, "the CABAC stream ends after " +
+                                                  std::to_string(d.bytes_consumed()) + " of its " +
+                                                  std::to_string(size) + " bytes");
   return Status();
 }
 

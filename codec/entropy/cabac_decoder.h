@@ -27,9 +27,7 @@ class BinObserver {
 
 class Decoder {
  public:
-  Decoder(const uint8_t* data, size_t size) : data_(data), size_(size) {
-    offset_ = read_bits(9);
-  }
+  Decoder(const uint8_t* data, size_t size) : data_(data), size_(size) { offset_ = read_bits(9); }
 
   int decision(Context& c) {
     const Context before = c;
@@ -63,7 +61,8 @@ class Decoder {
       offset_ -= range_;
       bin = 1;
     }
-    if (observer_) observer_->on_bin(BinKind::kBypass, nullptr, Context{}, range_, offset0, bits0, bin);
+    if (observer_)
+      observer_->on_bin(BinKind::kBypass, nullptr, Context{}, range_, offset0, bits0, bin);
     return bin;
   }
 
@@ -83,7 +82,8 @@ class Decoder {
       bin = 0;
       if (range_ < 256) renorm();
     }
-    if (observer_) observer_->on_bin(BinKind::kTerminate, nullptr, Context{}, range0, offset0, bits0, bin);
+    if (observer_)
+      observer_->on_bin(BinKind::kTerminate, nullptr, Context{}, range0, offset0, bits0, bin);
     return bin;
   }
 
@@ -134,7 +134,7 @@ class Decoder {
 
   const uint8_t* data_;
   size_t size_;
-  size_t pos_ = 0;     // next byte to move into the cache
+  size_t pos_ = 0;      // next byte to move into the cache
   uint64_t cache_ = 0;  // unread bits, top-aligned
   int cache_bits_ = 0;
   size_t bits_ = 0;

@@ -9,20 +9,24 @@
 namespace famc::cabac {
 
 namespace {
-constexpr uint32_t kMaxMode = 7;  // half-edge collapse onto ring[0..5], or the two valence-6 retriangulations
+constexpr uint32_t kMaxMode =
+    7;  // half-edge collapse onto ring[0..5], or the two valence-6 retriangulations
 }
 
-StatusOr<std::vector<int32_t>> decode_vertex_layers(const uint8_t* data, size_t size, int32_t layers,
-                                                    size_t vertices, BinObserver* observer) {
+StatusOr<std::vector<int32_t>> decode_vertex_layers(const uint8_t* data, size_t size,
+                                                    int32_t layers, size_t vertices,
+                                                    BinObserver* observer) {
   if (layers < 2)
-    return Status(StatusCode::kInvalidStream, "a transmitted decomposition needs at least 2 layers, not " +
-                                                  std::to_string(layers));
+    return Status(
+        StatusCode::kInvalidStream,
+        "a transmitted decomposition needs at least 2 layers, not " + std::to_string(layers));
   auto p = decode_partition(data, size, layers, vertices, observer);
   if (!p.ok()) return p.status();
   return std::move(p->labels);
 }
 
-std::vector<uint8_t> encode_vertex_layers(const std::vector<int32_t>& vertex_layer, int32_t layers) {
+std::vector<uint8_t> encode_vertex_layers(const std::vector<int32_t>& vertex_layer,
+                                          int32_t layers) {
   return encode_partition(vertex_layer, layers);
 }
 
@@ -49,19 +53,22 @@ StatusOr<std::vector<std::vector<int32_t>>> decode_simplification_modes(
     for (size_t i = 0; i < sizes[static_cast<size_t>(l)]; ++i) {
       const uint32_t m = decode_ueg2(d, ctx, overflow);
       if (overflow || d.overrun() || m > kMaxMode)
-        return Status(StatusCode::kInvalidStream, "layer " + std::to_string(l) + ", vertex " + std::to_string(i) +
-                                                      ": simplification mode " + std::to_string(m) +
+        return Status(StatusCode::kInvalidStream, "layer " + std::to_string(l) + ", vertex " +
+                                                      std::to_string(i) + ": simplification mode " +
+                                                      std::to_string(m) +
                                                       " is above 7 (or the stream ends)");
       list.push_back(static_cast<int32_t>(m));
     }
     auto used = finish_unsized(d, size - at);
     if (!used.ok())
-      return Status(StatusCode::kInvalidStream, "layer " + std::to_string(l) + ": " + used.status().message());
+      return Status(StatusCode::kInvalidStream,
+                    "layer " + std::to_string(l) + ": " + used.status().message());
     at += *used;
   }
   if (at != size)
-    return Status(StatusCode::kInvalidStream, "the simplification modes end after " + std::to_string(at) +
-                                                  " of the buffer's " + std::to_string(size) + " bytes");
+    return Status(StatusCode::kInvalidStream, "the simplification modes end after " +
+                                                  std::to_string(at) + " of the buffer's " +
+                                                  std::to_string(size) + " bytes");
   return modes;
 }
 

@@ -11,8 +11,9 @@
 namespace famc::cabac {
 
 class BinObserver;
-StatusOr<std::vector<int32_t>> decode_vertex_layers(const uint8_t* data, size_t size, int32_t layers,
-                                                    size_t vertices, BinObserver* observer = nullptr);
+StatusOr<std::vector<int32_t>> decode_vertex_layers(const uint8_t* data, size_t size,
+                                                    int32_t layers, size_t vertices,
+                                                    BinObserver* observer = nullptr);
 std::vector<uint8_t> encode_vertex_layers(const std::vector<int32_t>& vertex_layer, int32_t layers);
 
 // modes[l] = the modes of layer l's vertices in increasing vertex index (modes[0] is empty).

@@ -8,7 +8,9 @@
 namespace famc::cabac {
 
 namespace {
-int id_bits(int32_t clusters) { return clusters > 1 ? binary_bits(static_cast<uint32_t>(clusters - 1)) : 1; }
+int id_bits(int32_t clusters) {
+  return clusters > 1 ? binary_bits(static_cast<uint32_t>(clusters - 1)) : 1;
+}
 }  // namespace
 
 StatusOr<DecodedPartition> decode_partition(const uint8_t* data, size_t size, int32_t clusters,
@@ -28,13 +30,15 @@ StatusOr<DecodedPartition> decode_partition(const uint8_t* data, size_t size, in
       return Status(StatusCode::kInvalidStream, "run " + std::to_string(out.runs.size()) +
                                                     ": the CABAC stream ends inside the run");
     if (id >= clusters)
-      return Status(StatusCode::kInvalidStream,
-                    "run " + std::to_string(out.runs.size()) + ": cluster id " + std::to_string(id) +
-                        " is not below numberOfClusters " + std::to_string(clusters));
+      return Status(StatusCode::kInvalidStream, "run " + std::to_string(out.runs.size()) +
+                                                    ": cluster id " + std::to_string(id) +
+                                                    " is not below numberOfClusters " +
+                                                    std::to_string(clusters));
     if (length > vertices - out.labels.size())
-      return Status(StatusCode::kInvalidStream,
-                    "run " + std::to_string(out.runs.size()) + " of length " + std::to_string(length) +
-                        " goes past the " + std::to_string(vertices) + " vertices");
+      return Status(StatusCode::kInvalidStream, "run " + std::to_string(out.runs.size()) +
+                                                    " of length " + std::to_string(length) +
+                                                    " goes past the " + std::to_string(vertices) +
+                                                    " vertices");
     out.runs.push_back({id, length});
     out.labels.insert(out.labels.end(), length, id);
   }

@@ -10,9 +10,9 @@ namespace famc::cabac {
 
 namespace {
 
-constexpr int kCells = 64;         // significance and last contexts
-constexpr int kUnaryLength = 16;   // unary prefix bins of a level before the Exp-Golomb suffix
-constexpr int kDimQuantBits = 2;   // prediction dimensions are coded in steps of 4
+constexpr int kCells = 64;        // significance and last contexts
+constexpr int kUnaryLength = 16;  // unary prefix bins of a level before the Exp-Golomb suffix
+constexpr int kDimQuantBits = 2;  // prediction dimensions are coded in steps of 4
 
 struct Contexts {
   Context cbp = Context::from_init(64);
@@ -29,15 +29,17 @@ struct Contexts {
   }
 };
 
-int cell_size(int len) { return (len + kCells - 1) / kCells; }
+int cell_size(int len) {
+  return (len + kCells - 1) / kCells;
+}
 
 }  // namespace
 
 StatusOr<ResidualBlock> decode_residual_block(const uint8_t* data, size_t size, int nbr, int len,
                                               BinObserver* observer) {
   if (nbr < 0 || len < 1)
-    return Status(StatusCode::kInvalidStream, "residual block of " + std::to_string(nbr) + " vectors of length " +
-                                                  std::to_string(len));
+    return Status(StatusCode::kInvalidStream, "residual block of " + std::to_string(nbr) +
+                                                  " vectors of length " + std::to_string(len));
   ResidualBlock b;
   b.nbr = nbr;
   b.len = len;
@@ -123,21 +125,26 @@ StatusOr<ResidualBlock> decode_residual_block(const uint8_t* data, size_t size, 
       }
       const uint32_t pred = decode_ueg2(d, ctx.pred, overflow);
       if (overflow || pred > static_cast<uint32_t>(v))
-        return Status(StatusCode::kInvalidStream, "vector " + std::to_string(v) + ": prediction from " +
-                                                      std::to_string(pred) + " vectors back");
+        return Status(StatusCode::kInvalidStream, "vector " + std::to_string(v) +
+                                                      ": prediction from " + std::to_string(pred) +
+                                                      " vectors back");
       b.pred[at] = static_cast<int32_t>(pred);
       if (pred == 0) continue;
       const uint32_t q = decode_ueg2(d, ctx.dim, overflow);
       if (overflow || q > static_cast<uint32_t>((len + 4) >> kDimQuantBits))
-        return Status(StatusCode::kInvalidStream, "vector " + std::to_string(v) + ": prediction dimension step " +
+        return Status(StatusCode::kInvalidStream, "vector " + std::to_string(v) +
+                                                      ": prediction dimension step " +
                                                       std::to_string(q) + " is too large");
       const int dim_res = static_cast<int>(q) << kDimQuantBits;
       int dim = prev_dim[c];
       if (dim_res != 0) {
         bool negative;
-        if (prev_dim[c] + dim_res >= len + 4) negative = true;
-        else if (prev_dim[c] - dim_res >= 0) negative = d.bypass() != 0;
-        else negative = false;
+        if (prev_dim[c] + dim_res >= len + 4)
+          negative = true;
+        else if (prev_dim[c] - dim_res >= 0)
+          negative = d.bypass() != 0;
+        else
+          negative = false;
         dim = negative ? prev_dim[c] - dim_res : prev_dim[c] + dim_res;
       }
       b.dim[at] = dim;
@@ -195,9 +202,12 @@ std::vector<uint8_t> encode_residual_block(const ResidualBlock& b) {
   for (uint32_t at : significant) {
     const uint32_t level = static_cast<uint32_t>(std::abs(b.residual[at]));
     const uint32_t ones = std::min<uint32_t>(level - 1, kUnaryLength);
-    for (uint32_t i = 0; i < ones; ++i) e.decision(ctx.unary[std::min<int>(static_cast<int>(i), b.cut_off - 1)], 1);
-    if (ones < kUnaryLength) e.decision(ctx.unary[std::min<int>(static_cast<int>(ones), b.cut_off - 1)], 0);
-    else encode_eg_bypass(e, level - kUnaryLength - 1, b.gol_par);
+    for (uint32_t i = 0; i < ones; ++i)
+      e.decision(ctx.unary[std::min<int>(static_cast<int>(i), b.cut_off - 1)], 1);
+    if (ones < kUnaryLength)
+      e.decision(ctx.unary[std::min<int>(static_cast<int>(ones), b.cut_off - 1)], 0);
+    else
+      encode_eg_bypass(e, level - kUnaryLength - 1, b.gol_par);
   }
   for (uint32_t at : significant) e.bypass(b.residual[at] < 0);
   int prev_dim[3] = {1, 1, 1};

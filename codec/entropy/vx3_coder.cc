@@ -15,11 +15,12 @@ Status bad_init(int64_t init) {
 }
 }  // namespace
 
-StatusOr<size_t> Vx3Decoder::decode_sig_map_and_signs(const uint8_t* data, size_t avail, int64_t values,
-                                                      int64_t init) {
+StatusOr<size_t> Vx3Decoder::decode_sig_map_and_signs(const uint8_t* data, size_t avail,
+                                                      int64_t values, int64_t init) {
   if (init < 0 || init > 127) return bad_init(init);
   if (values < 0 || values > (int64_t{1} << 28))
-    return Status(StatusCode::kInvalidStream, std::to_string(values) + " values in a spatial layer");
+    return Status(StatusCode::kInvalidStream,
+                  std::to_string(values) + " values in a spatial layer");
   const size_t n = static_cast<size_t>(values) * 3;
   r_.assign(n, 0);
   significant_.clear();
@@ -110,7 +111,8 @@ Vx3Streams encode_vx3(const std::vector<int32_t>& residuals, int sig_init, int a
     Context ctx = Context::from_init(abs_init);
     for (int bp = out.number_of_abs_values_bit_planes - 1; bp >= 0; --bp)
       for (uint32_t i : significant)
-        e.decision(ctx, static_cast<int>(((static_cast<uint32_t>(std::abs(residuals[i])) - 1) >> bp) & 1));
+        e.decision(
+            ctx, static_cast<int>(((static_cast<uint32_t>(std::abs(residuals[i])) - 1) >> bp) & 1));
     e.terminate(1);
     out.abs_values = e.take();
     out.abs_final_init = ctx.init_value();

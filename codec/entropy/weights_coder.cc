@@ -30,17 +30,18 @@ StatusOr<DecodedWeights> decode_weights(const uint8_t* data, size_t size, int nb
       return Status(StatusCode::kInvalidStream, "cluster " + std::to_string(k) +
                                                     ": the CABAC stream ends inside the adjacency");
     if (neighbours >= static_cast<uint32_t>(clusters))
-      return Status(StatusCode::kInvalidStream,
-                    "cluster " + std::to_string(k) + " has " + std::to_string(neighbours) +
-                        " neighbours, more than the other " + std::to_string(clusters - 1) + " clusters");
+      return Status(StatusCode::kInvalidStream, "cluster " + std::to_string(k) + " has " +
+                                                    std::to_string(neighbours) +
+                                                    " neighbours, more than the other " +
+                                                    std::to_string(clusters - 1) + " clusters");
     auto& list = out.adjacency[static_cast<size_t>(k)];
     list.push_back(k);
     for (uint32_t n = 0; n < neighbours; ++n) {
       const int32_t id = static_cast<int32_t>(d.bypass_bits(id_bits));
       if (id >= clusters)
-        return Status(StatusCode::kInvalidStream, "cluster " + std::to_string(k) + ": neighbour id " +
-                                                      std::to_string(id) + " is not below numberOfClusters " +
-                                                      std::to_string(clusters));
+        return Status(StatusCode::kInvalidStream,
+                      "cluster " + std::to_string(k) + ": neighbour id " + std::to_string(id) +
+                          " is not below numberOfClusters " + std::to_string(clusters));
       list.push_back(id);
     }
   }

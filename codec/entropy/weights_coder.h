@@ -10,7 +10,7 @@
 namespace famc::cabac {
 
 struct DecodedWeights {
-  std::vector<uint8_t> filter;                 // per vertex
+  std::vector<uint8_t> filter;                  // per vertex
   std::vector<std::vector<int32_t>> adjacency;  // per cluster: itself, then its neighbours
   std::vector<uint32_t> q;  // for each vertex with filter 1, one per entry of its cluster's list
 };

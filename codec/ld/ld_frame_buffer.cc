@@ -10,7 +10,9 @@ namespace famc {
 
 namespace {
 
-bool has_pred_bits(int mode) { return mode == 3 || mode == 4; }
+bool has_pred_bits(int mode) {
+  return mode == 3 || mode == 4;
+}
 
 // Decodes the Vx3 streams as the reader meets them, keeping each block's residuals, and
 // reports them to a BlockTracer when there is one.
@@ -93,7 +95,8 @@ StatusOr<LDFrameContent> parse_ld_frame_buffer(const syntax::LDFrame& frame, siz
     const size_t first = measurer.blocks().size();
     FAMC_TRY(syntax::visit(reader, out.layers[l], static_cast<int64_t>(n), animated.coord,
                            animated.normal, animated.color, has_pred_bits(frame.coordPredMode),
-                           has_pred_bits(frame.normalPredMode), has_pred_bits(frame.colorPredMode)));
+                           has_pred_bits(frame.normalPredMode),
+                           has_pred_bits(frame.colorPredMode)));
     auto& blocks = measurer.blocks();
     size_t b = first;
     for (auto [on, list] :

@@ -10,7 +10,16 @@
 namespace famc::syntax_rt {
 
 enum class FieldType : uint8_t {
-  kU8, kI8, kU16, kI16, kU32, kI32, kU64, kI64, kF32, kF64,  // byte-aligned, fixed width
+  kU8,
+  kI8,
+  kU16,
+  kI16,
+  kU32,
+  kI32,
+  kU64,
+  kI64,
+  kF32,
+  kF64,   // byte-aligned, fixed width
   kBits,  // u(n): n bits, MSB first
   kUe,    // ue(v): unsigned Exp-Golomb
   kSe,    // se(v): signed Exp-Golomb
@@ -70,19 +79,31 @@ struct NamedValue {
 };
 
 // min() and max() of the table's expressions.
-constexpr int64_t min_of(int64_t a, int64_t b) { return a < b ? a : b; }
-constexpr int64_t max_of(int64_t a, int64_t b) { return a < b ? b : a; }
+constexpr int64_t min_of(int64_t a, int64_t b) {
+  return a < b ? a : b;
+}
+constexpr int64_t max_of(int64_t a, int64_t b) {
+  return a < b ? b : a;
+}
 
 // Payload bytes as the structs hold them.
 using Bytes = std::vector<uint8_t>;
 
-inline bool is_byte_aligned_type(FieldType t) { return t <= FieldType::kF64; }
+inline bool is_byte_aligned_type(FieldType t) {
+  return t <= FieldType::kF64;
+}
 inline int byte_width(FieldType t) {
   switch (t) {
-    case FieldType::kU8: case FieldType::kI8: return 1;
-    case FieldType::kU16: case FieldType::kI16: return 2;
-    case FieldType::kU32: case FieldType::kI32: case FieldType::kF32: return 4;
-    case FieldType::kU64: case FieldType::kI64: case FieldType::kF64: return 8;
+    case FieldType::kU8:
+    case FieldType::kI8: return 1;
+    case FieldType::kU16:
+    case FieldType::kI16: return 2;
+    case FieldType::kU32:
+    case FieldType::kI32:
+    case FieldType::kF32: return 4;
+    case FieldType::kU64:
+    case FieldType::kI64:
+    case FieldType::kF64: return 8;
     default: return 0;
   }
 }

@@ -67,7 +67,8 @@ std::string format_float(const FieldDesc& d, double v) {
 
 Status VisitorBase::error(StatusCode code, const char* leaf, size_t bit_pos,
                           const std::string& what) const {
-  return Status(code, path_.join(leaf) + " at " + position_text(base_bits_ + bit_pos) + ": " + what);
+  return Status(code,
+                path_.join(leaf) + " at " + position_text(base_bits_ + bit_pos) + ": " + what);
 }
 
 Status VisitorBase::range_error(const FieldDesc&, const char* leaf, size_t bit_pos,
@@ -91,10 +92,10 @@ Status VisitorBase::check_int(const FieldDesc& d, int64_t v, bool is_unsigned_bi
   }
   if (!b.active) return Status();
   if (is_unsigned_big || v < b.lo || v > b.hi)
-    return range_error(d, d.name, bit_pos,
-                       is_unsigned_big ? format_unsigned(d, static_cast<uint64_t>(v))
-                                       : format_integer(d, v),
-                       b.lo, b.hi, d.min_expr, d.max_expr);
+    return range_error(
+        d, d.name, bit_pos,
+        is_unsigned_big ? format_unsigned(d, static_cast<uint64_t>(v)) : format_integer(d, v), b.lo,
+        b.hi, d.min_expr, d.max_expr);
   return Status();
 }
 
@@ -109,9 +110,9 @@ Status VisitorBase::check_bits(const FieldDesc& d, const uint64_t* parts, size_t
     }
     if (parts[i] >> b.width) {
       std::string leaf = std::string(d.name) + "." + b.name;
-      return error(StatusCode::kInvalidArgument, leaf.c_str(), bit_pos,
-                   std::to_string(parts[i]) + " does not fit in " + std::to_string(b.width) +
-                       " bits");
+      return error(
+          StatusCode::kInvalidArgument, leaf.c_str(), bit_pos,
+          std::to_string(parts[i]) + " does not fit in " + std::to_string(b.width) + " bits");
     }
   }
   return Status();
@@ -153,12 +154,12 @@ Status SyntaxReader::need(const char* leaf, size_t bits, size_t at) const {
   };
   if (lim.by == nullptr)
     return error(StatusCode::kTruncated, leaf, at,
-                 "the data ends at byte " + std::to_string((base_bits_ + lim.end_bit) / 8) + ": needs " +
-                     amount(bits) + ", " + amount(left) + " left");
+                 "the data ends at byte " + std::to_string((base_bits_ + lim.end_bit) / 8) +
+                     ": needs " + amount(bits) + ", " + amount(left) + " left");
   return error(StatusCode::kInvalidStream, leaf, at,
-               "needs " + amount(bits) + ", but only " + amount(left) +
-                   " are left before byte " + std::to_string((base_bits_ + lim.end_bit) / 8) +
-                   ", the end that " + lim.by + " declares");
+               "needs " + amount(bits) + ", but only " + amount(left) + " are left before byte " +
+                   std::to_string((base_bits_ + lim.end_bit) / 8) + ", the end that " + lim.by +
+                   " declares");
 }
 
 Status SyntaxReader::read_raw(const FieldDesc& d, uint64_t& raw) {
@@ -171,9 +172,15 @@ Status SyntaxReader::read_raw(const FieldDesc& d, uint64_t& raw) {
     raw = d.endian == Endian::kLittle ? br_.read_le(n) : br_.read_be(n);
     // Sign-extend signed types so that from_raw<T> and int64 comparisons agree.
     switch (d.type) {
-      case FieldType::kI8: raw = static_cast<uint64_t>(static_cast<int64_t>(static_cast<int8_t>(raw))); break;
-      case FieldType::kI16: raw = static_cast<uint64_t>(static_cast<int64_t>(static_cast<int16_t>(raw))); break;
-      case FieldType::kI32: raw = static_cast<uint64_t>(static_cast<int64_t>(static_cast<int32_t>(raw))); break;
+      case FieldType::kI8:
+        raw = static_cast<uint64_t>(static_cast<int64_t>(static_cast<int8_t>(raw)));
+        break;
+      case FieldType::kI16:
+        raw = static_cast<uint64_t>(static_cast<int64_t>(static_cast<int16_t>(raw)));
+        break;
+      case FieldType::kI32:
+        raw = static_cast<uint64_t>(static_cast<int64_t>(static_cast<int32_t>(raw)));
+        break;
       default: break;
     }
     return Status();
@@ -218,9 +225,9 @@ Status SyntaxReader::check_count(const char* name, int64_t count, uint64_t min_b
                    std::to_string(count) + " elements of at least " +
                        std::to_string(min_bits_each) + " bits each do not fit in the " +
                        std::to_string(left / 8) + " bytes left");
-    return error(StatusCode::kInvalidStream, name, br_.bit_pos(),
-                 std::to_string(count) + " elements is more than the " + std::to_string(cap) +
-                     " allowed");
+    return error(
+        StatusCode::kInvalidStream, name, br_.bit_pos(),
+        std::to_string(count) + " elements is more than the " + std::to_string(cap) + " allowed");
   }
   return Status();
 }
@@ -274,12 +281,13 @@ Status SyntaxReader::unsized(const PayloadDesc& d, Bytes& bytes,
     return error(StatusCode::kUnsupported, d.name, at,
                  "this CABAC stream carries no length and no decoder was given to measure it");
   const size_t avail = bits_left() / 8;
-  auto n = measurer_(path_.join(d.name), d, br_.data() + br_.byte_pos(), avail, args.begin(), args.size());
+  auto n = measurer_(path_.join(d.name), d, br_.data() + br_.byte_pos(), avail, args.begin(),
+                     args.size());
   if (!n.ok()) return error(n.status().code(), d.name, at, n.status().message());
   if (*n > avail)
     return error(StatusCode::kInvalidStream, d.name, at,
-                 "the decoded stream needs " + std::to_string(*n) + " bytes, " + std::to_string(avail) +
-                     " are left");
+                 "the decoded stream needs " + std::to_string(*n) + " bytes, " +
+                     std::to_string(avail) + " are left");
   const uint8_t* p = br_.data() + br_.byte_pos();
   bytes.assign(p, p + *n);
   br_.skip_bytes(*n);
@@ -300,8 +308,7 @@ Status SyntaxReader::push_extent(const FieldDesc& d, uint64_t bytes, size_t star
                        std::to_string((base_bits_ + start_bit) / 8) + " run past byte " +
                        std::to_string((base_bits_ + lim.end_bit) / 8);
     if (lim.by == nullptr)
-      return error(StatusCode::kTruncated, d.name, at,
-                   what + ", the end of the stream");
+      return error(StatusCode::kTruncated, d.name, at, what + ", the end of the stream");
     return error(StatusCode::kInvalidStream, d.name, at,
                  what + ", the end that " + lim.by + " declares");
   }
@@ -337,15 +344,17 @@ Status SyntaxWriter::write_raw(const FieldDesc& d, uint64_t raw) {
       return error(StatusCode::kInvalidArgument, d.name, bw_.bit_pos(),
                    "a byte-aligned element is not aligned");
     const int n = byte_width(d.type);
-    if (d.endian == Endian::kLittle) bw_.write_le(raw, n);
-    else bw_.write_be(raw, n);
+    if (d.endian == Endian::kLittle)
+      bw_.write_le(raw, n);
+    else
+      bw_.write_be(raw, n);
     return Status();
   }
   if (d.type == FieldType::kBits) {
     if (d.bit_width < 64 && (raw >> d.bit_width))
-      return error(StatusCode::kInvalidArgument, d.name, bw_.bit_pos(),
-                   std::to_string(raw) + " does not fit in " + std::to_string(d.bit_width) +
-                       " bits");
+      return error(
+          StatusCode::kInvalidArgument, d.name, bw_.bit_pos(),
+          std::to_string(raw) + " does not fit in " + std::to_string(d.bit_width) + " bits");
     bw_.write_bits(raw, d.bit_width);
     return Status();
   }
@@ -374,8 +383,8 @@ Status SyntaxWriter::packed(const FieldDesc& d, uint64_t* parts) {
 Status SyntaxWriter::payload(const PayloadDesc& d, Bytes& bytes, int64_t size) {
   if (size < 0 || static_cast<uint64_t>(size) != bytes.size())
     return error(StatusCode::kInvalidArgument, d.name, bw_.bit_pos(),
-                 "holds " + std::to_string(bytes.size()) +
-                     " bytes, but its size element says " + std::to_string(size));
+                 "holds " + std::to_string(bytes.size()) + " bytes, but its size element says " +
+                     std::to_string(size));
   if (!bw_.byte_aligned())
     return error(StatusCode::kInvalidArgument, d.name, bw_.bit_pos(),
                  "payload is not byte-aligned");

@@ -117,9 +117,9 @@ class SyntaxReader : public VisitorBase {
   // Finds the length of a payload that carries none (a CABAC stream inside an LD buffer).
   // `path`: the element ("LD.coord.sigMapAndSigns"); `args`: the values the table lists in
   // the element's `args`.
-  using Measurer =
-      std::function<StatusOr<size_t>(const std::string& path, const PayloadDesc&, const uint8_t* data,
-                                     size_t avail, const int64_t* args, size_t nargs)>;
+  using Measurer = std::function<StatusOr<size_t>(const std::string& path, const PayloadDesc&,
+                                                  const uint8_t* data, size_t avail,
+                                                  const int64_t* args, size_t nargs)>;
 
   // `base_byte`: where `data` starts in the stream, for the offsets of traces and errors.
   SyntaxReader(const uint8_t* data, size_t size, TraceSink* sink = nullptr, size_t base_byte = 0);
@@ -207,8 +207,10 @@ class SyntaxReader : public VisitorBase {
   }
   template <class T>
   std::string text_of(const FieldDesc& d, T v) const {
-    if constexpr (std::is_signed_v<T>) return format_integer(d, static_cast<int64_t>(v));
-    else return format_unsigned(d, static_cast<uint64_t>(v));
+    if constexpr (std::is_signed_v<T>)
+      return format_integer(d, static_cast<int64_t>(v));
+    else
+      return format_unsigned(d, static_cast<uint64_t>(v));
   }
   template <class T>
   Status read_elements(const FieldDesc& d, T* a, size_t n, Bounds b) {
@@ -224,8 +226,10 @@ class SyntaxReader : public VisitorBase {
       }
       if (sink_) {
         if (i) text += ' ';
-        if constexpr (std::is_floating_point_v<T>) text += format_float(d, a[i]);
-        else text += text_of(d, a[i]);
+        if constexpr (std::is_floating_point_v<T>)
+          text += format_float(d, a[i]);
+        else
+          text += text_of(d, a[i]);
       }
     }
     if (sink_) trace_line(d, at, text, "");
@@ -246,7 +250,9 @@ class SyntaxWriter : public VisitorBase {
   static constexpr bool kReads = false;
   static constexpr bool kMayFixSizes = false;
 
-  explicit SyntaxWriter(std::vector<uint8_t>& out) : bw_(out) { violation_ = StatusCode::kInvalidArgument; }
+  explicit SyntaxWriter(std::vector<uint8_t>& out) : bw_(out) {
+    violation_ = StatusCode::kInvalidArgument;
+  }
 
   bool tracing() const { return false; }
   bool fixes_sizes() const { return false; }
@@ -255,10 +261,10 @@ class SyntaxWriter : public VisitorBase {
   template <class T>
   Status scalar(const FieldDesc& d, T& value, Bounds b) {
     if constexpr (!std::is_floating_point_v<T>) {
-      FAMC_TRY(check_int(d, static_cast<int64_t>(value),
-                         std::is_unsigned_v<T> && sizeof(T) == 8 &&
-                             static_cast<uint64_t>(value) > INT64_MAX,
-                         b, bw_.bit_pos()));
+      FAMC_TRY(check_int(
+          d, static_cast<int64_t>(value),
+          std::is_unsigned_v<T> && sizeof(T) == 8 && static_cast<uint64_t>(value) > INT64_MAX, b,
+          bw_.bit_pos()));
     }
     return write_raw(d, detail::to_raw(value));
   }

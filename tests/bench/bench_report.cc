@@ -21,12 +21,15 @@ void RatioReporter::Finalize() {
     std::printf("\n(no baseline '%s' in this run: no ratios)\n", baseline_.c_str());
     return;
   }
-  std::printf("\n%s relative to %s (same run, same machine):\n", counter_.c_str(), baseline_.c_str());
+  std::printf("\n%s relative to %s (same run, same machine):\n", counter_.c_str(),
+              baseline_.c_str());
   for (const auto& [name, v] : rates_)
-    std::printf("  %-40s %10.3g x   (the baseline is %.3g x faster)\n", name.c_str(), v / base, base / v);
+    std::printf("  %-40s %10.3g x   (the baseline is %.3g x faster)\n", name.c_str(), v / base,
+                base / v);
 }
 
-int run_with_ratios(int argc, char** argv, const std::string& baseline, const std::string& counter) {
+int run_with_ratios(int argc, char** argv, const std::string& baseline,
+                    const std::string& counter) {
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   RatioReporter reporter(baseline, counter);

@@ -70,10 +70,11 @@ const Block& residual_block() {
     }
     BinCounter counter;
     auto r = cabac::decode_residual_block(b.bytes.data(), b.bytes.size(), b.nbr, b.len, &counter);
-    if (!r.ok()) std::fprintf(stderr, "bench block does not decode: %s\n", r.status().message().c_str());
+    if (!r.ok())
+      std::fprintf(stderr, "bench block does not decode: %s\n", r.status().message().c_str());
     b.bins = counter.bins;
-    std::printf("residual block: %s, %zu bytes, %d x %d x 3 coefficients, %zu bins\n", b.source.c_str(),
-                b.bytes.size(), b.nbr, b.len, b.bins);
+    std::printf("residual block: %s, %zu bytes, %d x %d x 3 coefficients, %zu bins\n",
+                b.source.c_str(), b.bytes.size(), b.nbr, b.len, b.bins);
     return b;
   }();
   return block;
@@ -99,7 +100,8 @@ void BM_ResidualDecode(benchmark::State& state) {
   }
   const double n = static_cast<double>(state.iterations());
   state.SetBytesProcessed(static_cast<int64_t>(state.iterations() * b.bytes.size()));
-  state.counters["bins"] = benchmark::Counter(n * static_cast<double>(b.bins), benchmark::Counter::kIsRate);
+  state.counters["bins"] =
+      benchmark::Counter(n * static_cast<double>(b.bins), benchmark::Counter::kIsRate);
   state.counters["coefficients"] =
       benchmark::Counter(n * b.nbr * b.len * 3.0, benchmark::Counter::kIsRate);
 }
@@ -142,8 +144,8 @@ void BM_EngineDecisions(benchmark::State& state) {
     benchmark::DoNotOptimize(sum);
   }
   state.SetBytesProcessed(static_cast<int64_t>(state.iterations() * bytes.size()));
-  state.counters["bins"] =
-      benchmark::Counter(static_cast<double>(state.iterations()) * (1 << 22), benchmark::Counter::kIsRate);
+  state.counters["bins"] = benchmark::Counter(static_cast<double>(state.iterations()) * (1 << 22),
+                                              benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_EngineDecisions)->Unit(benchmark::kMillisecond);
 

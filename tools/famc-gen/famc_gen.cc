@@ -55,10 +55,10 @@ struct Item {
   std::string name, doc;
   // field
   TypeInfo type;
-  std::string count;                   // expression, or literal digits
+  std::string count;  // expression, or literal digits
   std::optional<int64_t> count_literal;
   std::optional<uint64_t> fixed;
-  std::string min, max;                // expressions ("" = open)
+  std::string min, max;  // expressions ("" = open)
   std::string dflt, cond, format;
   bool extent = false;
   std::vector<Bits> bits;
@@ -97,14 +97,15 @@ struct Table {
 // ------------------------------------------------------------------------ parsing helpers
 
 const std::set<std::string> kCppKeywords = {
-    "alignas", "alignof", "and", "asm", "auto", "bool", "break", "case", "catch", "char",
-    "class", "const", "constexpr", "continue", "default", "delete", "do", "double", "else",
-    "enum", "explicit", "export", "extern", "false", "float", "for", "friend", "goto", "if",
-    "inline", "int", "long", "mutable", "namespace", "new", "noexcept", "not", "nullptr",
-    "operator", "or", "private", "protected", "public", "register", "return", "short", "signed",
-    "sizeof", "static", "struct", "switch", "template", "this", "throw", "true", "try",
-    "typedef", "typename", "union", "unsigned", "using", "virtual", "void", "volatile", "while",
-    "v", "s"};
+    "alignas", "alignof",   "and",    "asm",      "auto",      "bool",     "break",    "case",
+    "catch",   "char",      "class",  "const",    "constexpr", "continue", "default",  "delete",
+    "do",      "double",    "else",   "enum",     "explicit",  "export",   "extern",   "false",
+    "float",   "for",       "friend", "goto",     "if",        "inline",   "int",      "long",
+    "mutable", "namespace", "new",    "noexcept", "not",       "nullptr",  "operator", "or",
+    "private", "protected", "public", "register", "return",    "short",    "signed",   "sizeof",
+    "static",  "struct",    "switch", "template", "this",      "throw",    "true",     "try",
+    "typedef", "typename",  "union",  "unsigned", "using",     "virtual",  "void",     "volatile",
+    "while",   "v",         "s"};
 
 bool is_identifier(const std::string& s) {
   if (s.empty() || !(std::isalpha(static_cast<unsigned char>(s[0])) || s[0] == '_')) return false;
@@ -125,10 +126,14 @@ std::optional<uint64_t> parse_u64(const std::string& s) {
   for (; i < s.size(); ++i) {
     const char c = static_cast<char>(std::tolower(static_cast<unsigned char>(s[i])));
     int d;
-    if (c >= '0' && c <= '9') d = c - '0';
-    else if (base == 16 && c >= 'a' && c <= 'f') d = c - 'a' + 10;
-    else return std::nullopt;
-    if (v > (UINT64_MAX - static_cast<uint64_t>(d)) / static_cast<uint64_t>(base)) return std::nullopt;
+    if (c >= '0' && c <= '9')
+      d = c - '0';
+    else if (base == 16 && c >= 'a' && c <= 'f')
+      d = c - 'a' + 10;
+    else
+      return std::nullopt;
+    if (v > (UINT64_MAX - static_cast<uint64_t>(d)) / static_cast<uint64_t>(base))
+      return std::nullopt;
     v = v * static_cast<uint64_t>(base) + static_cast<uint64_t>(d);
   }
   return v;
@@ -233,8 +238,8 @@ class Loader {
 
   Table load() {
     pugi::xml_document doc;
-    pugi::xml_parse_result r = doc.load_buffer(text_.data(), text_.size(),
-                                               pugi::parse_default | pugi::parse_comments);
+    pugi::xml_parse_result r =
+        doc.load_buffer(text_.data(), text_.size(), pugi::parse_default | pugi::parse_comments);
     if (!r) throw TableError(line_of(r.offset), std::string("XML: ") + r.description());
     pugi::xml_node root = doc.child("syntax");
     if (!root) throw TableError(1, "the root element must be <syntax>");
@@ -268,15 +273,16 @@ class Loader {
       bool ok = false;
       for (const char* nm : names) ok = ok || std::string(nm) == a.name();
       if (!ok)
-        throw TableError(line(n), std::string("<") + n.name() + "> has no attribute '" +
-                                      a.name() + "'");
+        throw TableError(line(n),
+                         std::string("<") + n.name() + "> has no attribute '" + a.name() + "'");
     }
   }
 
   std::string need_name(const pugi::xml_node& n) const {
     std::string name = n.attribute("name").as_string();
     if (!is_identifier(name))
-      throw TableError(line(n), std::string("<") + n.name() + "> needs a name that is an identifier, not '" + name + "'");
+      throw TableError(line(n), std::string("<") + n.name() +
+                                    "> needs a name that is an identifier, not '" + name + "'");
     if (kCppKeywords.count(name))
       throw TableError(line(n), "'" + name + "' is reserved in the generated code");
     return name;
@@ -332,27 +338,33 @@ class Loader {
         if (c.attribute("fixed")) {
           it.fixed = parse_u64(c.attribute("fixed").as_string());
           if (!it.fixed || it.type.is_float)
-            throw TableError(it.line, "field '" + it.name + "': fixed needs an integer type and an integer value");
+            throw TableError(it.line, "field '" + it.name +
+                                          "': fixed needs an integer type and an integer value");
           if (*it.fixed > static_cast<uint64_t>(it.type.hi))
-            throw TableError(it.line, "field '" + it.name + "': fixed value " + c.attribute("fixed").as_string() +
-                                          " does not fit in " + it.type.spec);
+            throw TableError(it.line, "field '" + it.name + "': fixed value " +
+                                          c.attribute("fixed").as_string() + " does not fit in " +
+                                          it.type.spec);
         }
         it.min = c.attribute("min").as_string();
         it.max = c.attribute("max").as_string();
         it.dflt = c.attribute("default").as_string();
         it.format = c.attribute("format").as_string("dec");
         if (it.format != "dec" && it.format != "hex2" && it.format != "hex4" && it.format != "hex8")
-          throw TableError(it.line, "field '" + it.name + "': format must be dec, hex2, hex4 or hex8");
+          throw TableError(it.line,
+                           "field '" + it.name + "': format must be dec, hex2, hex4 or hex8");
         const std::string extent = c.attribute("extent").as_string();
         if (!extent.empty() && extent != "struct")
           throw TableError(it.line, "field '" + it.name + "': extent must be 'struct'");
         it.extent = !extent.empty();
-        if (it.extent && (it.type.is_float || it.type.is_signed || it.type.bit_width == 0 || !it.count.empty()))
-          throw TableError(it.line, "field '" + it.name + "': an extent must be a single fixed-width unsigned field");
+        if (it.extent &&
+            (it.type.is_float || it.type.is_signed || it.type.bit_width == 0 || !it.count.empty()))
+          throw TableError(it.line, "field '" + it.name +
+                                        "': an extent must be a single fixed-width unsigned field");
         if ((it.type.is_float) && (!it.min.empty() || !it.max.empty()))
           throw TableError(it.line, "field '" + it.name + "': min/max are for integer fields");
         if (!it.dflt.empty() && it.cond.empty())
-          throw TableError(it.line, "field '" + it.name + "': a default only applies to a field with a cond");
+          throw TableError(
+              it.line, "field '" + it.name + "': a default only applies to a field with a cond");
         for (pugi::xml_node b : c.children()) {
           if (b.type() != pugi::node_element) continue;
           if (std::string(b.name()) != "bits")
@@ -363,7 +375,8 @@ class Loader {
           add_name(bits.name, line(b));
           auto pos = parse_u64(b.attribute("pos").as_string());
           auto width = parse_u64(b.attribute("width").as_string());
-          if (!pos || !width || *width < 1 || *pos + *width > static_cast<uint64_t>(it.type.bit_width))
+          if (!pos || !width || *width < 1 ||
+              *pos + *width > static_cast<uint64_t>(it.type.bit_width))
             throw TableError(line(b), "bits '" + bits.name + "' need pos and width inside the " +
                                           std::to_string(it.type.bit_width) + "-bit field");
           bits.pos = static_cast<int>(*pos);
@@ -377,23 +390,26 @@ class Loader {
           const uint64_t top = bits.width >= 64 ? UINT64_MAX : (uint64_t{1} << bits.width) - 1;
           if ((bits.min && *bits.min > top) || (bits.max && *bits.max > top) ||
               (bits.min && bits.max && *bits.min > *bits.max))
-            throw TableError(line(b), "bits '" + bits.name + "': min/max outside 0.." + std::to_string(top) +
-                                          " or min above max");
+            throw TableError(line(b), "bits '" + bits.name + "': min/max outside 0.." +
+                                          std::to_string(top) + " or min above max");
           for (const Bits& o : it.bits)
             if (bits.pos < o.pos + o.width && o.pos < bits.pos + bits.width)
               throw TableError(line(b), "bits '" + bits.name + "' overlap bits '" + o.name + "'");
           it.bits.push_back(bits);
         }
         if (!it.bits.empty()) {
-          if (it.type.is_float || it.type.is_signed || it.type.bit_width == 0 || !it.count.empty() ||
-              it.fixed || !it.min.empty() || !it.max.empty() || it.extent)
-            throw TableError(it.line, "packed field '" + it.name +
-                                          "' must be a single unsigned fixed-width field without ranges of its own");
+          if (it.type.is_float || it.type.is_signed || it.type.bit_width == 0 ||
+              !it.count.empty() || it.fixed || !it.min.empty() || !it.max.empty() || it.extent)
+            throw TableError(
+                it.line,
+                "packed field '" + it.name +
+                    "' must be a single unsigned fixed-width field without ranges of its own");
         }
         add_name(it.name, it.line);  // packed fields too: their descriptors share the namespace
       } else if (tag == "payload" || tag == "cabac") {
-        allow(c, tag == "payload" ? std::initializer_list<const char*>{"name", "size", "cond", "doc"}
-                                  : std::initializer_list<const char*>{"name", "cond", "args", "doc"});
+        allow(c, tag == "payload"
+                     ? std::initializer_list<const char*>{"name", "size", "cond", "doc"}
+                     : std::initializer_list<const char*>{"name", "cond", "args", "doc"});
         it.kind = tag == "payload" ? Kind::kPayload : Kind::kCabac;
         it.name = need_name(c);
         add_name(it.name, it.line);
@@ -437,7 +453,8 @@ class Loader {
     }
     int extents = 0;
     for (const Item& it : s.items) extents += it.extent;
-    if (extents > 1) throw TableError(s.line, "struct " + s.name + " has more than one extent field");
+    if (extents > 1)
+      throw TableError(s.line, "struct " + s.name + " has more than one extent field");
     return s;
   }
 
@@ -451,7 +468,7 @@ class Loader {
 struct Scope {
   const Table* table;
   const Struct* st;
-  size_t upto;                  // items [0, upto) have been visited
+  size_t upto;                       // items [0, upto) have been visited
   std::vector<std::string> indices;  // loop indices in scope
 };
 
@@ -484,7 +501,8 @@ Resolved resolve(const Scope& sc, const std::string& dotted) {
       if (it.kind == Kind::kField && !it.bits.empty()) {
         for (const Bits& b : it.bits)
           if (b.name == name) {
-            if (!last) throw std::runtime_error("'" + dotted + "': bits '" + name + "' have no members");
+            if (!last)
+              throw std::runtime_error("'" + dotted + "': bits '" + name + "' have no members");
             cpp += "." + name;
             found = true;
           }
@@ -493,13 +511,15 @@ Resolved resolve(const Scope& sc, const std::string& dotted) {
       if (it.name != name) continue;
       found = true;
       if (it.kind == Kind::kField) {
-        if (!last) throw std::runtime_error("'" + dotted + "': field '" + name + "' has no members");
+        if (!last)
+          throw std::runtime_error("'" + dotted + "': field '" + name + "' has no members");
         if (!it.count.empty()) throw std::runtime_error("'" + dotted + "' is an array");
         if (it.type.is_float) throw std::runtime_error("'" + dotted + "' is a float");
         cpp += "." + name;
       } else if (it.kind == Kind::kMember) {
         if (last) throw std::runtime_error("'" + dotted + "' is a struct, not a value");
-        if (!it.count.empty()) throw std::runtime_error("'" + dotted + "' goes through an array of structs");
+        if (!it.count.empty())
+          throw std::runtime_error("'" + dotted + "' goes through an array of structs");
         cpp += "." + name;
         st = sc.table->find(it.struct_type);
         upto = st->items.size();
@@ -508,7 +528,9 @@ Resolved resolve(const Scope& sc, const std::string& dotted) {
       }
     }
     if (!found)
-      throw std::runtime_error("'" + dotted + "' is not an earlier element, a parameter or an index of struct " + sc.st->name);
+      throw std::runtime_error("'" + dotted +
+                               "' is not an earlier element, a parameter or an index of struct " +
+                               sc.st->name);
   }
   return {"static_cast<int64_t>(" + cpp + ")"};
 }
@@ -526,7 +548,9 @@ Translated translate(const Scope& sc, const std::string& expr, int line, const s
   // Per open parenthesis: is it a min()/max() call, and how many commas has it seen.
   std::vector<std::pair<bool, int>> parens;
   bool next_paren_is_call = false;
-  auto fail = [&](const std::string& m) { throw TableError(line, what + ": " + m + " in '" + expr + "'"); };
+  auto fail = [&](const std::string& m) {
+    throw TableError(line, what + ": " + m + " in '" + expr + "'");
+  };
   while (i < expr.size()) {
     const char c = expr[i];
     if (std::isspace(static_cast<unsigned char>(c))) {
@@ -537,7 +561,8 @@ Translated translate(const Scope& sc, const std::string& expr, int line, const s
       size_t j = i;
       while (j < expr.size() && std::isalnum(static_cast<unsigned char>(expr[j]))) ++j;
       auto v = parse_u64(expr.substr(i, j - i));
-      if (!v || *v > static_cast<uint64_t>(INT64_MAX)) fail("bad number '" + expr.substr(i, j - i) + "'");
+      if (!v || *v > static_cast<uint64_t>(INT64_MAX))
+        fail("bad number '" + expr.substr(i, j - i) + "'");
       if (!expect_operand) fail("a number where an operator belongs");
       out.cpp += "INT64_C(" + std::to_string(*v) + ")";
       i = j;
@@ -546,7 +571,9 @@ Translated translate(const Scope& sc, const std::string& expr, int line, const s
     }
     if (std::isalpha(static_cast<unsigned char>(c)) || c == '_') {
       size_t j = i;
-      while (j < expr.size() && (std::isalnum(static_cast<unsigned char>(expr[j])) || expr[j] == '_' || expr[j] == '.')) ++j;
+      while (j < expr.size() && (std::isalnum(static_cast<unsigned char>(expr[j])) ||
+                                 expr[j] == '_' || expr[j] == '.'))
+        ++j;
       const std::string word = expr.substr(i, j - i);
       i = j;
       if (word == "and" || word == "or") {
@@ -581,7 +608,7 @@ Translated translate(const Scope& sc, const std::string& expr, int line, const s
       continue;
     }
     static const char* kOps[] = {"<<", ">>", "<=", ">=", "==", "!=", "&&", "||", "+", "-", "*", "/",
-                                 "%", "<", ">", "&", "|", "^", "!", "~", "(", ")", ","};
+                                 "%",  "<",  ">",  "&",  "|",  "^",  "!",  "~",  "(", ")", ","};
     bool matched = false;
     for (const char* op : kOps) {
       const size_t n = std::char_traits<char>::length(op);
@@ -594,11 +621,13 @@ Translated translate(const Scope& sc, const std::string& expr, int line, const s
         expect_operand = true;
       } else if (o == ")") {
         if (--depth < 0 || expect_operand) fail("unbalanced ')'");
-        if (parens.back().first && parens.back().second != 1) fail("min() and max() take two arguments");
+        if (parens.back().first && parens.back().second != 1)
+          fail("min() and max() take two arguments");
         parens.pop_back();
         expect_operand = false;
       } else if (o == ",") {
-        if (parens.empty() || !parens.back().first || expect_operand) fail("',' outside a min() or max() call");
+        if (parens.empty() || !parens.back().first || expect_operand)
+          fail("',' outside a min() or max() call");
         ++parens.back().second;
         expect_operand = true;
       } else if (o == "!" || o == "~") {
@@ -665,7 +694,9 @@ class Emitter {
       if (!it.cond.empty()) continue;
       if (it.kind == Kind::kField) {
         const uint64_t one = it.type.bit_width ? static_cast<uint64_t>(it.type.bit_width) : 1;
-        bits += it.count.empty() ? one : it.count_literal ? one * static_cast<uint64_t>(*it.count_literal) : 0;
+        bits += it.count.empty()   ? one
+                : it.count_literal ? one * static_cast<uint64_t>(*it.count_literal)
+                                   : 0;
       } else if (it.kind == Kind::kMember && it.count.empty()) {
         bits += t_.find(it.struct_type)->min_bits;
       }
@@ -673,12 +704,13 @@ class Emitter {
     return bits;
   }
 
-  std::string ns_open() const {
-    return "namespace " + t_.ns + " {\n";
-  }
+  std::string ns_open() const { return "namespace " + t_.ns + " {\n"; }
 
   static std::string bits_cpp(int width) {
-    return width <= 8 ? "uint8_t" : width <= 16 ? "uint16_t" : width <= 32 ? "uint32_t" : "uint64_t";
+    return width <= 8    ? "uint8_t"
+           : width <= 16 ? "uint16_t"
+           : width <= 32 ? "uint32_t"
+                         : "uint64_t";
   }
 
   std::string params_decl(const Struct& s) const {
@@ -709,25 +741,33 @@ class Emitter {
             o += "  " + it.type.cpp + " " + it.name +
                  (it.fixed ? fmt::format("{{{}u}}", *it.fixed) : "{}") + ";\n";
           } else if (it.count_literal) {
-            o += fmt::format("  std::array<{}, {}> {}{{}};\n", it.type.cpp, *it.count_literal, it.name);
+            o += fmt::format("  std::array<{}, {}> {}{{}};\n", it.type.cpp, *it.count_literal,
+                             it.name);
           } else {
             o += "  std::vector<" + it.type.cpp + "> " + it.name + ";  // " + it.count + "\n";
           }
         } else if (it.kind == Kind::kPayload || it.kind == Kind::kCabac) {
           o += "  Bytes " + it.name + ";" +
-               (it.kind == Kind::kPayload ? "  // " + it.size + " bytes" : "  // length found by decoding") + "\n";
+               (it.kind == Kind::kPayload ? "  // " + it.size + " bytes"
+                                          : "  // length found by decoding") +
+               "\n";
         } else if (it.kind == Kind::kMember) {
-          if (it.count.empty()) o += "  " + it.struct_type + " " + it.name + ";\n";
-          else o += "  std::vector<" + it.struct_type + "> " + it.name + ";  // " + it.count + "\n";
+          if (it.count.empty())
+            o += "  " + it.struct_type + " " + it.name + ";\n";
+          else
+            o += "  std::vector<" + it.struct_type + "> " + it.name + ";  // " + it.count + "\n";
         }
       }
       o += "};\n";
-      o += fmt::format("// The fewest bits an encoded {} can take (unconditional elements).\n", s.name);
+      o += fmt::format("// The fewest bits an encoded {} can take (unconditional elements).\n",
+                       s.name);
       o += fmt::format("inline constexpr uint64_t kMinBits_{} = {};\n\n", s.name, s.min_bits);
     }
-    o += "// One body per structure; instantiated for SyntaxReader, SyntaxWriter and SyntaxSizer.\n";
+    o +=
+        "// One body per structure; instantiated for SyntaxReader, SyntaxWriter and SyntaxSizer.\n";
     for (const Struct& s : t_.structs)
-      o += "template <class V>\n::famc::Status visit(V& v, " + s.name + "& s" + params_decl(s) + ");\n";
+      o += "template <class V>\n::famc::Status visit(V& v, " + s.name + "& s" + params_decl(s) +
+           ");\n";
     o += "\n}  // namespace " + t_.ns + "\n";
   }
 
@@ -738,7 +778,8 @@ class Emitter {
       if (e.empty()) return "INT64_C(" + std::to_string(type_limit) + ")";
       if (auto lit = parse_i64(e)) {
         if (*lit < it.type.lo || *lit > it.type.hi)
-          throw TableError(it.line, "field '" + it.name + "': " + which + " " + e + " is outside the type's range");
+          throw TableError(it.line, "field '" + it.name + "': " + which + " " + e +
+                                        " is outside the type's range");
         return "INT64_C(" + std::to_string(*lit) + ")";
       }
       return translate(sc, e, it.line, "field '" + it.name + "' " + which).cpp;
@@ -770,7 +811,8 @@ class Emitter {
         if (part.back() != ']')
           throw TableError(it.line, "member '" + it.name + "': bad trace path '" + *it.trace + "'");
         p.index = translate(sc, part.substr(b + 1, part.size() - b - 2), it.line,
-                            "member '" + it.name + "' trace").cpp;
+                            "member '" + it.name + "' trace")
+                      .cpp;
       }
       out.push_back(p);
     }
@@ -785,26 +827,32 @@ class Emitter {
       bits_ref = "kB_" + s.name + "_" + it.name;
       o += "constexpr ::famc::syntax_rt::BitFieldDesc " + bits_ref + "[] = {\n";
       for (const Bits& b : it.bits)
-        o += fmt::format("    {{{}, {}, {}, {}, {}, {}u, {}u}},\n", cpp_string(b.name), cpp_string(b.label),
-                         b.pos, b.width, (b.min || b.max) ? "true" : "false", b.min.value_or(0),
+        o += fmt::format("    {{{}, {}, {}, {}, {}, {}u, {}u}},\n", cpp_string(b.name),
+                         cpp_string(b.label), b.pos, b.width, (b.min || b.max) ? "true" : "false",
+                         b.min.value_or(0),
                          b.max.value_or(b.width >= 64 ? UINT64_MAX : (uint64_t{1} << b.width) - 1));
       o += "};\n";
     }
-    const char* fmt_enum = it.format == "hex2" ? "kHex2" : it.format == "hex4" ? "kHex4" : it.format == "hex8" ? "kHex8" : "kDecimal";
+    const char* fmt_enum = it.format == "hex2"   ? "kHex2"
+                           : it.format == "hex4" ? "kHex4"
+                           : it.format == "hex8" ? "kHex8"
+                                                 : "kDecimal";
     auto expr_text = [](const std::string& e) {
       return (e.empty() || parse_i64(e)) ? std::string("nullptr") : cpp_string(e);
     };
     o += fmt::format(
         "constexpr ::famc::syntax_rt::FieldDesc {} = {{{}, ::famc::syntax_rt::FieldType::{}, "
-        "::famc::syntax_rt::Endian::{}, {}, ::famc::syntax_rt::ValueFormat::{}, {}, {}u, {}, {}, {}, {}}};\n",
-        id, cpp_string(it.name), it.type.rt_type, it.type.big_endian ? "kBig" : "kLittle", it.type.bit_width,
-        fmt_enum, it.fixed ? "true" : "false", it.fixed.value_or(0), expr_text(it.min), expr_text(it.max),
-        bits_ref, it.bits.size());
+        "::famc::syntax_rt::Endian::{}, {}, ::famc::syntax_rt::ValueFormat::{}, {}, {}u, {}, {}, "
+        "{}, {}}};\n",
+        id, cpp_string(it.name), it.type.rt_type, it.type.big_endian ? "kBig" : "kLittle",
+        it.type.bit_width, fmt_enum, it.fixed ? "true" : "false", it.fixed.value_or(0),
+        expr_text(it.min), expr_text(it.max), bits_ref, it.bits.size());
     return o;
   }
 
   void emit_body(std::string& o, const Struct& s) const {
-    o += "template <class V>\n::famc::Status visit(V& v, " + s.name + "& s" + params_decl(s) + ") {\n";
+    o += "template <class V>\n::famc::Status visit(V& v, " + s.name + "& s" + params_decl(s) +
+         ") {\n";
     for (const Param& p : s.params) o += "  (void)p_" + p.name + ";\n";
     bool has_extent = false;
     for (const Item& it : s.items) has_extent = has_extent || it.extent;
@@ -814,34 +862,47 @@ class Emitter {
       const Item& it = s.items[i];
       Scope sc{&t_, &s, i, {}};
       std::string cond;
-      if (!it.cond.empty()) cond = translate(sc, it.cond, it.line, it.kind == Kind::kCheck ? "check" : "'" + it.name + "' cond").cpp;
+      if (!it.cond.empty())
+        cond = translate(sc, it.cond, it.line,
+                         it.kind == Kind::kCheck ? "check" : "'" + it.name + "' cond")
+                   .cpp;
       std::string body, reset;
       switch (it.kind) {
         case Kind::kField: {
           const std::string d = "kF_" + s.name + "_" + it.name;
           if (!it.bits.empty()) {
             std::string init;
-            for (const Bits& b : it.bits) init += (init.empty() ? "" : ", ") + std::string("static_cast<uint64_t>(s.") + b.name + ")";
+            for (const Bits& b : it.bits)
+              init += (init.empty() ? "" : ", ") + std::string("static_cast<uint64_t>(s.") +
+                      b.name + ")";
             body += fmt::format("    uint64_t famc_parts[{}] = {{{}}};\n", it.bits.size(), init);
             body += "    FAMC_TRY(v.packed(" + d + ", famc_parts));\n";
             body += "    if constexpr (V::kReads) {\n";
             for (size_t k = 0; k < it.bits.size(); ++k)
-              body += fmt::format("      s.{} = static_cast<{}>(famc_parts[{}]);\n", it.bits[k].name, bits_cpp(it.bits[k].width), k);
+              body += fmt::format("      s.{} = static_cast<{}>(famc_parts[{}]);\n",
+                                  it.bits[k].name, bits_cpp(it.bits[k].width), k);
             body += "    }\n";
             for (const Bits& b : it.bits) reset += "    s." + b.name + " = 0;\n";
           } else if (it.count.empty()) {
-            body += "    FAMC_TRY(v.scalar(" + d + ", s." + it.name + ", " + bounds_of(s, i, it) + "));\n";
-            if (it.extent) body += "    FAMC_TRY(v.begin_extent(" + d + ", s." + it.name + ", famc_start_bit));\n";
+            body += "    FAMC_TRY(v.scalar(" + d + ", s." + it.name + ", " + bounds_of(s, i, it) +
+                    "));\n";
+            if (it.extent)
+              body +=
+                  "    FAMC_TRY(v.begin_extent(" + d + ", s." + it.name + ", famc_start_bit));\n";
             std::string dv = "0";
             if (it.fixed) dv = std::to_string(*it.fixed) + "u";
-            if (!it.dflt.empty()) dv = translate(sc, it.dflt, it.line, "field '" + it.name + "' default").cpp;
+            if (!it.dflt.empty())
+              dv = translate(sc, it.dflt, it.line, "field '" + it.name + "' default").cpp;
             reset += "    s." + it.name + " = static_cast<" + it.type.cpp + ">(" + dv + ");\n";
           } else if (it.count_literal) {
-            body += "    FAMC_TRY(v.array(" + d + ", s." + it.name + ", " + bounds_of(s, i, it) + "));\n";
+            body += "    FAMC_TRY(v.array(" + d + ", s." + it.name + ", " + bounds_of(s, i, it) +
+                    "));\n";
             reset += "    s." + it.name + " = {};\n";
           } else {
-            const std::string n = translate(sc, it.count, it.line, "field '" + it.name + "' count").cpp;
-            body += "    FAMC_TRY(v.array(" + d + ", s." + it.name + ", " + n + ", " + bounds_of(s, i, it) + "));\n";
+            const std::string n =
+                translate(sc, it.count, it.line, "field '" + it.name + "' count").cpp;
+            body += "    FAMC_TRY(v.array(" + d + ", s." + it.name + ", " + n + ", " +
+                    bounds_of(s, i, it) + "));\n";
             reset += "    s." + it.name + ".clear();\n";
           }
           last_field = it.bits.empty() ? it.name : it.name;
@@ -854,15 +915,18 @@ class Emitter {
             const Translated n = translate(sc, it.size, it.line, "payload '" + it.name + "' size");
             // A size that is one of this struct's own fields can be filled by the sizer.
             for (size_t k = 0; k < i; ++k)
-              if (s.items[k].kind == Kind::kField && s.items[k].bits.empty() && s.items[k].name == it.size &&
-                  s.items[k].count.empty() && s.items[k].type.bit_width > 0)
-                body += "    if constexpr (V::kMayFixSizes) {\n      if (v.fixes_sizes()) s." + it.size +
-                        " = static_cast<" + s.items[k].type.cpp + ">(s." + it.name + ".size());\n    }\n";
+              if (s.items[k].kind == Kind::kField && s.items[k].bits.empty() &&
+                  s.items[k].name == it.size && s.items[k].count.empty() &&
+                  s.items[k].type.bit_width > 0)
+                body += "    if constexpr (V::kMayFixSizes) {\n      if (v.fixes_sizes()) s." +
+                        it.size + " = static_cast<" + s.items[k].type.cpp + ">(s." + it.name +
+                        ".size());\n    }\n";
             body += "    FAMC_TRY(v.payload(" + d + ", s." + it.name + ", " + n.cpp + "));\n";
           } else {
             std::string args;
             for (const std::string& a : split_args(it.args))
-              args += (args.empty() ? "" : ", ") + translate(sc, a, it.line, "cabac '" + it.name + "' args").cpp;
+              args += (args.empty() ? "" : ", ") +
+                      translate(sc, a, it.line, "cabac '" + it.name + "' args").cpp;
             body += "    FAMC_TRY(v.unsized(" + d + ", s." + it.name + ", {" + args + "}));\n";
           }
           reset += "    s." + it.name + ".clear();\n";
@@ -875,19 +939,22 @@ class Emitter {
           if (!it.count.empty()) asc.indices.push_back(it.index);
           const std::vector<std::string> args = split_args(it.args);
           if (args.size() != target->params.size())
-            throw TableError(it.line, fmt::format("member '{}': struct {} takes {} argument(s), {} given", it.name,
-                                                  target->name, target->params.size(), args.size()));
+            throw TableError(
+                it.line, fmt::format("member '{}': struct {} takes {} argument(s), {} given",
+                                     it.name, target->name, target->params.size(), args.size()));
           std::string call_args;
           for (const std::string& a : args)
             call_args += ", " + translate(asc, a, it.line, "member '" + it.name + "' args").cpp;
           const std::vector<Piece> pieces = trace_pieces(s, i, it);
           std::string enter, leave;
           for (const Piece& p : pieces) {
-            enter += "v.enter(" + cpp_string(p.name) + (p.index.empty() ? "" : ", " + p.index) + "); ";
+            enter +=
+                "v.enter(" + cpp_string(p.name) + (p.index.empty() ? "" : ", " + p.index) + "); ";
             leave += "v.leave(); ";
           }
           const std::string indent = it.count.empty() ? "    " : "      ";
-          std::string elem = "s." + it.name + (it.count.empty() ? "" : "[static_cast<size_t>(" + it.index + ")]");
+          std::string elem =
+              "s." + it.name + (it.count.empty() ? "" : "[static_cast<size_t>(" + it.index + ")]");
           std::string step;
           if (!it.mark.empty()) {
             std::string text, margs;
@@ -899,12 +966,16 @@ class Emitter {
                 break;
               }
               const size_t e = it.mark.find('}', b);
-              if (e == std::string::npos) throw TableError(it.line, "member '" + it.name + "': unclosed '{' in mark");
+              if (e == std::string::npos)
+                throw TableError(it.line, "member '" + it.name + "': unclosed '{' in mark");
               text += it.mark.substr(p, b - p) + "{}";
-              margs += ", " + translate(asc, it.mark.substr(b + 1, e - b - 1), it.line, "member '" + it.name + "' mark").cpp;
+              margs += ", " + translate(asc, it.mark.substr(b + 1, e - b - 1), it.line,
+                                        "member '" + it.name + "' mark")
+                                  .cpp;
               p = e + 1;
             }
-            step += indent + "if (v.tracing()) v.mark(fmt::format(" + cpp_string(text) + margs + "));\n";
+            step += indent + "if (v.tracing()) v.mark(fmt::format(" + cpp_string(text) + margs +
+                    "));\n";
           }
           if (!enter.empty()) step += indent + enter + "\n";
           step += indent + "FAMC_TRY(visit(v, " + elem + call_args + "));\n";
@@ -913,12 +984,13 @@ class Emitter {
             body += step;
             reset += "    s." + it.name + " = {};\n";
           } else {
-            const std::string n = translate(sc, it.count, it.line, "member '" + it.name + "' count").cpp;
+            const std::string n =
+                translate(sc, it.count, it.line, "member '" + it.name + "' count").cpp;
             body += "    const int64_t famc_n = " + n + ";\n";
-            body += "    FAMC_TRY(v.elements(" + cpp_string(it.name) + ", s." + it.name + ", famc_n, kMinBits_" +
-                    target->name + "));\n";
-            body += "    for (int64_t " + it.index + " = 0; " + it.index + " < famc_n; ++" + it.index + ") {\n" + step +
-                    "    }\n";
+            body += "    FAMC_TRY(v.elements(" + cpp_string(it.name) + ", s." + it.name +
+                    ", famc_n, kMinBits_" + target->name + "));\n";
+            body += "    for (int64_t " + it.index + " = 0; " + it.index + " < famc_n; ++" +
+                    it.index + ") {\n" + step + "    }\n";
             reset += "    s." + it.name + ".clear();\n";
           }
           break;
@@ -928,33 +1000,41 @@ class Emitter {
           std::string values;
           std::set<std::string> seen;
           for (const auto& [nm, cpp] : t.names)
-            if (seen.insert(nm).second) values += (values.empty() ? "" : ", ") + std::string("{") + cpp_string(nm) + ", " + cpp + "}";
-          o += "  if (!(" + t.cpp + ")) FAMC_TRY(v.check_failed(kC_" + s.name + "_" + std::to_string(i) + ", {" + values + "}));\n";
+            if (seen.insert(nm).second)
+              values += (values.empty() ? "" : ", ") + std::string("{") + cpp_string(nm) + ", " +
+                        cpp + "}";
+          o += "  if (!(" + t.cpp + ")) FAMC_TRY(v.check_failed(kC_" + s.name + "_" +
+               std::to_string(i) + ", {" + values + "}));\n";
           continue;
         }
       }
       if (cond.empty()) {
         o += "  {\n" + body + "  }\n";
       } else {
-        o += "  if (" + cond + ") {\n" + body + "  } else if constexpr (V::kReads) {\n" + reset + "  }\n";
+        o += "  if (" + cond + ") {\n" + body + "  } else if constexpr (V::kReads) {\n" + reset +
+             "  }\n";
       }
     }
     for (const Item& it : s.items)
-      if (it.extent) o += "  FAMC_TRY(v.end_extent(kF_" + s.name + "_" + it.name + ", s." + it.name + ", famc_start_bit));\n";
+      if (it.extent)
+        o += "  FAMC_TRY(v.end_extent(kF_" + s.name + "_" + it.name + ", s." + it.name +
+             ", famc_start_bit));\n";
     o += "  return ::famc::Status();\n}\n\n";
   }
 
   void emit_source(std::string& o, const std::string& header_include) const {
     o += "// Generated by famc-gen from the syntax table. Do not edit.\n";
-    o += "#include \"" + header_include + "\"\n\n#include <fmt/format.h>\n\n#include \"codec/syntax/visitors.h\"\n\n";
+    o += "#include \"" + header_include +
+         "\"\n\n#include <fmt/format.h>\n\n#include \"codec/syntax/visitors.h\"\n\n";
     o += ns_open() + "\nnamespace {\n\n";
     for (const Struct& s : t_.structs) {
       for (size_t i = 0; i < s.items.size(); ++i) {
         const Item& it = s.items[i];
         if (it.kind == Kind::kField) o += field_desc(s, it);
         if (it.kind == Kind::kPayload || it.kind == Kind::kCabac)
-          o += fmt::format("constexpr ::famc::syntax_rt::PayloadDesc kP_{}_{} = {{{}, {}}};\n", s.name, it.name,
-                           cpp_string(it.name), cpp_string(it.kind == Kind::kCabac ? it.name + ".cabac_bytes" : ""));
+          o += fmt::format("constexpr ::famc::syntax_rt::PayloadDesc kP_{}_{} = {{{}, {}}};\n",
+                           s.name, it.name, cpp_string(it.name),
+                           cpp_string(it.kind == Kind::kCabac ? it.name + ".cabac_bytes" : ""));
         if (it.kind == Kind::kCheck) {
           std::string element = it.element;
           if (element.empty())
@@ -963,8 +1043,8 @@ class Emitter {
                 element = s.items[k].name;
                 break;
               }
-          o += fmt::format("constexpr ::famc::syntax_rt::CheckDesc kC_{}_{} = {{{}, {}, {}}};\n", s.name, i,
-                           cpp_string(element), cpp_string(it.rule), cpp_string(it.id));
+          o += fmt::format("constexpr ::famc::syntax_rt::CheckDesc kC_{}_{} = {{{}, {}, {}}};\n",
+                           s.name, i, cpp_string(element), cpp_string(it.rule), cpp_string(it.id));
         }
       }
     }
@@ -975,8 +1055,10 @@ class Emitter {
       for (const Struct& s : t_.structs) {
         std::string p;
         for (size_t k = 0; k < s.params.size(); ++k) p += ", int64_t";
-        o += fmt::format("template ::famc::Status visit<::famc::syntax_rt::{}>(::famc::syntax_rt::{}&, {}&{});\n", v, v,
-                         s.name, p);
+        o += fmt::format(
+            "template ::famc::Status visit<::famc::syntax_rt::{}>(::famc::syntax_rt::{}&, "
+            "{}&{});\n",
+            v, v, s.name, p);
       }
     o += "\n}  // namespace " + t_.ns + "\n";
   }
@@ -1009,8 +1091,10 @@ int main(int argc, char** argv) {
   std::vector<std::string> pos;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a == "--header-include" && i + 1 < argc) header_include = argv[++i];
-    else pos.push_back(a);
+    if (a == "--header-include" && i + 1 < argc)
+      header_include = argv[++i];
+    else
+      pos.push_back(a);
   }
   if (pos.size() != 3) {
     std::fprintf(stderr, "usage: famc-gen TABLE.xml OUT.h OUT.cc [--header-include NAME]\n");

@@ -35,17 +35,19 @@ int cmd_demo(const Command& c, int argc, char** argv) {
   const std::string summary = stream_summary(stream_path, *again, st);
   if (!st.ok()) return report(st, stream_path);
   TsvTrace trace;
-  st = parse_stream(again->data(), again->size(),
-                    [](AnimationSegment&, size_t, size_t) { return Status(); }, &trace);
+  st = parse_stream(
+      again->data(), again->size(), [](AnimationSegment&, size_t, size_t) { return Status(); },
+      &trace);
   if (!st.ok()) return report(st, stream_path);
   const std::string trace_path = dir + "/demo.trace.tsv";
   st = write_file_atomic(trace_path, trace.text());
   if (!st.ok()) return report(st, "demo");
 
-  std::printf("== famc info %s\n%s\n== famc trace %s (also in %s)\n%s", stream_path.c_str(), summary.c_str(),
-              stream_path.c_str(), trace_path.c_str(), trace.text().c_str());
-  std::printf("\nThe CABAC payloads of this stream are placeholder bytes: it is valid at the syntax\n"
-              "level (every header, size and rule), not decodable.\n");
+  std::printf("== famc info %s\n%s\n== famc trace %s (also in %s)\n%s", stream_path.c_str(),
+              summary.c_str(), stream_path.c_str(), trace_path.c_str(), trace.text().c_str());
+  std::printf(
+      "\nThe CABAC payloads of this stream are placeholder bytes: it is valid at the syntax\n"
+      "level (every header, size and rule), not decodable.\n");
   return 0;
 }
 

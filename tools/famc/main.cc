@@ -17,23 +17,28 @@ namespace famc::cli {
 namespace {
 
 const Command kCommands[] = {
-    {"info", "STREAM", "Summarise a stream: segments, frames, transform, attributes, bytes per part.",
-     "", cmd_info},
+    {"info", "STREAM",
+     "Summarise a stream: segments, frames, transform, attributes, bytes per part.", "", cmd_info},
     {"trace", "STREAM [--static-mesh M] [--level L] [-o FILE]",
-     "Print the canonical syntax trace (offset, element, value, comment), as the reference decoder's trace.tsv.",
-     "  --static-mesh M  the static mesh (.wrl .off .obj .ply .drc); default NAME.static.wrl beside\n"
+     "Print the canonical syntax trace (offset, element, value, comment), as the reference "
+     "decoder's trace.tsv.",
+     "  --static-mesh M  the static mesh (.wrl .off .obj .ply .drc); default NAME.static.wrl "
+     "beside\n"
      "                   NAME.famc. Needed for the elements inside LD frame buffers.\n"
      "  --level L        syntax (default: exactly the reference trace's elements), symbols (also\n"
      "                   what each CABAC block decodes to: runs, level parameters, counts),\n"
      "                   values (also every decoded value), bins (also every bin, with its\n"
      "                   context, state, MPS, range and offset). Needs the static mesh.\n"
-     "  -o FILE          write the trace to FILE instead of standard output (nothing is written if\n"
+     "  -o FILE          write the trace to FILE instead of standard output (nothing is written "
+     "if\n"
      "                   parsing fails)\n",
      cmd_trace},
-    {"rewrite", "IN OUT", "Parse every segment of IN and write it back to OUT (byte-identical for a conforming stream).",
+    {"rewrite", "IN OUT",
+     "Parse every segment of IN and write it back to OUT (byte-identical for a conforming stream).",
      "", cmd_rewrite},
     {"demo", "[-o DIR]",
-     "Write a small stream with the generated writer (DIR/demo.famc, DIR/demo.trace.tsv), then info and trace it.",
+     "Write a small stream with the generated writer (DIR/demo.famc, DIR/demo.trace.tsv), then "
+     "info and trace it.",
      "  -o DIR    where to write (default: famc-demo in the current directory)\n", cmd_demo},
 };
 
@@ -65,8 +70,8 @@ int report(const Status& st, const std::string& context) {
   return 1;
 }
 
-bool parse_args(const Command& c, int argc, char** argv, const std::vector<std::string>& value_options,
-                Args& out, int& exit_code) {
+bool parse_args(const Command& c, int argc, char** argv,
+                const std::vector<std::string>& value_options, Args& out, int& exit_code) {
   for (int i = 0; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "-h" || a == "--help") {

@@ -9,8 +9,8 @@
 
 #include "codec/famc_stream.h"
 #include "codec/famc_trace.h"
-#include "codec/mesh/mesh_io.h"
 #include "codec/io/file_io.h"
+#include "codec/mesh/mesh_io.h"
 #include "codec/trace_tsv.h"
 #include "tools/famc/commands.h"
 
@@ -40,68 +40,77 @@ std::string stream_summary(const std::string& name, const std::vector<uint8_t>& 
   std::string body;
   size_t segments = 0, frames = 0;
   StreamState state;
-  st = parse_stream(bytes.data(), bytes.size(), [&](AnimationSegment& s, size_t index, size_t offset) {
-    ++segments;
-    frames += s.numberOfFrames - 1;
-    std::string attrs;
-    for (auto [on, label] : {std::pair<int, const char*>{s.isCoordAnimated, "coord"},
-                             {s.isNormalAnimated, "normal"},
-                             {s.isColorAnimated, "color"}})
-      if (on) attrs += (attrs.empty() ? "" : ", ") + std::string(label);
-    body += fmt::format("segment {} at byte {}: {} bytes, transform {} ({}), {} coded frames, animated: {}\n",
-                        index, offset, s.animationSegmentSize, static_cast<int>(s.transformType),
-                        transform_name(s.transformType), s.numberOfFrames - 1,
-                        attrs.empty() ? "nothing" : attrs);
-    if (!s.timeFrame.empty())
-      body += fmt::format("  key times {} .. {} ms\n", s.timeFrame.front(), s.timeFrame.back());
-    if (s.isCoordAnimated)
-      body += fmt::format("  motion model: {} cluster(s), affine transforms {}, weights {} bits in [{}, {}]\n",
-                          s.partition.numberOfClusters, layers_text(s.affineTransforms), s.weights.nbits,
-                          s.weights.minw, s.weights.maxw);
-    if (s.isNormalAnimated)
-      body += fmt::format("  normal predictor: {} ({})\n", static_cast<int>(s.maskPred), normal_pred_name(s.maskPred));
-    if (s.transformType <= 1) {
-      if (s.isCoordAnimated) body += "  coordResiduals: " + layers_text(s.coordResiduals) + "\n";
-      if (s.isNormalAnimated) body += "  normalResiduals: " + layers_text(s.normalResiduals) + "\n";
-      if (s.isColorAnimated) body += "  colorResiduals: " + layers_text(s.colorResiduals) + "\n";
-    } else {
-      const auto& ld = s.LD;
-      const char* how = !ld.newLayeredDecompositionNeeded ? "reused from the previous segment"
-                        : ld.layeredDecompositionIsEncoded ? "transmitted"
-                                                           : "derived from connectivity";
-      body += fmt::format("  LD: {} decomposed layer(s) ({}), {} coded", ld.numberOfDecomposedLayers, how,
-                          ld.numberOfEncodedLayers);
-      if (s.isCoordAnimated) body += fmt::format(", coord step {}", ld.coordsQuantizationStep);
-      if (s.isNormalAnimated) body += fmt::format(", normal step {}", ld.normalsQuantizationStep);
-      if (s.isColorAnimated) body += fmt::format(", color step {}", ld.colorsQuantizationStep);
-      int types[3] = {0, 0, 0};
-      for (const auto& f : ld.frame)
-        if (f.frameType < 3) ++types[f.frameType];
-      body += fmt::format("; frames I {} P {} B {}\n", types[0], types[1], types[2]);
-    }
-    auto z = measure_segment(s, state);
-    if (z.ok()) {
-      std::string parts;
-      auto part = [&](const char* label, size_t n) {
-        if (n) parts += fmt::format("{}{} {}", parts.empty() ? "" : ", ", label, n);
-      };
-      part("header", z->header);
-      part("global motion", z->global_motion);
-      part("partition", z->partition);
-      part("affine transforms", z->affine_transforms);
-      part("weights", z->weights);
-      part("normal predictors", z->normal_predictors);
-      part("residual headers", z->residual_headers);
-      part("residual layers", z->residual_layers);
-      part("lifting+LD header", z->lift_ld);
-      part("LD header", z->ld_header);
-      part("LD frames", z->ld_frames);
-      body += "  bytes: " + parts + "\n";
-    }
-    state.advance(s);
-    return Status();
-  });
-  out += fmt::format("{}: {} bytes, {} segment(s), {} coded frame(s)\n", name, bytes.size(), segments, frames);
+  st = parse_stream(
+      bytes.data(), bytes.size(), [&](AnimationSegment& s, size_t index, size_t offset) {
+        ++segments;
+        frames += s.numberOfFrames - 1;
+        std::string attrs;
+        for (auto [on, label] : {std::pair<int, const char*>{s.isCoordAnimated, "coord"},
+                                 {s.isNormalAnimated, "normal"},
+                                 {s.isColorAnimated, "color"}})
+          if (on) attrs += (attrs.empty() ? "" : ", ") + std::string(label);
+        body += fmt::format(
+            "segment {} at byte {}: {} bytes, transform {} ({}), {} coded frames, animated: {}\n",
+            index, offset, s.animationSegmentSize, static_cast<int>(s.transformType),
+            transform_name(s.transformType), s.numberOfFrames - 1,
+            attrs.empty() ? "nothing" : attrs);
+        if (!s.timeFrame.empty())
+          body += fmt::format("  key times {} .. {} ms\n", s.timeFrame.front(), s.timeFrame.back());
+        if (s.isCoordAnimated)
+          body += fmt::format(
+              "  motion model: {} cluster(s), affine transforms {}, weights {} bits in [{}, {}]\n",
+              s.partition.numberOfClusters, layers_text(s.affineTransforms), s.weights.nbits,
+              s.weights.minw, s.weights.maxw);
+        if (s.isNormalAnimated)
+          body += fmt::format("  normal predictor: {} ({})\n", static_cast<int>(s.maskPred),
+                              normal_pred_name(s.maskPred));
+        if (s.transformType <= 1) {
+          if (s.isCoordAnimated)
+            body += "  coordResiduals: " + layers_text(s.coordResiduals) + "\n";
+          if (s.isNormalAnimated)
+            body += "  normalResiduals: " + layers_text(s.normalResiduals) + "\n";
+          if (s.isColorAnimated)
+            body += "  colorResiduals: " + layers_text(s.colorResiduals) + "\n";
+        } else {
+          const auto& ld = s.LD;
+          const char* how = !ld.newLayeredDecompositionNeeded  ? "reused from the previous segment"
+                            : ld.layeredDecompositionIsEncoded ? "transmitted"
+                                                               : "derived from connectivity";
+          body += fmt::format("  LD: {} decomposed layer(s) ({}), {} coded",
+                              ld.numberOfDecomposedLayers, how, ld.numberOfEncodedLayers);
+          if (s.isCoordAnimated) body += fmt::format(", coord step {}", ld.coordsQuantizationStep);
+          if (s.isNormalAnimated)
+            body += fmt::format(", normal step {}", ld.normalsQuantizationStep);
+          if (s.isColorAnimated) body += fmt::format(", color step {}", ld.colorsQuantizationStep);
+          int types[3] = {0, 0, 0};
+          for (const auto& f : ld.frame)
+            if (f.frameType < 3) ++types[f.frameType];
+          body += fmt::format("; frames I {} P {} B {}\n", types[0], types[1], types[2]);
+        }
+        auto z = measure_segment(s, state);
+        if (z.ok()) {
+          std::string parts;
+          auto part = [&](const char* label, size_t n) {
+            if (n) parts += fmt::format("{}{} {}", parts.empty() ? "" : ", ", label, n);
+          };
+          part("header", z->header);
+          part("global motion", z->global_motion);
+          part("partition", z->partition);
+          part("affine transforms", z->affine_transforms);
+          part("weights", z->weights);
+          part("normal predictors", z->normal_predictors);
+          part("residual headers", z->residual_headers);
+          part("residual layers", z->residual_layers);
+          part("lifting+LD header", z->lift_ld);
+          part("LD header", z->ld_header);
+          part("LD frames", z->ld_frames);
+          body += "  bytes: " + parts + "\n";
+        }
+        state.advance(s);
+        return Status();
+      });
+  out += fmt::format("{}: {} bytes, {} segment(s), {} coded frame(s)\n", name, bytes.size(),
+                     segments, frames);
   return out + body;
 }
 
@@ -121,16 +130,19 @@ int cmd_info(const Command& c, int argc, char** argv) {
 
 // The static mesh a command uses: --static-mesh, else NAME.static.wrl beside NAME.famc
 // when it exists. `required` makes a missing default an error.
-StatusOr<std::optional<StaticMesh>> find_static_mesh(const Args& a, const std::string& stream, bool required) {
+StatusOr<std::optional<StaticMesh>> find_static_mesh(const Args& a, const std::string& stream,
+                                                     bool required) {
   std::string path = a.option("--static-mesh");
   if (path.empty()) {
     std::string base = stream;
-    if (base.size() > 5 && base.compare(base.size() - 5, 5, ".famc") == 0) base.resize(base.size() - 5);
+    if (base.size() > 5 && base.compare(base.size() - 5, 5, ".famc") == 0)
+      base.resize(base.size() - 5);
     path = base + ".static.wrl";
     struct stat st {};
     if (::stat(path.c_str(), &st) != 0) {
       if (required)
-        return Status(StatusCode::kIoError, path + ": no static mesh beside the stream (give --static-mesh)");
+        return Status(StatusCode::kIoError,
+                      path + ": no static mesh beside the stream (give --static-mesh)");
       return std::optional<StaticMesh>();
     }
   }
@@ -146,11 +158,16 @@ int cmd_trace(const Command& c, int argc, char** argv) {
   if (a.positional.size() != 1) return usage_error(c, "expects one STREAM");
   const std::string level_name = a.option("--level", "syntax");
   TraceLevel level;
-  if (level_name == "syntax") level = TraceLevel::kSyntax;
-  else if (level_name == "symbols") level = TraceLevel::kSymbols;
-  else if (level_name == "values") level = TraceLevel::kValues;
-  else if (level_name == "bins") level = TraceLevel::kBins;
-  else return usage_error(c, "--level is syntax, symbols, values or bins, not '" + level_name + "'");
+  if (level_name == "syntax")
+    level = TraceLevel::kSyntax;
+  else if (level_name == "symbols")
+    level = TraceLevel::kSymbols;
+  else if (level_name == "values")
+    level = TraceLevel::kValues;
+  else if (level_name == "bins")
+    level = TraceLevel::kBins;
+  else
+    return usage_error(c, "--level is syntax, symbols, values or bins, not '" + level_name + "'");
   auto bytes = read_file(a.positional[0]);
   if (!bytes.ok()) return report(bytes.status(), "trace");
   auto mesh = find_static_mesh(a, a.positional[0], level > TraceLevel::kSyntax);
@@ -158,10 +175,11 @@ int cmd_trace(const Command& c, int argc, char** argv) {
   TraceResult t =
       trace_stream(bytes->data(), bytes->size(), mesh->has_value() ? &**mesh : nullptr, level);
   if (t.unparsed_ld_buffers)
-    std::fprintf(stderr,
-                 "famc trace: %zu LD frame buffer(s) left unparsed: their contents need the static mesh "
-                 "(--static-mesh, or NAME.static.wrl beside the stream)\n",
-                 t.unparsed_ld_buffers);
+    std::fprintf(
+        stderr,
+        "famc trace: %zu LD frame buffer(s) left unparsed: their contents need the static mesh "
+        "(--static-mesh, or NAME.static.wrl beside the stream)\n",
+        t.unparsed_ld_buffers);
   const std::string out = a.option("-o");
   if (out.empty()) {
     // Standard output gets the trace up to the error: it shows where parsing stopped.
