@@ -11,9 +11,9 @@
 #include "codec/entropy/vx3_coder.h"
 #include "codec/entropy/weights_coder.h"
 #include "codec/famc_stream.h"
-#include "codec/mesh/mesh_io.h"
 #include "codec/ld/ld_frame_buffer.h"
 #include "codec/ld/ld_segment_layers.h"
+#include "codec/mesh/mesh_io.h"
 #include "tests/symbols_util.h"
 #include "tests/test_util.h"
 
@@ -151,7 +151,8 @@ TEST_P(ReferenceBlocks, ScalableResidualLayers) {
 using ReferenceLdBlocks = ReferenceBlocks;
 
 TEST_P(ReferenceLdBlocks, FrameBuffers) {
-  auto mesh = read_static_mesh(test::shared_dir() + "/conformance/streams/" + GetParam().name + ".static.wrl");
+  auto mesh = read_static_mesh(test::shared_dir() + "/conformance/streams/" + GetParam().name +
+                               ".static.wrl");
   ASSERT_TRUE(mesh.ok()) << mesh.status().message();
   SharedDecomposition previous;
   size_t checked = 0;

@@ -5,6 +5,8 @@
 
 #include "codec/demo_stream.h"
 #include "codec/famc_stream.h"
+#include "codec/famc_trace.h"
+#include "codec/mesh/mesh_io.h"
 #include "codec/trace_tsv.h"
 #include "tests/test_util.h"
 
@@ -21,6 +23,12 @@ std::string trace_of(const std::vector<uint8_t>& bytes, Status* status = nullptr
   return trace.text();
 }
 
+Stream demo() {
+  auto s = make_demo_stream();
+  EXPECT_TRUE(s.ok()) << s.status().message();
+  return s.ok() ? std::move(*s) : Stream{};
+}
+
 std::vector<uint8_t> demo_bytes() {
   auto bytes = write_demo_stream();
   EXPECT_TRUE(bytes.ok()) << bytes.status().message();
@@ -33,7 +41,18 @@ TEST(DemoStream, MatchesGoldenStreamAndTrace) {
   ASSERT_FALSE(golden.empty()) << "regenerate with: famc demo -o streams/syntax";
   EXPECT_TRUE(demo_bytes() == golden)
       << "the writer's output changed; if intended, regenerate with: famc demo -o streams/syntax";
-  EXPECT_EQ(trace_of(golden), test::read_text(dir + "demo.trace.tsv"));
+  auto mesh = read_static_mesh(dir + "demo.static.wrl");
+  ASSERT_TRUE(mesh.ok()) << mesh.status().message();
+  TraceResult t = trace_stream(golden.data(), golden.size(), &*mesh);
+  ASSERT_TRUE(t.status.ok()) << t.status.message();
+  EXPECT_EQ(t.text, test::read_text(dir + "demo.trace.tsv"));
+  // Every CABAC block decodes and consumes exactly its bytes.
+  TraceResult values = trace_stream(golden.data(), golden.size(), &*mesh, TraceLevel::kValues);
+  EXPECT_TRUE(values.status.ok()) << values.status.message();
+  EXPECT_NE(values.text.find("LD.coord.sigMapAndSigns.significantCount"), std::string::npos);
+  // The mesh beside it is the one the code makes.
+  EXPECT_EQ(mesh->num_vertices(), make_demo_mesh().num_vertices());
+  EXPECT_EQ(mesh->faces, make_demo_mesh().faces);
 }
 
 TEST(DemoStream, WriteTraceEqualsReadBackTrace) {
@@ -45,7 +64,7 @@ TEST(DemoStream, WriteTraceEqualsReadBackTrace) {
   ASSERT_TRUE(write_stream(*stream, again).ok());
   EXPECT_TRUE(again == bytes);
   EXPECT_EQ(trace_of(again), trace_of(bytes));
-  const Stream made = make_demo_stream();
+  const Stream made = demo();
   ASSERT_EQ(stream->segments.size(), made.segments.size());
   EXPECT_EQ(stream->segments[0].coordResiduals.NLayers, 2);
   EXPECT_EQ(stream->segments[0].residualLayer[1].normal.bytes,
@@ -71,28 +90,28 @@ TEST(DemoStream, PrefixOfWholeSegmentsIsValidAndEverythingElseIsTruncated) {
 }
 
 TEST(StreamWriter, RejectsPayloadThatDisagreesWithItsSize) {
-  Stream s = make_demo_stream();
+  Stream s = demo();
   StreamState state;
   ASSERT_TRUE(finalize_sizes(s.segments[0], state).ok());
   s.segments[0].partition.coded.bytes.push_back(0);
   std::vector<uint8_t> out{7};
   Status st = write_segment(s.segments[0], state, out);
-  EXPECT_EQ(st.message(), "partition.bytes at byte 82: holds 7 bytes, but its size element says 6");
+  EXPECT_EQ(st.message(), "partition.bytes at byte 81: holds 6 bytes, but its size element says 5");
   EXPECT_EQ(out, std::vector<uint8_t>{7}) << "a failed write leaves the output as it was";
 }
 
 TEST(StreamWriter, RejectsWrongSegmentSize) {
-  Stream s = make_demo_stream();
+  Stream s = demo();
   StreamState state;
   ASSERT_TRUE(finalize_sizes(s.segments[0], state).ok());
   s.segments[0].animationSegmentSize += 1;
   std::vector<uint8_t> out;
   Status st = write_segment(s.segments[0], state, out);
-  EXPECT_EQ(st.message(), "animationSegmentSize at byte 0: says 295 bytes, but 294 were written");
+  EXPECT_EQ(st.message(), "animationSegmentSize at byte 0: says 471 bytes, but 470 were written");
 }
 
 TEST(StreamWriter, RejectsArrayOfWrongLength) {
-  Stream s = make_demo_stream();
+  Stream s = demo();
   StreamState state;
   ASSERT_TRUE(finalize_sizes(s.segments[0], state).ok());
   s.segments[0].timeFrame.pop_back();
@@ -102,7 +121,7 @@ TEST(StreamWriter, RejectsArrayOfWrongLength) {
 }
 
 TEST(StreamWriter, RejectsOutOfRangeBitField) {
-  Stream s = make_demo_stream();
+  Stream s = demo();
   StreamState state;
   ASSERT_TRUE(finalize_sizes(s.segments[0], state).ok());
   s.segments[0].transformType = 5;
@@ -113,7 +132,7 @@ TEST(StreamWriter, RejectsOutOfRangeBitField) {
 }
 
 TEST(StreamWriter, RejectsBrokenReferenceRule) {
-  Stream s = make_demo_stream();
+  Stream s = demo();
   StreamState state;
   state.advance(s.segments[0]);
   AnimationSegment& ld = s.segments[1];
@@ -129,7 +148,7 @@ TEST(StreamWriter, RejectsBrokenReferenceRule) {
 }
 
 TEST(StreamReader, ReuseOfADecompositionNeedsAnEarlierOne) {
-  Stream s = make_demo_stream();
+  Stream s = demo();
   AnimationSegment ld = s.segments[1];
   ld.LD.newLayeredDecompositionNeeded = 0;
   ld.LD.layeredDecompositionIsEncoded = 0;
@@ -163,7 +182,7 @@ TEST(StreamReader, EmptyStreamIsRejected) {
 }
 
 TEST(StreamReader, LayerCountBeyondCoordinateLayersIsRejected) {
-  Stream s = make_demo_stream();
+  Stream s = demo();
   AnimationSegment seg = s.segments[0];
   seg.normalResiduals.NMaxLayers = 3;
   seg.normalResiduals.NLayers = 3;

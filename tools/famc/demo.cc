@@ -1,5 +1,6 @@
-// famc demo: the quick start's main job. Writes a small stream with the generated
-// writer, reads it back, and shows its summary and trace.
+// famc demo: the quick start's main job. Writes a small stream made by the project's own
+// encoders and generated writer, with its static mesh, reads both back, decodes every CABAC
+// block, and shows the stream's summary and trace.
 
 #include <sys/stat.h>
 
@@ -8,8 +9,9 @@
 #include <cstring>
 
 #include "codec/demo_stream.h"
+#include "codec/famc_trace.h"
 #include "codec/io/file_io.h"
-#include "codec/trace_tsv.h"
+#include "codec/mesh/mesh_io.h"
 #include "tools/famc/commands.h"
 
 namespace famc::cli {
@@ -26,28 +28,34 @@ int cmd_demo(const Command& c, int argc, char** argv) {
   auto bytes = write_demo_stream();
   if (!bytes.ok()) return report(bytes.status(), "demo");
   const std::string stream_path = dir + "/demo.famc";
+  const std::string mesh_path = dir + "/demo.static.wrl";
   Status st = write_file_atomic(stream_path, *bytes);
   if (!st.ok()) return report(st, "demo");
+  st = write_static_mesh(mesh_path, make_demo_mesh());
+  if (!st.ok()) return report(st, "demo");
 
-  // Everything below reads the file back, as a user's stream would be read.
+  // Everything below reads the files back, as a user's stream would be read.
   auto again = read_file(stream_path);
   if (!again.ok()) return report(again.status(), "demo");
+  auto mesh = read_static_mesh(mesh_path);
+  if (!mesh.ok()) return report(mesh.status(), "demo");
   const std::string summary = stream_summary(stream_path, *again, st);
   if (!st.ok()) return report(st, stream_path);
-  TsvTrace trace;
-  st = parse_stream(
-      again->data(), again->size(), [](AnimationSegment&, size_t, size_t) { return Status(); },
-      &trace);
-  if (!st.ok()) return report(st, stream_path);
+  TraceResult trace = trace_stream(again->data(), again->size(), &*mesh);
+  if (!trace.status.ok()) return report(trace.status, stream_path);
+  // What `famc trace --level symbols` does: decode every CABAC block, which checks them all.
+  TraceResult symbols = trace_stream(again->data(), again->size(), &*mesh, TraceLevel::kSymbols);
+  if (!symbols.status.ok()) return report(symbols.status, stream_path);
   const std::string trace_path = dir + "/demo.trace.tsv";
-  st = write_file_atomic(trace_path, trace.text());
+  st = write_file_atomic(trace_path, trace.text);
   if (!st.ok()) return report(st, "demo");
 
   std::printf("== famc info %s\n%s\n== famc trace %s (also in %s)\n%s", stream_path.c_str(),
-              summary.c_str(), stream_path.c_str(), trace_path.c_str(), trace.text().c_str());
+              summary.c_str(), stream_path.c_str(), trace_path.c_str(), trace.text.c_str());
   std::printf(
-      "\nThe CABAC payloads of this stream are placeholder bytes: it is valid at the syntax\n"
-      "level (every header, size and rule), not decodable.\n");
+      "\nEvery CABAC block of %s decodes and consumes exactly its bytes (static mesh: %s).\n"
+      "Next: famc trace %s --level symbols   (what each block decodes to)\n",
+      stream_path.c_str(), mesh_path.c_str(), stream_path.c_str());
   return 0;
 }
 
