@@ -19,6 +19,7 @@ add_library(famc_codec
   entropy/ld_side_info_coder.cc
   ld/ld_frame_buffer.cc
   ld/ld_segment_layers.cc
+  ld/ld_reconstruction.cc
   famc_trace.cc
   block_trace.cc)
 famc_generate_syntax(famc_codec TABLE ${PROJECT_SOURCE_DIR}/syntax/famc.xml NAME famc_syntax)

@@ -1,0 +1,231 @@
+#include "codec/ld/ld_reconstruction.h"
+
+#include <cmath>
+#include <string>
+
+namespace famc {
+
+namespace {
+
+enum class Predictor { kDelta = 0, kLinear = 1, kNonLinear = 2 };
+
+Vec3d add(const Vec3d& a, const Vec3d& b) {
+  return {a[0] + b[0], a[1] + b[1], a[2] + b[2]};
+}
+Vec3d sub(const Vec3d& a, const Vec3d& b) {
+  return {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
+}
+Vec3d scale(const Vec3d& a, double s) {
+  return {a[0] * s, a[1] * s, a[2] * s};
+}
+double dot(const Vec3d& a, const Vec3d& b) {
+  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+Vec3d cross(const Vec3d& a, const Vec3d& b) {
+  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+}
+double norm(const Vec3d& a) {
+  return std::sqrt(dot(a, a));
+}
+// Leaves a zero vector as it is.
+void normalize(Vec3d& a) {
+  const double n = norm(a);
+  if (n != 0) a = scale(a, 1.0 / n);
+}
+
+struct Basis {
+  Vec3d x{1, 0, 0}, y{0, 1, 0}, z{0, 0, 1};
+  bool canonical = true;
+};
+
+// The local frame of a vertex's neighbourhood at one time: z the normalised sum of the
+// normals of the fan (m, p[i], p[i+1]) closed over the ring, x the first neighbour's
+// direction projected off z, y = z x x. Any degenerate axis gives the canonical basis.
+Basis local_basis(const Vec3d& m, const std::vector<Vec3d>& ring) {
+  Vec3d z{0, 0, 0};
+  for (size_t i = 0; i < ring.size(); ++i) {
+    Vec3d n = cross(sub(ring[i], m), sub(ring[(i + 1) % ring.size()], m));
+    normalize(n);
+    z = add(z, n);
+  }
+  normalize(z);
+  Vec3d x{0, 0, 0};
+  const Vec3d d = sub(ring[0], m);
+  const Vec3d projected = sub(d, scale(z, dot(z, d)));
+  if (norm(projected) != 0) {
+    x = projected;
+    normalize(x);
+  }
+  Vec3d y = cross(z, x);
+  normalize(y);
+  Basis b;
+  if (norm(z) == 0 || norm(x) == 0 || norm(y) == 0) return b;
+  b.x = x;
+  b.y = y;
+  b.z = z;
+  b.canonical = b.x == Vec3d{1, 0, 0} && b.y == Vec3d{0, 1, 0} && b.z == Vec3d{0, 0, 1};
+  return b;
+}
+
+class Predictors {
+ public:
+  Predictors(const LDSignal& rec, const std::vector<int32_t>& from, int32_t to)
+      : rec_(rec), from_(from), to_(to) {}
+
+  // Mean of the 'from' vertices at frame f (0 when there are none).
+  Vec3d mean(int f) const {
+    Vec3d m{0, 0, 0};
+    if (from_.empty()) return m;
+    for (int32_t u : from_) m = add(m, rec_.at(f, static_cast<size_t>(u)));
+    return scale(m, 1.0 / static_cast<double>(from_.size()));
+  }
+  Vec3d value(int f) const { return rec_.at(f, static_cast<size_t>(to_)); }
+
+  Vec3d predict(Predictor p, int type, int f, int r0, int r1) const {
+    switch (p) {
+      case Predictor::kDelta:
+        if (type == 0) return {0, 0, 0};
+        if (type == 1) return value(r0);
+        return scale(add(value(r0), value(r1)), 0.5);
+      case Predictor::kLinear: {
+        const Vec3d m = mean(f);
+        if (type == 0) return m;
+        if (type == 1) return add(m, sub(value(r0), mean(r0)));
+        return add(m, scale(add(sub(value(r0), mean(r0)), sub(value(r1), mean(r1))), 0.5));
+      }
+      case Predictor::kNonLinear: {
+        if (type == 0) return mean(f);
+        if (type == 1) return rotated(f, r0);
+        return scale(add(rotated(f, r0), rotated(f, r1)), 0.5);
+      }
+    }
+    return {0, 0, 0};
+  }
+
+ private:
+  // P prediction in the local frame: the reference frame's offset from its neighbourhood
+  // mean, expressed in the reference's local basis, mapped back with this frame's basis.
+  Vec3d rotated(int f, int r) const {
+    const Vec3d mf = mean(f), mr = mean(r);
+    const Vec3d offset = sub(value(r), mr);
+    if (from_.size() < 3) return add(mf, offset);
+    std::vector<Vec3d> ring_f, ring_r;
+    for (int32_t u : from_) {
+      ring_f.push_back(rec_.at(f, static_cast<size_t>(u)));
+      ring_r.push_back(rec_.at(r, static_cast<size_t>(u)));
+    }
+    const Basis bf = local_basis(mf, ring_f), br = local_basis(mr, ring_r);
+    if (bf.canonical || br.canonical) return add(mf, offset);
+    const Vec3d local{dot(offset, br.x), dot(offset, br.y), dot(offset, br.z)};
+    return add(mf, add(add(scale(bf.x, local[0]), scale(bf.y, local[1])), scale(bf.z, local[2])));
+  }
+
+  const LDSignal& rec_;
+  const std::vector<int32_t>& from_;
+  int32_t to_;
+};
+
+int mode_of(const syntax::LDFrame& f, LDAttribute a) {
+  switch (a) {
+    case LDAttribute::kCoord: return f.coordPredMode;
+    case LDAttribute::kNormal: return f.normalPredMode;
+    case LDAttribute::kColor: return f.colorPredMode;
+  }
+  return 0;
+}
+
+const std::vector<LDAttributeResiduals>& residuals_of(const LDFrameContent& c, LDAttribute a) {
+  switch (a) {
+    case LDAttribute::kCoord: return c.coord;
+    case LDAttribute::kNormal: return c.normal;
+    case LDAttribute::kColor: return c.color;
+  }
+  return c.coord;
+}
+
+// round half up, as the reference's quantiser with step 1: floor(x + 0.5).
+double round_to_integer(double x) {
+  return std::floor(x + 0.5);
+}
+
+}  // namespace
+
+StatusOr<std::vector<int>> ld_display_order(const syntax::LDSegment& ld) {
+  const int frames = static_cast<int>(ld.frame.size());
+  std::vector<int> display(ld.frame.size());
+  std::vector<bool> used(ld.frame.size(), false);
+  int previous = 0;
+  for (int j = 0; j < frames; ++j) {
+    const int d = previous + ld.frame[static_cast<size_t>(j)].frameNumberOffsetDis;
+    if (d < 0 || d >= frames || used[static_cast<size_t>(d)])
+      return Status(StatusCode::kInvalidStream,
+                    "LD.frame[" + std::to_string(j) + "].frameNumberOffsetDis: display index " +
+                        std::to_string(d) + " is outside [0, " + std::to_string(frames) +
+                        ") or already decoded");
+    used[static_cast<size_t>(d)] = true;
+    display[static_cast<size_t>(j)] = d;
+    previous = d;
+  }
+  return display;
+}
+
+StatusOr<LDSignal> reconstruct_ld_attribute(const syntax::LDSegment& ld,
+                                            const std::vector<LDFrameContent>& contents,
+                                            const LayeredDecomposition& decomposition,
+                                            size_t vertices, LDAttribute attribute, double step,
+                                            bool lossless) {
+  FAMC_ASSIGN_OR_RETURN(std::vector<int> display, ld_display_order(ld));
+  if (contents.size() != ld.frame.size())
+    return Status(StatusCode::kInvalidArgument, "one parsed buffer per LD frame is needed");
+  LDSignal rec;
+  rec.frames = static_cast<int>(ld.frame.size());
+  rec.vertices = vertices;
+  rec.values.assign(static_cast<size_t>(rec.frames) * vertices, Vec3d{0, 0, 0});
+  for (const LDLayer& layer : decomposition.layers)
+    for (int32_t v : layer.vertices)
+      if (v < 0 || static_cast<size_t>(v) >= vertices)
+        return Status(StatusCode::kInvalidArgument, "the decomposition names vertex " +
+                                                        std::to_string(v) + " of " +
+                                                        std::to_string(vertices));
+
+  for (size_t j = 0; j < ld.frame.size(); ++j) {
+    const syntax::LDFrame& fr = ld.frame[j];
+    const int f = display[j];
+    const int type = fr.frameType;
+    const int r0 = type >= 1 ? display[j - fr.refFrameNumberOffsetDec0] : 0;
+    const int r1 = type == 2 ? display[j - fr.refFrameNumberOffsetDec1] : 0;
+    const int mode = mode_of(fr, attribute);
+    const auto& layers = residuals_of(contents[j], attribute);
+    for (size_t l = 0; l < layers.size() && l < decomposition.layers.size(); ++l) {
+      const LDLayer& layer = decomposition.layers[l];
+      const LDAttributeResiduals& res = layers[l];
+      if (res.r.size() != 3 * layer.vertices.size())
+        return Status(StatusCode::kInvalidStream,
+                      "LD frame " + std::to_string(j) + ", layer " + std::to_string(l) + ": " +
+                          std::to_string(res.r.size() / 3) + " residuals for " +
+                          std::to_string(layer.vertices.size()) + " vertices");
+      for (size_t i = 0; i < layer.vertices.size(); ++i) {
+        Predictor p = static_cast<Predictor>(mode <= 2 ? mode : 1);
+        if (mode == 3 || mode == 4) {
+          if (res.pred_bits.size() != layer.vertices.size())
+            return Status(StatusCode::kInvalidStream, "LD frame " + std::to_string(j) +
+                                                          ": predictor bits missing for mode " +
+                                                          std::to_string(mode));
+          if (!res.pred_bits[i]) p = mode == 3 ? Predictor::kNonLinear : Predictor::kDelta;
+        }
+        const int32_t to = layer.vertices[i];
+        const Vec3d pred = Predictors(rec, layer.from[i], to).predict(p, type, f, r0, r1);
+        const int32_t* q = &res.r[3 * i];
+        Vec3d x;
+        for (int c = 0; c < 3; ++c)
+          x[static_cast<size_t>(c)] = lossless
+                                          ? round_to_integer(pred[static_cast<size_t>(c)]) + q[c]
+                                          : pred[static_cast<size_t>(c)] + q[c] * step;
+        rec.at(f, static_cast<size_t>(to)) = x;
+      }
+    }
+  }
+  return rec;
+}
+
+}  // namespace famc

@@ -1,0 +1,44 @@
+// The LD decoding process of one attribute (spec §2.6, §4.3): frames in coding order, each
+// spatial layer's vertices in layer order, every value predicted from its already decoded
+// neighbours ('from' vertices) in the same frame and in the reference frames, plus the
+// dequantised residual. What comes out is the signal the LD carries: the motion-compensated
+// residual (transform 2), the integer-lifted values (3, lossless) or the temporal DCT
+// spectrum (4), one frame per LD frame in display order.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "codec/ld/layered_decomposition.h"
+#include "codec/ld/ld_frame_buffer.h"
+#include "codec/status.h"
+#include "codec/syntax/famc_syntax.h"
+
+namespace famc {
+
+using Vec3d = std::array<double, 3>;
+
+enum class LDAttribute { kCoord, kNormal, kColor };
+
+struct LDSignal {
+  int frames = 0;
+  size_t vertices = 0;
+  std::vector<Vec3d> values;  // frames x vertices, display order
+  Vec3d& at(int f, size_t v) { return values[static_cast<size_t>(f) * vertices + v]; }
+  const Vec3d& at(int f, size_t v) const { return values[static_cast<size_t>(f) * vertices + v]; }
+};
+
+// `contents[j]`: the parsed buffer of frame j (coding order). `step`: the attribute's
+// quantisation step (ignored when `lossless`). Vertices of layers that are not coded, or in
+// no layer, stay 0.
+StatusOr<LDSignal> reconstruct_ld_attribute(const syntax::LDSegment& ld,
+                                            const std::vector<LDFrameContent>& contents,
+                                            const LayeredDecomposition& decomposition,
+                                            size_t vertices, LDAttribute attribute, double step,
+                                            bool lossless);
+
+// Display index of every LD frame, checked: each within [0, frames) and each used once.
+StatusOr<std::vector<int>> ld_display_order(const syntax::LDSegment& ld);
+
+}  // namespace famc
