@@ -1,0 +1,126 @@
+// The famc command line as a user meets it: exit codes, messages on stderr, and no output
+// file left behind by a failed command.
+
+#include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <fstream>
+#include <string>
+
+#include "tests/test_util.h"
+
+namespace famc {
+namespace {
+
+struct CliRun {
+  int exit_code = -1;
+  std::string out, err;
+};
+
+std::string temp_dir() {
+  static const std::string dir = [] {
+    char pattern[] = "/tmp/famc-cli-XXXXXX";
+    const char* d = ::mkdtemp(pattern);
+    return std::string(d ? d : "/tmp");
+  }();
+  return dir;
+}
+
+CliRun famc(const std::string& args) {
+  const std::string out = temp_dir() + "/stdout", err = temp_dir() + "/stderr";
+  const std::string cmd = std::string(FAMC_CLI) + " " + args + " >" + out + " 2>" + err;
+  const int status = std::system(cmd.c_str());
+  CliRun r;
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = test::read_text(out);
+  r.err = test::read_text(err);
+  return r;
+}
+
+bool exists(const std::string& path) {
+  struct stat st {};
+  return ::stat(path.c_str(), &st) == 0;
+}
+
+void write(const std::string& path, const std::vector<uint8_t>& bytes) {
+  std::ofstream(path, std::ios::binary)
+      .write(reinterpret_cast<const char*>(bytes.data()),
+             static_cast<std::streamsize>(bytes.size()));
+}
+
+TEST(Cli, HelpAndUsage) {
+  EXPECT_EQ(famc("--help").exit_code, 0);
+  const CliRun none = famc("");
+  EXPECT_EQ(none.exit_code, 2);
+  EXPECT_NE(none.err.find("usage: famc COMMAND"), std::string::npos);
+  EXPECT_EQ(famc("frobnicate").exit_code, 2);
+  const CliRun trace_help = famc("trace --help");
+  EXPECT_EQ(trace_help.exit_code, 0);
+  EXPECT_NE(trace_help.out.find("--level"), std::string::npos);
+  EXPECT_EQ(famc("trace").exit_code, 2);
+  EXPECT_EQ(famc("trace a b").exit_code, 2);
+  EXPECT_EQ(famc("trace x.famc --level loud").exit_code, 2);
+}
+
+TEST(Cli, DemoThenInfoTraceRewrite) {
+  const std::string dir = temp_dir() + "/demo";
+  const CliRun demo = famc("demo -o " + dir);
+  ASSERT_EQ(demo.exit_code, 0) << demo.err;
+  EXPECT_NE(demo.out.find("== famc info"), std::string::npos);
+  const std::string stream = dir + "/demo.famc";
+  EXPECT_EQ(famc("info " + stream).exit_code, 0);
+  const CliRun trace = famc("trace " + stream);
+  ASSERT_EQ(trace.exit_code, 0) << trace.err;
+  EXPECT_EQ(trace.out, test::read_text(dir + "/demo.trace.tsv"));
+  EXPECT_EQ(famc("trace " + stream + " --level bins").exit_code, 0);
+  ASSERT_EQ(famc("rewrite " + stream + " " + dir + "/again.famc").exit_code, 0);
+  EXPECT_EQ(test::read_bytes(dir + "/again.famc"), test::read_bytes(stream));
+}
+
+TEST(Cli, BrokenStreamsFailCleanlyAndLeaveNoOutput) {
+  const std::string dir = temp_dir() + "/broken";
+  ASSERT_EQ(famc("demo -o " + dir).exit_code, 0);
+  auto bytes = test::read_bytes(dir + "/demo.famc");
+  ASSERT_GT(bytes.size(), 100u);
+  bytes.resize(100);
+  const std::string cut = dir + "/cut.famc";
+  write(cut, bytes);
+  const CliRun trace =
+      famc("trace " + cut + " --static-mesh " + dir + "/demo.static.wrl -o " + dir + "/cut.tsv");
+  EXPECT_EQ(trace.exit_code, 1);
+  EXPECT_NE(trace.err.find("truncated stream"), std::string::npos) << trace.err;
+  EXPECT_FALSE(exists(dir + "/cut.tsv"));
+  const CliRun rewrite = famc("rewrite " + cut + " " + dir + "/cut-again.famc");
+  EXPECT_EQ(rewrite.exit_code, 1);
+  EXPECT_FALSE(exists(dir + "/cut-again.famc"));
+  const CliRun info = famc("info " + cut);
+  EXPECT_EQ(info.exit_code, 1);
+  EXPECT_NE(info.err.find("animationSegmentSize at byte 4"), std::string::npos) << info.err;
+  // Standard output still shows the trace up to where parsing stopped.
+  const CliRun partial = famc("trace " + cut);
+  EXPECT_EQ(partial.exit_code, 1);
+  EXPECT_NE(partial.out.find("startCode\t0x000001F0"), std::string::npos);
+  EXPECT_EQ(famc("trace " + dir + "/missing.famc").exit_code, 1);
+}
+
+TEST(Cli, SymbolLevelsNeedTheStaticMesh) {
+  const std::string dir = temp_dir() + "/nomesh";
+  ASSERT_EQ(famc("demo -o " + dir).exit_code, 0);
+  ASSERT_EQ(std::rename((dir + "/demo.static.wrl").c_str(), (dir + "/elsewhere.wrl").c_str()), 0);
+  const CliRun r = famc("trace " + dir + "/demo.famc --level symbols");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("give --static-mesh"), std::string::npos) << r.err;
+  const CliRun plain = famc("trace " + dir + "/demo.famc");
+  EXPECT_EQ(plain.exit_code, 0);
+  EXPECT_NE(plain.err.find("LD frame buffer(s) left unparsed"), std::string::npos) << plain.err;
+  EXPECT_EQ(
+      famc("trace " + dir + "/demo.famc --level symbols --static-mesh " + dir + "/elsewhere.wrl")
+          .exit_code,
+      0);
+}
+
+}  // namespace
+}  // namespace famc
