@@ -22,6 +22,7 @@ famc_test(conformance_syntax_test SOURCES conformance_syntax_test.cc test_util.c
 famc_test(mesh_io_test SOURCES mesh_io_test.cc test_util.cc)
 famc_test(ld_decomposition_test SOURCES ld_decomposition_test.cc test_util.cc symbols_util.cc)
 
+famc_test(robustness_test SOURCES robustness_test.cc test_util.cc)
 famc_test(cli_test SOURCES cli_test.cc test_util.cc)
 target_compile_definitions(cli_test PRIVATE FAMC_CLI="$<TARGET_FILE:famc>")
 add_dependencies(cli_test famc)
