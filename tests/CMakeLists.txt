@@ -21,6 +21,7 @@ famc_test(ld_reconstruction_test SOURCES ld_reconstruction_test.cc)
 famc_test(conformance_syntax_test SOURCES conformance_syntax_test.cc test_util.cc symbols_util.cc)
 famc_test(mesh_io_test SOURCES mesh_io_test.cc test_util.cc)
 famc_test(ld_decomposition_test SOURCES ld_decomposition_test.cc test_util.cc symbols_util.cc)
+famc_test(decoder_test SOURCES decoder_test.cc test_util.cc symbols_util.cc)
 
 famc_test(robustness_test SOURCES robustness_test.cc test_util.cc)
 famc_test(cli_test SOURCES cli_test.cc test_util.cc)

@@ -41,6 +41,7 @@ int cmd_info(const Command&, int argc, char** argv);
 int cmd_trace(const Command&, int argc, char** argv);
 int cmd_rewrite(const Command&, int argc, char** argv);
 int cmd_demo(const Command&, int argc, char** argv);
+int cmd_decode(const Command&, int argc, char** argv);
 
 // Shared by info and demo.
 std::string stream_summary(const std::string& name, const std::vector<uint8_t>& bytes, Status& st);

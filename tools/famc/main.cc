@@ -36,6 +36,21 @@ const Command kCommands[] = {
     {"rewrite", "IN OUT",
      "Parse every segment of IN and write it back to OUT (byte-identical for a conforming stream).",
      "", cmd_rewrite},
+    {"decode", "STREAM [--static-mesh M] [-o OUT] [--snr-layers N] [--lenient] [--frame-hashes]",
+     "Decode a transform 0 (lifting) or 1 (DCT) stream bit-exactly as the reference decoder.",
+     "  --static-mesh M   the static mesh (.wrl .off .obj .ply .drc); default NAME.static.wrl\n"
+     "                    beside NAME.famc\n"
+     "  -o OUT            OUT.txt: the canonical decoded text (../shared/conformance/README.md);\n"
+     "                    a pattern such as frames/f%04d.ply, or a folder (frame_%05d.EXT in it,\n"
+     "                    EXT from --mesh-format, default ply): one mesh a frame. Nothing is\n"
+     "                    left behind when decoding fails.\n"
+     "  --snr-layers N    decode only the first N residual quality layers\n"
+     "  --lenient         go on after a rule violation where decoding is still defined, listing\n"
+     "                    each one (default: reject the stream, naming the rule)\n"
+     "  --frame-hashes    print 'frame F coords MD5 [normals MD5]' per frame (the MD5s of the\n"
+     "                    reference symbol dumps)\n"
+     "  --symbols FILE    write the intermediate arrays in the reference dump format\n",
+     cmd_decode},
     {"demo", "[-o DIR]",
      "Write a small stream with the generated writer (DIR/demo.famc, DIR/demo.trace.tsv), then "
      "info and trace it.",

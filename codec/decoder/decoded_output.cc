@@ -1,0 +1,306 @@
+#include "codec/decoder/decoded_output.h"
+
+#include <unistd.h>
+
+#include <sys/stat.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cerrno>
+#include <cstring>
+#include <future>
+
+#include "codec/decoder/float_text.h"
+#include "codec/decoder/md5.h"
+#include "codec/decoder/parallel.h"
+#include "codec/io/file_io.h"
+
+namespace famc::decoder {
+
+namespace {
+
+Status io_error(const std::string& path, const char* what) {
+  return Status(StatusCode::kIoError, path + ": " + what + ": " + std::strerror(errno));
+}
+
+Status write_all(FILE* f, const std::string& text, const std::string& path) {
+  if (!text.empty() && std::fwrite(text.data(), 1, text.size(), f) != text.size())
+    return io_error(path, "cannot write");
+  return Status();
+}
+
+}  // namespace
+
+size_t format_vectors_text(const float* values, size_t count, char* out) {
+  char* p = out;
+  for (size_t i = 0; i < count; ++i) {
+    p += format_float_g9(values[3 * i], p);
+    *p++ = ' ';
+    p += format_float_g9(values[3 * i + 1], p);
+    *p++ = ' ';
+    p += format_float_g9(values[3 * i + 2], p);
+    *p++ = '\n';
+  }
+  return static_cast<size_t>(p - out);
+}
+
+void append_vectors_text(const float* values, size_t count, std::string& out) {
+  const size_t start = out.size();
+  out.resize(start + vectors_text_capacity(count));
+  out.resize(start + format_vectors_text(values, count, out.data() + start));
+}
+
+// ---- canonical text ----
+
+CanonicalTextSink::CanonicalTextSink(std::string path, const StaticMesh& mesh, int threads)
+    : path_(std::move(path)), mesh_(mesh), threads_(thread_count(threads)) {}
+
+Status CanonicalTextSink::write_vectors(FILE* f, const float* values, size_t count) {
+  // Rounds of one chunk per thread, formatted in parallel into reused buffers; while a round
+  // is written out (in order), the next one is formatted. Formatting is most of the cost.
+  constexpr size_t kChunk = 16384;  // vectors, about 600 KB of text
+  const size_t per_round = static_cast<size_t>(threads_);
+  bufs_.resize(2 * per_round);
+  lengths_.resize(bufs_.size());
+  for (auto& b : bufs_) b.resize(vectors_text_capacity(kChunk));  // once: no refilling
+  std::future<bool> writing;
+  int set = 0;
+  for (size_t start = 0; start < count; start += kChunk * per_round, set ^= 1) {
+    const size_t chunks = std::min(per_round, (count - start + kChunk - 1) / kChunk);
+    const size_t base = static_cast<size_t>(set) * per_round;
+    parallel_for(chunks, threads_, 1, [&](size_t b, size_t e) {
+      for (size_t i = b; i < e; ++i) {
+        const size_t first = start + i * kChunk;
+        lengths_[base + i] = format_vectors_text(
+            values + 3 * first, std::min(kChunk, count - first), bufs_[base + i].data());
+      }
+    });
+    if (writing.valid() && !writing.get()) return io_error(path_, "cannot write");
+    writing = std::async(std::launch::async, [this, f, base, chunks] {
+      for (size_t i = base; i < base + chunks; ++i)
+        if (lengths_[i] && std::fwrite(bufs_[i].data(), 1, lengths_[i], f) != lengths_[i])
+          return false;
+      return true;
+    });
+  }
+  if (writing.valid() && !writing.get()) return io_error(path_, "cannot write");
+  return Status();
+}
+
+CanonicalTextSink::~CanonicalTextSink() {
+  abort();
+}
+
+Status CanonicalTextSink::begin(const StreamLayout& layout) {
+  layout_ = layout;
+  tmp_ = path_ + ".famc-tmp-XXXXXX";
+  const int fd = ::mkstemp(tmp_.data());
+  if (fd < 0) {
+    tmp_.clear();
+    return io_error(path_, "cannot create a temporary file beside it");
+  }
+  ::fchmod(fd, 0644);
+  out_ = ::fdopen(fd, "wb");
+  if (!out_) {
+    ::close(fd);
+    return io_error(path_, "cannot write");
+  }
+  if (layout.normals_animated) {
+    normals_ = std::tmpfile();
+    if (!normals_) return io_error(path_, "cannot create a temporary file for the normals");
+  }
+  return write_all(out_,
+                   "frames " + std::to_string(layout.frames) + " vertices " +
+                       std::to_string(layout.vertices) + "\n",
+                   path_);
+}
+
+Status CanonicalTextSink::segment(const DecodedSegment& seg) {
+  FAMC_TRY(write_vectors(out_, seg.coords.data(), seg.coords.size() / 3));
+  if (!normals_) return Status();
+  if (!seg.normal_values.empty())
+    return write_vectors(normals_, seg.normal_values.data(), seg.normal_values.size() / 3);
+  for (int f = 0; f < seg.frames; ++f)
+    FAMC_TRY(write_vectors(normals_, mesh_.normals.data()->data(), mesh_.normals.size()));
+  return Status();
+}
+
+Status CanonicalTextSink::finish() {
+  if (normals_) {
+    FAMC_TRY(write_all(out_,
+                       "normals " + std::to_string(layout_.frames) + " count " +
+                           std::to_string(layout_.normals) + "\n",
+                       path_));
+    std::rewind(normals_);
+    char chunk[1 << 16];
+    size_t n;
+    while ((n = std::fread(chunk, 1, sizeof chunk, normals_)) > 0)
+      if (std::fwrite(chunk, 1, n, out_) != n) return io_error(path_, "cannot write");
+    std::fclose(normals_);
+    normals_ = nullptr;
+  }
+  FILE* f = out_;
+  out_ = nullptr;
+  if (std::fclose(f) != 0) return io_error(path_, "cannot write");
+  if (std::rename(tmp_.c_str(), path_.c_str()) != 0)
+    return io_error(path_, "cannot rename the temporary file onto it");
+  tmp_.clear();
+  return Status();
+}
+
+void CanonicalTextSink::abort() {
+  if (out_) std::fclose(out_);
+  if (normals_) std::fclose(normals_);
+  out_ = normals_ = nullptr;
+  if (!tmp_.empty()) ::unlink(tmp_.c_str());
+  tmp_.clear();
+}
+
+// ---- one mesh a frame ----
+
+MeshFramesSink::MeshFramesSink(std::string pattern, const StaticMesh& mesh)
+    : pattern_(std::move(pattern)), mesh_(mesh) {}
+
+MeshFramesSink::~MeshFramesSink() {
+  abort();
+}
+
+std::string MeshFramesSink::check_pattern(const std::string& pattern) {
+  int conversions = 0;
+  for (size_t i = 0; i < pattern.size(); ++i) {
+    if (pattern[i] != '%') continue;
+    if (i + 1 < pattern.size() && pattern[i + 1] == '%') {
+      ++i;
+      continue;
+    }
+    size_t j = i + 1;
+    while (j < pattern.size() && (std::strchr("0-+ ", pattern[j]) ||
+                                  std::isdigit(static_cast<unsigned char>(pattern[j]))))
+      ++j;
+    if (j >= pattern.size() || (pattern[j] != 'd' && pattern[j] != 'i' && pattern[j] != 'u'))
+      return "'" + pattern + "': only %d-style conversions are allowed";
+    ++conversions;
+    i = j;
+  }
+  if (conversions != 1)
+    return "'" + pattern + "' must hold exactly one %d conversion for the frame index";
+  if (!mesh_format_from_path(pattern).ok())
+    return "'" + pattern + "': the extension must be .off, .obj, .ply, .drc or .wrl";
+  return "";
+}
+
+std::string MeshFramesSink::frame_path(size_t frame) const {
+  char buf[4096];
+  const int n = std::snprintf(buf, sizeof buf, pattern_.c_str(), static_cast<int>(frame));
+  return std::string(buf, n < 0 ? 0 : std::min(static_cast<size_t>(n), sizeof buf - 1));
+}
+
+Status MeshFramesSink::begin(const StreamLayout&) {
+  const std::string why = check_pattern(pattern_);
+  if (!why.empty()) return Status(StatusCode::kInvalidArgument, why);
+  FAMC_ASSIGN_OR_RETURN(format_, mesh_format_from_path(pattern_));
+  frame_.faces = mesh_.faces;
+  frame_.normals = mesh_.normals;
+  frame_.colors = mesh_.colors;
+  return Status();
+}
+
+Status MeshFramesSink::segment(const DecodedSegment& seg) {
+  for (int f = 0; f < seg.frames; ++f) {
+    frame_.coords.assign(reinterpret_cast<const Vec3f*>(seg.frame_coords(f)),
+                         reinterpret_cast<const Vec3f*>(seg.frame_coords(f)) + seg.vertices);
+    if (!seg.normal_values.empty())
+      frame_.normals.assign(reinterpret_cast<const Vec3f*>(seg.frame_normals(f)),
+                            reinterpret_cast<const Vec3f*>(seg.frame_normals(f)) + seg.normals);
+    else
+      frame_.normals = mesh_.normals;
+    if (!seg.color_values.empty())
+      frame_.colors.assign(reinterpret_cast<const Vec3f*>(seg.frame_colors(f)),
+                           reinterpret_cast<const Vec3f*>(seg.frame_colors(f)) + seg.colors);
+    else
+      frame_.colors = mesh_.colors;
+    FAMC_ASSIGN_OR_RETURN(std::vector<uint8_t> bytes, encode_static_mesh(format_, frame_));
+    const std::string path = frame_path(seg.first_frame + static_cast<size_t>(f));
+    std::string tmp = path + ".famc-tmp-XXXXXX";
+    const int fd = ::mkstemp(tmp.data());
+    if (fd < 0) return io_error(path, "cannot create a temporary file beside it");
+    written_.emplace_back(tmp, path);
+    size_t done = 0;
+    while (done < bytes.size()) {
+      const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) {
+        ::close(fd);
+        return io_error(path, "cannot write");
+      }
+      done += static_cast<size_t>(n);
+    }
+    ::fchmod(fd, 0644);
+    if (::close(fd) != 0) return io_error(path, "cannot write");
+  }
+  return Status();
+}
+
+Status MeshFramesSink::finish() {
+  for (size_t i = 0; i < written_.size(); ++i) {
+    if (std::rename(written_[i].first.c_str(), written_[i].second.c_str()) != 0) {
+      Status st = io_error(written_[i].second, "cannot rename the temporary file onto it");
+      // Take back the frames already renamed: all or nothing.
+      for (size_t j = 0; j < i; ++j) ::unlink(written_[j].second.c_str());
+      for (size_t j = i; j < written_.size(); ++j) ::unlink(written_[j].first.c_str());
+      written_.clear();
+      return st;
+    }
+  }
+  written_.clear();
+  return Status();
+}
+
+void MeshFramesSink::abort() {
+  for (const auto& w : written_) ::unlink(w.first.c_str());
+  written_.clear();
+}
+
+// ---- hashes ----
+
+Status FrameHashSink::segment(const DecodedSegment& seg) {
+  std::string text;
+  auto hash = [&](const float* v, size_t count) {
+    text.clear();
+    char buf[kFloatTextMax];
+    for (size_t i = 0; i < count * 3; ++i) {
+      text.append(buf, format_float_g9(v[i], buf));
+      text += '\n';
+    }
+    return md5_hex(text);
+  };
+  for (int f = 0; f < seg.frames; ++f) {
+    std::string line = "frame " + std::to_string(seg.first_frame + static_cast<size_t>(f)) +
+                       " coords " + hash(seg.frame_coords(f), seg.vertices);
+    if (!seg.normal_values.empty()) line += " normals " + hash(seg.frame_normals(f), seg.normals);
+    line += '\n';
+    if (std::fwrite(line.data(), 1, line.size(), out_) != line.size())
+      return Status(StatusCode::kIoError, "cannot write the frame hashes");
+  }
+  return Status();
+}
+
+// ---- tee ----
+
+Status TeeSink::begin(const StreamLayout& layout) {
+  for (FrameSink* s : sinks_) FAMC_TRY(s->begin(layout));
+  return Status();
+}
+Status TeeSink::segment(const DecodedSegment& seg) {
+  for (FrameSink* s : sinks_) FAMC_TRY(s->segment(seg));
+  return Status();
+}
+Status TeeSink::finish() {
+  for (FrameSink* s : sinks_) FAMC_TRY(s->finish());
+  return Status();
+}
+void TeeSink::abort() {
+  for (FrameSink* s : sinks_) s->abort();
+}
+
+}  // namespace famc::decoder

@@ -1,0 +1,105 @@
+// Where decoded frames go: the canonical text of ../shared/conformance/README.md
+// ("frames F vertices V", F x V lines "x y z" with %.9g, then "normals F count N" and the
+// normals when they are animated), one mesh file a frame, or one hash line a frame.
+// Files are written completely or not at all: temporary files, renamed by finish(), removed
+// by abort().
+#pragma once
+
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "codec/decoder/decoder.h"
+#include "codec/mesh/mesh_io.h"
+#include "codec/mesh/static_mesh.h"
+
+namespace famc::decoder {
+
+// The canonical lines of `count` vectors ("x y z\n" each), written to `out`, which must hold
+// vectors_text_capacity(count) bytes; returns the length.
+inline constexpr size_t vectors_text_capacity(size_t count) {
+  return count * 3 * 25 + 8;
+}
+size_t format_vectors_text(const float* values, size_t count, char* out);
+// The same, appended to a string.
+void append_vectors_text(const float* values, size_t count, std::string& out);
+
+class CanonicalTextSink : public FrameSink {
+ public:
+  // Formats on up to `threads` threads (0 = one per hardware thread).
+  CanonicalTextSink(std::string path, const StaticMesh& mesh, int threads = 0);
+  ~CanonicalTextSink() override;
+  Status begin(const StreamLayout& layout) override;
+  Status segment(const DecodedSegment& seg) override;
+  Status finish() override;
+  void abort() override;
+
+ private:
+  std::string path_, tmp_;
+  const StaticMesh& mesh_;
+  StreamLayout layout_;
+  FILE* out_ = nullptr;
+  FILE* normals_ = nullptr;  // the normal lines, appended after the coordinates
+  int threads_;
+  std::vector<std::vector<char>> bufs_;  // one per thread, reused
+  std::vector<size_t> lengths_;
+
+  Status write_vectors(FILE* f, const float* values, size_t count);
+};
+
+// One mesh file a frame. `pattern` holds one printf integer conversion (e.g. "out/f%04d.ply")
+// that receives the global frame index; the format follows the extension (.off .obj .ply
+// .drc .wrl). Faces, and normals or colours when they are not animated, come from the mesh.
+class MeshFramesSink : public FrameSink {
+ public:
+  MeshFramesSink(std::string pattern, const StaticMesh& mesh);
+  ~MeshFramesSink() override;
+  Status begin(const StreamLayout& layout) override;
+  Status segment(const DecodedSegment& seg) override;
+  Status finish() override;
+  void abort() override;
+
+  // "" when `pattern` has exactly one integer conversion and a mesh extension, else why not.
+  static std::string check_pattern(const std::string& pattern);
+  std::string frame_path(size_t frame) const;
+
+ private:
+  std::string pattern_;
+  const StaticMesh& mesh_;
+  MeshFormat format_ = MeshFormat::kPly;
+  StaticMesh frame_;
+  std::vector<std::pair<std::string, std::string>> written_;  // temporary, final
+};
+
+// "frame F coords MD5 [normals MD5]" per frame; the MD5s are those of the reference dumps'
+// frame[F].coords / frame[F].normals lines (values one a line, %.9g).
+class FrameHashSink : public FrameSink {
+ public:
+  explicit FrameHashSink(FILE* out) : out_(out) {}
+  Status segment(const DecodedSegment& seg) override;
+
+ private:
+  FILE* out_;
+};
+
+// Hands every call to each sink in turn.
+class TeeSink : public FrameSink {
+ public:
+  void add(FrameSink* s) { sinks_.push_back(s); }
+  Status begin(const StreamLayout& layout) override;
+  Status segment(const DecodedSegment& seg) override;
+  Status finish() override;
+  void abort() override;
+
+ private:
+  std::vector<FrameSink*> sinks_;
+};
+
+// Discards the frames (for timing the decoder alone).
+class NullSink : public FrameSink {
+ public:
+  Status segment(const DecodedSegment&) override { return Status(); }
+};
+
+}  // namespace famc::decoder

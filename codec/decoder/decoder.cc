@@ -1,0 +1,119 @@
+#include "codec/decoder/decoder.h"
+
+#include <string>
+#include <utility>
+
+#include "codec/famc_stream.h"
+#include "codec/mesh/mesh_io.h"
+
+namespace famc::decoder {
+
+namespace {
+
+// Records the byte offset of every element of the segment being parsed.
+class OffsetRecorder : public syntax_rt::TraceSink {
+ public:
+  void element(size_t byte_offset, std::string_view name, std::string_view,
+               std::string_view) override {
+    current_.emplace(std::string(name), byte_offset);
+  }
+  void mark(std::string_view) override {}
+  ElementOffsets take() { return std::exchange(current_, {}); }
+
+ private:
+  ElementOffsets current_;
+};
+
+struct ParsedSegment {
+  syntax::AnimationSegment segment;
+  size_t byte_offset = 0;
+  ElementOffsets offsets;
+};
+
+Status run(const uint8_t* data, size_t size, const StaticMesh& mesh, const DecodeOptions& options,
+           FrameSink& sink, DecodeReport& report) {
+  FAMC_TRY(validate_static_mesh(mesh));  // faces inside the vertex list, finite values
+  OffsetRecorder recorder;
+  std::vector<ParsedSegment> parsed;
+  FAMC_TRY(parse_stream(
+      data, size,
+      [&](syntax::AnimationSegment& seg, size_t, size_t offset) {
+        parsed.push_back({std::move(seg), offset, recorder.take()});
+        return Status();
+      },
+      &recorder));
+  StreamLayout layout;
+  layout.segments = parsed.size();
+  layout.vertices = mesh.num_vertices();
+  layout.normals = mesh.num_normals();
+  layout.colors = mesh.num_colors();
+  for (const ParsedSegment& p : parsed) {
+    if (p.segment.transformType >= 2)
+      return Status(StatusCode::kUnsupported,
+                    "segment " + std::to_string(&p - parsed.data()) + " at byte " +
+                        std::to_string(p.byte_offset) + ": transformType " +
+                        std::to_string(p.segment.transformType) +
+                        " (layered decomposition) is not decoded by this version");
+    layout.frames += p.segment.numberOfFrames - 1;
+    layout.normals_animated = layout.normals_animated || p.segment.isNormalAnimated;
+    layout.colors_animated = layout.colors_animated || p.segment.isColorAnimated;
+  }
+  FAMC_TRY(sink.begin(layout));
+  size_t first_frame = 0;
+  for (size_t s = 0; s < parsed.size(); ++s) {
+    Diagnostics diag(options.lenient, s);
+    SegmentInput in{&parsed[s].segment, s, parsed[s].byte_offset, first_frame, &parsed[s].offsets};
+    FAMC_ASSIGN_OR_RETURN(DecodedSegment decoded, decode_segment(in, mesh, options, diag));
+    for (Violation& v : diag.take()) report.violations.push_back(std::move(v));
+    // The compressed segment is not needed any more.
+    parsed[s].segment = syntax::AnimationSegment();
+    FAMC_TRY(sink.segment(decoded));
+    first_frame += static_cast<size_t>(decoded.frames);
+    ++report.segments;
+    report.frames += static_cast<size_t>(decoded.frames);
+  }
+  return sink.finish();
+}
+
+}  // namespace
+
+StatusOr<DecodeReport> decode_stream(const uint8_t* data, size_t size, const StaticMesh& mesh,
+                                     const DecodeOptions& options, FrameSink& sink) {
+  DecodeReport report;
+  Status st = run(data, size, mesh, options, sink, report);
+  if (!st.ok()) {
+    sink.abort();
+    return st;
+  }
+  return report;
+}
+
+Status AnimationCollector::begin(const StreamLayout& l) {
+  layout = l;
+  coords.clear();
+  normals.clear();
+  colors.clear();
+  coords.reserve(l.frames * l.vertices * 3);
+  return Status();
+}
+
+Status AnimationCollector::segment(const DecodedSegment& seg) {
+  coords.insert(coords.end(), seg.coords.begin(), seg.coords.end());
+  auto fill = [&](std::vector<float>& dst, const std::vector<float>& values,
+                  const std::vector<Vec3f>* rest, size_t count) {
+    if (!values.empty()) {
+      dst.insert(dst.end(), values.begin(), values.end());
+      return;
+    }
+    for (int f = 0; f < seg.frames; ++f)
+      for (size_t i = 0; i < count; ++i)
+        for (int c = 0; c < 3; ++c) dst.push_back(rest ? (*rest)[i][c] : 0.0f);
+  };
+  if (layout.normals_animated)
+    fill(normals, seg.normal_values, mesh ? &mesh->normals : nullptr, seg.normals);
+  if (layout.colors_animated)
+    fill(colors, seg.color_values, mesh ? &mesh->colors : nullptr, seg.colors);
+  return Status();
+}
+
+}  // namespace famc::decoder

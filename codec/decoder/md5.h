@@ -1,0 +1,29 @@
+// MD5 (RFC 1321), for the frame hashes and symbol dumps, which use the same digests as the
+// reference decoder's dumps (../shared/conformance/symbols.md). Not for security.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <string>
+
+namespace famc::decoder {
+
+class Md5 {
+ public:
+  Md5();
+  void update(const void* data, size_t size);
+  std::array<uint8_t, 16> digest();  // finishes; the object must not be updated afterwards
+  std::string hex();                 // lower-case hex of digest()
+
+ private:
+  void block(const uint8_t* p);
+  uint32_t s_[4];
+  uint64_t length_ = 0;
+  uint8_t buf_[64];
+  size_t fill_ = 0;
+};
+
+std::string md5_hex(const std::string& text);
+
+}  // namespace famc::decoder

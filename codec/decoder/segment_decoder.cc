@@ -1,0 +1,457 @@
+#include "codec/decoder/segment_decoder.h"
+
+#include <cmath>
+#include <functional>
+#include <memory>
+#include <type_traits>
+
+#include "codec/decoder/global_motion.h"
+#include "codec/decoder/normal_prediction.h"
+#include "codec/decoder/parallel.h"
+#include "codec/decoder/scalable_residuals.h"
+#include "codec/decoder/skinning_model.h"
+#include "codec/decoder/temporal_dct.h"
+#include "codec/decoder/vertex_traversal.h"
+#include "codec/entropy/normal_predictor_coder.h"
+#include "codec/entropy/partition_coder.h"
+#include "codec/entropy/weights_coder.h"
+
+namespace famc::decoder {
+
+namespace {
+
+using syntax::AnimationSegment;
+using syntax::CabacBlock;
+using syntax::ScalableResiduals;
+
+class SegmentDecoder {
+ public:
+  SegmentDecoder(const SegmentInput& in, const StaticMesh& mesh, const DecodeOptions& opt,
+                 Diagnostics& diag)
+      : in_(in), seg_(*in.segment), mesh_(mesh), opt_(opt), diag_(diag) {}
+
+  StatusOr<DecodedSegment> run();
+
+ private:
+  size_t offset_of(const std::string& element) const {
+    if (in_.offsets) {
+      auto it = in_.offsets->find(element);
+      if (it != in_.offsets->end()) return it->second;
+    }
+    return in_.byte_offset;
+  }
+  std::string sym(const std::string& name) const {
+    return "seg[" + std::to_string(in_.index) + "]." + name;
+  }
+  BlockRef block(const CabacBlock& b, const std::string& element) const {
+    return {&b, element, offset_of(element + ".cabac_size")};
+  }
+  UnitRef unit(const ScalableResiduals& h, const std::string& element,
+               std::vector<const CabacBlock*> layers) const {
+    UnitRef u{&h, element, offset_of(element + ".nbits"), {}};
+    for (size_t l = 0; l < layers.size(); ++l)
+      u.layers.push_back(block(*layers[l], element + ".layer[" + std::to_string(l) + "]"));
+    return u;
+  }
+  Status check_floats(const ScalableResiduals& h, const std::string& element);
+
+  Status decode_skinning();
+  Status decode_normal_predictors();
+  Status reconstruct_coords();
+  Status reconstruct_normals();
+  Status reconstruct_colors();
+
+  // Residual samples of a unit, sample-major [k][v * 3 + c]: float for DCT, double for lifting.
+  struct Samples {
+    std::vector<float> dct;
+    std::vector<double> lift;
+    double at(size_t i) const { return dct.empty() ? lift[i] : dct[i]; }
+  };
+  Status decode_residuals();
+  Samples residual_samples(int which);  // 0 coordinates, 1 normals, 2 colours
+  static constexpr const char* kUnitNames[3] = {"coordResiduals", "normalResiduals",
+                                                "colorResiduals"};
+  UnitRef units_[3];
+  UnitCoefficients coefficients_[3];
+
+  const SegmentInput& in_;
+  const AnimationSegment& seg_;
+  const StaticMesh& mesh_;
+  const DecodeOptions& opt_;
+  Diagnostics& diag_;
+  SymbolSink* symbols() const { return opt_.symbols; }
+
+  int frames_ = 0;  // F
+  int threads_ = 1;
+  bool dct_ = true;
+  std::unique_ptr<DctBasis> basis_;
+  std::vector<Vec3f> centred0_;
+  std::vector<Vec3f> motion_;  // g[f - 1], f = 1..F
+  SkinningModel model_;
+  bool has_model_ = false;
+  std::vector<int32_t> traversal_;
+  std::vector<int32_t> predictors_;
+  DecodedSegment out_;
+};
+
+Status SegmentDecoder::check_floats(const ScalableResiduals& h, const std::string& element) {
+  if (h.nbits == 0) return Status();
+  for (int c = 0; c < 3; ++c)
+    if (!std::isfinite(h.max[c]) || !std::isfinite(h.min[c]))
+      return diag_.violation(element + ".max", offset_of(element + ".max"),
+                             "the quantisation range must be finite");
+  return Status();
+}
+
+StatusOr<DecodedSegment> SegmentDecoder::run() {
+  if (seg_.transformType >= 2)
+    return Status(StatusCode::kUnsupported,
+                  "segment " + std::to_string(in_.index) + " at byte " +
+                      std::to_string(in_.byte_offset) + ": transformType " +
+                      std::to_string(seg_.transformType) +
+                      " (layered decomposition) is not decoded by this version");
+  frames_ = static_cast<int>(seg_.numberOfFrames) - 1;
+  threads_ = thread_count(opt_.threads);
+  dct_ = seg_.transformType == 1;
+  basis_ = std::make_unique<DctBasis>(frames_);
+  const size_t V = mesh_.num_vertices();
+  out_.index = in_.index;
+  out_.byte_offset = in_.byte_offset;
+  out_.first_frame = in_.first_frame;
+  out_.frames = frames_;
+  out_.vertices = V;
+  out_.normals = mesh_.num_normals();
+  out_.colors = mesh_.num_colors();
+  out_.coords_animated = seg_.isCoordAnimated;
+  out_.normals_animated = seg_.isNormalAnimated;
+  out_.colors_animated = seg_.isColorAnimated;
+  if (V == 0)
+    return Status(StatusCode::kInvalidArgument, "the static mesh has no vertex to animate");
+  if (seg_.isNormalAnimated && mesh_.num_normals() == 0)
+    return Status(StatusCode::kInvalidStream,
+                  "mask at byte " + std::to_string(offset_of("mask")) +
+                      ": the segment animates normals, but the static mesh has none");
+  if (seg_.isColorAnimated && mesh_.num_colors() == 0)
+    return Status(StatusCode::kInvalidStream,
+                  "mask at byte " + std::to_string(offset_of("mask")) +
+                      ": the segment animates colours, but the static mesh has none");
+
+  if (seg_.isCoordAnimated) FAMC_TRY(decode_skinning());
+  if (seg_.isNormalAnimated) FAMC_TRY(decode_normal_predictors());
+  FAMC_TRY(decode_residuals());
+  FAMC_TRY(reconstruct_coords());
+  if (seg_.isNormalAnimated) FAMC_TRY(reconstruct_normals());
+  if (seg_.isColorAnimated) FAMC_TRY(reconstruct_colors());
+  if (symbols()) {
+    const size_t nv = V * 3, nn = out_.normals * 3;
+    for (int f = 0; f < frames_; ++f) {
+      const std::string frame = "frame[" + std::to_string(in_.first_frame + f) + "]";
+      symbols()->floats(sym(frame + ".coords"),
+                        std::vector<float>(out_.frame_coords(f), out_.frame_coords(f) + nv));
+      if (seg_.isNormalAnimated)
+        symbols()->floats(sym(frame + ".normals"),
+                          std::vector<float>(out_.frame_normals(f), out_.frame_normals(f) + nn));
+    }
+  }
+  return std::move(out_);
+}
+
+Status SegmentDecoder::decode_skinning() {
+  const size_t V = mesh_.num_vertices();
+  const int F = frames_;
+  // Global motion: barycentre of frame 0 out, trajectory of frames 1..F decoded.
+  const Vec3f g0 = barycentre(mesh_.coords);
+  centred0_ = centred(mesh_.coords, g0);
+  FAMC_TRY(check_floats(seg_.globalMotion, "globalMotion"));
+  if (seg_.globalMotion.NLayers > 1)
+    FAMC_TRY(diag_.violation("globalMotion.NLayers", offset_of("globalMotion.NLayers"),
+                             "only layer 0 of the global motion is in the stream, but NLayers is " +
+                                 std::to_string(seg_.globalMotion.NLayers)));
+  {
+    std::vector<const CabacBlock*> layers;
+    for (const CabacBlock& b : seg_.globalMotion.layer) layers.push_back(&b);
+    FAMC_ASSIGN_OR_RETURN(UnitCoefficients q,
+                          decode_unit(unit(seg_.globalMotion, "globalMotion", layers), 1, F, -1,
+                                      diag_, symbols(), sym("globalMotion")));
+    motion_ = trajectory_from_samples(dct_samples(q, seg_.globalMotion, *basis_, threads_));
+    if (symbols()) {
+      std::vector<float> g;
+      for (const Vec3f& p : motion_) g.insert(g.end(), p.begin(), p.end());
+      symbols()->floats(sym("globalMotion.g"), g);
+    }
+  }
+
+  // Partition.
+  const int K = seg_.partition.numberOfClusters;
+  const BlockRef pref = block(seg_.partition.coded, "partition");
+  std::function<StatusOr<cabac::DecodedPartition>(const uint8_t*, size_t)> pfn =
+      [&](const uint8_t* d, size_t n) { return cabac::decode_partition(d, n, K, V); };
+  auto decoded_partition = diag_.decode_block(pref, pfn);
+  if (!decoded_partition.ok())  // the usual cause: a static mesh that is not the stream's
+    return Status(decoded_partition.status().code(),
+                  decoded_partition.status().message() + " (the static mesh has " +
+                      std::to_string(V) + " vertices: is it this stream's?)");
+  cabac::DecodedPartition partition = std::move(*decoded_partition);
+  if (symbols()) symbols()->ints(sym("partition.labels"), partition.labels);
+
+  // Affine transforms from the control-point trajectories.
+  FAMC_TRY(check_floats(seg_.affineTransforms, "affineTransforms"));
+  if (seg_.affineTransforms.NLayers > 1)
+    FAMC_TRY(
+        diag_.violation("affineTransforms.NLayers", offset_of("affineTransforms.NLayers"),
+                        "only layer 0 of the affine transforms is in the stream, but NLayers is " +
+                            std::to_string(seg_.affineTransforms.NLayers)));
+  std::vector<float> points;
+  {
+    std::vector<const CabacBlock*> layers;
+    for (const CabacBlock& b : seg_.affineTransforms.layer) layers.push_back(&b);
+    FAMC_ASSIGN_OR_RETURN(UnitCoefficients q,
+                          decode_unit(unit(seg_.affineTransforms, "affineTransforms", layers),
+                                      4 * K, F, -1, diag_, symbols(), sym("affineTransforms")));
+    points = dct_samples(q, seg_.affineTransforms, *basis_, threads_);
+  }
+  auto rest = cluster_rest(centred0_, partition.labels, K);
+  if (!rest.ok())
+    return Status(
+        StatusCode::kInvalidStream,
+        "partition at byte " + std::to_string(pref.byte_offset) + ": " + rest.status().message());
+  model_ = SkinningModel(partition.labels, K, F);
+  has_model_ = true;
+  std::vector<float> matrices;
+  for (int f = 1; f <= F; ++f) {
+    std::vector<Affine> t =
+        transforms_from_points(points.data() + static_cast<size_t>(f - 1) * 12 * K, *rest);
+    if (symbols())
+      for (const Affine& a : t) matrices.insert(matrices.end(), a.m, a.m + 12);
+    model_.set_transforms(f, std::move(t));
+  }
+  if (symbols()) {
+    symbols()->floats(sym("affineTransforms.points"), points);
+    symbols()->floats(sym("affineTransforms.A"), matrices);
+  }
+
+  // Animation weights.
+  const int nbits = seg_.weights.nbits;
+  const BlockRef wref = block(seg_.weights.coded, "weights");
+  std::function<StatusOr<cabac::DecodedWeights>(const uint8_t*, size_t)> wfn = [&](const uint8_t* d,
+                                                                                   size_t n) {
+    return cabac::decode_weights(d, n, nbits, partition.labels, K);
+  };
+  FAMC_ASSIGN_OR_RETURN(cabac::DecodedWeights w, diag_.decode_block(wref, wfn));
+  const float minw = seg_.weights.minw, maxw = seg_.weights.maxw;
+  if (!std::isfinite(minw) || !std::isfinite(maxw))
+    FAMC_TRY(
+        diag_.violation("weights.minw", offset_of("weights.minw"), "minw and maxw must be finite"));
+  const float range = maxw - minw;
+  const float step = range != 0.0f ? static_cast<float>(1u << (nbits - 1)) / range : 1.0f;
+  const uint32_t qmax = 1u << (nbits - 1);
+  size_t pos = 0;
+  bool reported = false;
+  for (size_t v = 0; v < V; ++v) {
+    if (!w.filter[v]) continue;
+    for (int32_t k : w.adjacency[static_cast<size_t>(partition.labels[v])]) {
+      const uint32_t q = w.q[pos++];
+      if (q > qmax && !reported) {
+        // The encoder quantises weights in [minw, maxw] to [0, 2^(nbits-1)].
+        FAMC_TRY(diag_.violation(
+            "weights", wref.byte_offset,
+            "vertex " + std::to_string(v) + ": quantised weight " + std::to_string(q) +
+                " is above 2^(nbits-1) = " + std::to_string(qmax) + " (weight above maxw)"));
+        reported = true;
+      }
+      model_.set_weight(v, k, static_cast<float>(q) / step + minw);
+    }
+  }
+  model_.finish();
+  if (symbols()) {
+    std::vector<int32_t> filter(w.filter.begin(), w.filter.end()), adjacency, q;
+    for (const auto& list : w.adjacency)
+      adjacency.insert(adjacency.end(), list.begin(), list.end());
+    for (uint32_t x : w.q) q.push_back(static_cast<int32_t>(x));
+    symbols()->ints(sym("weights.filter"), filter);
+    symbols()->ints(sym("weights.adjacency"), adjacency);
+    symbols()->ints(sym("weights.q"), q);
+    symbols()->floats(sym("weights.w"), model_.weights());
+  }
+
+  traversal_ = vertex_traversal(mesh_.faces, partition.labels);
+  if (symbols()) symbols()->ints(sym("coordTraversal"), traversal_);
+  return Status();
+}
+
+Status SegmentDecoder::decode_normal_predictors() {
+  const size_t N = mesh_.num_normals();
+  if (seg_.maskPred == 3) {
+    const BlockRef ref = block(seg_.normalPredictors, "normalPredictors");
+    std::function<StatusOr<std::vector<int32_t>>(const uint8_t*, size_t)> fn =
+        [&](const uint8_t* d, size_t n) { return cabac::decode_normal_predictors(d, n, N); };
+    FAMC_ASSIGN_OR_RETURN(predictors_, diag_.decode_block(ref, fn));
+  } else {
+    predictors_.assign(N, seg_.maskPred);
+  }
+  if (symbols()) symbols()->ints(sym("normalPredictors"), predictors_);
+  // Predictors 1 and 2 need the skinning model, and use the weights of the vertex with the
+  // normal's index: without them the reference decoder has no defined prediction.
+  bool reported = false;
+  for (size_t n = 0; n < N; ++n) {
+    int32_t& p = predictors_[n];
+    if (p == 0) continue;
+    const char* why = nullptr;
+    if (!has_model_)
+      why = "needs the skinning model, but the coordinates are not animated";
+    else if (n >= mesh_.num_vertices())
+      why = "uses the weights of vertex n, which does not exist";
+    if (!why) continue;
+    if (!reported) {
+      FAMC_TRY(diag_.violation(
+          seg_.maskPred == 3 ? "normalPredictors" : "maskPred",
+          offset_of(seg_.maskPred == 3 ? "normalPredictors.cabac_size" : "maskPred"),
+          "normal " + std::to_string(n) + ": predictor " + std::to_string(p) + " " + why +
+              " (delta prediction used)"));
+      reported = true;
+    }
+    p = 0;
+  }
+  return Status();
+}
+
+Status SegmentDecoder::decode_residuals() {
+  // The layers come interleaved (coord l, normal l, colour l), in the coordinate unit's loop.
+  const bool animated[3] = {seg_.isCoordAnimated != 0, seg_.isNormalAnimated != 0,
+                            seg_.isColorAnimated != 0};
+  const ScalableResiduals* headers[3] = {&seg_.coordResiduals, &seg_.normalResiduals,
+                                         &seg_.colorResiduals};
+  const int counts[3] = {static_cast<int>(mesh_.num_vertices()),
+                         static_cast<int>(mesh_.num_normals()),
+                         static_cast<int>(mesh_.num_colors())};
+  for (int u = 0; u < 3; ++u) {
+    if (!animated[u]) continue;
+    FAMC_TRY(check_floats(*headers[u], kUnitNames[u]));
+    std::vector<const CabacBlock*> layers;
+    for (int l = 0; l < headers[u]->NLayers && l < static_cast<int>(seg_.residualLayer.size());
+         ++l) {
+      const syntax::ResidualLayer& rl = seg_.residualLayer[static_cast<size_t>(l)];
+      layers.push_back(u == 0 ? &rl.coord : u == 1 ? &rl.normal : &rl.color);
+    }
+    units_[u] = unit(*headers[u], kUnitNames[u], layers);
+    coefficients_[u] = empty_unit(counts[u], frames_);
+  }
+  int layers = static_cast<int>(seg_.residualLayer.size());
+  if (opt_.snr_layers >= 0) layers = std::min(layers, opt_.snr_layers);
+  for (int l = 0; l < layers; ++l)
+    for (int u = 0; u < 3; ++u)
+      if (animated[u] && headers[u]->nbits > 0 && l < static_cast<int>(units_[u].layers.size()))
+        FAMC_TRY(decode_unit_layer(units_[u], l, coefficients_[u], diag_, symbols(),
+                                   sym(kUnitNames[u])));
+  return Status();
+}
+
+SegmentDecoder::Samples SegmentDecoder::residual_samples(int which) {
+  Samples s;
+  const UnitCoefficients& q = coefficients_[which];
+  const ScalableResiduals& h = *units_[which].header;
+  if (dct_)
+    s.dct = dct_samples(q, h, *basis_, threads_);
+  else
+    s.lift = lifting_samples(q, h, threads_);
+  coefficients_[which] = UnitCoefficients();  // not needed any more
+  return s;
+}
+
+Status SegmentDecoder::reconstruct_coords() {
+  const size_t V = mesh_.num_vertices();
+  const size_t frame_size = V * 3;
+  out_.coords.resize(frame_size * static_cast<size_t>(frames_));
+  if (!seg_.isCoordAnimated) {
+    for (int f = 0; f < frames_; ++f)
+      for (size_t v = 0; v < V; ++v)
+        for (int c = 0; c < 3; ++c) out_.coords[f * frame_size + v * 3 + c] = mesh_.coords[v][c];
+    return Status();
+  }
+  const UnitCoefficients& q = coefficients_[0];
+  const ScalableResiduals& h = *units_[0].header;
+  // Per block of residual vectors: their samples (in a small buffer), then x = residual +
+  // prediction, + global motion. DCT: a float sum; lifting: the double residual plus the
+  // prediction, rounded once (as the reference's LiftCodec). Each vertex is one vector, so
+  // the blocks write disjoint vertices.
+  auto compensate = [&](const auto& signal, auto zero) {
+    using T = decltype(zero);
+    parallel_for(V, threads_, kSignalBlock, [&](size_t begin, size_t end) {
+      std::vector<T> buf(kSignalBlock * 3 * static_cast<size_t>(frames_));
+      std::conditional_t<std::is_same_v<T, float>, std::vector<float>, std::vector<int64_t>>
+          scratch;
+      for (size_t p0 = begin; p0 < end; p0 += kSignalBlock) {
+        const size_t n = std::min(kSignalBlock, end - p0), stride = n * 3;
+        signal.block(p0, n, buf.data(), stride, scratch);
+        for (int f = 1; f <= frames_; ++f) {  // frame-major: each frame's writes stay close
+          const size_t k = static_cast<size_t>(f - 1);
+          const Vec3f& g = motion_[k];
+          float* frame = &out_.coords[k * frame_size];
+          const T* r = &buf[k * stride];
+          for (size_t i = 0; i < n; ++i) {
+            const size_t v = static_cast<size_t>(traversal_[p0 + i]);
+            const Vec3f p = model_.predict(centred0_[v], v, f);
+            for (int c = 0; c < 3; ++c)
+              frame[v * 3 + c] = static_cast<float>(r[i * 3 + c] + p[c]) + g[c];
+          }
+        }
+      }
+    });
+  };
+  if (dct_)
+    compensate(DctSignal(q, h, *basis_), 0.0f);
+  else
+    compensate(LiftingSignal(q, h), 0.0);
+  coefficients_[0] = UnitCoefficients();
+  return Status();
+}
+
+Status SegmentDecoder::reconstruct_normals() {
+  const size_t N = mesh_.num_normals();
+  const size_t frame_size = N * 3;
+  const Samples r = residual_samples(1);
+  std::vector<Vec3f> n0(mesh_.normals);
+  for (Vec3f& n : n0) normalise(n);
+  out_.normal_values.resize(frame_size * static_cast<size_t>(frames_));
+  for (int f = 1; f <= frames_; ++f) {
+    const size_t k = static_cast<size_t>(f - 1);
+    for (size_t n = 0; n < N; ++n) {
+      Vec3f p = predict_normal(predictors_[n], n0[n], has_model_ ? &model_ : nullptr, n, f);
+      normalise(p);
+      const size_t at = k * frame_size + n * 3;
+      Vec3f x;
+      for (int c = 0; c < 3; ++c)
+        x[c] = static_cast<float>(r.at(at + c) + static_cast<double>(p[c]));
+      normalise(x);
+      for (int c = 0; c < 3; ++c) out_.normal_values[at + c] = x[c];
+    }
+  }
+  return Status();
+}
+
+Status SegmentDecoder::reconstruct_colors() {
+  // The reference computes frame-0 colour + residual here and then drops it (it never stores
+  // the result, leaving the frames uninitialised); we output what it computes.
+  const size_t C = mesh_.num_colors();
+  const size_t frame_size = C * 3;
+  const Samples r = residual_samples(2);
+  out_.color_values.resize(frame_size * static_cast<size_t>(frames_));
+  for (int f = 0; f < frames_; ++f)
+    for (size_t i = 0; i < C; ++i)
+      for (int c = 0; c < 3; ++c) {
+        const size_t at = static_cast<size_t>(f) * frame_size + i * 3 + c;
+        out_.color_values[at] =
+            static_cast<float>(r.at(at) + static_cast<double>(mesh_.colors[i][c]));
+      }
+  return Status();
+}
+
+}  // namespace
+
+StatusOr<DecodedSegment> decode_segment(const SegmentInput& in, const StaticMesh& mesh,
+                                        const DecodeOptions& options, Diagnostics& diag) {
+  SegmentDecoder d(in, mesh, options, diag);
+  return d.run();
+}
+
+}  // namespace famc::decoder
