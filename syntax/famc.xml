@@ -156,11 +156,13 @@
     <member name="coordResiduals" type="ScalableResiduals" args="0" cond="isCoordAnimated and transformType &lt;= 1"/>
     <member name="normalResiduals" type="ScalableResiduals" args="0" cond="isNormalAnimated and transformType &lt;= 1"/>
     <member name="colorResiduals" type="ScalableResiduals" args="0" cond="isColorAnimated and transformType &lt;= 1"/>
-    <check cond="normalResiduals.NLayers &lt;= coordResiduals.NLayers"
-           rule="normalResiduals.NLayers must not exceed coordResiduals.NLayers: the residual layers are read in the coordinate unit's layer loop"/>
-    <check cond="colorResiduals.NLayers &lt;= coordResiduals.NLayers"
-           rule="colorResiduals.NLayers must not exceed coordResiduals.NLayers: the residual layers are read in the coordinate unit's layer loop"/>
-    <member name="residualLayer" type="ResidualLayer" count="coordResiduals.NLayers" index="l" trace=""
+    <!-- The residual layers are read in the coordinate unit's layer loop; without animated
+         coordinates that unit keeps the reference decoder's default of 3 layers. -->
+    <check cond="normalResiduals.NLayers &lt;= (isCoordAnimated ? coordResiduals.NLayers : 3)" element="normalResiduals.NLayers"
+           rule="normalResiduals.NLayers must not exceed the coordinate unit's layer count (coordResiduals.NLayers, or 3 without animated coordinates): the residual layers are read in its loop"/>
+    <check cond="colorResiduals.NLayers &lt;= (isCoordAnimated ? coordResiduals.NLayers : 3)" element="colorResiduals.NLayers"
+           rule="colorResiduals.NLayers must not exceed the coordinate unit's layer count (coordResiduals.NLayers, or 3 without animated coordinates): the residual layers are read in its loop"/>
+    <member name="residualLayer" type="ResidualLayer" count="transformType &lt;= 1 ? (isCoordAnimated ? coordResiduals.NLayers : 3) : 0" index="l" trace=""
             args="l, isCoordAnimated, isNormalAnimated and l &lt; normalResiduals.NLayers, isColorAnimated and l &lt; colorResiduals.NLayers"/>
     <member name="liftLD" type="LiftLDHeader" cond="transformType == 3"
             args="isCoordAnimated, isNormalAnimated, isColorAnimated"/>

@@ -190,9 +190,41 @@ TEST(StreamReader, LayerCountBeyondCoordinateLayersIsRejected) {
   ASSERT_TRUE(finalize_sizes(seg, state).ok());
   std::vector<uint8_t> out;
   Status st = write_segment(seg, state, out);
-  EXPECT_NE(st.message().find("normalResiduals.NLayers must not exceed coordResiduals.NLayers"),
+  EXPECT_EQ(st.message().rfind("normalResiduals.NLayers at byte", 0), 0u) << st.message();
+  EXPECT_NE(st.message().find("must not exceed the coordinate unit's layer count"),
             std::string::npos)
       << st.message();
+  EXPECT_NE(
+      st.message().find("normalResiduals.NLayers=3, isCoordAnimated=1, coordResiduals.NLayers=2"),
+      std::string::npos)
+      << st.message();
+}
+
+// Without animated coordinates, the reference decoder's coordinate unit keeps its default of
+// three layers, and the normal layers are read in that loop.
+TEST(StreamReader, NormalLayersWithoutAnimatedCoordinates) {
+  AnimationSegment seg;
+  seg.transformType = 1;
+  seg.isNormalAnimated = 1;
+  seg.numberOfFrames = 3;
+  seg.timeFrame = {0, 40};
+  seg.normalResiduals.nbits = 8;
+  seg.normalResiduals.NMaxLayers = 2;
+  seg.normalResiduals.NLayers = 2;
+  StreamState state;
+  ASSERT_TRUE(finalize_sizes(seg, state).ok());
+  ASSERT_EQ(seg.residualLayer.size(), 3u);  // the sizer gives the loop its three entries
+  seg.residualLayer[0].normal.bytes = {0xFE, 0x80};
+  seg.residualLayer[1].normal.bytes = {0xFE, 0x80};
+  ASSERT_TRUE(finalize_sizes(seg, state).ok());
+  std::vector<uint8_t> out;
+  ASSERT_TRUE(write_segment(seg, state, out).ok());
+  auto back = read_stream(out.data(), out.size());
+  ASSERT_TRUE(back.ok()) << back.status().message();
+  EXPECT_EQ(back->segments[0].residualLayer[1].normal.bytes, seg.residualLayer[1].normal.bytes);
+  seg.normalResiduals.NMaxLayers = 4;
+  seg.normalResiduals.NLayers = 4;
+  EXPECT_FALSE(write_segment(seg, state, out).ok());
 }
 
 }  // namespace

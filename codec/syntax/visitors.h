@@ -352,6 +352,9 @@ class SyntaxSizer : public VisitorBase {
   }
   template <class T>
   Status elements(const char* name, std::vector<T>& v, int64_t count, uint64_t) {
+    // Fixing up, a list of structs takes the length the syntax asks for (new entries are
+    // defaults: typically absent layers); scalar arrays stay the caller's business.
+    if (fix_ && count >= 0 && count <= (int64_t{1} << 20)) v.resize(static_cast<size_t>(count));
     if (static_cast<int64_t>(v.size()) != count)
       return error(StatusCode::kInvalidArgument, name, bits_,
                    "holds " + std::to_string(v.size()) + " elements, the syntax asks for " +

@@ -607,8 +607,9 @@ Translated translate(const Scope& sc, const std::string& expr, int line, const s
       expect_operand = false;
       continue;
     }
-    static const char* kOps[] = {"<<", ">>", "<=", ">=", "==", "!=", "&&", "||", "+", "-", "*", "/",
-                                 "%",  "<",  ">",  "&",  "|",  "^",  "!",  "~",  "(", ")", ","};
+    static const char* kOps[] = {"<<", ">>", "<=", ">=", "==", "!=", "&&", "||", "+",
+                                 "-",  "*",  "/",  "%",  "<",  ">",  "&",  "|",  "^",
+                                 "!",  "~",  "(",  ")",  ",",  "?",  ":"};
     bool matched = false;
     for (const char* op : kOps) {
       const size_t n = std::char_traits<char>::length(op);
@@ -1011,8 +1012,10 @@ class Emitter {
       if (cond.empty()) {
         o += "  {\n" + body + "  }\n";
       } else {
-        o += "  if (" + cond + ") {\n" + body + "  } else if constexpr (V::kReads) {\n" + reset +
-             "  }\n";
+        // Absent elements take their defaults when read, and when the sizer fixes a struct up
+        // for writing, so that expressions over them see what a reader would.
+        o += "  if (" + cond + ") {\n" + body + "  } else if (V::kReads || v.fixes_sizes()) {\n" +
+             reset + "  }\n";
       }
     }
     for (const Item& it : s.items)
