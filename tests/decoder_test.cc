@@ -1,4 +1,4 @@
-// The transform 0 (lifting) and 1 (DCT) decoder: every such conformance case decoded and
+// The decoder, every transform type: every conformance case decoded and
 // compared with the reference decoder's output (tolerance of ../shared/conformance/README.md,
 // bit-exact values counted), stage by stage against the reference symbol dumps; the pieces
 // (lifting, DCT, traversal, float text, MD5) on their own; strict and lenient rules; outputs.
@@ -150,12 +150,10 @@ void PrintTo(const Case& c, std::ostream* os) {
   *os << c.name;
 }
 
-std::vector<Case> transform01_cases() {
+std::vector<Case> all_cases() {
   std::vector<Case> out;
-  for (const auto& [name, row] : test::conformance_cases()) {
-    const int t = std::stoi(row.at("transform"));
-    if (t <= 1) out.push_back({name, std::stod(row.at("bbox_diag")), t});
-  }
+  for (const auto& [name, row] : test::conformance_cases())
+    out.push_back({name, std::stod(row.at("bbox_diag")), std::stoi(row.at("transform"))});
   return out;
 }
 
@@ -249,7 +247,7 @@ class Conformance : public ::testing::TestWithParam<Case> {
     const Totals& t = totals();
     if (t.cases == 0) return;
     std::printf(
-        "[ decoder ] %d transform 0/1 cases: %d within tolerance, %d bit-exact; %zu of %zu "
+        "[ decoder ] %d cases: %d within tolerance, %d bit-exact; %zu of %zu "
         "decoded values bit-exact\n",
         t.cases, t.within, t.exact_cases, t.exact_values, t.values);
   }
@@ -319,7 +317,7 @@ TEST_P(Conformance, DecodesLikeTheReference) {
 }
 
 GTEST_ALLOW_UNINSTANTIATED_PARAMETERIZED_TEST(Conformance);
-INSTANTIATE_TEST_SUITE_P(Shared, Conformance, ::testing::ValuesIn(transform01_cases()),
+INSTANTIATE_TEST_SUITE_P(Shared, Conformance, ::testing::ValuesIn(all_cases()),
                          [](const ::testing::TestParamInfo<Case>& i) { return i.param.name; });
 
 // ---------------------------------------------------------------- rules, layers, outputs
@@ -552,10 +550,20 @@ TEST_F(DecoderRules, ColoursAreFrameZeroPlusTheirResidual) {
     }
 }
 
-TEST_F(DecoderRules, LayeredDecompositionIsUnsupported) {
-  auto r = decode(stream_of("dance_t2_L1_p1"), mesh_of("dance_t2_L1_p1"), true);
+TEST_F(DecoderRules, LdFrameBuffersMustMatchTheMesh) {
+  // A static mesh with one vertex fewer than the stream's: the LD layer sizes disagree.
+  StaticMesh mesh = mesh_of("dance_t2_L1_p1");
+  mesh.coords.pop_back();
+  std::vector<Face> kept;
+  for (const Face& f : mesh.faces)
+    if (f[0] < static_cast<int32_t>(mesh.coords.size()) &&
+        f[1] < static_cast<int32_t>(mesh.coords.size()) &&
+        f[2] < static_cast<int32_t>(mesh.coords.size()))
+      kept.push_back(f);
+  mesh.faces = kept;
+  auto r = decode(stream_of("dance_t2_L1_p1"), mesh, true);
   ASSERT_FALSE(r.ok());
-  EXPECT_EQ(r.status().code(), StatusCode::kUnsupported);
+  EXPECT_NE(r.status().message().find("at byte"), std::string::npos) << r.status().message();
 }
 
 TEST_F(DecoderRules, SnrLayerPrefixEqualsTheOneLayerStream) {

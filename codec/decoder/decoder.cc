@@ -28,6 +28,7 @@ struct ParsedSegment {
   syntax::AnimationSegment segment;
   size_t byte_offset = 0;
   ElementOffsets offsets;
+  std::vector<size_t> ld_buffer_offsets;
 };
 
 Status run(const uint8_t* data, size_t size, const StaticMesh& mesh, const DecodeOptions& options,
@@ -35,34 +36,36 @@ Status run(const uint8_t* data, size_t size, const StaticMesh& mesh, const Decod
   FAMC_TRY(validate_static_mesh(mesh));  // faces inside the vertex list, finite values
   OffsetRecorder recorder;
   std::vector<ParsedSegment> parsed;
+  std::vector<size_t> buffers;
   FAMC_TRY(parse_stream(
       data, size,
       [&](syntax::AnimationSegment& seg, size_t, size_t offset) {
-        parsed.push_back({std::move(seg), offset, recorder.take()});
+        parsed.push_back({std::move(seg), offset, recorder.take(), std::exchange(buffers, {})});
         return Status();
       },
-      &recorder));
+      &recorder,
+      [&](const std::string& path, size_t at, size_t) {
+        if (path == "LD.frame.buffer") buffers.push_back(at);
+      }));
   StreamLayout layout;
   layout.segments = parsed.size();
   layout.vertices = mesh.num_vertices();
   layout.normals = mesh.num_normals();
   layout.colors = mesh.num_colors();
   for (const ParsedSegment& p : parsed) {
-    if (p.segment.transformType >= 2)
-      return Status(StatusCode::kUnsupported,
-                    "segment " + std::to_string(&p - parsed.data()) + " at byte " +
-                        std::to_string(p.byte_offset) + ": transformType " +
-                        std::to_string(p.segment.transformType) +
-                        " (layered decomposition) is not decoded by this version");
     layout.frames += p.segment.numberOfFrames - 1;
     layout.normals_animated = layout.normals_animated || p.segment.isNormalAnimated;
     layout.colors_animated = layout.colors_animated || p.segment.isColorAnimated;
   }
   FAMC_TRY(sink.begin(layout));
   size_t first_frame = 0;
+  SharedDecomposition decomposition;  // LD segments may keep the previous one
   for (size_t s = 0; s < parsed.size(); ++s) {
     Diagnostics diag(options.lenient, s);
-    SegmentInput in{&parsed[s].segment, s, parsed[s].byte_offset, first_frame, &parsed[s].offsets};
+    SegmentInput in{&parsed[s].segment,    s,
+                    parsed[s].byte_offset, first_frame,
+                    &parsed[s].offsets,    &parsed[s].ld_buffer_offsets,
+                    &decomposition};
     FAMC_ASSIGN_OR_RETURN(DecodedSegment decoded, decode_segment(in, mesh, options, diag));
     for (Violation& v : diag.take()) report.violations.push_back(std::move(v));
     // The compressed segment is not needed any more.

@@ -15,6 +15,8 @@
 #include "codec/entropy/normal_predictor_coder.h"
 #include "codec/entropy/partition_coder.h"
 #include "codec/entropy/weights_coder.h"
+#include "codec/ld/ld_frame_buffer.h"
+#include "codec/ld/ld_reconstruction.h"
 
 namespace famc::decoder {
 
@@ -57,6 +59,15 @@ class SegmentDecoder {
 
   Status decode_skinning();
   Status decode_normal_predictors();
+  // Transform types 2, 3, 4: the LD signal of every attribute, then its temporal inverse.
+  Status decode_ld();
+  // The LD signal of one attribute as floats, sample-major [k][i * 3 + c], in the domain the
+  // motion compensation adds to (after the inverse lifting or DCT of types 3 and 4).
+  StatusOr<std::vector<float>> ld_samples(LDAttribute a, size_t count, double step,
+                                          const syntax::LiftLDQuant& lift,
+                                          const std::vector<LDFrameContent>& contents);
+  void compensate_ld(const std::vector<float>& coords, const std::vector<float>& normals,
+                     const std::vector<float>& colors);
   Status reconstruct_coords();
   Status reconstruct_normals();
   Status reconstruct_colors();
@@ -91,6 +102,7 @@ class SegmentDecoder {
   bool has_model_ = false;
   std::vector<int32_t> traversal_;
   std::vector<int32_t> predictors_;
+  SharedDecomposition ld_;
   DecodedSegment out_;
 };
 
@@ -104,12 +116,6 @@ Status SegmentDecoder::check_floats(const ScalableResiduals& h, const std::strin
 }
 
 StatusOr<DecodedSegment> SegmentDecoder::run() {
-  if (seg_.transformType >= 2)
-    return Status(StatusCode::kUnsupported,
-                  "segment " + std::to_string(in_.index) + " at byte " +
-                      std::to_string(in_.byte_offset) + ": transformType " +
-                      std::to_string(seg_.transformType) +
-                      " (layered decomposition) is not decoded by this version");
   frames_ = static_cast<int>(seg_.numberOfFrames) - 1;
   threads_ = thread_count(opt_.threads);
   dct_ = seg_.transformType == 1;
@@ -138,10 +144,14 @@ StatusOr<DecodedSegment> SegmentDecoder::run() {
 
   if (seg_.isCoordAnimated) FAMC_TRY(decode_skinning());
   if (seg_.isNormalAnimated) FAMC_TRY(decode_normal_predictors());
-  FAMC_TRY(decode_residuals());
-  FAMC_TRY(reconstruct_coords());
-  if (seg_.isNormalAnimated) FAMC_TRY(reconstruct_normals());
-  if (seg_.isColorAnimated) FAMC_TRY(reconstruct_colors());
+  if (seg_.transformType >= 2) {
+    FAMC_TRY(decode_ld());
+  } else {
+    FAMC_TRY(decode_residuals());
+    FAMC_TRY(reconstruct_coords());
+    if (seg_.isNormalAnimated) FAMC_TRY(reconstruct_normals());
+    if (seg_.isColorAnimated) FAMC_TRY(reconstruct_colors());
+  }
   if (symbols()) {
     const size_t nv = V * 3, nn = out_.normals * 3;
     for (int f = 0; f < frames_; ++f) {
@@ -444,6 +454,180 @@ Status SegmentDecoder::reconstruct_colors() {
             static_cast<float>(r.at(at) + static_cast<double>(mesh_.colors[i][c]));
       }
   return Status();
+}
+
+Status SegmentDecoder::decode_ld() {
+  const syntax::LDSegment& ld = seg_.LD;
+  const size_t V = mesh_.num_vertices();
+  // The LD codes every attribute over the decomposition's vertices (the reference asserts it).
+  if (seg_.isNormalAnimated && mesh_.num_normals() != V)
+    return Status(StatusCode::kInvalidStream,
+                  "mask at byte " + std::to_string(offset_of("mask")) +
+                      ": an LD segment animates " + std::to_string(mesh_.num_normals()) +
+                      " normals over " + std::to_string(V) +
+                      " vertices; the layered decomposition needs one normal per vertex");
+  if (seg_.isColorAnimated && mesh_.num_colors() != V)
+    return Status(StatusCode::kInvalidStream, "mask at byte " + std::to_string(offset_of("mask")) +
+                                                  ": an LD segment needs one colour per vertex");
+  SharedDecomposition previous =
+      in_.ld_decomposition ? *in_.ld_decomposition : SharedDecomposition();
+  auto decomposition = ld_segment_decomposition(ld, mesh_, previous);
+  if (!decomposition.ok())
+    return Status(decomposition.status().code(), "LD.mask at byte " +
+                                                     std::to_string(offset_of("LD.mask")) + ": " +
+                                                     decomposition.status().message());
+  if (in_.ld_decomposition) *in_.ld_decomposition = *decomposition;
+  ld_ = *decomposition;
+  if (symbols()) {
+    symbols()->ints(sym("LD.vertexLayer"), ld_->vertexLayer);
+    for (size_t l = 0; l < ld_->layers.size(); ++l) {
+      const LDLayer& layer = ld_->layers[l];
+      std::vector<int32_t> counts;
+      for (const auto& from : layer.from) counts.push_back(static_cast<int32_t>(from.size()));
+      symbols()->ints(sym("LD.layer[" + std::to_string(l) + "].vertices"), layer.vertices);
+      symbols()->ints(sym("LD.layer[" + std::to_string(l) + "].fromCounts"), counts);
+    }
+  }
+  const std::vector<size_t> sizes = ld_layer_sizes(*ld_);
+  uint32_t layers = ld.numberOfEncodedLayers;
+  if (opt_.spatial_layers >= 0)
+    layers = std::min<uint32_t>(layers, static_cast<uint32_t>(opt_.spatial_layers));
+  if (!in_.ld_buffer_offsets || in_.ld_buffer_offsets->size() != ld.frame.size())
+    return Status(StatusCode::kInvalidArgument, "the LD frame buffers' offsets are needed");
+  std::vector<LDFrameContent> contents;
+  for (size_t j = 0; j < ld.frame.size(); ++j) {
+    auto c = parse_ld_frame_buffer(
+        ld.frame[j], (*in_.ld_buffer_offsets)[j], sizes, ld.numberOfEncodedLayers,
+        {seg_.isCoordAnimated != 0, seg_.isNormalAnimated != 0, seg_.isColorAnimated != 0},
+        nullptr);
+    if (!c.ok()) return c.status();
+    // Spatial scalability: the layers above the requested ones are left out.
+    for (auto* list : {&c->coord, &c->normal, &c->color})
+      if (list->size() > layers) list->resize(layers);
+    if (symbols())
+      for (size_t l = 0; l < c->layers.size(); ++l) {
+        const std::string prefix =
+            "LD.frame[" + std::to_string(j) + "].layer[" + std::to_string(l) + "].";
+        const int modes[3] = {ld.frame[j].coordPredMode, ld.frame[j].normalPredMode,
+                              ld.frame[j].colorPredMode};
+        const std::vector<LDAttributeResiduals>* lists[3] = {&c->coord, &c->normal, &c->color};
+        const char* names[3] = {"coord", "normal", "color"};
+        for (int a = 0; a < 3; ++a) {
+          if (l >= lists[a]->size()) continue;
+          const LDAttributeResiduals& r = (*lists[a])[l];
+          symbols()->ints(sym(prefix + names[a] + ".r"), r.r);
+          if (modes[a] == 3 || modes[a] == 4)
+            symbols()->ints(sym(prefix + names[a] + ".predBits"),
+                            std::vector<int32_t>(r.pred_bits.begin(), r.pred_bits.end()));
+        }
+      }
+    contents.push_back(std::move(*c));
+  }
+  std::vector<float> coords, normals, colors;
+  if (seg_.isCoordAnimated) {
+    FAMC_ASSIGN_OR_RETURN(coords, ld_samples(LDAttribute::kCoord, V, ld.coordsQuantizationStep,
+                                             seg_.liftLD.coord, contents));
+  }
+  if (seg_.isNormalAnimated) {
+    FAMC_ASSIGN_OR_RETURN(normals, ld_samples(LDAttribute::kNormal, V, ld.normalsQuantizationStep,
+                                              seg_.liftLD.normal, contents));
+  }
+  if (seg_.isColorAnimated) {
+    FAMC_ASSIGN_OR_RETURN(colors, ld_samples(LDAttribute::kColor, V, ld.colorsQuantizationStep,
+                                             seg_.liftLD.color, contents));
+  }
+  compensate_ld(coords, normals, colors);
+  return Status();
+}
+
+StatusOr<std::vector<float>> SegmentDecoder::ld_samples(
+    LDAttribute a, size_t count, double step, const syntax::LiftLDQuant& lift,
+    const std::vector<LDFrameContent>& contents) {
+  const bool lossless = seg_.transformType == 3;
+  FAMC_ASSIGN_OR_RETURN(
+      LDSignal rec, reconstruct_ld_attribute(seg_.LD, contents, *ld_, count, a, step, lossless));
+  const size_t width = count * 3, F = static_cast<size_t>(frames_);
+  std::vector<float> out(width * F);
+  // The reference keeps the LD result in its float animation before anything else.
+  for (size_t k = 0; k < F; ++k)
+    for (size_t i = 0; i < count; ++i)
+      for (int c = 0; c < 3; ++c)
+        out[k * width + i * 3 + c] =
+            static_cast<float>(rec.at(static_cast<int>(k), i)[static_cast<size_t>(c)]);
+  if (seg_.transformType == 4) {  // the LD carried the temporal DCT spectrum: invert it
+    std::vector<float> samples(out.size());
+    inverse_dct(*basis_, out.data(), width, samples.data(), {}, threads_);
+    return samples;
+  }
+  if (seg_.transformType == 3) {  // integer lifting, then dequantisation in double
+    UnitCoefficients u = empty_unit(static_cast<int>(count), frames_);
+    u.q.assign(width * F, 0);
+    for (size_t k = 0; k < F; ++k)
+      for (size_t i = 0; i < width; ++i) {
+        const float x = out[k * width + i];
+        if (!(std::fabs(x) < 2147483648.0f))
+          return Status(StatusCode::kInvalidStream, "lossless LD value out of range");
+        u.q[(i / 3 * F + k) * 3 + i % 3] = static_cast<int32_t>(x);
+      }
+    syntax::ScalableResiduals h;
+    h.nbits = lift.nBits;
+    h.max = lift.max;
+    h.min = lift.min;
+    const std::vector<double> samples = lifting_samples(u, h, threads_);
+    for (size_t i = 0; i < out.size(); ++i) out[i] = static_cast<float>(samples[i]);
+  }
+  return out;
+}
+
+void SegmentDecoder::compensate_ld(const std::vector<float>& coords,
+                                   const std::vector<float>& normals,
+                                   const std::vector<float>& colors) {
+  const size_t V = mesh_.num_vertices(), frame_size = V * 3;
+  out_.coords.resize(frame_size * static_cast<size_t>(frames_));
+  for (int f = 1; f <= frames_; ++f) {
+    const size_t k = static_cast<size_t>(f - 1);
+    float* frame = &out_.coords[k * frame_size];
+    for (size_t v = 0; v < V; ++v) {
+      if (!seg_.isCoordAnimated) {
+        for (int c = 0; c < 3; ++c) frame[v * 3 + c] = mesh_.coords[v][c];
+        continue;
+      }
+      // Float, as the reference: LD value + skinning prediction, then + global motion.
+      const Vec3f p = model_.predict(centred0_[v], v, f);
+      const Vec3f& g = motion_[k];
+      for (int c = 0; c < 3; ++c) {
+        const float x = coords[k * frame_size + v * 3 + c] + p[c];
+        frame[v * 3 + c] = x + g[c];
+      }
+    }
+  }
+  if (seg_.isNormalAnimated) {
+    const size_t N = mesh_.num_normals(), nsize = N * 3;
+    std::vector<Vec3f> n0(mesh_.normals);
+    for (Vec3f& n : n0) normalise(n);
+    out_.normal_values.resize(nsize * static_cast<size_t>(frames_));
+    for (int f = 1; f <= frames_; ++f) {
+      const size_t k = static_cast<size_t>(f - 1);
+      for (size_t n = 0; n < N; ++n) {
+        Vec3f p = predict_normal(predictors_[n], n0[n], has_model_ ? &model_ : nullptr, n, f);
+        normalise(p);
+        const size_t at = k * nsize + n * 3;
+        Vec3f x;
+        for (int c = 0; c < 3; ++c) x[c] = normals[at + c] + p[c];
+        normalise(x);
+        for (int c = 0; c < 3; ++c) out_.normal_values[at + c] = x[c];
+      }
+    }
+  }
+  if (seg_.isColorAnimated) {
+    const size_t C = mesh_.num_colors(), csize = C * 3;
+    out_.color_values.resize(csize * static_cast<size_t>(frames_));
+    for (size_t k = 0; k < static_cast<size_t>(frames_); ++k)
+      for (size_t i = 0; i < C; ++i)
+        for (int c = 0; c < 3; ++c)
+          out_.color_values[k * csize + i * 3 + c] =
+              colors[k * csize + i * 3 + c] + mesh_.colors[i][c];
+  }
 }
 
 }  // namespace

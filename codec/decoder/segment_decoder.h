@@ -11,6 +11,7 @@
 
 #include "codec/decoder/diagnostics.h"
 #include "codec/decoder/symbols.h"
+#include "codec/ld/ld_segment_layers.h"
 #include "codec/mesh/static_mesh.h"
 #include "codec/status.h"
 #include "codec/syntax/famc_syntax.h"
@@ -20,6 +21,9 @@ namespace famc::decoder {
 struct DecodeOptions {
   // Residual quality layers (frequency bands) to decode per unit; -1 = all that are coded.
   int snr_layers = -1;
+  // LD segments: spatial layers to decode (the first N; -1 = all that are coded). Vertices of
+  // the layers left out keep their motion-compensated prediction.
+  int spatial_layers = -1;
   // Go on after a rule violation where decoding is still defined, and list it.
   bool lenient = false;
   // Receives the intermediate arrays under the reference dump's names (may be null).
@@ -56,9 +60,14 @@ struct SegmentInput {
   size_t byte_offset = 0;
   size_t first_frame = 0;
   const ElementOffsets* offsets = nullptr;  // may be null
+  // LD segments (transformType 2..4): where each LD frame's buffer starts in the stream, and
+  // the layered decomposition in use, which an LD segment may keep for the next (in/out).
+  const std::vector<size_t>* ld_buffer_offsets = nullptr;
+  SharedDecomposition* ld_decomposition = nullptr;
 };
 
-// kUnsupported for transformType 2..4 (layered decomposition).
+// Decodes every transform type: 0 and 1 through the residual units, 2, 3 and 4 through the
+// layered decomposition (LD), then motion compensation.
 StatusOr<DecodedSegment> decode_segment(const SegmentInput& in, const StaticMesh& mesh,
                                         const DecodeOptions& options, Diagnostics& diag);
 

@@ -38,24 +38,15 @@ struct Basis {
   bool canonical = true;
 };
 
-// The local frame of a vertex's neighbourhood at one time: z the normalised sum of the
-// normals of the fan (m, p[i], p[i+1]) closed over the ring, x the first neighbour's
-// direction projected off z, y = z x x. Any degenerate axis gives the canonical basis.
+// The local frame of a vertex's neighbourhood at one time: z the normal of the triangle
+// (m, ring[0], ring[1]), x the direction from m to ring[0], y = z x x, all normalised. Any
+// degenerate axis gives the canonical basis. (Not the fan-normal basis of the reference's
+// PointUtils: the streams are decoded with this one.)
 Basis local_basis(const Vec3d& m, const std::vector<Vec3d>& ring) {
-  Vec3d z{0, 0, 0};
-  for (size_t i = 0; i < ring.size(); ++i) {
-    Vec3d n = cross(sub(ring[i], m), sub(ring[(i + 1) % ring.size()], m));
-    normalize(n);
-    z = add(z, n);
-  }
+  Vec3d z = cross(sub(ring[0], m), sub(ring[1], m));
   normalize(z);
-  Vec3d x{0, 0, 0};
-  const Vec3d d = sub(ring[0], m);
-  const Vec3d projected = sub(d, scale(z, dot(z, d)));
-  if (norm(projected) != 0) {
-    x = projected;
-    normalize(x);
-  }
+  Vec3d x = sub(ring[0], m);
+  normalize(x);
   Vec3d y = cross(z, x);
   normalize(y);
   Basis b;
@@ -77,7 +68,8 @@ class Predictors {
     Vec3d m{0, 0, 0};
     if (from_.empty()) return m;
     for (int32_t u : from_) m = add(m, rec_.at(f, static_cast<size_t>(u)));
-    return scale(m, 1.0 / static_cast<double>(from_.size()));
+    const double n = static_cast<double>(from_.size());
+    return {m[0] / n, m[1] / n, m[2] / n};
   }
   Vec3d value(int f) const { return rec_.at(f, static_cast<size_t>(to_)); }
 
@@ -90,8 +82,10 @@ class Predictors {
       case Predictor::kLinear: {
         const Vec3d m = mean(f);
         if (type == 0) return m;
-        if (type == 1) return add(m, sub(value(r0), mean(r0)));
-        return add(m, scale(add(sub(value(r0), mean(r0)), sub(value(r1), mean(r1))), 0.5));
+        // The order of the operations decides the ties of the lossless rounding; these are
+        // the reference's, left to right: m + x0 - m0, and m + (x0 - m0 + x1 - m1) * 0.5.
+        if (type == 1) return sub(add(m, value(r0)), mean(r0));
+        return add(m, scale(sub(add(sub(value(r0), mean(r0)), value(r1)), mean(r1)), 0.5));
       }
       case Predictor::kNonLinear: {
         if (type == 0) return mean(f);
