@@ -10,6 +10,7 @@ add_library(famc_codec
   decoder/temporal_dct.cc decoder/integer_lifting.cc decoder/scalable_residuals.cc
   decoder/global_motion.cc decoder/skinning_model.cc decoder/vertex_traversal.cc
   decoder/normal_prediction.cc decoder/segment_decoder.cc decoder/decoder.cc
+  decoder/level_of_detail.cc
   decoder/decoded_output.cc
   ld/connectivity.cc
   ld/simplification.cc

@@ -4,6 +4,7 @@
 #include <utility>
 
 #include "codec/famc_stream.h"
+#include "codec/ld/ld_reconstruction.h"
 #include "codec/mesh/mesh_io.h"
 
 namespace famc::decoder {
@@ -53,6 +54,12 @@ Status run(const uint8_t* data, size_t size, const StaticMesh& mesh, const Decod
   layout.normals = mesh.num_normals();
   layout.colors = mesh.num_colors();
   for (const ParsedSegment& p : parsed) {
+    if (options.temporal_layers >= 0 && p.segment.transformType == 2) {
+      for (int l : ld_temporal_levels(p.segment.LD)) layout.frames += l < options.temporal_layers;
+      layout.normals_animated = layout.normals_animated || p.segment.isNormalAnimated;
+      layout.colors_animated = layout.colors_animated || p.segment.isColorAnimated;
+      continue;
+    }
     layout.frames += p.segment.numberOfFrames - 1;
     layout.normals_animated = layout.normals_animated || p.segment.isNormalAnimated;
     layout.colors_animated = layout.colors_animated || p.segment.isColorAnimated;

@@ -68,6 +68,7 @@ class SegmentDecoder {
                                           const std::vector<LDFrameContent>& contents);
   void compensate_ld(const std::vector<float>& coords, const std::vector<float>& normals,
                      const std::vector<float>& colors);
+  Status keep_temporal_layers();
   Status reconstruct_coords();
   Status reconstruct_normals();
   Status reconstruct_colors();
@@ -537,6 +538,35 @@ Status SegmentDecoder::decode_ld() {
                                              seg_.liftLD.color, contents));
   }
   compensate_ld(coords, normals, colors);
+  if (opt_.temporal_layers >= 0) FAMC_TRY(keep_temporal_layers());
+  return Status();
+}
+
+Status SegmentDecoder::keep_temporal_layers() {
+  if (seg_.transformType != 2)
+    return Status(StatusCode::kInvalidArgument,
+                  "temporal scalability needs LD frames that are frames (transformType 2); in "
+                  "transformType " +
+                      std::to_string(seg_.transformType) + " they are transform coefficients");
+  FAMC_ASSIGN_OR_RETURN(std::vector<int> display, ld_display_order(seg_.LD));
+  const std::vector<int> level = ld_temporal_levels(seg_.LD);
+  std::vector<char> keep(static_cast<size_t>(frames_), 0);
+  for (size_t j = 0; j < level.size(); ++j)
+    if (level[j] < opt_.temporal_layers) keep[static_cast<size_t>(display[j])] = 1;
+  auto compact = [&](std::vector<float>& values) {
+    if (values.empty()) return;
+    const size_t size = values.size() / static_cast<size_t>(frames_);
+    size_t to = 0;
+    for (size_t k = 0; k < keep.size(); ++k)
+      if (keep[k])
+        std::copy_n(values.begin() + static_cast<ptrdiff_t>(k * size), size,
+                    values.begin() + static_cast<ptrdiff_t>(to++ * size));
+    values.resize(to * size);
+  };
+  compact(out_.coords);
+  compact(out_.normal_values);
+  compact(out_.color_values);
+  out_.frames = static_cast<int>(std::count(keep.begin(), keep.end(), 1));
   return Status();
 }
 
@@ -544,8 +574,9 @@ StatusOr<std::vector<float>> SegmentDecoder::ld_samples(
     LDAttribute a, size_t count, double step, const syntax::LiftLDQuant& lift,
     const std::vector<LDFrameContent>& contents) {
   const bool lossless = seg_.transformType == 3;
-  FAMC_ASSIGN_OR_RETURN(
-      LDSignal rec, reconstruct_ld_attribute(seg_.LD, contents, *ld_, count, a, step, lossless));
+  FAMC_ASSIGN_OR_RETURN(LDSignal rec,
+                        reconstruct_ld_attribute(seg_.LD, contents, *ld_, count, a, step, lossless,
+                                                 opt_.temporal_layers));
   const size_t width = count * 3, F = static_cast<size_t>(frames_);
   std::vector<float> out(width * F);
   // The reference keeps the LD result in its float animation before anything else.

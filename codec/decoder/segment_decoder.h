@@ -24,6 +24,9 @@ struct DecodeOptions {
   // LD segments: spatial layers to decode (the first N; -1 = all that are coded). Vertices of
   // the layers left out keep their motion-compensated prediction.
   int spatial_layers = -1;
+  // LD segments: temporal levels to decode (hierarchical B frames; 1 = I and P frames only,
+  // -1 = all). The frames of the levels left out are not output.
+  int temporal_layers = -1;
   // Go on after a rule violation where decoding is still defined, and list it.
   bool lenient = false;
   // Receives the intermediate arrays under the reference dump's names (may be null).

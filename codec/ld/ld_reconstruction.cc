@@ -1,5 +1,6 @@
 #include "codec/ld/ld_reconstruction.h"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -163,11 +164,23 @@ StatusOr<std::vector<int>> ld_display_order(const syntax::LDSegment& ld) {
   return display;
 }
 
+std::vector<int> ld_temporal_levels(const syntax::LDSegment& ld) {
+  std::vector<int> level(ld.frame.size(), 0);
+  for (size_t j = 0; j < ld.frame.size(); ++j) {
+    const syntax::LDFrame& f = ld.frame[j];
+    if (f.frameType != 2) continue;
+    const size_t a = j - std::min<size_t>(j, f.refFrameNumberOffsetDec0);
+    const size_t b = j - std::min<size_t>(j, f.refFrameNumberOffsetDec1);
+    level[j] = 1 + std::max(level[a], level[b]);
+  }
+  return level;
+}
+
 StatusOr<LDSignal> reconstruct_ld_attribute(const syntax::LDSegment& ld,
                                             const std::vector<LDFrameContent>& contents,
                                             const LayeredDecomposition& decomposition,
                                             size_t vertices, LDAttribute attribute, double step,
-                                            bool lossless) {
+                                            bool lossless, int temporal_layers) {
   FAMC_ASSIGN_OR_RETURN(std::vector<int> display, ld_display_order(ld));
   if (contents.size() != ld.frame.size())
     return Status(StatusCode::kInvalidArgument, "one parsed buffer per LD frame is needed");
@@ -182,9 +195,11 @@ StatusOr<LDSignal> reconstruct_ld_attribute(const syntax::LDSegment& ld,
                                                         std::to_string(v) + " of " +
                                                         std::to_string(vertices));
 
+  const std::vector<int> level = ld_temporal_levels(ld);
   for (size_t j = 0; j < ld.frame.size(); ++j) {
     const syntax::LDFrame& fr = ld.frame[j];
     const int f = display[j];
+    if (temporal_layers >= 0 && level[j] >= temporal_layers) continue;  // not decoded
     const int type = fr.frameType;
     const int r0 = type >= 1 ? display[j - fr.refFrameNumberOffsetDec0] : 0;
     const int r1 = type == 2 ? display[j - fr.refFrameNumberOffsetDec1] : 0;

@@ -36,9 +36,14 @@ StatusOr<LDSignal> reconstruct_ld_attribute(const syntax::LDSegment& ld,
                                             const std::vector<LDFrameContent>& contents,
                                             const LayeredDecomposition& decomposition,
                                             size_t vertices, LDAttribute attribute, double step,
-                                            bool lossless);
+                                            bool lossless, int temporal_layers = -1);
 
 // Display index of every LD frame, checked: each within [0, frames) and each used once.
 StatusOr<std::vector<int>> ld_display_order(const syntax::LDSegment& ld);
+
+// Temporal level of every LD frame (coding order): 0 for I and P frames, and for a B frame
+// one more than the finer of its two references, so that the frames below a level depend
+// only on each other (hierarchical B frames).
+std::vector<int> ld_temporal_levels(const syntax::LDSegment& ld);
 
 }  // namespace famc

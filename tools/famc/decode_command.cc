@@ -10,7 +10,10 @@
 
 #include "codec/decoder/decoded_output.h"
 #include "codec/decoder/decoder.h"
+#include "codec/decoder/level_of_detail.h"
+#include "codec/famc_stream.h"
 #include "codec/io/file_io.h"
+#include "codec/ld/ld_segment_layers.h"
 #include "codec/mesh/mesh_io.h"
 #include "tools/famc/commands.h"
 
@@ -49,7 +52,9 @@ int cmd_decode(const Command& c, int argc, char** argv) {
   Args a;
   int rc = 0;
   if (!parse_args(c, static_cast<int>(rest.size()), rest.data(),
-                  {"-o", "--static-mesh", "--snr-layers", "--mesh-format", "--symbols"}, a, rc))
+                  {"-o", "--static-mesh", "--snr-layers", "--spatial-layers", "--temporal-layers",
+                   "--mesh-format", "--symbols"},
+                  a, rc))
     return rc;
   if (a.positional.size() != 1) return usage_error(c, "expects one STREAM");
   const std::string out = a.option("-o");
@@ -63,6 +68,14 @@ int cmd_decode(const Command& c, int argc, char** argv) {
     const long n = std::strtol(a.option("--snr-layers").c_str(), &end, 10);
     if (*end || n < 0 || n > 255) return usage_error(c, "--snr-layers takes a count 0..255");
     opt.snr_layers = static_cast<int>(n);
+  }
+  for (auto [name, field] : {std::pair<const char*, int*>{"--spatial-layers", &opt.spatial_layers},
+                             {"--temporal-layers", &opt.temporal_layers}}) {
+    if (a.option(name).empty()) continue;
+    char* end = nullptr;
+    const long n = std::strtol(a.option(name).c_str(), &end, 10);
+    if (*end || n < 1 || n > 16) return usage_error(c, std::string(name) + " takes a count 1..16");
+    *field = static_cast<int>(n);
   }
 
   // Where the frames go, checked before any decoding.
@@ -94,7 +107,27 @@ int cmd_decode(const Command& c, int argc, char** argv) {
   if (!bytes.ok()) return report(bytes.status(), "decode");
   auto mesh = find_static_mesh(a, stream, true);
   if (!mesh.ok()) return report(mesh.status(), "decode");
-  const StaticMesh& m = **mesh;
+  const StaticMesh* m_ptr = &**mesh;
+
+  // Spatial scalability: the output is the level of detail of the first N layers, with its
+  // own vertices and connectivity (from the stream's first layered decomposition).
+  std::optional<decoder::LevelOfDetail> lod;
+  if (opt.spatial_layers > 0) {
+    auto parsed = read_stream(bytes->data(), bytes->size());
+    if (!parsed.ok()) return report(parsed.status(), stream);
+    for (const AnimationSegment& seg : parsed->segments) {
+      if (seg.transformType < 2 || !seg.LD.newLayeredDecompositionNeeded) continue;
+      auto d = ld_segment_decomposition(seg.LD, **mesh, nullptr);
+      if (!d.ok()) return report(d.status(), stream);
+      if (opt.spatial_layers < static_cast<int>((*d)->layers.size())) {
+        auto l = decoder::level_of_detail(**mesh, **d, opt.spatial_layers);
+        if (!l.ok()) return report(l.status(), stream);
+        lod = std::move(*l);
+      }
+      break;
+    }
+  }
+  const StaticMesh& m = lod ? lod->mesh : **mesh;
 
   decoder::TeeSink sinks;
   if (!out.empty()) {
@@ -109,7 +142,10 @@ int cmd_decode(const Command& c, int argc, char** argv) {
   decoder::SymbolDumpWriter symbols;
   if (!a.option("--symbols").empty()) opt.symbols = &symbols;
 
-  auto result = decoder::decode_stream(bytes->data(), bytes->size(), m, opt, sinks);
+  std::optional<decoder::LevelOfDetailSink> lod_sink;
+  decoder::FrameSink* first = &sinks;
+  if (lod) first = &lod_sink.emplace(*lod, sinks);
+  auto result = decoder::decode_stream(bytes->data(), bytes->size(), *m_ptr, opt, *first);
   std::fflush(stdout);
   if (!result.ok()) return report(result.status(), stream);
   for (const decoder::Violation& v : result->violations)

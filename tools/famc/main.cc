@@ -36,8 +36,10 @@ const Command kCommands[] = {
     {"rewrite", "IN OUT",
      "Parse every segment of IN and write it back to OUT (byte-identical for a conforming stream).",
      "", cmd_rewrite},
-    {"decode", "STREAM [--static-mesh M] [-o OUT] [--snr-layers N] [--lenient] [--frame-hashes]",
-     "Decode a transform 0 (lifting) or 1 (DCT) stream bit-exactly as the reference decoder.",
+    {"decode",
+     "STREAM [--static-mesh M] [-o OUT] [--snr-layers N] [--spatial-layers N] "
+     "[--temporal-layers N] [--lenient] [--frame-hashes]",
+     "Decode a stream of any transform type bit-exactly as the reference decoder.",
      "  --static-mesh M   the static mesh (.wrl .off .obj .ply .drc); default NAME.static.wrl\n"
      "                    beside NAME.famc\n"
      "  -o OUT            OUT.txt: the canonical decoded text (../shared/conformance/README.md);\n"
@@ -45,6 +47,10 @@ const Command kCommands[] = {
      "                    EXT from --mesh-format, default ply): one mesh a frame. Nothing is\n"
      "                    left behind when decoding fails.\n"
      "  --snr-layers N    decode only the first N residual quality layers\n"
+     "  --spatial-layers N  LD streams: output the level of detail of the first N spatial\n"
+     "                    layers, with its own vertices and connectivity\n"
+     "  --temporal-layers N  LD (transform 2) streams: decode and output only the frames of the\n"
+     "                    N coarsest temporal levels (1: I and P frames; each B level adds one)\n"
      "  --lenient         go on after a rule violation where decoding is still defined, listing\n"
      "                    each one (default: reject the stream, naming the rule)\n"
      "  --frame-hashes    print 'frame F coords MD5 [normals MD5]' per frame (the MD5s of the\n"

@@ -1,0 +1,69 @@
+#include "codec/decoder/level_of_detail.h"
+
+#include <string>
+
+namespace famc::decoder {
+
+StatusOr<LevelOfDetail> level_of_detail(const StaticMesh& mesh, const LayeredDecomposition& d,
+                                        int layers) {
+  if (layers < 1 || static_cast<size_t>(layers) > d.layers.size())
+    return Status(StatusCode::kInvalidArgument, "--spatial-layers " + std::to_string(layers) +
+                                                    ": the decomposition has " +
+                                                    std::to_string(d.layers.size()) + " layers");
+  LevelOfDetail lod;
+  std::vector<int32_t> index(mesh.num_vertices(), -1);
+  for (size_t v = 0; v < d.vertexLayer.size() && v < index.size(); ++v)
+    if (d.vertexLayer[v] >= 0 && d.vertexLayer[v] < layers) {
+      index[v] = static_cast<int32_t>(lod.vertices.size());
+      lod.vertices.push_back(static_cast<int32_t>(v));
+    }
+  for (int32_t v : lod.vertices) {
+    lod.mesh.coords.push_back(mesh.coords[static_cast<size_t>(v)]);
+    if (mesh.num_normals() == mesh.num_vertices())
+      lod.mesh.normals.push_back(mesh.normals[static_cast<size_t>(v)]);
+    if (mesh.num_colors() == mesh.num_vertices())
+      lod.mesh.colors.push_back(mesh.colors[static_cast<size_t>(v)]);
+  }
+  for (const Face& f : d.layers[static_cast<size_t>(layers - 1)].faces) {
+    Face g;
+    for (int k = 0; k < 3; ++k) {
+      const int32_t v = f[static_cast<size_t>(k)];
+      if (v < 0 || static_cast<size_t>(v) >= index.size() || index[static_cast<size_t>(v)] < 0)
+        return Status(StatusCode::kInvalidArgument, "the level of detail's faces use vertex " +
+                                                        std::to_string(v) +
+                                                        ", which is not in its layers");
+      g[static_cast<size_t>(k)] = index[static_cast<size_t>(v)];
+    }
+    lod.mesh.faces.push_back(g);
+  }
+  return lod;
+}
+
+Status LevelOfDetailSink::begin(const StreamLayout& layout) {
+  StreamLayout l = layout;
+  l.vertices = lod_.vertices.size();
+  if (layout.normals == layout.vertices) l.normals = l.vertices;
+  if (layout.colors == layout.vertices) l.colors = l.vertices;
+  return next_.begin(l);
+}
+
+Status LevelOfDetailSink::segment(const DecodedSegment& seg) {
+  DecodedSegment out = seg;
+  const size_t n = lod_.vertices.size();
+  auto pick = [&](const std::vector<float>& values, size_t count, std::vector<float>& dst) {
+    dst.clear();
+    if (values.empty() || count != seg.vertices) return false;
+    for (int f = 0; f < seg.frames; ++f)
+      for (int32_t v : lod_.vertices)
+        for (int c = 0; c < 3; ++c)
+          dst.push_back(values[(static_cast<size_t>(f) * count + static_cast<size_t>(v)) * 3 + c]);
+    return true;
+  };
+  pick(seg.coords, seg.vertices, out.coords);
+  out.vertices = n;
+  if (pick(seg.normal_values, seg.normals, out.normal_values)) out.normals = n;
+  if (pick(seg.color_values, seg.colors, out.color_values)) out.colors = n;
+  return next_.segment(out);
+}
+
+}  // namespace famc::decoder
