@@ -40,13 +40,13 @@ struct Basis {
 };
 
 // The local frame of a vertex's neighbourhood at one time: z the normal of the triangle
-// (m, ring[0], ring[1]), x the direction from m to ring[0], y = z x x, all normalised. Any
+// (m, from[0], from[1]), x the direction from m to from[0], y = z x x, all normalised. Any
 // degenerate axis gives the canonical basis. (Not the fan-normal basis of the reference's
 // PointUtils: the streams are decoded with this one.)
-Basis local_basis(const Vec3d& m, const std::vector<Vec3d>& ring) {
-  Vec3d z = cross(sub(ring[0], m), sub(ring[1], m));
+Basis local_basis(const Vec3d& m, const Vec3d& p0, const Vec3d& p1) {
+  Vec3d z = cross(sub(p0, m), sub(p1, m));
   normalize(z);
-  Vec3d x = sub(ring[0], m);
+  Vec3d x = sub(p0, m);
   normalize(x);
   Vec3d y = cross(z, x);
   normalize(y);
@@ -89,9 +89,15 @@ class Predictors {
         return add(m, scale(sub(add(sub(value(r0), mean(r0)), value(r1)), mean(r1)), 0.5));
       }
       case Predictor::kNonLinear: {
-        if (type == 0) return mean(f);
-        if (type == 1) return rotated(f, r0);
-        return scale(add(rotated(f, r0), rotated(f, r1)), 0.5);
+        const Vec3d mf = mean(f);
+        if (type == 0) return mf;
+        // This frame's basis serves both references of a B frame.
+        Basis bf;
+        if (from_.size() >= 3)
+          bf = local_basis(mf, rec_.at(f, static_cast<size_t>(from_[0])),
+                           rec_.at(f, static_cast<size_t>(from_[1])));
+        if (type == 1) return rotated(mf, bf, r0);
+        return scale(add(rotated(mf, bf, r0), rotated(mf, bf, r1)), 0.5);
       }
     }
     return {0, 0, 0};
@@ -100,17 +106,13 @@ class Predictors {
  private:
   // P prediction in the local frame: the reference frame's offset from its neighbourhood
   // mean, expressed in the reference's local basis, mapped back with this frame's basis.
-  Vec3d rotated(int f, int r) const {
-    const Vec3d mf = mean(f), mr = mean(r);
+  Vec3d rotated(const Vec3d& mf, const Basis& bf, int r) const {
+    const Vec3d mr = mean(r);
     const Vec3d offset = sub(value(r), mr);
-    if (from_.size() < 3) return add(mf, offset);
-    std::vector<Vec3d> ring_f, ring_r;
-    for (int32_t u : from_) {
-      ring_f.push_back(rec_.at(f, static_cast<size_t>(u)));
-      ring_r.push_back(rec_.at(r, static_cast<size_t>(u)));
-    }
-    const Basis bf = local_basis(mf, ring_f), br = local_basis(mr, ring_r);
-    if (bf.canonical || br.canonical) return add(mf, offset);
+    if (from_.size() < 3 || bf.canonical) return add(mf, offset);
+    const size_t u0 = static_cast<size_t>(from_[0]), u1 = static_cast<size_t>(from_[1]);
+    const Basis br = local_basis(mr, rec_.at(r, u0), rec_.at(r, u1));
+    if (br.canonical) return add(mf, offset);
     const Vec3d local{dot(offset, br.x), dot(offset, br.y), dot(offset, br.z)};
     return add(mf, add(add(scale(bf.x, local[0]), scale(bf.y, local[1])), scale(bf.z, local[2])));
   }

@@ -26,20 +26,31 @@
 namespace famc {
 namespace {
 
-// Where ../shared/bench/README.md gives it; used when the README cannot be read.
-constexpr double kReferenceDctSeconds = 1.04;
+// The bench streams, and where ../shared/bench/README.md gives the reference decoder's whole
+// process time for each (the fallback figure is the README's, used when it cannot be read).
+struct BenchStream {
+  const char* name;
+  const char* file;
+  const char* figure;  // regex of the README's figure
+  double fallback_seconds;
+};
+const BenchStream kStreams[] = {
+    {"bigarm_t1 (DCT)", "bigarm_t1.famc", R"(([0-9]+(\.[0-9]+)?) s \(DCT\))", 1.04},
+    {"bigarm_t2_L3 (LD)", "bigarm_t2_L3.famc", R"(and ([0-9]+(\.[0-9]+)?) s \(LD\))", 1.58},
+};
+constexpr int kNumStreams = 2;
 
 std::string bench_dir() {
   const std::string shared = test::shared_dir();
   return shared.empty() ? "" : shared + "/bench/";
 }
 
-double reference_seconds() {
+double reference_seconds(int s) {
   const std::string text = test::read_text(bench_dir() + "README.md");
   std::smatch m;
-  static const std::regex kFigure(R"(([0-9]+(\.[0-9]+)?) s \(DCT\))");
-  if (std::regex_search(text, m, kFigure)) return std::stod(m[1]);
-  return kReferenceDctSeconds;
+  const std::regex figure(kStreams[s].figure);
+  if (std::regex_search(text, m, figure)) return std::stod(m[1]);
+  return kStreams[s].fallback_seconds;
 }
 
 std::string tmp_dir() {
@@ -58,69 +69,80 @@ struct Input {
   bool ok = false;
 };
 
-const Input& input() {
-  static const Input in = [] {
-    Input i;
-    if (bench_dir().empty()) return i;
-    auto bytes = read_file(bench_dir() + "bigarm_t1.famc");
-    auto mesh = read_static_mesh(bench_dir() + "bigarm.static.wrl");
-    if (!bytes.ok() || !mesh.ok()) return i;
-    i.stream = std::move(*bytes);
-    i.mesh = std::move(*mesh);
-    decoder::NullSink null;
-    auto r = decoder::decode_stream(i.stream.data(), i.stream.size(), i.mesh, {}, null);
-    if (!r.ok()) return i;
-    i.vertex_frames = static_cast<double>(r->frames) * static_cast<double>(i.mesh.num_vertices());
-    i.ok = true;
-    return i;
+const Input& input(int s) {
+  static const std::vector<Input> in = [] {
+    std::vector<Input> all(kNumStreams);
+    for (int k = 0; k < kNumStreams; ++k) {
+      Input& i = all[static_cast<size_t>(k)];
+      if (bench_dir().empty()) continue;
+      auto bytes = read_file(bench_dir() + kStreams[k].file);
+      auto mesh = read_static_mesh(bench_dir() + "bigarm.static.wrl");
+      if (!bytes.ok() || !mesh.ok()) continue;
+      i.stream = std::move(*bytes);
+      i.mesh = std::move(*mesh);
+      decoder::NullSink null;
+      auto r = decoder::decode_stream(i.stream.data(), i.stream.size(), i.mesh, {}, null);
+      if (!r.ok()) continue;
+      i.vertex_frames = static_cast<double>(r->frames) * static_cast<double>(i.mesh.num_vertices());
+      i.ok = true;
+    }
+    return all;
   }();
-  return in;
+  return in[static_cast<size_t>(s)];
 }
 
-void per_vertex_frame(benchmark::State& state) {
-  state.counters["vertex_frames/s"] = benchmark::Counter(
-      input().vertex_frames * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+void per_vertex_frame(benchmark::State& state, int s) {
+  state.counters["vertex_frames/s"] =
+      benchmark::Counter(input(s).vertex_frames * static_cast<double>(state.iterations()),
+                         benchmark::Counter::kIsRate);
 }
 
 void BM_ReadAndParse(benchmark::State& state) {
-  if (!input().ok) return state.SkipWithError("../shared/bench/bigarm_t1.famc is not here");
+  const int s = static_cast<int>(state.range(0));
+  if (!input(s).ok) return state.SkipWithError("../shared/bench is not here");
   for (auto _ : state) {
-    auto bytes = read_file(bench_dir() + "bigarm_t1.famc");
-    auto s = read_stream(bytes->data(), bytes->size());
-    benchmark::DoNotOptimize(s);
+    auto bytes = read_file(bench_dir() + kStreams[s].file);
+    auto st = read_stream(bytes->data(), bytes->size());
+    benchmark::DoNotOptimize(st);
   }
 }
 
 void BM_DecodeInMemory(benchmark::State& state) {
-  if (!input().ok) return state.SkipWithError("../shared/bench/bigarm_t1.famc is not here");
+  const int s = static_cast<int>(state.range(0));
+  if (!input(s).ok) return state.SkipWithError("../shared/bench is not here");
   decoder::DecodeOptions opt;
-  opt.threads = static_cast<int>(state.range(0));
+  opt.threads = static_cast<int>(state.range(1));
   for (auto _ : state) {
     decoder::NullSink null;
-    auto r = decoder::decode_stream(input().stream.data(), input().stream.size(), input().mesh, opt,
-                                    null);
+    auto r = decoder::decode_stream(input(s).stream.data(), input(s).stream.size(), input(s).mesh,
+                                    opt, null);
     benchmark::DoNotOptimize(r);
   }
-  per_vertex_frame(state);
+  per_vertex_frame(state, s);
 }
 
+// The reference's measurement: read the static mesh and the stream, decode, write the
+// decoded animation as text.
 void BM_EndToEndText(benchmark::State& state) {
-  if (!input().ok) return state.SkipWithError("../shared/bench/bigarm_t1.famc is not here");
-  const std::string out = tmp_dir() + "/bigarm_t1.txt";
+  const int s = static_cast<int>(state.range(0));
+  if (!input(s).ok) return state.SkipWithError("../shared/bench is not here");
+  const std::string out = tmp_dir() + "/decoded" + std::to_string(s) + ".txt";
   for (auto _ : state) {
     auto mesh = read_static_mesh(bench_dir() + "bigarm.static.wrl");
-    auto bytes = read_file(bench_dir() + "bigarm_t1.famc");
+    auto bytes = read_file(bench_dir() + kStreams[s].file);
     decoder::CanonicalTextSink sink(out, *mesh);
     auto r = decoder::decode_stream(bytes->data(), bytes->size(), *mesh, {}, sink);
     if (!r.ok()) return state.SkipWithError(r.status().message().c_str());
   }
-  per_vertex_frame(state);
+  per_vertex_frame(state, s);
 }
 
 // For scale: copying a file the size of the decoded text (read it, write it elsewhere).
 void BM_CopyTextFile(benchmark::State& state) {
-  if (!input().ok) return state.SkipWithError("../shared/bench/bigarm_t1.famc is not here");
-  const std::string src = tmp_dir() + "/bigarm_t1.txt", dst = tmp_dir() + "/copy.txt";
+  const int s = static_cast<int>(state.range(0));
+  if (!input(s).ok) return state.SkipWithError("../shared/bench is not here");
+  const std::string src = tmp_dir() + "/decoded" + std::to_string(s) + ".txt",
+                    dst = tmp_dir() + "/copy.txt";
   for (auto _ : state) {
     auto bytes = read_file(src);
     if (!bytes.ok()) return state.SkipWithError("run BM_EndToEndText first");
@@ -129,10 +151,16 @@ void BM_CopyTextFile(benchmark::State& state) {
   }
 }
 
-BENCHMARK(BM_ReadAndParse)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_DecodeInMemory)->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_EndToEndText)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_CopyTextFile)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_ReadAndParse)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_DecodeInMemory)
+    ->Args({0, 1})
+    ->Args({0, 0})
+    ->Args({1, 1})
+    ->Args({1, 0})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK(BM_EndToEndText)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_CopyTextFile)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // Keeps each benchmark's real time per iteration, for the ratios printed at the end.
 class RatioReporter : public benchmark::ConsoleReporter {
@@ -154,22 +182,30 @@ int main(int argc, char** argv) {
   famc::RatioReporter reporter;
   benchmark::RunSpecifiedBenchmarks(&reporter);
   auto& t = reporter.seconds;
-  auto has = [&](const char* n) { return t.count(n) && t[n] > 0; };
-  const double vf = famc::input().vertex_frames;
-  if (has("BM_ReadAndParse") && has("BM_DecodeInMemory/0/real_time"))
-    std::printf(
-        "in memory: decode %.1f ms (%.3g vertex-frames/s) = %.1f x reading + parsing (%.2f ms)\n",
-        t["BM_DecodeInMemory/0/real_time"] * 1e3, vf / t["BM_DecodeInMemory/0/real_time"],
-        t["BM_DecodeInMemory/0/real_time"] / t["BM_ReadAndParse"], t["BM_ReadAndParse"] * 1e3);
-  if (has("BM_EndToEndText/real_time")) {
-    const double e2e = t["BM_EndToEndText/real_time"], ref = famc::reference_seconds();
-    std::printf(
-        "end to end: %.1f ms (%.3g vertex-frames/s); the reference decoder's %.2f s "
-        "(../shared/bench/README.md) / ours = %.1f x\n",
-        e2e * 1e3, vf / e2e, ref, ref / e2e);
-    if (has("BM_CopyTextFile/real_time"))
-      std::printf("end to end = %.1f x copying the decoded text file (%.1f ms)\n",
-                  e2e / t["BM_CopyTextFile/real_time"], t["BM_CopyTextFile/real_time"] * 1e3);
+  auto has = [&](const std::string& n) { return t.count(n) && t[n] > 0; };
+  for (int s = 0; s < famc::kNumStreams; ++s) {
+    const std::string k = std::to_string(s);
+    const double vf = famc::input(s).vertex_frames;
+    std::printf("\n%s:\n", famc::kStreams[s].name);
+    const std::string mem = "BM_DecodeInMemory/" + k + "/0/real_time",
+                      parse = "BM_ReadAndParse/" + k;
+    if (has(parse) && has(mem))
+      std::printf(
+          "  in memory: decode %.1f ms (%.3g vertex-frames/s) = %.1f x reading + parsing (%.2f "
+          "ms)\n",
+          t[mem] * 1e3, vf / t[mem], t[mem] / t[parse], t[parse] * 1e3);
+    const std::string e2e_name = "BM_EndToEndText/" + k + "/real_time";
+    if (has(e2e_name)) {
+      const double e2e = t[e2e_name], ref = famc::reference_seconds(s);
+      std::printf(
+          "  end to end: %.1f ms (%.3g vertex-frames/s); the reference decoder's %.2f s "
+          "(../shared/bench/README.md) / ours = %.1f x\n",
+          e2e * 1e3, vf / e2e, ref, ref / e2e);
+      const std::string copy = "BM_CopyTextFile/" + k + "/real_time";
+      if (has(copy))
+        std::printf("  end to end = %.1f x copying the decoded text file (%.1f ms)\n",
+                    e2e / t[copy], t[copy] * 1e3);
+    }
   }
   benchmark::Shutdown();
   return 0;
