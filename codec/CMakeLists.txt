@@ -27,6 +27,7 @@ add_library(famc_codec
   ld/ld_segment_layers.cc
   ld/ld_reconstruction.cc
   famc_trace.cc
+  validate/validator.cc
   block_trace.cc)
 famc_generate_syntax(famc_codec TABLE ${PROJECT_SOURCE_DIR}/syntax/famc.xml NAME famc_syntax)
 target_include_directories(famc_codec PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)

@@ -53,6 +53,11 @@ void BlockTracer::on_bin(cabac::BinKind kind, const cabac::Context* ctx, cabac::
 
 namespace {
 
+// "<block> at byte <first payload byte>: <what the block decoder said>".
+Status block_error(const BlockTracer& t, const std::string& block, const Status& st) {
+  return Status(st.code(), block + " at byte " + std::to_string(t.offset()) + ": " + st.message());
+}
+
 struct Blocks {
   const std::map<std::string, size_t>& payloads;
   BlockTracer& t;
@@ -76,7 +81,7 @@ Status residual_layer(Blocks& b, const std::string& unit, size_t l,
       static_cast<int>(l) == header.NMaxLayers - 1 ? len - band * static_cast<int>(l) : band;
   auto r = cabac::decode_residual_block(block.bytes.data(), block.bytes.size(), nbr, width,
                                         b.t.observer());
-  if (!r.ok()) return Status(r.status().code(), name + ": " + r.status().message());
+  if (!r.ok()) return block_error(b.t, name, r.status());
   size_t significant = 0, negative = 0, predicted = 0;
   for (int32_t x : r->residual) {
     significant += x != 0;
@@ -121,7 +126,7 @@ Status trace_segment_blocks(const AnimationSegment& seg, const StaticMesh& mesh,
       const auto& bytes = seg.partition.coded.bytes;
       auto p = cabac::decode_partition(bytes.data(), bytes.size(), seg.partition.numberOfClusters,
                                        vertices, tracer.observer());
-      if (!p.ok()) return Status(p.status().code(), "partition: " + p.status().message());
+      if (!p.ok()) return block_error(tracer, "partition", p.status());
       labels = p->labels;
       tracer.symbol("runCount", std::to_string(p->runs.size()));
       for (size_t i = 0; i < p->runs.size(); ++i) {
@@ -137,7 +142,7 @@ Status trace_segment_blocks(const AnimationSegment& seg, const StaticMesh& mesh,
       const auto& bytes = seg.weights.coded.bytes;
       auto w = cabac::decode_weights(bytes.data(), bytes.size(), seg.weights.nbits, labels,
                                      seg.partition.numberOfClusters, tracer.observer());
-      if (!w.ok()) return Status(w.status().code(), "weights: " + w.status().message());
+      if (!w.ok()) return block_error(tracer, "weights", w.status());
       tracer.symbol("explicitVertices",
                     std::to_string(std::count(w->filter.begin(), w->filter.end(), 1)));
       for (size_t k = 0; k < w->adjacency.size(); ++k) {
@@ -158,7 +163,7 @@ Status trace_segment_blocks(const AnimationSegment& seg, const StaticMesh& mesh,
     const auto& bytes = seg.normalPredictors.bytes;
     auto p = cabac::decode_normal_predictors(bytes.data(), bytes.size(), mesh.num_normals(),
                                              tracer.observer());
-    if (!p.ok()) return Status(p.status().code(), "normalPredictors: " + p.status().message());
+    if (!p.ok()) return block_error(tracer, "normalPredictors", p.status());
     size_t counts[3] = {0, 0, 0};
     for (int32_t x : *p) ++counts[x];
     tracer.symbol("delta", std::to_string(counts[0]));
@@ -186,8 +191,7 @@ Status trace_segment_blocks(const AnimationSegment& seg, const StaticMesh& mesh,
       const auto& bytes = seg.LD.compressedPartitionBuffer;
       auto r = cabac::decode_vertex_layers(bytes.data(), bytes.size(), layers, vertices,
                                            tracer.observer());
-      if (!r.ok())
-        return Status(r.status().code(), "LD.compressedPartitionBuffer: " + r.status().message());
+      if (!r.ok()) return block_error(tracer, "LD.compressedPartitionBuffer", r.status());
       vl = *r;
       const auto sizes = cabac::layer_sizes(vl, layers);
       for (size_t i = 0; i < sizes.size(); ++i)
@@ -198,8 +202,7 @@ Status trace_segment_blocks(const AnimationSegment& seg, const StaticMesh& mesh,
       const auto& bytes = seg.LD.simplificationModeBuffer;
       auto m = cabac::decode_simplification_modes(bytes.data(), bytes.size(), vl, layers,
                                                   tracer.observer());
-      if (!m.ok())
-        return Status(m.status().code(), "LD.simplificationModeBuffer: " + m.status().message());
+      if (!m.ok()) return block_error(tracer, "LD.simplificationModeBuffer", m.status());
       for (size_t l = m->size(); l-- > 1;) {
         tracer.symbol(fmt::format("layer[{}].count", l), std::to_string((*m)[l].size()));
         tracer.values(fmt::format("layer[{}].modes", l), (*m)[l]);

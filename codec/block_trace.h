@@ -38,6 +38,7 @@ class BlockTracer : public cabac::BinObserver {
     symbol(name, text);
   }
   TraceLevel level() const { return level_; }
+  size_t offset() const { return offset_; }  // of the current block's first byte
   // The observer to give the block decoders (null below the bins level).
   cabac::BinObserver* observer() { return level_ >= TraceLevel::kBins ? this : nullptr; }
 

@@ -224,4 +224,91 @@ StatusOr<std::vector<uint8_t>> write_demo_stream() {
   return bytes;
 }
 
+namespace {
+
+void put_u32(std::vector<uint8_t>& b, size_t at, uint32_t v) {
+  for (int i = 0; i < 4; ++i) b[at + static_cast<size_t>(i)] = static_cast<uint8_t>(v >> (8 * i));
+}
+
+// The byte offset of the n-th (0-based) element with that trace name.
+StatusOr<size_t> offset_of(const std::vector<uint8_t>& bytes, const std::string& name, int n) {
+  class Finder : public syntax_rt::TraceSink {
+   public:
+    Finder(const std::string& name, int n) : name_(name), n_(n) {}
+    void element(size_t at, std::string_view element, std::string_view, std::string_view) override {
+      if (element == name_ && n_-- == 0) found_ = at;
+    }
+    void mark(std::string_view) override {}
+    std::string name_;
+    int n_;
+    size_t found_ = SIZE_MAX;
+  } finder(name, n);
+  FAMC_TRY(parse_stream(
+      bytes.data(), bytes.size(), [](AnimationSegment&, size_t, size_t) { return Status(); },
+      &finder));
+  if (finder.found_ == SIZE_MAX) return Status(StatusCode::kInvalidArgument, "no " + name);
+  return finder.found_;
+}
+
+}  // namespace
+
+StatusOr<std::vector<InvalidDemoStream>> make_invalid_demo_streams() {
+  FAMC_ASSIGN_OR_RETURN(std::vector<uint8_t> good, write_demo_stream());
+  std::vector<InvalidDemoStream> out;
+  auto add = [&](std::string name, std::vector<uint8_t> bytes, std::string rule,
+                 std::string element, size_t at, bool no_normals = false) {
+    out.push_back(
+        {std::move(name), std::move(bytes), no_normals, std::move(rule), std::move(element), at});
+  };
+  {
+    std::vector<uint8_t> b(good.begin(), good.begin() + 300);
+    add("truncated", b, "stream.truncated", "animationSegmentSize", 4);
+  }
+  {
+    auto b = good;
+    b[1] ^= 0x40;
+    add("bad-start-code", b, "syntax.start-code", "startCode", 0);
+  }
+  {
+    auto b = good;
+    const uint32_t size = b[4] | b[5] << 8 | b[6] << 16 | static_cast<uint32_t>(b[7]) << 24;
+    put_u32(b, 4, size + 1);  // one byte into the next segment
+    add("wrong-segment-size", b, "segment.size", "animationSegmentSize", 0);
+  }
+  {
+    auto b = good;
+    const size_t end = b.size();
+    for (int x : {0x12, 0x34, 0x56, 0x78, 0x9A, 0xBC, 0xDE, 0xF0}) b.push_back(static_cast<uint8_t>(x));
+    add("trailing-bytes", b, "stream.trailing-bytes", "startCode", end);
+  }
+  {
+    auto b = good;
+    b[10] = 5;  // maskPred
+    add("out-of-range-field", b, "syntax.range", "maskPred", 10);
+  }
+  {
+    // The weights block of segment 0 with one byte more than its CABAC stream uses.
+    FAMC_ASSIGN_OR_RETURN(Stream s, make_demo_stream());
+    s.segments[0].weights.coded.bytes.push_back(0);
+    StreamState state;
+    for (AnimationSegment& seg : s.segments) {
+      FAMC_TRY(finalize_sizes(seg, state));
+      state.advance(seg);
+    }
+    std::vector<uint8_t> b;
+    FAMC_TRY(write_stream(s, b));
+    FAMC_ASSIGN_OR_RETURN(size_t at, offset_of(b, "weights.cabac_size", 0));
+    add("cabac-bytes-left", b, "cabac.consumption", "weights", at + 4);
+  }
+  {
+    // A P frame whose reference lies before the first frame: the table's rule LDFrame.1.
+    auto b = good;
+    FAMC_ASSIGN_OR_RETURN(size_t at, offset_of(b, "LD.frame.mask16", 1));
+    b[at] = static_cast<uint8_t>((b[at] & 0x03) | (3 << 2));  // refFrameNumberOffsetDec0 = 3
+    add("reference-before-first-frame", b, "LDFrame.1", "LD.frame.mask16", at);
+  }
+  add("normals-without-mesh-normals", good, "mesh.consistency", "mask", 9, true);
+  return out;
+}
+
 }  // namespace famc

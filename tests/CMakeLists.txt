@@ -24,6 +24,7 @@ famc_test(ld_decomposition_test SOURCES ld_decomposition_test.cc test_util.cc sy
 famc_test(decoder_test SOURCES decoder_test.cc test_util.cc symbols_util.cc)
 
 famc_test(decoder_scalability_test SOURCES decoder_scalability_test.cc test_util.cc)
+famc_test(validate_test SOURCES validate_test.cc test_util.cc)
 famc_test(robustness_test SOURCES robustness_test.cc test_util.cc)
 famc_test(cli_test SOURCES cli_test.cc test_util.cc)
 target_compile_definitions(cli_test PRIVATE FAMC_CLI="$<TARGET_FILE:famc>")

@@ -964,7 +964,7 @@ TEST(SyntaxRange, CheckRulesNameTheirValues) {
     ts::Record r;
     Status st = Read(FromHex(kRecordHex), r, 8);
     EXPECT_EQ(st.code(), StatusCode::kInvalidStream);
-    EXPECT_THAT(st.message(), StartsWith("flags at byte 4: "));
+    EXPECT_THAT(st.message(), StartsWith("flags at byte 2: "));
     EXPECT_THAT(st.message(), HasSubstr("level must not exceed the caller's maxLevel"));
     EXPECT_THAT(st.message(), HasSubstr("level=9"));
     EXPECT_THAT(st.message(), HasSubstr("maxLevel=8"));
@@ -982,7 +982,7 @@ TEST(SyntaxRange, CheckRulesNameTheirValues) {
     ts::Box b;
     Status st = Read(bytes, b);
     EXPECT_EQ(st.code(), StatusCode::kInvalidStream);
-    EXPECT_THAT(st.message(), StartsWith("outer.item[2].x at byte 19: "));
+    EXPECT_THAT(st.message(), StartsWith("outer.item[2].x at byte 17: "));
     EXPECT_THAT(st.message(), HasSubstr("an item's x must be at least its position"));
     EXPECT_THAT(st.message(), HasSubstr("x=1"));
     EXPECT_THAT(st.message(), HasSubstr("pos=2"));
@@ -1228,7 +1228,7 @@ TEST(SyntaxFamcTable, ReuseOfAnUndefinedDecompositionIsRejected) {
   auto stream = famc::read_stream(bytes.data(), bytes.size());
   ASSERT_FALSE(stream.ok());
   EXPECT_EQ(stream.status().code(), StatusCode::kInvalidStream);
-  EXPECT_THAT(stream.status().message(), StartsWith("LD.mask at byte 20: "));
+  EXPECT_THAT(stream.status().message(), StartsWith("LD.mask at byte 19: "));
   EXPECT_THAT(stream.status().message(),
               HasSubstr("the segment reuses the previous layered decomposition"));
   EXPECT_THAT(stream.status().message(), HasSubstr("newLayeredDecompositionNeeded=0"));

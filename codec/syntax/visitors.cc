@@ -233,7 +233,7 @@ Status SyntaxReader::check_count(const char* name, int64_t count, uint64_t min_b
 }
 
 Status SyntaxReader::packed(const FieldDesc& d, uint64_t* parts) {
-  const size_t at = br_.bit_pos();
+  const size_t at = last_start_ = br_.bit_pos();
   uint64_t raw = 0;
   FAMC_TRY(read_raw(d, raw));
   for (int i = 0; i < d.num_bits; ++i) {
@@ -374,6 +374,7 @@ Status SyntaxWriter::write_raw(const FieldDesc& d, uint64_t raw) {
 }
 
 Status SyntaxWriter::packed(const FieldDesc& d, uint64_t* parts) {
+  last_start_ = bw_.bit_pos();
   FAMC_TRY(check_bits(d, parts, bw_.bit_pos()));
   uint64_t raw = 0;
   for (int i = 0; i < d.num_bits; ++i) raw |= parts[i] << d.bits[i].pos;

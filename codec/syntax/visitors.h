@@ -76,6 +76,7 @@ class VisitorBase {
   size_t base_bits_ = 0;  // where the visited data starts in the stream
   // A broken rule is the stream's fault when reading, the caller's when writing.
   StatusCode violation_ = StatusCode::kInvalidStream;
+  size_t last_start_ = 0;  // bit position of the last element visited: where checks report
 };
 
 namespace detail {
@@ -138,7 +139,7 @@ class SyntaxReader : public VisitorBase {
 
   template <class T>
   Status scalar(const FieldDesc& d, T& value, Bounds b) {
-    const size_t at = br_.bit_pos();
+    const size_t at = last_start_ = br_.bit_pos();
     uint64_t raw = 0;
     FAMC_TRY(read_raw(d, raw));
     value = detail::from_raw<T>(raw);
@@ -185,8 +186,9 @@ class SyntaxReader : public VisitorBase {
     return pop_extent(d, static_cast<uint64_t>(value), start_bit);
   }
 
+  // Reported at the start of the element read last (the check's element, usually).
   Status check_failed(const CheckDesc& c, std::initializer_list<NamedValue> values) const {
-    return check_failed_at(c, br_.bit_pos(), values);
+    return check_failed_at(c, last_start_, values);
   }
   void mark(std::string_view text) {
     if (sink_) sink_->mark(text);
@@ -260,6 +262,7 @@ class SyntaxWriter : public VisitorBase {
 
   template <class T>
   Status scalar(const FieldDesc& d, T& value, Bounds b) {
+    last_start_ = bw_.bit_pos();
     if constexpr (!std::is_floating_point_v<T>) {
       FAMC_TRY(check_int(
           d, static_cast<int64_t>(value),
@@ -295,7 +298,7 @@ class SyntaxWriter : public VisitorBase {
     return check_extent(d, static_cast<uint64_t>(value), start_bit);
   }
   Status check_failed(const CheckDesc& c, std::initializer_list<NamedValue> values) const {
-    return check_failed_at(c, bw_.bit_pos(), values);
+    return check_failed_at(c, last_start_, values);
   }
   void mark(std::string_view) {}
 

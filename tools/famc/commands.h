@@ -3,9 +3,11 @@
 
 #include <cstdio>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "codec/mesh/static_mesh.h"
 #include "codec/status.h"
 
 namespace famc::cli {
@@ -40,8 +42,14 @@ int report(const Status& st, const std::string& context);
 int cmd_info(const Command&, int argc, char** argv);
 int cmd_trace(const Command&, int argc, char** argv);
 int cmd_rewrite(const Command&, int argc, char** argv);
+int cmd_validate(const Command&, int argc, char** argv);
 int cmd_demo(const Command&, int argc, char** argv);
 int cmd_decode(const Command&, int argc, char** argv);
+
+// The static mesh of a command: --static-mesh, else NAME.static.wrl beside NAME.famc when it
+// exists (`required`: its absence is an error).
+StatusOr<std::optional<StaticMesh>> find_static_mesh(const Args& a, const std::string& stream,
+                                                     bool required);
 
 // Shared by info and demo.
 std::string stream_summary(const std::string& name, const std::vector<uint8_t>& bytes, Status& st);

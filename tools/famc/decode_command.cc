@@ -19,10 +19,6 @@
 
 namespace famc::cli {
 
-// Defined in syntax_commands.cc: --static-mesh, else NAME.static.wrl beside NAME.famc.
-StatusOr<std::optional<StaticMesh>> find_static_mesh(const Args& a, const std::string& stream,
-                                                     bool required);
-
 namespace {
 
 bool is_directory(const std::string& path) {

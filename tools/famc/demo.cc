@@ -50,6 +50,27 @@ int cmd_demo(const Command& c, int argc, char** argv) {
   st = write_file_atomic(trace_path, trace.text);
   if (!st.ok()) return report(st, "demo");
 
+  // The validator's regression cases: DIR/invalid/NAME.famc, and what each breaks.
+  auto invalid = make_invalid_demo_streams();
+  if (!invalid.ok()) return report(invalid.status(), "demo");
+  const std::string bad_dir = dir + "/invalid";
+  if (::mkdir(bad_dir.c_str(), 0755) != 0 && errno != EEXIST)
+    return report(Status(StatusCode::kIoError, bad_dir + ": " + std::strerror(errno)), "demo");
+  StaticMesh no_normals = make_demo_mesh();
+  no_normals.normals.clear();
+  st = write_static_mesh(bad_dir + "/no-normals.static.wrl", no_normals);
+  if (!st.ok()) return report(st, "demo");
+  std::string expected = "# stream\tstatic mesh\trule\telement\tbyte offset\n";
+  for (const InvalidDemoStream& b : *invalid) {
+    st = write_file_atomic(bad_dir + "/" + b.name + ".famc", b.bytes);
+    if (!st.ok()) return report(st, "demo");
+    expected += b.name + ".famc\t" +
+                (b.mesh_without_normals ? "no-normals.static.wrl" : "../demo.static.wrl") + "\t" +
+                b.rule + "\t" + b.element + "\t" + std::to_string(b.byte_offset) + "\n";
+  }
+  st = write_file_atomic(bad_dir + "/expected.tsv", expected);
+  if (!st.ok()) return report(st, "demo");
+
   std::printf("== famc info %s\n%s\n== famc trace %s (also in %s)\n%s", stream_path.c_str(),
               summary.c_str(), stream_path.c_str(), trace_path.c_str(), trace.text.c_str());
   std::printf(

@@ -33,6 +33,17 @@ const Command kCommands[] = {
      "if\n"
      "                   parsing fails)\n",
      cmd_trace},
+    {"validate", "STREAM [--static-mesh M] [--json]",
+     "Check that a stream conforms: every syntax rule, exact CABAC consumption, no trailing bytes "
+     "and, "
+     "with the static mesh, every decoding rule; each violation with rule id, element and byte "
+     "offset.",
+     "  --static-mesh M  the static mesh; default NAME.static.wrl beside NAME.famc (without one "
+     "only\n"
+     "                   the syntax is checked)\n"
+     "  --json           the report as JSON\n"
+     "Exit code 0 only when the stream conforms.\n",
+     cmd_validate},
     {"rewrite", "IN OUT",
      "Parse every segment of IN and write it back to OUT (byte-identical for a conforming stream).",
      "", cmd_rewrite},

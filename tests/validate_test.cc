@@ -1,0 +1,116 @@
+// famc validate's checks: every reference stream conforms; every invalid stream of the
+// project's regression suite (streams/syntax/invalid, made by `famc demo -o streams/syntax`)
+// is rejected with the rule, element and byte offset it was made to break.
+
+#include <gtest/gtest.h>
+
+#include <sstream>
+
+#include "codec/demo_stream.h"
+#include "codec/mesh/mesh_io.h"
+#include "codec/validate/validator.h"
+#include "tests/test_util.h"
+
+namespace famc {
+namespace {
+
+const std::string kInvalidDir = std::string(FAMC_SOURCE_DIR) + "/streams/syntax/invalid/";
+
+struct Expected {
+  std::string stream, mesh, rule, element;
+  size_t offset = 0;
+};
+
+std::vector<Expected> expected_invalid() {
+  std::vector<Expected> out;
+  std::istringstream in(test::read_text(kInvalidDir + "expected.tsv"));
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream ls(line);
+    Expected e;
+    std::string offset;
+    std::getline(ls, e.stream, '\t');
+    std::getline(ls, e.mesh, '\t');
+    std::getline(ls, e.rule, '\t');
+    std::getline(ls, e.element, '\t');
+    std::getline(ls, offset, '\t');
+    e.offset = std::stoul(offset);
+    out.push_back(e);
+  }
+  return out;
+}
+
+TEST(Validate, EveryInvalidStreamBreaksItsRule) {
+  const auto cases = expected_invalid();
+  ASSERT_GE(cases.size(), 8u) << "regenerate with: famc demo -o streams/syntax";
+  for (const Expected& e : cases) {
+    SCOPED_TRACE(e.stream);
+    const auto bytes = test::read_bytes(kInvalidDir + e.stream);
+    ASSERT_FALSE(bytes.empty());
+    auto mesh = read_static_mesh(kInvalidDir + e.mesh);
+    ASSERT_TRUE(mesh.ok()) << mesh.status().message();
+    const ValidationReport r = validate_stream(bytes.data(), bytes.size(), &*mesh);
+    ASSERT_FALSE(r.conforms());
+    EXPECT_EQ(r.violations[0].rule, e.rule) << r.violations[0].message;
+    EXPECT_EQ(r.violations[0].element, e.element) << r.violations[0].message;
+    EXPECT_EQ(r.violations[0].byte_offset, e.offset) << r.violations[0].message;
+  }
+}
+
+TEST(Validate, TheRegressionSuiteIsWhatTheCodeMakes) {
+  auto made = make_invalid_demo_streams();
+  ASSERT_TRUE(made.ok()) << made.status().message();
+  const auto cases = expected_invalid();
+  ASSERT_EQ(made->size(), cases.size());
+  for (size_t i = 0; i < cases.size(); ++i) {
+    EXPECT_EQ((*made)[i].name + ".famc", cases[i].stream);
+    EXPECT_EQ((*made)[i].bytes, test::read_bytes(kInvalidDir + cases[i].stream)) << cases[i].stream;
+    EXPECT_EQ((*made)[i].rule, cases[i].rule);
+  }
+}
+
+TEST(Validate, TheDemoConformsAndWithoutMeshOnlyTheSyntaxIsChecked) {
+  auto bytes = write_demo_stream();
+  ASSERT_TRUE(bytes.ok());
+  const StaticMesh mesh = make_demo_mesh();
+  const ValidationReport full = validate_stream(bytes->data(), bytes->size(), &mesh);
+  EXPECT_TRUE(full.conforms()) << full.violations[0].message;
+  EXPECT_TRUE(full.mesh_checked);
+  EXPECT_EQ(full.segments, 2u);
+  const ValidationReport syntax = validate_stream(bytes->data(), bytes->size(), nullptr);
+  EXPECT_TRUE(syntax.conforms());
+  EXPECT_FALSE(syntax.mesh_checked);
+  const std::string json = validation_json("demo.famc", full);
+  EXPECT_NE(json.find("\"conforms\": true"), std::string::npos) << json;
+}
+
+class ReferenceValidates : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(ReferenceValidates, Conforms) {
+  const std::string& path = GetParam();
+  const auto bytes = test::read_bytes(path);
+  const std::string base = path.substr(0, path.size() - 5);
+  auto mesh = read_static_mesh(base + ".static.wrl");
+  if (!mesh.ok()) {  // the bench and data folders name the mesh after the model
+    const std::string dir = path.substr(0, path.find_last_of('/') + 1);
+    const std::string name = test::stem(path);
+    mesh = read_static_mesh(dir + name.substr(0, name.find('_')) + ".static.wrl");
+  }
+  ASSERT_TRUE(mesh.ok()) << mesh.status().message();
+  const ValidationReport r = validate_stream(bytes.data(), bytes.size(), &*mesh);
+  EXPECT_TRUE(r.conforms()) << r.violations[0].message;
+  EXPECT_TRUE(r.mesh_checked);
+}
+
+GTEST_ALLOW_UNINSTANTIATED_PARAMETERIZED_TEST(ReferenceValidates);
+INSTANTIATE_TEST_SUITE_P(Shared, ReferenceValidates, ::testing::ValuesIn(test::reference_streams()),
+                         [](const ::testing::TestParamInfo<std::string>& i) {
+                           std::string s = test::stem(i.param);
+                           for (char& c : s)
+                             if (!isalnum(static_cast<unsigned char>(c))) c = '_';
+                           return s;
+                         });
+
+}  // namespace
+}  // namespace famc
