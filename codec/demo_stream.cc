@@ -278,7 +278,8 @@ StatusOr<std::vector<InvalidDemoStream>> make_invalid_demo_streams() {
   {
     auto b = good;
     const size_t end = b.size();
-    for (int x : {0x12, 0x34, 0x56, 0x78, 0x9A, 0xBC, 0xDE, 0xF0}) b.push_back(static_cast<uint8_t>(x));
+    for (int x : {0x12, 0x34, 0x56, 0x78, 0x9A, 0xBC, 0xDE, 0xF0})
+      b.push_back(static_cast<uint8_t>(x));
     add("trailing-bytes", b, "stream.trailing-bytes", "startCode", end);
   }
   {
