@@ -8,10 +8,15 @@
 #include <cstdio>
 #include <cstring>
 
+#include <memory>
+
+#include "codec/decoder/decoded_output.h"
+#include "codec/decoder/decoder.h"
 #include "codec/demo_stream.h"
 #include "codec/famc_trace.h"
 #include "codec/io/file_io.h"
 #include "codec/mesh/mesh_io.h"
+#include "codec/validate/validator.h"
 #include "tools/famc/commands.h"
 
 namespace famc::cli {
@@ -71,12 +76,29 @@ int cmd_demo(const Command& c, int argc, char** argv) {
   st = write_file_atomic(bad_dir + "/expected.tsv", expected);
   if (!st.ok()) return report(st, "demo");
 
+  // Decode and validate, as a user would next.
+  const std::string decoded_path = dir + "/demo.decoded.txt";
+  auto decoded =
+      decoder::decode_stream(again->data(), again->size(), *mesh, {},
+                             *std::make_unique<decoder::CanonicalTextSink>(decoded_path, *mesh));
+  if (!decoded.ok()) return report(decoded.status(), stream_path);
+  const ValidationReport valid = validate_stream(again->data(), again->size(), &*mesh);
+  if (!valid.conforms())
+    return report(Status(StatusCode::kInvalidStream, valid.violations[0].message), stream_path);
+
   std::printf("== famc info %s\n%s\n== famc trace %s (also in %s)\n%s", stream_path.c_str(),
               summary.c_str(), stream_path.c_str(), trace_path.c_str(), trace.text.c_str());
+  std::printf("\n== famc decode %s -o %s\n%zu segment(s), %zu frame(s) of %zu vertices decoded\n",
+              stream_path.c_str(), decoded_path.c_str(), decoded->segments, decoded->frames,
+              mesh->num_vertices());
   std::printf(
-      "\nEvery CABAC block of %s decodes and consumes exactly its bytes (static mesh: %s).\n"
-      "Next: famc trace %s --level symbols   (what each block decodes to)\n",
-      stream_path.c_str(), mesh_path.c_str(), stream_path.c_str());
+      "\n== famc validate %s\n%s conforms: syntax, every CABAC stream consumed exactly, "
+      "every decoding rule (static mesh: %s)\n",
+      stream_path.c_str(), stream_path.c_str(), mesh_path.c_str());
+  std::printf(
+      "\nNext: famc trace %s --level symbols   (what each CABAC block decodes to)\n"
+      "      famc validate %s/invalid/truncated.famc --static-mesh %s   (a broken one)\n",
+      stream_path.c_str(), dir.c_str(), mesh_path.c_str());
   return 0;
 }
 
