@@ -1,14 +1,12 @@
 // famc demo: the quick start's main job. Writes a small stream made by the project's own
-// encoders and generated writer, with its static mesh, reads both back, decodes every CABAC
-// block, and shows the stream's summary and trace.
+// entropy coders and generated writer, with its static mesh (and the invalid-stream
+// regression cases beside it), reads them back, and shows info, trace, decode and validate.
 
 #include <sys/stat.h>
 
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
-
-#include <memory>
 
 #include "codec/decoder/decoded_output.h"
 #include "codec/decoder/decoder.h"
@@ -78,9 +76,8 @@ int cmd_demo(const Command& c, int argc, char** argv) {
 
   // Decode and validate, as a user would next.
   const std::string decoded_path = dir + "/demo.decoded.txt";
-  auto decoded =
-      decoder::decode_stream(again->data(), again->size(), *mesh, {},
-                             *std::make_unique<decoder::CanonicalTextSink>(decoded_path, *mesh));
+  decoder::CanonicalTextSink decoded_sink(decoded_path, *mesh);
+  auto decoded = decoder::decode_stream(again->data(), again->size(), *mesh, {}, decoded_sink);
   if (!decoded.ok()) return report(decoded.status(), stream_path);
   const ValidationReport valid = validate_stream(again->data(), again->size(), &*mesh);
   if (!valid.conforms())
