@@ -29,6 +29,7 @@ set(FAMC_SHARED_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared" CACHE PATH "Referenc
 
 add_subdirectory(tools/famc-gen)
 add_subdirectory(codec)
+add_subdirectory(conformance)
 add_subdirectory(tools)
 
 if(FAMC_BUILD_TESTS)

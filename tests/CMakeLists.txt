@@ -30,6 +30,20 @@ famc_test(cli_test SOURCES cli_test.cc test_util.cc)
 target_compile_definitions(cli_test PRIVATE FAMC_CLI="$<TARGET_FILE:famc>")
 add_dependencies(cli_test famc)
 
+# The conformance harness; and the reference suite through `famc conform`, with the JUnit
+# report CI collects (build/conformance-junit.xml), when ../shared/conformance is there.
+famc_test(conformance_harness_test SOURCES conformance_harness_test.cc test_util.cc
+          LIBS famc_conformance pugixml::pugixml)
+target_compile_definitions(conformance_harness_test PRIVATE FAMC_CLI="$<TARGET_FILE:famc>")
+add_dependencies(conformance_harness_test famc)
+if(EXISTS ${FAMC_SHARED_DIR}/conformance)
+  add_test(NAME conformance_reference_suite
+           COMMAND famc conform ${PROJECT_SOURCE_DIR}/conformance/suites/reference-software.xml
+                   --report junit ${CMAKE_BINARY_DIR}/conformance-junit.xml -q)
+  set_tests_properties(conformance_reference_suite PROPERTIES
+                       ENVIRONMENT "FAMC_SHARED=${FAMC_SHARED_DIR}")
+endif()
+
 # Unit tests of descriptors, visitors and the generator.
 include(${CMAKE_CURRENT_SOURCE_DIR}/syntax_tests.cmake)
 

@@ -1,3 +1,5 @@
 add_executable(famc famc/main.cc famc/syntax_commands.cc famc/validate_command.cc famc/demo.cc famc/decode_command.cc)
 target_link_libraries(famc PRIVATE famc_codec)
+target_sources(famc PRIVATE famc/conform_command.cc)
+target_link_libraries(famc PRIVATE famc_conformance)
 set_target_properties(famc PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

@@ -68,6 +68,24 @@ const Command kCommands[] = {
      "                    reference symbol dumps)\n"
      "  --symbols FILE    write the intermediate arrays in the reference dump format\n",
      cmd_decode},
+    {"conform",
+     "SUITE.xml [--decoder-cmd TEMPLATE] [--report md|json|junit FILE] [-j N] [--generate]",
+     "Run a conformance suite (conformance/README.md): SUCCESS, FAIL (with the first "
+     "divergence), ERROR, NOT_SUPPORTED or TIMEOUT a case.",
+     "  --decoder-cmd T   judge another decoder: a shell command with {stream} {mesh} {out}\n"
+     "                    (the canonical decoded .txt it writes), optionally {trace} {options}\n"
+     "                    {name}; default: the built-in decoder, in process\n"
+     "  --report F FILE   write a report, F is md, json or junit (repeatable)\n"
+     "  -j N              cases run at once (default: one per hardware thread)\n"
+     "  --timeout S       seconds a case may take with --decoder-cmd (default: the suite's)\n"
+     "  --case NAME       run only the cases whose name contains NAME (repeatable)\n"
+     "  -q                print only the cases that are not SUCCESS\n"
+     "  --generate        fill the suite's expectations from the decoder's output (stream md5s,\n"
+     "                    NAME.decoded.txt and NAME.trace.tsv beside the suite's base, errors\n"
+     "                    of invalid cases); -o OUT.xml writes the suite elsewhere, --force\n"
+     "                    overwrites expectation files that differ\n"
+     "Exit code 0 when no case is FAIL, ERROR or TIMEOUT.\n",
+     cmd_conform},
     {"demo", "[-o DIR]",
      "Write a small stream with the generated writer (DIR/demo.famc, DIR/demo.trace.tsv), then "
      "info and trace it.",
