@@ -43,6 +43,10 @@ if(EXISTS ${FAMC_SHARED_DIR}/conformance)
   set_tests_properties(conformance_reference_suite PROPERTIES
                        ENVIRONMENT "FAMC_SHARED=${FAMC_SHARED_DIR}")
 endif()
+# The project's own regression streams (streams/syntax), always.
+add_test(NAME conformance_famc_streams_suite
+         COMMAND famc conform ${PROJECT_SOURCE_DIR}/conformance/suites/famc-streams.xml
+                 --report junit ${CMAKE_BINARY_DIR}/famc-streams-junit.xml -q)
 
 # Unit tests of descriptors, visitors and the generator.
 include(${CMAKE_CURRENT_SOURCE_DIR}/syntax_tests.cmake)

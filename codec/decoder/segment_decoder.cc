@@ -46,7 +46,7 @@ class SegmentDecoder {
     return "seg[" + std::to_string(in_.index) + "]." + name;
   }
   BlockRef block(const CabacBlock& b, const std::string& element) const {
-    return {&b, element, offset_of(element + ".cabac_size")};
+    return {&b, element, offset_of(element + ".cabac_size") + 4};  // the payload's first byte
   }
   UnitRef unit(const ScalableResiduals& h, const std::string& element,
                std::vector<const CabacBlock*> layers) const {
