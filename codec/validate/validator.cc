@@ -77,20 +77,33 @@ StreamViolation classify_error(const Status& st) {
 ValidationReport validate_stream(const uint8_t* data, size_t size, const StaticMesh* mesh) {
   ValidationReport r;
   r.bytes = size;
+  // Where the current segment's mask is, from the reader (not from a layout of our own).
+  class MaskOffset : public syntax_rt::TraceSink {
+   public:
+    void element(size_t at, std::string_view name, std::string_view, std::string_view) override {
+      if (name == "mask") offset = at;
+    }
+    void mark(std::string_view) override {}
+    size_t offset = 0;
+  } mask;
   // 1. Syntax. Past a syntax error nothing is defined.
-  Status syntax = parse_stream(data, size, [&](AnimationSegment& seg, size_t, size_t at) {
-    ++r.segments;
-    if (!mesh) return Status();
-    // 2. What the segment says of the static mesh.
-    const char* missing = seg.isNormalAnimated && mesh->num_normals() == 0 ? "normals"
-                          : seg.isColorAnimated && mesh->num_colors() == 0 ? "colours"
-                                                                           : nullptr;
-    if (missing)
-      r.violations.push_back({"mesh.consistency", "mask", at + 9,
-                              "mask at byte " + std::to_string(at + 9) + ": the segment animates " +
-                                  missing + ", but the static mesh has none"});
-    return Status();
-  });
+  Status syntax = parse_stream(
+      data, size,
+      [&](AnimationSegment& seg, size_t, size_t) {
+        ++r.segments;
+        if (!mesh) return Status();
+        // 2. What the segment says of the static mesh.
+        const char* missing = seg.isNormalAnimated && mesh->num_normals() == 0 ? "normals"
+                              : seg.isColorAnimated && mesh->num_colors() == 0 ? "colours"
+                                                                               : nullptr;
+        if (missing)
+          r.violations.push_back({"mesh.consistency", "mask", mask.offset,
+                                  "mask at byte " + std::to_string(mask.offset) +
+                                      ": the segment animates " + missing +
+                                      ", but the static mesh has none"});
+        return Status();
+      },
+      &mask);
   if (!syntax.ok()) {
     r.violations.push_back(classify_error(syntax));
     return r;
