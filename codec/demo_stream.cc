@@ -214,11 +214,7 @@ StatusOr<Stream> make_demo_stream() {
 
 StatusOr<std::vector<uint8_t>> write_demo_stream() {
   FAMC_ASSIGN_OR_RETURN(Stream stream, make_demo_stream());
-  StreamState state;
-  for (AnimationSegment& seg : stream.segments) {
-    FAMC_TRY(finalize_sizes(seg, state));
-    state.advance(seg);
-  }
+  FAMC_TRY(finalize_sizes(stream));
   std::vector<uint8_t> bytes;
   FAMC_TRY(write_stream(stream, bytes));
   return bytes;
@@ -291,11 +287,7 @@ StatusOr<std::vector<InvalidDemoStream>> make_invalid_demo_streams() {
     // The weights block of segment 0 with one byte more than its CABAC stream uses.
     FAMC_ASSIGN_OR_RETURN(Stream s, make_demo_stream());
     s.segments[0].weights.coded.bytes.push_back(0);
-    StreamState state;
-    for (AnimationSegment& seg : s.segments) {
-      FAMC_TRY(finalize_sizes(seg, state));
-      state.advance(seg);
-    }
+    FAMC_TRY(finalize_sizes(s));
     std::vector<uint8_t> b;
     FAMC_TRY(write_stream(s, b));
     FAMC_ASSIGN_OR_RETURN(size_t at, offset_of(b, "weights.cabac_size", 0));

@@ -89,6 +89,15 @@ Status finalize_sizes(AnimationSegment& seg, const StreamState& state) {
   return syntax::visit(sizer, seg, state.inheritedDecomposedLayers);
 }
 
+Status finalize_sizes(Stream& stream) {
+  StreamState state;
+  for (AnimationSegment& seg : stream.segments) {
+    FAMC_TRY(finalize_sizes(seg, state));
+    state.advance(seg);
+  }
+  return Status();
+}
+
 StatusOr<SegmentSizes> measure_segment(const AnimationSegment& seg, const StreamState& state) {
   AnimationSegment& s = mutable_ref(seg);
   SegmentSizes z;

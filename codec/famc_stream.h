@@ -50,6 +50,8 @@ Status write_stream(const Stream& stream, std::vector<uint8_t>& out);
 // Sets every size element (cabac_size, bufSize, buffer sizes, animationSegmentSize)
 // from the payloads it describes, so that a producer need not count bytes.
 Status finalize_sizes(AnimationSegment& seg, const StreamState& state);
+// The same for every segment of a stream, in order.
+Status finalize_sizes(Stream& stream);
 
 // Bytes a segment takes, and those of its parts, for summaries.
 struct SegmentSizes {

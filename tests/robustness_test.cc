@@ -40,7 +40,6 @@ TEST_P(FlippedStream, EveryFlipEndsCleanly) {
     if (!t.status.ok()) {
       ++rejected;
       EXPECT_FALSE(t.status.message().empty());
-      EXPECT_NE(t.status.code(), StatusCode::kOk);
     }
   }
   const double seconds =

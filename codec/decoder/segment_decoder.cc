@@ -69,6 +69,10 @@ class SegmentDecoder {
   void compensate_ld(const std::vector<float>& coords, const std::vector<float>& normals,
                      const std::vector<float>& colors);
   Status keep_temporal_layers();
+  // Normal n at frame f: residual + normalised prediction, normalised; `add(at, p)` sums one
+  // component as the mode does.
+  template <class Add>
+  void compensate_normals(Add add);
   Status reconstruct_coords();
   Status reconstruct_normals();
   Status reconstruct_colors();
@@ -417,10 +421,10 @@ Status SegmentDecoder::reconstruct_coords() {
   return Status();
 }
 
-Status SegmentDecoder::reconstruct_normals() {
+template <class Add>
+void SegmentDecoder::compensate_normals(Add add) {
   const size_t N = mesh_.num_normals();
   const size_t frame_size = N * 3;
-  const Samples r = residual_samples(1);
   std::vector<Vec3f> n0(mesh_.normals);
   for (Vec3f& n : n0) normalise(n);
   out_.normal_values.resize(frame_size * static_cast<size_t>(frames_));
@@ -431,12 +435,18 @@ Status SegmentDecoder::reconstruct_normals() {
       normalise(p);
       const size_t at = k * frame_size + n * 3;
       Vec3f x;
-      for (int c = 0; c < 3; ++c)
-        x[c] = static_cast<float>(r.at(at + c) + static_cast<double>(p[c]));
+      for (int c = 0; c < 3; ++c) x[c] = add(at + c, p[c]);
       normalise(x);
       for (int c = 0; c < 3; ++c) out_.normal_values[at + c] = x[c];
     }
   }
+}
+
+Status SegmentDecoder::reconstruct_normals() {
+  const Samples r = residual_samples(1);
+  // The residual samples are double (lifting) or float (DCT), added in double.
+  compensate_normals(
+      [&](size_t at, float p) { return static_cast<float>(r.at(at) + static_cast<double>(p)); });
   return Status();
 }
 
@@ -632,24 +642,9 @@ void SegmentDecoder::compensate_ld(const std::vector<float>& coords,
       }
     }
   }
-  if (seg_.isNormalAnimated) {
-    const size_t N = mesh_.num_normals(), nsize = N * 3;
-    std::vector<Vec3f> n0(mesh_.normals);
-    for (Vec3f& n : n0) normalise(n);
-    out_.normal_values.resize(nsize * static_cast<size_t>(frames_));
-    for (int f = 1; f <= frames_; ++f) {
-      const size_t k = static_cast<size_t>(f - 1);
-      for (size_t n = 0; n < N; ++n) {
-        Vec3f p = predict_normal(predictors_[n], n0[n], has_model_ ? &model_ : nullptr, n, f);
-        normalise(p);
-        const size_t at = k * nsize + n * 3;
-        Vec3f x;
-        for (int c = 0; c < 3; ++c) x[c] = normals[at + c] + p[c];
-        normalise(x);
-        for (int c = 0; c < 3; ++c) out_.normal_values[at + c] = x[c];
-      }
-    }
-  }
+  // The LD residual is already float (the reference's animation), added in float.
+  if (seg_.isNormalAnimated)
+    compensate_normals([&](size_t at, float p) { return normals[at] + p; });
   if (seg_.isColorAnimated) {
     const size_t C = mesh_.num_colors(), csize = C * 3;
     out_.color_values.resize(csize * static_cast<size_t>(frames_));
