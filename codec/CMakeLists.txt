@@ -4,12 +4,12 @@ add_library(famc_codec
   trace_tsv.cc
   demo_stream.cc
   io/file_io.cc
-  mesh/vrml_reader.cc mesh/mesh_io.cc
+  mesh/vrml_reader.cc mesh/mesh_io.cc mesh/animation_io.cc
   syntax/visitors.cc
   decoder/float_text.cc decoder/md5.cc decoder/symbols.cc decoder/diagnostics.cc
   decoder/temporal_dct.cc decoder/integer_lifting.cc decoder/scalable_residuals.cc
   decoder/global_motion.cc decoder/skinning_model.cc decoder/vertex_traversal.cc
-  decoder/normal_prediction.cc decoder/segment_decoder.cc decoder/decoder.cc
+  decoder/normal_prediction.cc decoder/motion_compensation.cc decoder/segment_decoder.cc decoder/decoder.cc
   decoder/level_of_detail.cc
   decoder/decoded_output.cc
   ld/connectivity.cc
@@ -28,13 +28,20 @@ add_library(famc_codec
   ld/ld_reconstruction.cc
   famc_trace.cc
   validate/validator.cc
-  block_trace.cc)
+  block_trace.cc
+  encoder/residual_unit_encoder.cc
+  encoder/segment_encoder.cc
+  encoder/encoder.cc
+  encoder/ld_encoder.cc
+  encoder/motion_segmentation.cc
+  encoder/animation_weights.cc)
 famc_generate_syntax(famc_codec TABLE ${PROJECT_SOURCE_DIR}/syntax/famc.xml NAME famc_syntax)
 target_include_directories(famc_codec PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_link_libraries(famc_codec PUBLIC fmt::fmt)
 target_link_libraries(famc_codec PRIVATE draco::draco)
+target_link_libraries(famc_codec PRIVATE Eigen3::Eigen)
 # The decoder reproduces the reference software's float32 results bit for bit: a multiply and
 # an add must never be fused, whatever -march says.
 get_target_property(_famc_decoder_sources famc_codec SOURCES)
-list(FILTER _famc_decoder_sources INCLUDE REGEX "^decoder/")
+list(FILTER _famc_decoder_sources INCLUDE REGEX "^(decoder|encoder|ld)/")
 set_source_files_properties(${_famc_decoder_sources} PROPERTIES COMPILE_OPTIONS -ffp-contract=off)

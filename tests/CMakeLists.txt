@@ -22,6 +22,9 @@ famc_test(conformance_syntax_test SOURCES conformance_syntax_test.cc test_util.c
 famc_test(mesh_io_test SOURCES mesh_io_test.cc test_util.cc)
 famc_test(ld_decomposition_test SOURCES ld_decomposition_test.cc test_util.cc symbols_util.cc)
 famc_test(decoder_test SOURCES decoder_test.cc test_util.cc symbols_util.cc)
+famc_test(animation_io_test SOURCES animation_io_test.cc test_util.cc)
+famc_test(ld_encoder_test SOURCES ld_encoder_test.cc test_util.cc)
+famc_test(motion_model_test SOURCES motion_model_test.cc test_util.cc)
 
 famc_test(decoder_scalability_test SOURCES decoder_scalability_test.cc test_util.cc)
 famc_test(validate_test SOURCES validate_test.cc test_util.cc)

@@ -1,4 +1,4 @@
-add_executable(famc famc/main.cc famc/syntax_commands.cc famc/validate_command.cc famc/demo.cc famc/decode_command.cc)
+add_executable(famc famc/main.cc famc/syntax_commands.cc famc/validate_command.cc famc/demo.cc famc/decode_command.cc famc/encode_command.cc)
 target_link_libraries(famc PRIVATE famc_codec)
 target_sources(famc PRIVATE famc/conform_command.cc)
 target_link_libraries(famc PRIVATE famc_conformance)

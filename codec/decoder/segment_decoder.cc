@@ -6,6 +6,7 @@
 #include <type_traits>
 
 #include "codec/decoder/global_motion.h"
+#include "codec/decoder/motion_compensation.h"
 #include "codec/decoder/normal_prediction.h"
 #include "codec/decoder/parallel.h"
 #include "codec/decoder/scalable_residuals.h"
@@ -383,63 +384,16 @@ Status SegmentDecoder::reconstruct_coords() {
         for (int c = 0; c < 3; ++c) out_.coords[f * frame_size + v * 3 + c] = mesh_.coords[v][c];
     return Status();
   }
-  const UnitCoefficients& q = coefficients_[0];
-  const ScalableResiduals& h = *units_[0].header;
-  // Per block of residual vectors: their samples (in a small buffer), then x = residual +
-  // prediction, + global motion. DCT: a float sum; lifting: the double residual plus the
-  // prediction, rounded once (as the reference's LiftCodec). Each vertex is one vector, so
-  // the blocks write disjoint vertices.
-  auto compensate = [&](const auto& signal, auto zero) {
-    using T = decltype(zero);
-    parallel_for(V, threads_, kSignalBlock, [&](size_t begin, size_t end) {
-      std::vector<T> buf(kSignalBlock * 3 * static_cast<size_t>(frames_));
-      std::conditional_t<std::is_same_v<T, float>, std::vector<float>, std::vector<int64_t>>
-          scratch;
-      for (size_t p0 = begin; p0 < end; p0 += kSignalBlock) {
-        const size_t n = std::min(kSignalBlock, end - p0), stride = n * 3;
-        signal.block(p0, n, buf.data(), stride, scratch);
-        for (int f = 1; f <= frames_; ++f) {  // frame-major: each frame's writes stay close
-          const size_t k = static_cast<size_t>(f - 1);
-          const Vec3f& g = motion_[k];
-          float* frame = &out_.coords[k * frame_size];
-          const T* r = &buf[k * stride];
-          for (size_t i = 0; i < n; ++i) {
-            const size_t v = static_cast<size_t>(traversal_[p0 + i]);
-            const Vec3f p = model_.predict(centred0_[v], v, f);
-            for (int c = 0; c < 3; ++c)
-              frame[v * 3 + c] = static_cast<float>(r[i * 3 + c] + p[c]) + g[c];
-          }
-        }
-      }
-    });
-  };
-  if (dct_)
-    compensate(DctSignal(q, h, *basis_), 0.0f);
-  else
-    compensate(LiftingSignal(q, h), 0.0);
+  const MotionContext m{&model_, &centred0_, &motion_, &traversal_};
+  compensate_coords(coefficients_[0], *units_[0].header, dct_, *basis_, m, threads_, out_.coords);
   coefficients_[0] = UnitCoefficients();
   return Status();
 }
 
 template <class Add>
 void SegmentDecoder::compensate_normals(Add add) {
-  const size_t N = mesh_.num_normals();
-  const size_t frame_size = N * 3;
-  std::vector<Vec3f> n0(mesh_.normals);
-  for (Vec3f& n : n0) normalise(n);
-  out_.normal_values.resize(frame_size * static_cast<size_t>(frames_));
-  for (int f = 1; f <= frames_; ++f) {
-    const size_t k = static_cast<size_t>(f - 1);
-    for (size_t n = 0; n < N; ++n) {
-      Vec3f p = predict_normal(predictors_[n], n0[n], has_model_ ? &model_ : nullptr, n, f);
-      normalise(p);
-      const size_t at = k * frame_size + n * 3;
-      Vec3f x;
-      for (int c = 0; c < 3; ++c) x[c] = add(at + c, p[c]);
-      normalise(x);
-      for (int c = 0; c < 3; ++c) out_.normal_values[at + c] = x[c];
-    }
-  }
+  decoder::compensate_normals(mesh_.normals, predictors_, has_model_ ? &model_ : nullptr, frames_,
+                              add, out_.normal_values);
 }
 
 Status SegmentDecoder::reconstruct_normals() {
@@ -587,60 +541,21 @@ StatusOr<std::vector<float>> SegmentDecoder::ld_samples(
   FAMC_ASSIGN_OR_RETURN(LDSignal rec,
                         reconstruct_ld_attribute(seg_.LD, contents, *ld_, count, a, step, lossless,
                                                  opt_.temporal_layers));
-  const size_t width = count * 3, F = static_cast<size_t>(frames_);
-  std::vector<float> out(width * F);
-  // The reference keeps the LD result in its float animation before anything else.
-  for (size_t k = 0; k < F; ++k)
-    for (size_t i = 0; i < count; ++i)
-      for (int c = 0; c < 3; ++c)
-        out[k * width + i * 3 + c] =
-            static_cast<float>(rec.at(static_cast<int>(k), i)[static_cast<size_t>(c)]);
-  if (seg_.transformType == 4) {  // the LD carried the temporal DCT spectrum: invert it
-    std::vector<float> samples(out.size());
-    inverse_dct(*basis_, out.data(), width, samples.data(), {}, threads_);
-    return samples;
-  }
-  if (seg_.transformType == 3) {  // integer lifting, then dequantisation in double
-    UnitCoefficients u = empty_unit(static_cast<int>(count), frames_);
-    u.q.assign(width * F, 0);
-    for (size_t k = 0; k < F; ++k)
-      for (size_t i = 0; i < width; ++i) {
-        const float x = out[k * width + i];
-        if (!(std::fabs(x) < 2147483648.0f))
-          return Status(StatusCode::kInvalidStream, "lossless LD value out of range");
-        u.q[(i / 3 * F + k) * 3 + i % 3] = static_cast<int32_t>(x);
-      }
-    syntax::ScalableResiduals h;
-    h.nbits = lift.nBits;
-    h.max = lift.max;
-    h.min = lift.min;
-    const std::vector<double> samples = lifting_samples(u, h, threads_);
-    for (size_t i = 0; i < out.size(); ++i) out[i] = static_cast<float>(samples[i]);
-  }
-  return out;
+  return ld_attribute_samples(rec, seg_.transformType, *basis_, lift, threads_);
 }
 
 void SegmentDecoder::compensate_ld(const std::vector<float>& coords,
                                    const std::vector<float>& normals,
                                    const std::vector<float>& colors) {
   const size_t V = mesh_.num_vertices(), frame_size = V * 3;
-  out_.coords.resize(frame_size * static_cast<size_t>(frames_));
-  for (int f = 1; f <= frames_; ++f) {
-    const size_t k = static_cast<size_t>(f - 1);
-    float* frame = &out_.coords[k * frame_size];
-    for (size_t v = 0; v < V; ++v) {
-      if (!seg_.isCoordAnimated) {
-        for (int c = 0; c < 3; ++c) frame[v * 3 + c] = mesh_.coords[v][c];
-        continue;
-      }
-      // Float, as the reference: LD value + skinning prediction, then + global motion.
-      const Vec3f p = model_.predict(centred0_[v], v, f);
-      const Vec3f& g = motion_[k];
-      for (int c = 0; c < 3; ++c) {
-        const float x = coords[k * frame_size + v * 3 + c] + p[c];
-        frame[v * 3 + c] = x + g[c];
-      }
-    }
+  if (seg_.isCoordAnimated) {
+    const MotionContext m{&model_, &centred0_, &motion_, nullptr};
+    compensate_ld_coords(coords, m, frames_, out_.coords);
+  } else {
+    out_.coords.resize(frame_size * static_cast<size_t>(frames_));
+    for (int f = 0; f < frames_; ++f)
+      for (size_t v = 0; v < V; ++v)
+        for (int c = 0; c < 3; ++c) out_.coords[f * frame_size + v * 3 + c] = mesh_.coords[v][c];
   }
   // The LD residual is already float (the reference's animation), added in float.
   if (seg_.isNormalAnimated)

@@ -140,12 +140,28 @@ const std::vector<LDAttributeResiduals>& residuals_of(const LDFrameContent& c, L
   return c.coord;
 }
 
-// round half up, as the reference's quantiser with step 1: floor(x + 0.5).
-double round_to_integer(double x) {
+}  // namespace
+
+Vec3d ld_predict(const LDSignal& rec, const std::vector<int32_t>& from, int32_t to, int predictor,
+                 int type, int f, int r0, int r1) {
+  return Predictors(rec, from, to).predict(static_cast<Predictor>(predictor), type, f, r0, r1);
+}
+
+int ld_vertex_predictor(int mode, bool linear_bit) {
+  if (mode <= 2) return mode;
+  if (linear_bit) return 1;
+  return mode == 3 ? 2 : 0;
+}
+
+double ld_round(double x) {
   return std::floor(x + 0.5);
 }
 
-}  // namespace
+Vec3d ld_reconstruct(const Vec3d& pred, const int32_t q[3], double step, bool lossless) {
+  Vec3d x;
+  for (size_t c = 0; c < 3; ++c) x[c] = lossless ? ld_round(pred[c]) + q[c] : pred[c] + q[c] * step;
+  return x;
+}
 
 StatusOr<std::vector<int>> ld_display_order(const syntax::LDSegment& ld) {
   const int frames = static_cast<int>(ld.frame.size());
@@ -215,24 +231,16 @@ StatusOr<LDSignal> reconstruct_ld_attribute(const syntax::LDSegment& ld,
                       "LD frame " + std::to_string(j) + ", layer " + std::to_string(l) + ": " +
                           std::to_string(res.r.size() / 3) + " residuals for " +
                           std::to_string(layer.vertices.size()) + " vertices");
+      const bool per_vertex = mode == 3 || mode == 4;
+      if (per_vertex && res.pred_bits.size() != layer.vertices.size())
+        return Status(StatusCode::kInvalidStream, "LD frame " + std::to_string(j) +
+                                                      ": predictor bits missing for mode " +
+                                                      std::to_string(mode));
       for (size_t i = 0; i < layer.vertices.size(); ++i) {
-        Predictor p = static_cast<Predictor>(mode <= 2 ? mode : 1);
-        if (mode == 3 || mode == 4) {
-          if (res.pred_bits.size() != layer.vertices.size())
-            return Status(StatusCode::kInvalidStream, "LD frame " + std::to_string(j) +
-                                                          ": predictor bits missing for mode " +
-                                                          std::to_string(mode));
-          if (!res.pred_bits[i]) p = mode == 3 ? Predictor::kNonLinear : Predictor::kDelta;
-        }
+        const int p = ld_vertex_predictor(mode, per_vertex && res.pred_bits[i]);
         const int32_t to = layer.vertices[i];
-        const Vec3d pred = Predictors(rec, layer.from[i], to).predict(p, type, f, r0, r1);
-        const int32_t* q = &res.r[3 * i];
-        Vec3d x;
-        for (int c = 0; c < 3; ++c)
-          x[static_cast<size_t>(c)] = lossless
-                                          ? round_to_integer(pred[static_cast<size_t>(c)]) + q[c]
-                                          : pred[static_cast<size_t>(c)] + q[c] * step;
-        rec.at(f, static_cast<size_t>(to)) = x;
+        const Vec3d pred = ld_predict(rec, layer.from[i], to, p, type, f, r0, r1);
+        rec.at(f, static_cast<size_t>(to)) = ld_reconstruct(pred, &res.r[3 * i], step, lossless);
       }
     }
   }

@@ -38,6 +38,23 @@ StatusOr<LDSignal> reconstruct_ld_attribute(const syntax::LDSegment& ld,
                                             size_t vertices, LDAttribute attribute, double step,
                                             bool lossless, int temporal_layers = -1);
 
+// The prediction of vertex `to` at display frame `f` from the values already in `rec`
+// (spec §4.3): predictor 0 delta, 1 linear, 2 non-linear (local frame); frame type 0 I,
+// 1 P (reference frame r0), 2 B (r0, r1). The encoder calls it too, so that its closed loop
+// gives exactly the decoder's values.
+Vec3d ld_predict(const LDSignal& rec, const std::vector<int32_t>& from, int32_t to, int predictor,
+                 int type, int f, int r0, int r1);
+
+// The predictor of a vertex under prediction mode 0..4, given its transmitted bit for modes
+// 3 and 4 (1 = linear; 0 = non-linear for mode 3, delta for mode 4).
+int ld_vertex_predictor(int mode, bool linear_bit);
+
+// The lossless path's rounding of a prediction: floor(x + 0.5), as the reference.
+double ld_round(double x);
+
+// The value the decoder reconstructs: pred + q·step, or round(pred) + q when lossless.
+Vec3d ld_reconstruct(const Vec3d& pred, const int32_t q[3], double step, bool lossless);
+
 // Display index of every LD frame, checked: each within [0, frames) and each used once.
 StatusOr<std::vector<int>> ld_display_order(const syntax::LDSegment& ld);
 

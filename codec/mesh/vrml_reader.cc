@@ -135,6 +135,18 @@ class Lexer {
 using mesh_text::parse_float;
 using mesh_text::parse_int;
 
+// An SFTime: strict like parse_float, in double precision.
+bool parse_double(std::string_view s, double& out) {
+  const char* b = s.data();
+  const char* e = b + s.size();
+  if (b != e && *b == '+') ++b;
+  if (b == e) return false;
+  const char c = (*b == '-' && b + 1 < e) ? b[1] : *b;
+  if (!((c >= '0' && c <= '9') || c == '.')) return false;
+  const auto r = std::from_chars(b, e, out);
+  return r.ec == std::errc() && r.ptr == e && std::isfinite(out);
+}
+
 bool is_value_word(std::string_view w) {
   if (w.empty()) return false;
   const char c = w[0];
@@ -172,7 +184,107 @@ class Parser {
     }
   }
 
+  // Scans the whole text for the interpolators and the TimeSensor, at any depth.
+  StatusOr<VrmlAnimationNodes> run_animation() {
+    VrmlAnimationNodes nodes;
+    std::string_view def_name;  // of the node that follows, when the previous words were DEF x
+    while (true) {
+      const Token t = lex_.next();
+      if (t.kind == Tok::kEnd) {
+        if (lex_.bad_string_line()) return unexpected(t, "");
+        return nodes;
+      }
+      if (t.kind != Tok::kWord) {
+        def_name = {};
+        continue;
+      }
+      if (t.text == "DEF") {
+        const Token n = lex_.next();
+        if (n.kind != Tok::kWord) return unexpected(n, "a DEF name");
+        def_name = n.text;
+        continue;
+      }
+      const bool interpolator = t.text == "CoordinateInterpolator" ||
+                                t.text == "NormalInterpolator" || t.text == "ColorInterpolator";
+      if ((interpolator || t.text == "TimeSensor") && lex_.peek().kind == Tok::kOpenBrace) {
+        lex_.next();
+        if (interpolator) {
+          VrmlInterpolator node;
+          node.type = std::string(t.text);
+          node.def_name = std::string(def_name);
+          node.line = t.line;
+          FAMC_TRY(parse_interpolator(node));
+          nodes.interpolators.push_back(std::move(node));
+        } else {
+          double cycle = 1.0;
+          FAMC_TRY(parse_time_sensor(cycle));
+          if (nodes.time_sensor_line == 0) {
+            nodes.time_sensor_line = t.line;
+            nodes.cycle_interval = cycle;
+          }
+        }
+      }
+      def_name = {};
+    }
+  }
+
  private:
+  Status parse_interpolator(VrmlInterpolator& node) {
+    const char* what = node.type == "CoordinateInterpolator" ? "coordinates"
+                       : node.type == "NormalInterpolator"   ? "normal components"
+                                                             : "colour components";
+    while (true) {
+      const Token t = lex_.next();
+      if (t.kind == Tok::kCloseBrace) return Status();
+      if (t.kind != Tok::kWord) return unexpected(t, fmt::format("a {} field or '}}'", node.type));
+      if (t.text == "key") {
+        node.key_line = t.line;
+        FAMC_TRY(parse_float_array(node.keys));
+      } else if (t.text == "keyValue") {
+        node.key_value_line = t.line;
+        node.key_values.clear();
+        FAMC_TRY(parse_vec3_array(what, node.key_values));
+      } else {
+        FAMC_TRY(skip_value());
+      }
+    }
+  }
+
+  Status parse_time_sensor(double& cycle_interval) {
+    while (true) {
+      const Token t = lex_.next();
+      if (t.kind == Tok::kCloseBrace) return Status();
+      if (t.kind != Tok::kWord) return unexpected(t, "a TimeSensor field or '}'");
+      if (t.text == "cycleInterval") {
+        const Token v = lex_.next();
+        if (v.kind != Tok::kWord) return unexpected(v, "a number");
+        if (!parse_double(v.text, cycle_interval) || !(cycle_interval > 0))
+          return error(
+              v.line, StatusCode::kInvalidStream,
+              fmt::format("bad cycleInterval {}: a time in seconds > 0 is needed", describe(v)));
+      } else {
+        FAMC_TRY(skip_value());
+      }
+    }
+  }
+
+  // An MFFloat: `[ f, f, ... ]` or a single number.
+  Status parse_float_array(std::vector<float>& out) {
+    out.clear();
+    Token t = lex_.next();
+    const bool single = t.kind == Tok::kWord;
+    if (!single && t.kind != Tok::kOpenBracket) return unexpected(t, "'['");
+    while (true) {
+      if (!single) t = lex_.next();
+      if (t.kind == Tok::kCloseBracket) return Status();
+      if (t.kind != Tok::kWord) return unexpected(t, "a number or ']'");
+      float v = 0;
+      if (!parse_float(t.text, v)) return bad_number(t);
+      out.push_back(v);
+      if (single) return Status();
+    }
+  }
+
   Status error(int line, StatusCode code, const std::string& msg) const {
     return Status(code, fmt::format("{}:{}: {}", name_, line, msg));
   }
@@ -441,6 +553,14 @@ StatusOr<StaticMesh> parse_vrml_static_mesh(std::string_view text, const std::st
   if (text.substr(0, 10) == "#VRML V1.0")
     return Status(StatusCode::kUnsupported, name + ":1: VRML 1.0 is not supported (VRML 2.0 is)");
   return Parser(text, name).run();
+}
+
+StatusOr<VrmlAnimationNodes> parse_vrml_animation_nodes(std::string_view text,
+                                                        const std::string& name) {
+  if (text.substr(0, 3) == "\xEF\xBB\xBF") text.remove_prefix(3);
+  if (text.substr(0, 10) == "#VRML V1.0")
+    return Status(StatusCode::kUnsupported, name + ":1: VRML 1.0 is not supported (VRML 2.0 is)");
+  return Parser(text, name).run_animation();
 }
 
 StatusOr<StaticMesh> read_vrml_static_mesh(const std::string& path) {

@@ -46,6 +46,7 @@ int cmd_validate(const Command&, int argc, char** argv);
 int cmd_demo(const Command&, int argc, char** argv);
 int cmd_decode(const Command&, int argc, char** argv);
 int cmd_conform(const Command&, int argc, char** argv);
+int cmd_encode(const Command&, int argc, char** argv);
 
 // The static mesh of a command: --static-mesh, else NAME.static.wrl beside NAME.famc when it
 // exists (`required`: its absence is an error).

@@ -68,6 +68,43 @@ const Command kCommands[] = {
      "                    reference symbol dumps)\n"
      "  --symbols FILE    write the intermediate arrays in the reference dump format\n",
      cmd_decode},
+    {"encode", "INPUT -o NAME.famc [--transform T] [--max-error E | --target-bpvf B] [options]",
+     "Encode an animation: NAME.famc and its static mesh NAME.static.wrl (famc decode finds it).",
+     "  INPUT                 a VRML animation (IndexedFaceSet + Coordinate/Normal/Color\n"
+     "                        interpolators), a folder or printf pattern of .off/.obj/.ply "
+     "frames,\n"
+     "                        or a .pc2/.mdd point cache with --static-mesh\n"
+     "  --static-mesh M       connectivity (and frame 0) for point caches\n"
+     "  --static-format F     wrl (default) or drc: the static mesh file written beside the "
+     "stream\n"
+     "  --transform T         lift, dct (default), ld, lift+ld, dct+ld, or auto (the smallest\n"
+     "                        stream, chosen per segment)\n"
+     "  --max-error E         largest coordinate error allowed over all frames; E% = percent of\n"
+     "                        the bounding-box diagonal. Chooses the quantisation.\n"
+     "  --target-bpvf B       bits per vertex per frame to fit in (chooses the quantisation)\n"
+     "  --segment-size N      keys per segment (default 64)\n"
+     "  --clusters K|auto     motion clusters of the skinning model (default auto)\n"
+     "  --partition FILE      the clusters given, one id per vertex and line\n"
+     "  --ratio-weights R     fraction of vertices with explicit animation weights\n"
+     "  --q-affine N          bits of the affine control points (default 12)\n"
+     "  --q-coord N           bits of the coordinate residuals (LD: step = diagonal / 2^N);\n"
+     "                        used without --max-error (default 10)\n"
+     "  --q-normal N, --q-color N  bits of normal and colour residuals (default 8)\n"
+     "  --normal-pred P       0 delta, 1 skinning (default), 2 tangent skinning, 3 per normal\n"
+     "  --snr-layers N        frequency bands of the residuals; --snr-coded-layers N coded\n"
+     "  --ld-layers N         LD decomposition layers (1..16); --ld-coded-layers N coded\n"
+     "  --ld-auto 0|1         transmit the decomposition\n"
+     "  --ld-p N              an I frame every (N+1)(LD_B+1) frames (-1: only the first)\n"
+     "  --ld-b N              B frames between anchors (N+1 a power of two; default 3)\n"
+     "  --ld-pred P|auto      LD predictor 0..4, or chosen per frame (default)\n"
+     "  --ref-args \"N1 .. N18\"  the reference encoder's 18 numbers, in its order (globalRMSE "
+     "-1:\n"
+     "                        the clusters from --partition); named options given too refine them\n"
+     "  --reconstruction F    also write what the decoder will output (.txt, .wrl, .pc2, ...)\n"
+     "  --threads N           threads (0: one per core); the stream does not depend on it\n"
+     "  --quiet               no progress on stderr (there is none when stderr is not a "
+     "terminal)\n",
+     cmd_encode},
     {"conform",
      "SUITE.xml [--decoder-cmd TEMPLATE] [--report md|json|junit FILE] [-j N] [--generate]",
      "Run a conformance suite (conformance/README.md): SUCCESS, FAIL (with the first "

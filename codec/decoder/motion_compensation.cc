@@ -1,0 +1,130 @@
+#include "codec/decoder/motion_compensation.h"
+
+#include <algorithm>
+#include <cmath>
+#include <type_traits>
+
+#include "codec/decoder/normal_prediction.h"
+#include "codec/decoder/parallel.h"
+
+namespace famc::decoder {
+
+namespace {
+
+template <class Signal, class T>
+void compensate(const Signal& signal, T /*sample type*/, int frames, const MotionContext& m,
+                int threads, std::vector<float>& out) {
+  const size_t V = m.centred0->size(), frame_size = V * 3;
+  // Per block of residual vectors: their samples in a small buffer, then every frame.
+  parallel_for(V, threads, kSignalBlock, [&](size_t begin, size_t end) {
+    std::vector<T> buf(kSignalBlock * 3 * static_cast<size_t>(frames));
+    std::conditional_t<std::is_same_v<T, float>, std::vector<float>, std::vector<int64_t>> scratch;
+    for (size_t p0 = begin; p0 < end; p0 += kSignalBlock) {
+      const size_t n = std::min(kSignalBlock, end - p0), stride = n * 3;
+      signal.block(p0, n, buf.data(), stride, scratch);
+      for (int f = 1; f <= frames; ++f) {  // frame-major: each frame's writes stay close
+        const size_t k = static_cast<size_t>(f - 1);
+        const Vec3f& g = (*m.motion)[k];
+        float* frame = &out[k * frame_size];
+        const T* r = &buf[k * stride];
+        for (size_t i = 0; i < n; ++i) {
+          const size_t v = static_cast<size_t>((*m.traversal)[p0 + i]);
+          const Vec3f p = m.model->predict((*m.centred0)[v], v, f);
+          for (int c = 0; c < 3; ++c)
+            frame[v * 3 + c] = static_cast<float>(r[i * 3 + c] + p[c]) + g[c];
+        }
+      }
+    }
+  });
+}
+
+}  // namespace
+
+void compensate_coords(const UnitCoefficients& q, const syntax::ScalableResiduals& h, bool dct,
+                       const DctBasis& basis, const MotionContext& m, int threads,
+                       std::vector<float>& out) {
+  const int frames = basis.size();
+  out.resize(m.centred0->size() * 3 * static_cast<size_t>(frames));
+  if (dct)
+    compensate(DctSignal(q, h, basis), 0.0f, frames, m, threads, out);
+  else
+    compensate(LiftingSignal(q, h), 0.0, frames, m, threads, out);
+}
+
+void compensate_normals(const std::vector<Vec3f>& normals0, const std::vector<int32_t>& predictors,
+                        const SkinningModel* model, int frames,
+                        const std::function<float(size_t, float)>& add, std::vector<float>& out) {
+  const size_t N = normals0.size(), frame_size = N * 3;
+  std::vector<Vec3f> n0(normals0);
+  for (Vec3f& n : n0) normalise(n);
+  out.resize(frame_size * static_cast<size_t>(frames));
+  for (int f = 1; f <= frames; ++f) {
+    const size_t k = static_cast<size_t>(f - 1);
+    for (size_t n = 0; n < N; ++n) {
+      Vec3f p = predict_normal(predictors[n], n0[n], model, n, f);
+      normalise(p);
+      const size_t at = k * frame_size + n * 3;
+      Vec3f x;
+      for (int c = 0; c < 3; ++c) x[c] = add(at + c, p[c]);
+      normalise(x);
+      for (int c = 0; c < 3; ++c) out[at + c] = x[c];
+    }
+  }
+}
+
+StatusOr<std::vector<float>> ld_attribute_samples(const LDSignal& rec, int transform_type,
+                                                  const DctBasis& basis,
+                                                  const syntax::LiftLDQuant& lift, int threads) {
+  const size_t count = rec.vertices, width = count * 3, F = static_cast<size_t>(rec.frames);
+  std::vector<float> out(width * F);
+  // The reference keeps the LD result in its float animation before anything else.
+  for (size_t k = 0; k < F; ++k)
+    for (size_t i = 0; i < count; ++i)
+      for (int c = 0; c < 3; ++c)
+        out[k * width + i * 3 + c] =
+            static_cast<float>(rec.at(static_cast<int>(k), i)[static_cast<size_t>(c)]);
+  if (transform_type == 4) {  // the LD carried the temporal DCT spectrum: invert it
+    std::vector<float> samples(out.size());
+    inverse_dct(basis, out.data(), width, samples.data(), {}, threads);
+    return samples;
+  }
+  if (transform_type == 3) {  // integer lifting, then dequantisation in double
+    UnitCoefficients u = empty_unit(static_cast<int>(count), rec.frames);
+    u.q.assign(width * F, 0);
+    for (size_t k = 0; k < F; ++k)
+      for (size_t i = 0; i < width; ++i) {
+        const float x = out[k * width + i];
+        if (!(std::fabs(x) < 2147483648.0f))
+          return Status(StatusCode::kInvalidStream, "lossless LD value out of range");
+        u.q[(i / 3 * F + k) * 3 + i % 3] = static_cast<int32_t>(x);
+      }
+    syntax::ScalableResiduals h;
+    h.nbits = lift.nBits;
+    h.max = lift.max;
+    h.min = lift.min;
+    const std::vector<double> samples = lifting_samples(u, h, threads);
+    for (size_t i = 0; i < out.size(); ++i) out[i] = static_cast<float>(samples[i]);
+  }
+  return out;
+}
+
+void compensate_ld_coords(const std::vector<float>& samples, const MotionContext& m, int frames,
+                          std::vector<float>& out) {
+  const size_t V = m.centred0->size(), frame_size = V * 3;
+  out.resize(frame_size * static_cast<size_t>(frames));
+  for (int f = 1; f <= frames; ++f) {
+    const size_t k = static_cast<size_t>(f - 1);
+    float* frame = &out[k * frame_size];
+    const Vec3f& g = (*m.motion)[k];
+    for (size_t v = 0; v < V; ++v) {
+      // Float, as the reference: LD value + skinning prediction, then + global motion.
+      const Vec3f p = m.model->predict((*m.centred0)[v], v, f);
+      for (int c = 0; c < 3; ++c) {
+        const float x = samples[k * frame_size + v * 3 + c] + p[c];
+        frame[v * 3 + c] = x + g[c];
+      }
+    }
+  }
+}
+
+}  // namespace famc::decoder

@@ -1,0 +1,55 @@
+// Inverse motion compensation (spec §2.7), shared by the decoder and by the encoder's
+// reconstruction so that both compute every float the same way: coordinates are the residual
+// plus the skinning prediction plus the global motion; normals are the residual plus the
+// normalised predicted normal, normalised.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <vector>
+
+#include "codec/decoder/scalable_residuals.h"
+#include "codec/decoder/skinning_model.h"
+#include "codec/decoder/temporal_dct.h"
+#include "codec/ld/ld_reconstruction.h"
+#include "codec/mesh/static_mesh.h"
+
+namespace famc::decoder {
+
+// What coordinate compensation needs from the skinning model of a segment.
+struct MotionContext {
+  const SkinningModel* model = nullptr;
+  const std::vector<Vec3f>* centred0 = nullptr;     // frame 0 less its barycentre
+  const std::vector<Vec3f>* motion = nullptr;       // g[f - 1], f = 1..F
+  const std::vector<int32_t>* traversal = nullptr;  // vertex of each residual vector
+};
+
+// Frames 1..F of the coordinates from a residual unit, out[(f-1) * V * 3 + v * 3 + c]
+// (resized). DCT: a float sum; lifting: the double residual plus the prediction, rounded
+// once (as the reference's LiftCodec). Each vertex is one vector, so threads write disjoint
+// vertices.
+void compensate_coords(const UnitCoefficients& q, const syntax::ScalableResiduals& h, bool dct,
+                       const DctBasis& basis, const MotionContext& m, int threads,
+                       std::vector<float>& out);
+
+// Normal n at frame f (1..F): the residual added to the normalised prediction component by
+// component through `add(index into out, predicted component)`, normalised. `model` may be
+// null when the coordinates are not animated (then every predictor must be 0).
+void compensate_normals(const std::vector<Vec3f>& normals0, const std::vector<int32_t>& predictors,
+                        const SkinningModel* model, int frames,
+                        const std::function<float(size_t, float)>& add, std::vector<float>& out);
+
+// LD segments: the attribute's LD signal (display order) as the float samples motion
+// compensation adds to: as it is (transformType 2), after the inverse DCT (4), or after the
+// inverse integer lifting and dequantisation by `lift` (3).
+StatusOr<std::vector<float>> ld_attribute_samples(const LDSignal& rec, int transform_type,
+                                                  const DctBasis& basis,
+                                                  const syntax::LiftLDQuant& lift, int threads);
+
+// LD segments: coordinates = sample + prediction, then + global motion, in float
+// (m.traversal unused: the LD signal is in vertex order).
+void compensate_ld_coords(const std::vector<float>& samples, const MotionContext& m, int frames,
+                          std::vector<float>& out);
+
+}  // namespace famc::decoder

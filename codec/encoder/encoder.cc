@@ -1,0 +1,268 @@
+#include "codec/encoder/encoder.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "codec/encoder/segment_encoder.h"
+#include "codec/famc_stream.h"
+#include "codec/mesh/mesh_io.h"
+
+namespace famc::encoder {
+
+namespace {
+
+Status check_animation(const Animation& a) {
+  const size_t V = a.vertices(), F = a.frames;
+  if (V == 0) return Status(StatusCode::kInvalidArgument, "the animation has no vertex");
+  if (F == 0) return Status(StatusCode::kInvalidArgument, "the animation has no frame");
+  FAMC_TRY(validate_static_mesh(a.mesh));
+  auto sized = [&](const std::vector<float>& v, size_t count, const char* what) -> Status {
+    if (v.empty() || v.size() == F * count * 3) {
+      for (float x : v)
+        if (!std::isfinite(x))
+          return Status(StatusCode::kInvalidArgument, std::string("the animation's ") + what +
+                                                          " hold a value that is not finite");
+      return Status();
+    }
+    return Status(StatusCode::kInvalidArgument,
+                  std::string("the animation's ") + what + " hold " + std::to_string(v.size()) +
+                      " values, not frames x count x 3 = " + std::to_string(F * count * 3));
+  };
+  if (a.coords.empty())
+    return Status(StatusCode::kInvalidArgument, "the animation has no coordinates");
+  FAMC_TRY(sized(a.coords, V, "coordinates"));
+  FAMC_TRY(sized(a.normals, a.mesh.num_normals(), "normals"));
+  FAMC_TRY(sized(a.colors, a.mesh.num_colors(), "colours"));
+  return Status();
+}
+
+// The smallest stream of one segment in mode `t` whose largest error stays within `e`.
+StatusOr<EncodedSegment> encode_within(const SegmentEncoder& se, int t, double e,
+                                       const StreamState& state, const SharedDecomposition& ld) {
+  auto encode = [&](double quantum, double deadzone) {
+    return se.encode(t, CoordQuantisation{quantum, deadzone}, state, ld);
+  };
+  if (t == 1 || t == 4) {
+    // The error grows with the spacing of the coefficient levels, but not in closed form:
+    // bracket it, then bisect in log scale. DCT searches on the reconstruction alone.
+    auto error = [&](double quantum, double deadzone) -> StatusOr<double> {
+      if (t == 1) return se.residual_error(1, CoordQuantisation{quantum, deadzone});
+      FAMC_ASSIGN_OR_RETURN(EncodedSegment s, encode(quantum, deadzone));
+      return s.max_error;
+    };
+    StatusOr<EncodedSegment> best = Status(StatusCode::kInvalidArgument, "no quantisation");
+    const double deadzones[2] = {0.0, 0.18};
+    for (double dz :
+         (t == 1 ? std::vector<double>{deadzones[0], deadzones[1]} : std::vector<double>{0.0})) {
+      double lo = 0, hi = 2 * e;
+      FAMC_ASSIGN_OR_RETURN(double err, error(hi, dz));
+      if (err <= e) {
+        lo = hi;
+        for (int i = 0; i < 20; ++i) {
+          hi = lo * 2;
+          FAMC_ASSIGN_OR_RETURN(double eh, error(hi, dz));
+          if (eh > e) break;
+          lo = hi;
+        }
+      } else {
+        for (int i = 0; i < 30 && lo == 0; ++i) {
+          const double q = hi / 2;
+          FAMC_ASSIGN_OR_RETURN(double eq, error(q, dz));
+          if (eq <= e)
+            lo = q;
+          else
+            hi = q;
+        }
+        if (lo == 0)
+          return Status(StatusCode::kInvalidArgument, "the error cannot be brought under " +
+                                                          std::to_string(e) +
+                                                          " (float precision of the motion model)");
+      }
+      for (int i = 0; i < (t == 1 ? 10 : 6) && hi / lo > 1.01; ++i) {
+        const double mid = std::sqrt(lo * hi);
+        FAMC_ASSIGN_OR_RETURN(double em, error(mid, dz));
+        if (em <= e)
+          lo = mid;
+        else
+          hi = mid;
+      }
+      StatusOr<EncodedSegment> s = encode(lo, dz);
+      if (!s.ok()) return s.status();
+      if (s->max_error > e) continue;  // cannot happen for DCT (same reconstruction)
+      if (!best.ok() || s->bytes < best->bytes) best = std::move(s);
+    }
+    return best;
+  }
+  // Lifting and LD: the error is about half the step; shrink it until it holds.
+  // The float arithmetic of the reconstruction adds a little: shrink by growing amounts.
+  for (int i = 0; i < 12; ++i) {
+    const double quantum = 2 * e * (1 - 1e-6 * std::pow(4.0, i));
+    FAMC_ASSIGN_OR_RETURN(EncodedSegment s, encode(quantum, 0));
+    if (s.max_error <= e) return s;
+  }
+  return Status(StatusCode::kInvalidArgument,
+                "the error cannot be brought under " + std::to_string(e));
+}
+
+// One whole encode at a fixed coordinate quantisation (quantum 0: the q_coord rule) or, with
+// max_error, at the largest spacing that keeps each segment within it.
+StatusOr<EncodeResult> encode_pass(const Animation& a, const EncodeOptions& o, double quantum) {
+  const size_t F = a.frames;
+  const size_t size = static_cast<size_t>(std::max(1, o.segment_size));
+  const size_t segments = (F + size - 1) / size;
+  std::vector<int> modes;
+  if (o.transform >= 0)
+    modes.push_back(o.transform);
+  else
+    modes = a.mesh.faces.empty() ? std::vector<int>{0, 1} : std::vector<int>{0, 1, 2, 3, 4};
+  EncodeResult r;
+  r.segments = segments;
+  StreamState state;
+  SharedDecomposition ld;
+  for (size_t i = 0; i < segments; ++i) {
+    const size_t first = i * size;
+    const int n = static_cast<int>(std::min(size, F - first));
+    SegmentEncoder se(a, o, first, n);
+    FAMC_TRY(se.design_motion_model(o.partition));
+    if (i == 0) r.clusters = se.clusters();
+    StatusOr<EncodedSegment> best = Status(StatusCode::kInvalidArgument, "no mode");
+    for (int t : modes) {
+      StatusOr<EncodedSegment> s = o.max_error > 0 && quantum == 0
+                                       ? encode_within(se, t, o.max_error, state, ld)
+                                       : se.encode(t, CoordQuantisation{quantum, 0}, state, ld);
+      if (!s.ok()) {
+        if (modes.size() == 1) return s.status();
+        continue;  // e.g. LD without one normal per vertex: the other modes remain
+      }
+      if (!best.ok() || s->bytes < best->bytes) best = std::move(s);
+    }
+    if (!best.ok()) return best.status();
+    FAMC_TRY(write_segment(best->seg, state, r.stream));
+    state.advance(best->seg);
+    if (best->seg.transformType >= 2) ld = best->ld;
+    if (i == 0) r.transform = best->seg.transformType;
+    r.max_error = std::max(r.max_error, best->max_error);
+    r.coords.insert(r.coords.end(), best->coords.begin(), best->coords.end());
+    r.normals.insert(r.normals.end(), best->normals.begin(), best->normals.end());
+    r.colors.insert(r.colors.end(), best->colors.begin(), best->colors.end());
+    if (o.progress) o.progress(i + 1, segments);
+  }
+  return r;
+}
+
+}  // namespace
+
+Status apply_reference_args(const std::string& numbers, EncodeOptions& o) {
+  std::istringstream in(numbers);
+  std::vector<double> n;
+  std::string word;
+  while (in >> word) {
+    char* end = nullptr;
+    const double x = std::strtod(word.c_str(), &end);
+    if (end == word.c_str() || *end != '\0' || !std::isfinite(x))
+      return Status(StatusCode::kInvalidArgument, "--ref-args: '" + word +
+                                                      "' is not a number (argument " +
+                                                      std::to_string(n.size() + 1) + ")");
+    n.push_back(x);
+  }
+  if (n.size() != 18)
+    return Status(StatusCode::kInvalidArgument,
+                  "--ref-args takes the reference encoder's 18 numbers (sizeAnimSeg transform "
+                  "globalRMSE ratioWeights qAT qCoord qNormal qColor qOther LD_auto LD_L LD_l "
+                  "LD_P LD_B LD_Pred SNR_L SNR_l Normal_Pred), not " +
+                      std::to_string(n.size()));
+  auto integer = [&](size_t i, int lo, int hi, const char* name, int& out) -> Status {
+    if (n[i] != std::floor(n[i]) || n[i] < lo || n[i] > hi)
+      return Status(StatusCode::kInvalidArgument,
+                    std::string("--ref-args: ") + name + " must be an integer in [" +
+                        std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    out = static_cast<int>(n[i]);
+    return Status();
+  };
+  int global_rmse = 0, ld_auto = 0, q_other = 0;
+  FAMC_TRY(integer(0, 1, 1 << 20, "sizeAnimSeg", o.segment_size));
+  FAMC_TRY(integer(1, 0, 4, "transform", o.transform));
+  if (n[2] != -1 && n[2] < 0) return Status(StatusCode::kInvalidArgument, "--ref-args: globalRMSE");
+  global_rmse = n[2] == -1 ? -1 : 0;
+  if (!(n[3] >= 0 && n[3] <= 1))
+    return Status(StatusCode::kInvalidArgument, "--ref-args: ratioWeights must be in [0, 1]");
+  o.ratio_weights = n[3];
+  FAMC_TRY(integer(4, 1, 30, "qAT", o.q_affine));
+  FAMC_TRY(integer(5, 1, 30, "qCoord", o.q_coord));
+  FAMC_TRY(integer(6, 1, 30, "qNormal", o.q_normal));
+  FAMC_TRY(integer(7, 1, 30, "qColor", o.q_color));
+  FAMC_TRY(integer(8, 0, 30, "qOther", q_other));
+  FAMC_TRY(integer(9, 0, 1, "LD_auto", ld_auto));
+  o.ld_auto = ld_auto == 1;
+  FAMC_TRY(integer(10, 1, 16, "LD_L", o.ld_layers));
+  FAMC_TRY(integer(11, 1, 16, "LD_l", o.ld_coded_layers));
+  FAMC_TRY(integer(12, -1, 1 << 20, "LD_P", o.ld_p));
+  FAMC_TRY(integer(13, 0, 63, "LD_B", o.ld_b));
+  FAMC_TRY(integer(14, 0, 4, "LD_Pred", o.ld_pred));
+  FAMC_TRY(integer(15, 1, 255, "SNR_L", o.snr_layers));
+  FAMC_TRY(integer(16, 1, 255, "SNR_l", o.snr_coded_layers));
+  FAMC_TRY(integer(17, 0, 3, "Normal_Pred", o.normal_pred));
+  // The reference encoder segments nothing: one cluster unless a partition file is given.
+  if (global_rmse != -1) {
+    o.partition.clear();
+    o.clusters = 1;
+  }
+  return Status();
+}
+
+StatusOr<EncodeResult> encode_animation(const Animation& a, const EncodeOptions& o) {
+  FAMC_TRY(check_animation(a));
+  if (!o.partition.empty()) {
+    if (o.partition.size() != a.vertices())
+      return Status(StatusCode::kInvalidArgument,
+                    "the partition has " + std::to_string(o.partition.size()) +
+                        " cluster ids for " + std::to_string(a.vertices()) + " vertices");
+    std::vector<char> used;
+    for (int32_t k : o.partition) {
+      if (k < 0 || k > 1 << 20)
+        return Status(StatusCode::kInvalidArgument,
+                      "partition: cluster id " + std::to_string(k) + " is out of range");
+      if (static_cast<size_t>(k) >= used.size()) used.resize(static_cast<size_t>(k) + 1, 0);
+      used[static_cast<size_t>(k)] = 1;
+    }
+    for (size_t k = 0; k < used.size(); ++k)
+      if (!used[k])
+        return Status(StatusCode::kInvalidArgument,
+                      "partition: cluster " + std::to_string(k) +
+                          " has no vertex (ids must be 0..K-1, each used)");
+  }
+  if (o.target_bpvf <= 0) return encode_pass(a, o, 0);
+
+  // Rate target: the largest level spacing (relative to the diagonal) whose stream fits.
+  const double budget = o.target_bpvf * double(a.vertices()) * double(a.frames) / 8.0;
+  EncodeOptions fixed = o;
+  fixed.max_error = 0;
+  fixed.progress = nullptr;
+  const double diag = std::max(bounding_box_diagonal(a.mesh.coords), 1e-30);
+  double lo = diag * 1e-7, hi = diag * 0.5;  // fine ... coarse
+  StatusOr<EncodeResult> best = encode_pass(a, fixed, hi);
+  if (!best.ok()) return best.status();
+  if (double(best->stream.size()) > budget)
+    return Status(StatusCode::kInvalidArgument,
+                  "--target-bpvf " + std::to_string(o.target_bpvf) +
+                      " is below what the motion model alone takes (" +
+                      std::to_string(8.0 * double(best->stream.size()) /
+                                     (double(a.vertices()) * double(a.frames))) +
+                      " bpvf)");
+  for (int i = 0; i < 14 && hi / lo > 1.02; ++i) {
+    const double mid = std::sqrt(lo * hi);
+    StatusOr<EncodeResult> r = encode_pass(a, fixed, mid);
+    if (!r.ok()) return r.status();
+    if (double(r->stream.size()) <= budget) {
+      hi = mid;
+      best = std::move(r);
+    } else {
+      lo = mid;
+    }
+    if (o.progress) o.progress(static_cast<size_t>(i + 1), 14);
+  }
+  return best;
+}
+
+}  // namespace famc::encoder

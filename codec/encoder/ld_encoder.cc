@@ -1,0 +1,417 @@
+#include "codec/encoder/ld_encoder.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <cstdlib>
+#include <memory>
+#include <string>
+
+#include "codec/entropy/ld_side_info_coder.h"
+#include "codec/entropy/vx3_coder.h"
+#include "codec/ld/layered_decomposition.h"
+#include "codec/syntax/visitors.h"
+
+namespace famc::encoder {
+
+namespace {
+
+// Residuals and lossless values are kept well inside what a Vx3 block can carry (31
+// magnitude bit-planes, int32 values).
+constexpr double kMaxMagnitude = 1 << 30;
+// The reference's first context initialisation value of every Vx3 stream kind.
+constexpr int kFirstInit = 61;
+constexpr int kModes = 5;
+
+Status invalid(const std::string& what) {
+  return Status(StatusCode::kInvalidArgument, "LD encoder: " + what);
+}
+
+// A frame of the coding order, with its references as display indices.
+struct FrameRef {
+  int display = 0, type = 0, r0 = 0, r1 = 0;
+};
+
+// Spec §4.5 with anchors every `group` frames and an I frame at every multiple of `period`
+// (0: none but the first). The I test is the intended one, (LD_P+1)*(LD_B+1), not the
+// reference's precedence slip.
+std::vector<FrameRef> coding_order(int frames, int64_t period, int group) {
+  std::vector<FrameRef> order;
+  int last_anchor = 0;
+  for (int64_t a64 = 0; a64 < frames; a64 += group) {
+    const int a = static_cast<int>(a64);
+    last_anchor = a;
+    if (a == 0 || (period > 0 && a % period == 0))
+      order.push_back({a, 0, 0, 0});
+    else
+      order.push_back({a, 1, a - group, 0});
+    if (a == 0) continue;
+    // The B frames of the group just closed, coarsest level first.
+    for (int offset = group / 2; offset >= 1; offset /= 2)
+      for (int b = a - group + offset; b < a; b += 2 * offset)
+        order.push_back({b, 2, b - offset, b + offset});
+  }
+  for (int d = last_anchor + 1; d < frames; ++d) order.push_back({d, 1, d - 1, 0});
+  return order;
+}
+
+// The headers of `order`; false when an offset does not fit its field (i8 display offset,
+// 7-bit reference offsets in decoding order).
+bool frame_headers(const std::vector<FrameRef>& order, std::vector<syntax::LDFrame>& out) {
+  std::vector<int> coded_at(order.size(), -1);
+  out.assign(order.size(), syntax::LDFrame());
+  int previous = 0;
+  for (size_t j = 0; j < order.size(); ++j) {
+    const FrameRef& r = order[j];
+    syntax::LDFrame& f = out[j];
+    const int offset = r.display - previous;
+    if (offset < -128 || offset > 127) return false;
+    f.frameNumberOffsetDis = static_cast<int8_t>(offset);
+    f.frameType = static_cast<uint8_t>(r.type);
+    const int refs[2] = {r.r0, r.r1};
+    uint8_t* fields[2] = {&f.refFrameNumberOffsetDec0, &f.refFrameNumberOffsetDec1};
+    for (int k = 0; k < r.type && k < 2; ++k) {
+      const int at = coded_at[static_cast<size_t>(refs[k])];
+      if (at < 0) return false;  // cannot happen with coding_order; keeps the check local
+      const int back = static_cast<int>(j) - at;
+      if (back < 1 || back > 127) return false;
+      *fields[k] = static_cast<uint8_t>(back);
+    }
+    coded_at[static_cast<size_t>(r.display)] = static_cast<int>(j);
+    previous = r.display;
+  }
+  return true;
+}
+
+bool has_pred_bits(int mode) {
+  return mode == 3 || mode == 4;
+}
+
+// One attribute's coding of one frame under one prediction mode.
+struct Candidate {
+  std::vector<std::vector<int32_t>> r;     // per coded layer, 3 per vertex in layer order
+  std::vector<std::vector<uint8_t>> bits;  // per coded layer, modes 3 and 4 only
+  std::vector<Vec3d> frame;                // the frame's reconstruction, every vertex
+};
+
+// The closed prediction loop of one attribute: `rec` holds what the decoder has
+// reconstructed so far, frames being filled in coding order exactly as it does.
+class AttributeCoder {
+ public:
+  AttributeCoder(const std::vector<Vec3d>& signal, double step, bool lossless,
+                 const LayeredDecomposition& d, size_t coded_layers, int frames, size_t vertices)
+      : signal_(signal), step_(step), lossless_(lossless), d_(d), coded_layers_(coded_layers) {
+    rec_.frames = frames;
+    rec_.vertices = vertices;
+    rec_.values.assign(static_cast<size_t>(frames) * vertices, Vec3d{0, 0, 0});
+  }
+
+  // Codes frame `fr.display` with `mode`; leaves `rec_` holding that trial, which commit()
+  // replaces by the chosen one.
+  StatusOr<Candidate> code(int mode, const FrameRef& fr) {
+    const size_t V = rec_.vertices, base = static_cast<size_t>(fr.display) * V;
+    // Before the decoder reaches a frame all its values are 0, and a vertex can appear in its
+    // own 'from' list (degenerate faces): start every trial from that state.
+    std::fill_n(rec_.values.begin() + static_cast<ptrdiff_t>(base), V, Vec3d{0, 0, 0});
+    Candidate c;
+    c.r.resize(coded_layers_);
+    c.bits.resize(coded_layers_);
+    for (size_t l = 0; l < coded_layers_; ++l) {
+      const LDLayer& layer = d_.layers[l];
+      const size_t n = layer.vertices.size();
+      c.r[l].resize(3 * n);
+      if (has_pred_bits(mode)) c.bits[l].resize(n);
+      for (size_t i = 0; i < n; ++i) {
+        const int32_t to = layer.vertices[i];
+        const Vec3d& x = signal_[base + static_cast<size_t>(to)];
+        int32_t* q = &c.r[l][3 * i];
+        Vec3d pred;
+        if (has_pred_bits(mode)) {
+          // Per vertex, the predictor whose residual is smaller (linear on a tie).
+          const Vec3d p1 = predict(layer, i, 1, fr);
+          const Vec3d p0 = predict(layer, i, ld_vertex_predictor(mode, false), fr);
+          std::array<int32_t, 3> q1{}, q0{};
+          FAMC_TRY(quantise(x, p1, q1.data()));
+          FAMC_TRY(quantise(x, p0, q0.data()));
+          const bool linear = cost(q1) <= cost(q0);
+          c.bits[l][i] = linear ? 1 : 0;
+          pred = linear ? p1 : p0;
+          std::copy(linear ? q1.begin() : q0.begin(), linear ? q1.end() : q0.end(), q);
+        } else {
+          pred = predict(layer, i, mode, fr);
+          FAMC_TRY(quantise(x, pred, q));
+        }
+        rec_.at(fr.display, static_cast<size_t>(to)) = ld_reconstruct(pred, q, step_, lossless_);
+      }
+    }
+    c.frame.assign(rec_.values.begin() + static_cast<ptrdiff_t>(base),
+                   rec_.values.begin() + static_cast<ptrdiff_t>(base + V));
+    return c;
+  }
+
+  void commit(const Candidate& c, int display) {
+    std::copy(
+        c.frame.begin(), c.frame.end(),
+        rec_.values.begin() + static_cast<ptrdiff_t>(static_cast<size_t>(display) * rec_.vertices));
+  }
+
+  LDSignal& reconstruction() { return rec_; }
+
+ private:
+  Vec3d predict(const LDLayer& layer, size_t i, int predictor, const FrameRef& fr) const {
+    return ld_predict(rec_, layer.from[i], layer.vertices[i], predictor, fr.type, fr.display, fr.r0,
+                      fr.r1);
+  }
+
+  Status quantise(const Vec3d& x, const Vec3d& pred, int32_t q[3]) const {
+    for (size_t c = 0; c < 3; ++c) {
+      const double v =
+          lossless_ ? x[c] - ld_round(pred[c]) : std::floor((x[c] - pred[c]) / step_ + 0.5);
+      if (!(std::fabs(v) <= kMaxMagnitude))
+        return invalid("a residual of " + std::to_string(v) +
+                       " steps does not fit a Vx3 block (is the step too small?)");
+      q[c] = static_cast<int32_t>(v);
+    }
+    return Status();
+  }
+
+  static int64_t cost(const std::array<int32_t, 3>& q) {
+    return std::abs(int64_t{q[0]}) + std::abs(int64_t{q[1]}) + std::abs(int64_t{q[2]});
+  }
+
+  const std::vector<Vec3d>& signal_;
+  double step_;
+  bool lossless_;
+  const LayeredDecomposition& d_;
+  size_t coded_layers_;
+  LDSignal rec_;
+};
+
+// The context initialisation values the next stream of each kind starts from: like the
+// reference encoder, each stream carries on from the final state of the previous stream of the
+// same kind, across attributes, layers and frames (starting afresh in every segment).
+struct InitChains {
+  int sig = kFirstInit, abs = kFirstInit, bits = kFirstInit;
+};
+
+// Writes one frame buffer: for each coded layer, a Vx3 block per animated attribute.
+Status write_frame_buffer(const std::array<const Candidate*, 3>& cand,
+                          const std::array<int, 3>& mode, const std::vector<size_t>& layer_sizes,
+                          InitChains& chains, std::vector<uint8_t>& buffer) {
+  buffer.clear();
+  syntax_rt::SyntaxWriter writer(buffer);
+  for (size_t l = 0; l < layer_sizes.size(); ++l) {
+    syntax::LDLayerBuffer layer;
+    syntax::Vx3Block* blocks[3] = {&layer.coord, &layer.normal, &layer.color};
+    for (size_t a = 0; a < 3; ++a) {
+      if (!cand[a]) continue;
+      const bool bits = has_pred_bits(mode[a]);
+      const cabac::Vx3Streams s = cabac::encode_vx3(
+          cand[a]->r[l], chains.sig, chains.abs, bits ? &cand[a]->bits[l] : nullptr, chains.bits);
+      syntax::Vx3Block& b = *blocks[a];
+      b.sigMapInitProb = static_cast<uint8_t>(chains.sig);
+      b.sigMapAndSigns = s.sig_map_and_signs;
+      b.absInitProb = static_cast<uint8_t>(chains.abs);
+      b.numberOfAbsValuesBitPlanes = static_cast<uint8_t>(s.number_of_abs_values_bit_planes);
+      b.absValuesMinusOne = s.abs_values;
+      chains.sig = s.sig_final_init;
+      chains.abs = s.abs_final_init;
+      if (bits) {
+        b.bitsInitProb = static_cast<uint8_t>(chains.bits);
+        b.predBits = s.pred_bits;
+        chains.bits = s.pred_final_init;
+      }
+    }
+    FAMC_TRY(syntax::visit(writer, layer, static_cast<int64_t>(layer_sizes[l]), cand[0] != nullptr,
+                           cand[1] != nullptr, cand[2] != nullptr, has_pred_bits(mode[0]),
+                           has_pred_bits(mode[1]), has_pred_bits(mode[2])));
+  }
+  return Status();
+}
+
+// The frames of a segment coded with prediction mode `pred` throughout, or with -1 the mode
+// of each frame and attribute that gives the fewest bytes for that frame.
+struct CodedFrames {
+  std::vector<syntax::LDFrame> frames;
+  std::array<LDSignal, 3> rec;
+  size_t bytes = 0;  // of the frame buffers
+};
+
+StatusOr<CodedFrames> code_frames(std::vector<syntax::LDFrame> headers,
+                                  const LDAttributeInput in[3], bool lossless,
+                                  const LayeredDecomposition& d,
+                                  const std::vector<size_t>& layer_sizes, int frames, size_t V,
+                                  int pred) {
+  std::array<std::unique_ptr<AttributeCoder>, 3> coder;
+  for (size_t a = 0; a < 3; ++a)
+    if (in[a].values)
+      coder[a] = std::make_unique<AttributeCoder>(*in[a].values, in[a].step, lossless, d,
+                                                  layer_sizes.size(), frames, V);
+
+  CodedFrames out;
+  InitChains chains;
+  std::vector<int> display(headers.size());
+  for (size_t j = 0; j < headers.size(); ++j) {
+    syntax::LDFrame& h = headers[j];
+    display[j] = (j ? display[j - 1] : 0) + h.frameNumberOffsetDis;
+    FrameRef fr{display[j], h.frameType, 0, 0};
+    if (h.frameType >= 1) fr.r0 = display[j - h.refFrameNumberOffsetDec0];
+    if (h.frameType == 2) fr.r1 = display[j - h.refFrameNumberOffsetDec1];
+
+    // Every candidate mode of every attribute, each from the same decoder state.
+    std::array<std::vector<Candidate>, 3> cand;
+    std::array<int, 3> mode{0, 0, 0};
+    for (size_t a = 0; a < 3; ++a) {
+      if (!coder[a]) continue;
+      mode[a] = pred >= 0 ? pred : 1;
+      for (int m = pred >= 0 ? pred : 0; m < (pred >= 0 ? pred + 1 : kModes); ++m) {
+        FAMC_ASSIGN_OR_RETURN(Candidate c, coder[a]->code(m, fr));
+        cand[a].push_back(std::move(c));
+      }
+    }
+    auto chosen = [&](const std::array<int, 3>& m) {
+      std::array<const Candidate*, 3> c{nullptr, nullptr, nullptr};
+      for (size_t a = 0; a < 3; ++a)
+        if (coder[a]) c[a] = &cand[a][pred >= 0 ? 0 : static_cast<size_t>(m[a])];
+      return c;
+    };
+    if (pred < 0) {
+      // The exact size of the frame buffer decides, one attribute at a time with the others
+      // fixed (the attributes share the context chains, so their choices interact a little).
+      for (size_t a = 0; a < 3; ++a) {
+        if (!coder[a]) continue;
+        size_t best_bytes = SIZE_MAX;
+        int best = mode[a];
+        for (int m = 0; m < kModes; ++m) {
+          std::array<int, 3> trial = mode;
+          trial[a] = m;
+          InitChains ch = chains;
+          std::vector<uint8_t> buffer;
+          FAMC_TRY(write_frame_buffer(chosen(trial), trial, layer_sizes, ch, buffer));
+          if (buffer.size() < best_bytes) {
+            best_bytes = buffer.size();
+            best = m;
+          }
+        }
+        mode[a] = best;
+      }
+    }
+    FAMC_TRY(write_frame_buffer(chosen(mode), mode, layer_sizes, chains, h.buffer));
+    h.bufSize = static_cast<uint32_t>(h.buffer.size());
+    out.bytes += h.buffer.size();
+    h.coordPredMode = static_cast<uint8_t>(mode[0]);
+    h.normalPredMode = static_cast<uint8_t>(mode[1]);
+    h.colorPredMode = static_cast<uint8_t>(mode[2]);
+    const auto c = chosen(mode);
+    for (size_t a = 0; a < 3; ++a)
+      if (coder[a]) coder[a]->commit(*c[a], fr.display);
+  }
+  out.frames = std::move(headers);
+  for (size_t a = 0; a < 3; ++a)
+    if (coder[a]) out.rec[a] = std::move(coder[a]->reconstruction());
+  return out;
+}
+
+Status check_input(const LDAttributeInput& in, const char* name, int frames, size_t V,
+                   bool lossless) {
+  if (!in.values) return Status();
+  if (in.values->size() != static_cast<size_t>(frames) * V)
+    return invalid(std::string(name) + ": " + std::to_string(in.values->size()) +
+                   " values, expected " + std::to_string(frames) + " frames x " +
+                   std::to_string(V) + " vertices");
+  if (!lossless && !(in.step > 0 && std::isfinite(in.step)))
+    return invalid(std::string(name) + ": the quantisation step must be positive");
+  for (const Vec3d& x : *in.values)
+    for (double c : x) {
+      if (!std::isfinite(c) || (lossless && std::fabs(c) > kMaxMagnitude))
+        return invalid(std::string(name) + ": value " + std::to_string(c) + " out of range");
+      if (lossless && c != std::floor(c))
+        return invalid(std::string(name) + ": lossless coding needs integer values, not " +
+                       std::to_string(c));
+    }
+  return Status();
+}
+
+}  // namespace
+
+StatusOr<std::vector<syntax::LDFrame>> ld_frame_order(int frames, int periodic_i, int b_frames) {
+  if (frames < 1) return invalid("an LD segment needs at least one frame");
+  if (periodic_i < -1) return invalid("LD_P must be -1 or more");
+  if (b_frames < 0 || (b_frames & (b_frames + 1)) != 0)
+    return invalid("LD_B + 1 must be a power of 2, not " + std::to_string(b_frames + 1));
+  const int64_t period = periodic_i >= 0 ? (int64_t{periodic_i} + 1) * (int64_t{b_frames} + 1) : 0;
+  std::vector<syntax::LDFrame> headers;
+  // Halving the group keeps every I frame an anchor: the period stays a multiple of it.
+  for (int group = b_frames + 1; group >= 1; group /= 2)
+    if (frame_headers(coding_order(frames, period, group), headers)) return headers;
+  return invalid("no frame order fits the frame headers");  // unreachable: LD_B 0 always fits
+}
+
+StatusOr<LDEncoded> encode_ld_segment(const StaticMesh& mesh, int frames,
+                                      const LDAttributeInput in[3], const LDEncodeOptions& o,
+                                      const SharedDecomposition& previous) {
+  const size_t V = mesh.num_vertices();
+  if (o.pred < -1 || o.pred >= kModes) return invalid("LD_Pred must be -1..4");
+  const char* names[3] = {"coords", "normals", "colours"};
+  for (size_t a = 0; a < 3; ++a) FAMC_TRY(check_input(in[a], names[a], frames, V, o.lossless));
+  FAMC_ASSIGN_OR_RETURN(std::vector<syntax::LDFrame> headers,
+                        ld_frame_order(frames, o.periodic_i, o.b_frames));
+
+  LDEncoded out;
+  syntax::LDSegment& ld = out.ld;
+  if (o.reuse_previous) {
+    if (!previous) return invalid("there is no previous decomposition to reuse");
+    ld.numberOfDecomposedLayers = static_cast<uint32_t>(previous->layers.size());
+  } else {
+    if (o.layers < 1 || o.layers > kMaxDecomposedLayers)
+      return invalid("LD_L must be 1..16, not " + std::to_string(o.layers));
+    ld.newLayeredDecompositionNeeded = 1;
+    ld.numberOfDecomposedLayers = static_cast<uint32_t>(o.layers);
+    // With one layer the decoder derives the base layer whatever is sent: send nothing.
+    if (o.transmit && o.layers > 1) {
+      FAMC_ASSIGN_OR_RETURN(TransmittedDecomposition t,
+                            derive_transmitted_decomposition(mesh, o.layers));
+      ld.layeredDecompositionIsEncoded = 1;
+      ld.compressedPartitionBuffer = cabac::encode_vertex_layers(t.vertexLayer, o.layers);
+      ld.simplificationModeBuffer = cabac::encode_simplification_modes(t.modesPerLayer);
+      ld.compressedPartitionBufferSize = static_cast<uint32_t>(ld.compressedPartitionBuffer.size());
+      ld.simplificationModeBufferSize = static_cast<uint32_t>(ld.simplificationModeBuffer.size());
+    }
+  }
+  // The decoder's own path to the decomposition (transmitted buffers decoded and replayed),
+  // so that both sides predict from the same neighbours.
+  FAMC_ASSIGN_OR_RETURN(out.decomposition, ld_segment_decomposition(ld, mesh, previous));
+  const LayeredDecomposition& d = *out.decomposition;
+  const size_t L = d.layers.size();
+  if (o.coded_layers == 0 || o.coded_layers < -1 || o.coded_layers > static_cast<int>(L))
+    return invalid("LD_l must be 1.." + std::to_string(L) + " or -1, not " +
+                   std::to_string(o.coded_layers));
+  const size_t coded = o.coded_layers < 0 ? L : static_cast<size_t>(o.coded_layers);
+  ld.numberOfEncodedLayers = static_cast<uint32_t>(coded);
+  ld.coordsQuantizationStep = in[0].values ? in[0].step : 0;
+  ld.normalsQuantizationStep = in[1].values ? in[1].step : 0;
+  ld.colorsQuantizationStep = in[2].values ? in[2].step : 0;
+  std::vector<size_t> layer_sizes = ld_layer_sizes(d);
+  layer_sizes.resize(coded);
+
+  // The choice frame by frame is greedy: in the lossy loop a mode also changes what later
+  // frames predict from. Coding the segment with each fixed mode as well, and keeping the
+  // smallest, makes the automatic choice never worse than any of them (at about twice the
+  // cost of the greedy pass alone).
+  CodedFrames best;
+  best.bytes = SIZE_MAX;
+  for (int pred = o.pred; pred < (o.pred >= 0 ? o.pred + 1 : kModes); ++pred) {
+    FAMC_ASSIGN_OR_RETURN(CodedFrames c,
+                          code_frames(headers, in, o.lossless, d, layer_sizes, frames, V, pred));
+    if (c.bytes < best.bytes) best = std::move(c);
+  }
+  ld.frame = std::move(best.frames);
+  LDSignal* rec[3] = {&out.coord, &out.normal, &out.color};
+  for (size_t a = 0; a < 3; ++a)
+    if (in[a].values) *rec[a] = std::move(best.rec[a]);
+  return out;
+}
+
+}  // namespace famc::encoder

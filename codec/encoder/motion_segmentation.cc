@@ -1,0 +1,766 @@
+#include "codec/encoder/motion_segmentation.h"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <string>
+#include <cstdio>
+#include <cstdlib>
+
+namespace famc::encoder {
+
+namespace {
+
+using Eigen::MatrixXd;
+using Eigen::VectorXd;
+
+// Ridge on the linear part, towards the identity: relative to the cluster's mean variance,
+// plus a floor relative to the mesh's mean squared radius per vertex. Small enough to leave
+// well-posed fits unchanged to ~1e-9; it only decides the directions a cluster does not span.
+constexpr double kRidgeRelative = 1e-9;
+constexpr double kRidgeFloor = 1e-12;
+
+Status invalid(std::string message) {
+  return Status(StatusCode::kInvalidArgument, std::move(message));
+}
+
+Status check_common(const std::vector<Vec3f>& x0c, const float* y, int frames, int clusters) {
+  if (x0c.empty()) return invalid("motion model: the mesh has no vertex");
+  if (frames < 1) return invalid("motion model: no frame to fit (frames = " +
+                                 std::to_string(frames) + ")");
+  if (y == nullptr) return invalid("motion model: no target positions");
+  if (clusters < 1 || static_cast<size_t>(clusters) > x0c.size())
+    return invalid("motion model: " + std::to_string(clusters) + " clusters for " +
+                   std::to_string(x0c.size()) + " vertices (need 1..V)");
+  return Status();
+}
+
+Status check_labels(const std::vector<int32_t>& labels, size_t vertices, int clusters) {
+  if (labels.size() != vertices)
+    return invalid("motion model: " + std::to_string(labels.size()) + " labels for " +
+                   std::to_string(vertices) + " vertices");
+  for (size_t v = 0; v < labels.size(); ++v)
+    if (labels[v] < 0 || labels[v] >= clusters)
+      return invalid("motion model: vertex " + std::to_string(v) + " has label " +
+                     std::to_string(labels[v]) + ", not in [0, " + std::to_string(clusters) +
+                     ")");
+  return Status();
+}
+
+Status check_faces(const std::vector<Face>& faces, size_t vertices) {
+  for (size_t i = 0; i < faces.size(); ++i)
+    for (int32_t v : faces[i])
+      if (v < 0 || static_cast<size_t>(v) >= vertices)
+        return invalid("motion model: face " + std::to_string(i) + " has vertex " +
+                       std::to_string(v) + ", not in [0, " + std::to_string(vertices) + ")");
+  return Status();
+}
+
+double mean_squared_radius(const std::vector<Vec3f>& x) {
+  double s = 0.0;
+  for (const Vec3f& p : x)
+    for (int c = 0; c < 3; ++c) s += static_cast<double>(p[c]) * p[c];
+  s /= static_cast<double>(x.size());
+  return s > 0.0 ? s : 1.0;
+}
+
+// The least-squares fits from per-cluster sufficient statistics, with each cluster's
+// positions centred on its own mean (keeps the 3x3 normal matrix well conditioned):
+// C = sum xc xc^T, D(f) = sum xc y_f^T, s(f) = sum y_f; then H = C + lambda I,
+// A^T = H^-1 (D(f) + lambda I), t = s(f)/n - A mean. O(V F) plus one 3x3 factorisation per
+// cluster, since H does not depend on the frame. Empty clusters get the identity; vertices
+// labelled -1 are left out.
+std::vector<AffineFit> fit_affines(const std::vector<Vec3f>& x, const float* y, int frames,
+                                   const std::vector<int32_t>& labels, int clusters) {
+  const size_t V = x.size(), K = static_cast<size_t>(clusters), F = static_cast<size_t>(frames);
+  std::vector<double> count(K, 0.0), mean(3 * K, 0.0);
+  for (size_t v = 0; v < V; ++v) {
+    if (labels[v] < 0) continue;
+    const size_t k = static_cast<size_t>(labels[v]);
+    count[k] += 1.0;
+    for (size_t c = 0; c < 3; ++c) mean[3 * k + c] += x[v][c];
+  }
+  for (size_t k = 0; k < K; ++k)
+    if (count[k] > 0.0)
+      for (size_t c = 0; c < 3; ++c) mean[3 * k + c] /= count[k];
+  std::vector<double> xc(3 * V), cov(9 * K, 0.0);
+  for (size_t v = 0; v < V; ++v) {
+    if (labels[v] < 0) continue;
+    const size_t k = static_cast<size_t>(labels[v]);
+    double* p = &xc[3 * v];
+    for (size_t c = 0; c < 3; ++c) p[c] = x[v][c] - mean[3 * k + c];
+    for (size_t i = 0; i < 3; ++i)
+      for (size_t j = 0; j < 3; ++j) cov[9 * k + 3 * i + j] += p[i] * p[j];
+  }
+  // Frame-major so that y is read in order.
+  std::vector<double> cross(9 * K * F, 0.0), sum(3 * K * F, 0.0);
+  for (size_t f = 0; f < F; ++f) {
+    const float* yf = y + f * V * 3;
+    for (size_t v = 0; v < V; ++v) {
+      if (labels[v] < 0) continue;
+      const size_t k = static_cast<size_t>(labels[v]);
+      const double* p = &xc[3 * v];
+      const double q[3] = {yf[3 * v], yf[3 * v + 1], yf[3 * v + 2]};
+      double* d = &cross[(f * K + k) * 9];
+      double* s = &sum[(f * K + k) * 3];
+      for (size_t i = 0; i < 3; ++i)
+        for (size_t j = 0; j < 3; ++j) d[3 * i + j] += p[i] * q[j];
+      for (size_t j = 0; j < 3; ++j) s[j] += q[j];
+    }
+  }
+  const double floor = kRidgeFloor * mean_squared_radius(x);
+  std::vector<AffineFit> out(F * K);
+  for (size_t k = 0; k < K; ++k) {
+    if (count[k] == 0.0) {
+      for (size_t f = 0; f < F; ++f) {
+        AffineFit& a = out[f * K + k];
+        std::fill(a.m, a.m + 12, 0.0);
+        a.m[0] = a.m[5] = a.m[10] = 1.0;
+      }
+      continue;
+    }
+    Eigen::Matrix3d h = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(&cov[9 * k]);
+    const double lambda = kRidgeRelative * h.trace() / 3.0 + floor * count[k];
+    h += lambda * Eigen::Matrix3d::Identity();
+    const Eigen::LDLT<Eigen::Matrix3d> solver(h);
+    for (size_t f = 0; f < F; ++f) {
+      Eigen::Matrix3d rhs =
+          Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(&cross[(f * K + k) * 9]);
+      rhs += lambda * Eigen::Matrix3d::Identity();
+      const Eigen::Matrix3d at = solver.solve(rhs);  // A^T: rows = input axis
+      const double* s = &sum[(f * K + k) * 3];
+      AffineFit& a = out[f * K + k];
+      for (int r = 0; r < 3; ++r) {
+        double t = s[r] / count[k];
+        for (int c = 0; c < 3; ++c) {
+          a.m[4 * r + c] = at(c, r);
+          t -= at(c, r) * mean[3 * k + static_cast<size_t>(c)];
+        }
+        a.m[4 * r + 3] = t;
+      }
+    }
+  }
+  return out;
+}
+
+// Trajectories as columns: Y(3f + c, v) = y_f(v)[c].
+MatrixXd trajectories(const float* y, size_t V, int frames) {
+  MatrixXd out(3 * frames, static_cast<Eigen::Index>(V));
+  for (int f = 0; f < frames; ++f) {
+    const float* yf = y + static_cast<size_t>(f) * V * 3;
+    for (size_t v = 0; v < V; ++v)
+      for (int c = 0; c < 3; ++c)
+        out(3 * f + c, static_cast<Eigen::Index>(v)) = yf[3 * v + static_cast<size_t>(c)];
+  }
+  return out;
+}
+
+// cost(k, v) = sum_f |M_k(f) xh_v - y_f(v)|^2 for every cluster and vertex, expanded as
+// xh^T G_k xh - 2 xh . (M_k^T Y_v) + |Y_v|^2 with G_k = sum_f M_k(f)^T M_k(f): the middle term
+// for all pairs is one matrix product, 12 K F V multiply-adds.
+MatrixXd assignment_costs(const std::vector<Vec3f>& x, const MatrixXd& traj,
+                          const VectorXd& traj_norm2, int frames,
+                          const std::vector<AffineFit>& fits, int clusters) {
+  const Eigen::Index K = clusters, V = traj.cols();
+  MatrixXd w(3 * frames, 4 * K);
+  for (int f = 0; f < frames; ++f)
+    for (Eigen::Index k = 0; k < K; ++k) {
+      const double* m = fits[static_cast<size_t>(f * K + k)].m;
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 4; ++c) w(3 * f + r, 4 * k + c) = m[4 * r + c];
+    }
+  const MatrixXd z = w.transpose() * traj;  // 4K x V
+  std::vector<Eigen::Matrix4d> gram(static_cast<size_t>(K));
+  for (Eigen::Index k = 0; k < K; ++k)
+    gram[static_cast<size_t>(k)] = w.middleCols(4 * k, 4).transpose() * w.middleCols(4 * k, 4);
+  MatrixXd cost(K, V);
+  for (Eigen::Index v = 0; v < V; ++v) {
+    const Vec3f& p = x[static_cast<size_t>(v)];
+    const Eigen::Vector4d xh(p[0], p[1], p[2], 1.0);
+    for (Eigen::Index k = 0; k < K; ++k) {
+      const double c = xh.dot(gram[static_cast<size_t>(k)] * xh) -
+                       2.0 * xh.dot(z.block<4, 1>(4 * k, v)) + traj_norm2[v];
+      cost(k, v) = c > 0.0 ? c : 0.0;
+    }
+  }
+  return cost;
+}
+
+// splitmix64: a fixed, portable generator (the standard distributions are not portable).
+struct Rng {
+  uint64_t state;
+  uint64_t next() {
+    uint64_t z = (state += 0x9E3779B97F4A7C15ull);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    return z ^ (z >> 31);
+  }
+  double uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }
+};
+
+// Moves the vertex that fits its cluster worst (from a cluster that keeps a member) into each
+// empty cluster; `cost[v]` is the vertex's cost under its current label.
+void fill_empty_clusters(std::vector<int32_t>& labels, std::vector<double> cost, int clusters) {
+  std::vector<size_t> count(static_cast<size_t>(clusters), 0);
+  for (int32_t l : labels) ++count[static_cast<size_t>(l)];
+  for (int k = 0; k < clusters; ++k) {
+    if (count[static_cast<size_t>(k)] != 0) continue;
+    size_t best = labels.size();
+    for (size_t v = 0; v < labels.size(); ++v)
+      if (count[static_cast<size_t>(labels[v])] > 1 && (best == labels.size() || cost[v] > cost[best]))
+        best = v;
+    --count[static_cast<size_t>(labels[best])];
+    labels[best] = k;
+    ++count[static_cast<size_t>(k)];
+    cost[best] = -1.0;
+  }
+}
+
+// k-means++ seeding (fixed seed) and a few Lloyd iterations on the per-vertex trajectories:
+// spatially coherent groups of similar motion, which the affine iterations then refine.
+std::vector<int32_t> initial_labels(const MatrixXd& traj, const VectorXd& traj_norm2, int clusters,
+                                    const SegmentationOptions& options) {
+  const Eigen::Index V = traj.cols(), K = clusters;
+  Rng rng{options.seed};
+  MatrixXd centres(traj.rows(), K);
+  std::vector<char> chosen(static_cast<size_t>(V), 0);
+  Eigen::Index first = static_cast<Eigen::Index>(rng.next() % static_cast<uint64_t>(V));
+  centres.col(0) = traj.col(first);
+  chosen[static_cast<size_t>(first)] = 1;
+  VectorXd d2 = (traj.colwise() - centres.col(0)).colwise().squaredNorm().transpose();
+  for (Eigen::Index j = 1; j < K; ++j) {
+    const double total = d2.sum();
+    Eigen::Index pick = -1;
+    if (total > 0.0) {
+      const double r = rng.uniform() * total;
+      double acc = 0.0;
+      for (Eigen::Index v = 0; v < V; ++v) {
+        acc += d2[v];
+        if (d2[v] > 0.0 && acc >= r) {
+          pick = v;
+          break;
+        }
+      }
+      if (pick < 0)  // rounding at the end of the sum
+        for (Eigen::Index v = V - 1; v >= 0 && pick < 0; --v)
+          if (d2[v] > 0.0) pick = v;
+    } else {  // every vertex coincides with a centre: any unused vertex will do
+      for (Eigen::Index v = 0; v < V && pick < 0; ++v)
+        if (!chosen[static_cast<size_t>(v)]) pick = v;
+    }
+    chosen[static_cast<size_t>(pick)] = 1;
+    centres.col(j) = traj.col(pick);
+    d2 = d2.cwiseMin((traj.colwise() - centres.col(j)).colwise().squaredNorm().transpose());
+  }
+
+  std::vector<int32_t> labels(static_cast<size_t>(V), 0);
+  std::vector<double> own(static_cast<size_t>(V), 0.0);
+  for (int it = 0; it <= options.init_iterations; ++it) {
+    const MatrixXd z = centres.transpose() * traj;  // K x V
+    const VectorXd cn = centres.colwise().squaredNorm().transpose();
+    for (Eigen::Index v = 0; v < V; ++v) {
+      double best = std::numeric_limits<double>::infinity();
+      int32_t arg = 0;
+      for (Eigen::Index k = 0; k < K; ++k) {
+        const double d = cn[k] - 2.0 * z(k, v) + traj_norm2[v];
+        if (d < best) {
+          best = d;
+          arg = static_cast<int32_t>(k);
+        }
+      }
+      labels[static_cast<size_t>(v)] = arg;
+      own[static_cast<size_t>(v)] = best;
+    }
+    fill_empty_clusters(labels, own, clusters);
+    if (it == options.init_iterations) break;
+    centres.setZero();
+    VectorXd count = VectorXd::Zero(K);
+    for (Eigen::Index v = 0; v < V; ++v) {
+      centres.col(labels[static_cast<size_t>(v)]) += traj.col(v);
+      count[labels[static_cast<size_t>(v)]] += 1.0;
+    }
+    for (Eigen::Index k = 0; k < K; ++k) centres.col(k) /= count[k];
+  }
+  return labels;
+}
+
+// Unique mesh neighbours of every vertex, CSR.
+void vertex_neighbours(const std::vector<Face>& faces, size_t V, std::vector<uint32_t>& start,
+                       std::vector<int32_t>& list) {
+  std::vector<std::vector<int32_t>> nb(V);
+  for (const Face& f : faces)
+    for (int i = 0; i < 3; ++i) {
+      const int32_t a = f[static_cast<size_t>(i)], b = f[static_cast<size_t>((i + 1) % 3)];
+      if (a == b) continue;
+      nb[static_cast<size_t>(a)].push_back(b);
+      nb[static_cast<size_t>(b)].push_back(a);
+    }
+  start.assign(V + 1, 0);
+  list.clear();
+  for (size_t v = 0; v < V; ++v) {
+    std::sort(nb[v].begin(), nb[v].end());
+    nb[v].erase(std::unique(nb[v].begin(), nb[v].end()), nb[v].end());
+    list.insert(list.end(), nb[v].begin(), nb[v].end());
+    start[v + 1] = static_cast<uint32_t>(list.size());
+  }
+}
+
+// Cheap relabelling that shortens the partition's runs: see SegmentationOptions.
+void smooth_labels(std::vector<int32_t>& labels, const MatrixXd& cost,
+                   const std::vector<Face>& faces, int clusters, double tolerance) {
+  const size_t V = labels.size();
+  double total = 0.0;
+  for (size_t v = 0; v < V; ++v) total += cost(labels[v], static_cast<Eigen::Index>(v));
+  const double allowance = tolerance * total / static_cast<double>(V);
+  std::vector<uint32_t> start;
+  std::vector<int32_t> nb;
+  vertex_neighbours(faces, V, start, nb);
+  std::vector<size_t> count(static_cast<size_t>(clusters), 0);
+  for (int32_t l : labels) ++count[static_cast<size_t>(l)];
+  std::vector<uint32_t> votes(static_cast<size_t>(clusters), 0);
+  const auto try_move = [&](size_t v, int32_t to) {
+    const int32_t from = labels[v];
+    if (to == from || count[static_cast<size_t>(from)] <= 1) return;
+    const Eigen::Index iv = static_cast<Eigen::Index>(v);
+    if (cost(to, iv) - cost(from, iv) > allowance) return;
+    --count[static_cast<size_t>(from)];
+    ++count[static_cast<size_t>(to)];
+    labels[v] = to;
+  };
+  for (int sweep = 0; sweep < 2; ++sweep) {
+    for (size_t v = 0; v < V; ++v) {
+      if (start[v + 1] > start[v]) {
+        uint32_t best = 0;
+        int32_t major = labels[v];
+        for (uint32_t i = start[v]; i < start[v + 1]; ++i) ++votes[static_cast<size_t>(labels[nb[i]])];
+        for (uint32_t i = start[v]; i < start[v + 1]; ++i) {
+          const int32_t l = labels[nb[i]];
+          const uint32_t n = votes[static_cast<size_t>(l)];
+          if (n > best || (n == best && l < major)) {
+            best = n;
+            major = l;
+          }
+        }
+        for (uint32_t i = start[v]; i < start[v + 1]; ++i) votes[static_cast<size_t>(labels[nb[i]])] = 0;
+        // A strict majority of the neighbours: the vertex is an island in that cluster.
+        if (2 * best > start[v + 1] - start[v]) try_move(v, major);
+      }
+      if (v > 0 && v + 1 < V && labels[v - 1] == labels[v + 1]) try_move(v, labels[v - 1]);
+    }
+  }
+}
+
+// What every step of the segmentation shares.
+struct Problem {
+  const std::vector<Vec3f>& x;
+  const float* y;
+  int frames;
+  size_t V;
+  MatrixXd traj;  // 3F x V
+  VectorXd traj_norm2;
+  std::vector<uint32_t> nb_start;  // mesh neighbours, CSR
+  std::vector<int32_t> nb;
+  const SegmentationOptions& options;
+};
+
+// sum_f |M_k(f) xh_v - y_f(v)|^2, directly (no cancellation).
+double direct_cost(const Problem& p, size_t v, const std::vector<AffineFit>& fits, int clusters,
+                   int k) {
+  const Vec3f& x = p.x[v];
+  const double* yv = p.traj.data() + static_cast<Eigen::Index>(v) * p.traj.rows();
+  double e = 0.0;
+  for (int f = 0; f < p.frames; ++f) {
+    const double* m = fits[static_cast<size_t>(f * clusters + k)].m;
+    for (int r = 0; r < 3; ++r) {
+      const double d =
+          m[4 * r] * x[0] + m[4 * r + 1] * x[1] + m[4 * r + 2] * x[2] + m[4 * r + 3] - yv[3 * f + r];
+      e += d * d;
+    }
+  }
+  return e;
+}
+
+// Every vertex to its cheapest cluster, all clusters tried (one matrix product). Returns how
+// many labels changed; `own` gets each vertex's cost, `second` (when not null) the cost of
+// its second-best cluster.
+size_t assign_full(const Problem& p, const std::vector<AffineFit>& fits, int clusters,
+                   std::vector<int32_t>& labels, std::vector<double>& own,
+                   std::vector<double>* second) {
+  const MatrixXd cost = assignment_costs(p.x, p.traj, p.traj_norm2, p.frames, fits, clusters);
+  size_t changes = 0;
+  for (size_t v = 0; v < p.V; ++v) {
+    double best = std::numeric_limits<double>::infinity(), next = best;
+    int32_t arg = 0;
+    for (int k = 0; k < clusters; ++k) {
+      const double c = cost(k, static_cast<Eigen::Index>(v));
+      if (c < best) {
+        next = best;
+        best = c;
+        arg = k;
+      } else if (c < next) {
+        next = c;
+      }
+    }
+    // The expanded form loses precision; the chosen cost is recomputed directly.
+    own[v] = direct_cost(p, v, fits, clusters, arg);
+    if (second) (*second)[v] = std::max(next, own[v]);
+    if (arg != labels[v]) ++changes;
+    labels[v] = arg;
+  }
+  return changes;
+}
+
+// Every vertex to the cheapest of its own cluster and those of its mesh and index
+// neighbours: once the clusters are roughly right only their borders move, and this costs
+// a few clusters per vertex instead of K.
+size_t assign_local(const Problem& p, const std::vector<AffineFit>& fits, int clusters,
+                    std::vector<int32_t>& labels, std::vector<double>& own) {
+  const std::vector<int32_t> before = labels;
+  size_t changes = 0;
+  int32_t cand[64];
+  for (size_t v = 0; v < p.V; ++v) {
+    int n = 0;
+    const auto add = [&](int32_t l) {
+      for (int i = 0; i < n; ++i)
+        if (cand[i] == l) return;
+      if (n < 64) cand[n++] = l;
+    };
+    add(before[v]);
+    if (v > 0) add(before[v - 1]);
+    if (v + 1 < p.V) add(before[v + 1]);
+    for (uint32_t i = p.nb_start[v]; i < p.nb_start[v + 1]; ++i)
+      add(before[static_cast<size_t>(p.nb[i])]);
+    double best = std::numeric_limits<double>::infinity();
+    int32_t arg = before[v];
+    for (int i = 0; i < n; ++i) {
+      const double c = direct_cost(p, v, fits, clusters, cand[i]);
+      if (c < best) {
+        best = c;
+        arg = cand[i];
+      }
+    }
+    own[v] = best;
+    if (arg != before[v]) ++changes;
+    labels[v] = arg;
+  }
+  return changes;
+}
+
+// Lloyd iterations from `labels`: fit, re-assign (all clusters for the first
+// `full_iterations`, then neighbours only), until few labels change. Returns the energy
+// of the final labels under their own refitted transforms, which are left in `fits`.
+double lloyd(const Problem& p, std::vector<int32_t>& labels, int clusters, int iterations,
+             int full_iterations, std::vector<AffineFit>& fits) {
+  std::vector<double> own(p.V);
+  const size_t min_changes =
+      static_cast<size_t>(p.options.min_changes_fraction * static_cast<double>(p.V));
+  for (int it = 0; it < iterations; ++it) {
+    fits = fit_affines(p.x, p.y, p.frames, labels, clusters);
+    const size_t changes = it < full_iterations
+                               ? assign_full(p, fits, clusters, labels, own, nullptr)
+                               : assign_local(p, fits, clusters, labels, own);
+    fill_empty_clusters(labels, own, clusters);
+    if (getenv("FAMC_DBG")) { double E=0; for (double o: own) E+=o; fprintf(stderr, "K=%d it=%d changes=%zu E=%g\n", clusters, it, changes, E); }
+    if (changes <= min_changes) break;
+  }
+  fits = fit_affines(p.x, p.y, p.frames, labels, clusters);
+  return motion_residual_energy(p.x, p.y, p.frames, labels, clusters, fits);
+}
+
+// Splits cluster `s` in two (k-means++ on its trajectories, then affine Lloyd inside it):
+// `part[i]` is 0 or 1 for its i-th member; returns the two parts' energy (infinity when
+// the cluster has a single vertex).
+double split_cluster(const Problem& p, const std::vector<int32_t>& labels, int32_t s,
+                     std::vector<size_t>& members, std::vector<int32_t>& part) {
+  members.clear();
+  for (size_t v = 0; v < p.V; ++v)
+    if (labels[v] == s) members.push_back(v);
+  const size_t n = members.size();
+  if (n < 2) return std::numeric_limits<double>::infinity();
+  MatrixXd sub(p.traj.rows(), static_cast<Eigen::Index>(n));
+  for (size_t i = 0; i < n; ++i)
+    sub.col(static_cast<Eigen::Index>(i)) = p.traj.col(static_cast<Eigen::Index>(members[i]));
+  const VectorXd sub_norm2 = sub.colwise().squaredNorm().transpose();
+  part = initial_labels(sub, sub_norm2, 2, p.options);
+  std::vector<int32_t> tmp(p.V, -1);
+  std::vector<double> own(n);
+  double energy = 0.0;
+  for (int it = 0; it < 10; ++it) {
+    for (size_t i = 0; i < n; ++i) tmp[members[i]] = part[i];
+    const std::vector<AffineFit> fits = fit_affines(p.x, p.y, p.frames, tmp, 2);
+    size_t changes = 0;
+    energy = 0.0;
+    for (size_t i = 0; i < n; ++i) {
+      const double c0 = direct_cost(p, members[i], fits, 2, 0);
+      const double c1 = direct_cost(p, members[i], fits, 2, 1);
+      const int32_t l = c1 < c0 ? 1 : 0;
+      own[i] = std::min(c0, c1);
+      energy += own[i];
+      changes += l != part[i];
+      part[i] = l;
+    }
+    fill_empty_clusters(part, own, 2);
+    if (changes == 0) break;
+  }
+  return energy;
+}
+
+// Escapes Lloyd's local minima: dissolve the cluster that costs least to remove (its
+// vertices to their second-best cluster) and split the one with the largest energy, when
+// the split's gain is larger than the removal's cost; keep the result when the energy
+// drops after Lloyd, stop at the first swap that does not help.
+double refine_by_swaps(const Problem& p, std::vector<int32_t>& labels, int clusters,
+                       std::vector<AffineFit>& fits, double energy, int swaps) {
+  std::vector<double> own(p.V), second(p.V);
+  std::vector<size_t> members;
+  std::vector<int32_t> part;
+  for (int swap = 0; swap < swaps; ++swap) {
+    std::vector<int32_t> trial = labels;
+    assign_full(p, fits, clusters, trial, own, &second);
+    std::vector<double> removal(static_cast<size_t>(clusters), 0.0), e(static_cast<size_t>(clusters), 0.0);
+    std::vector<size_t> count(static_cast<size_t>(clusters), 0);
+    for (size_t v = 0; v < p.V; ++v) {
+      const size_t k = static_cast<size_t>(labels[v]);
+      const double c = direct_cost(p, v, fits, clusters, labels[v]);
+      e[k] += c;
+      removal[k] += std::max(0.0, second[v] - c);
+      ++count[k];
+    }
+    // The best split among the clusters with the largest energies.
+    std::vector<int32_t> order(static_cast<size_t>(clusters));
+    std::iota(order.begin(), order.end(), 0);
+    std::stable_sort(order.begin(), order.end(), [&](int32_t a, int32_t b) {
+      return e[static_cast<size_t>(a)] > e[static_cast<size_t>(b)];
+    });
+    int32_t s = -1;
+    double gain = 0.0;
+    std::vector<size_t> best_members;
+    std::vector<int32_t> best_part;
+    const int tries = std::min(clusters, getenv("FAMC_TRIES") ? atoi(getenv("FAMC_TRIES")) : 3);
+    for (int i = 0; i < tries; ++i) {
+      const int32_t c = order[static_cast<size_t>(i)];
+      const double g = e[static_cast<size_t>(c)] - split_cluster(p, labels, c, members, part);
+      if (g > gain) {
+        gain = g;
+        s = c;
+        best_members = members;
+        best_part = part;
+      }
+    }
+    if (s < 0) break;
+    members = std::move(best_members);
+    part = std::move(best_part);
+    int32_t j = -1;
+    for (int k = 0; k < clusters; ++k)
+      if (k != s && (j < 0 || removal[static_cast<size_t>(k)] < removal[static_cast<size_t>(j)])) j = k;
+    if (j < 0) break;
+    if (getenv("FAMC_DBG")) fprintf(stderr, "swap %d: split %d gain %g, remove %d cost %g\n", swap, s, gain, j, removal[static_cast<size_t>(j)]);
+    if (!(gain > removal[static_cast<size_t>(j)])) break;
+    // Dissolve j: its vertices to their best cluster other than j.
+    trial = labels;
+    for (size_t v = 0; v < p.V; ++v) {
+      if (labels[v] != j) continue;
+      double best = std::numeric_limits<double>::infinity();
+      int32_t arg = s;
+      for (int k = 0; k < clusters; ++k) {
+        if (k == j) continue;
+        const double c = direct_cost(p, v, fits, clusters, k);
+        if (c < best) {
+          best = c;
+          arg = k;
+        }
+      }
+      trial[v] = arg;
+    }
+    for (size_t i = 0; i < members.size(); ++i)
+      if (part[i] == 1) trial[members[i]] = j;
+    std::vector<AffineFit> trial_fits;
+    const double e2 = lloyd(p, trial, clusters, p.options.max_iterations, 0, trial_fits);
+    if (getenv("FAMC_DBG")) fprintf(stderr, "swap %d: energy %g -> %g\n", swap, energy, e2);
+    if (!(e2 < energy * (1.0 - 1e-4))) break;
+    labels = std::move(trial);
+    fits = std::move(trial_fits);
+    energy = e2;
+  }
+  return energy;
+}
+
+// Top-down: split the clusters with the largest energy (all of them while K allows, so the
+// count doubles), then Lloyd, until there are K.
+double bisect(const Problem& p, std::vector<int32_t>& labels, int clusters,
+              std::vector<AffineFit>& fits) {
+  labels.assign(p.V, 0);
+  int k = 1;
+  fits = fit_affines(p.x, p.y, p.frames, labels, 1);
+  double energy = 0.0;
+  std::vector<size_t> members;
+  std::vector<int32_t> part;
+  while (k < clusters) {
+    std::vector<double> e(static_cast<size_t>(k), 0.0);
+    for (size_t v = 0; v < p.V; ++v) e[static_cast<size_t>(labels[v])] += direct_cost(p, v, fits, k, labels[v]);
+    std::vector<int32_t> order(static_cast<size_t>(k));
+    std::iota(order.begin(), order.end(), 0);
+    std::stable_sort(order.begin(), order.end(), [&](int32_t a, int32_t b) { return e[static_cast<size_t>(a)] > e[static_cast<size_t>(b)]; });
+    const int target = std::min(clusters, 2 * k);
+    for (int32_t c : order) {
+      if (k == target) break;
+      if (!std::isfinite(split_cluster(p, labels, c, members, part))) continue;
+      for (size_t i = 0; i < members.size(); ++i)
+        if (part[i] == 1) labels[members[i]] = k;
+      ++k;
+    }
+    energy = lloyd(p, labels, k, p.options.max_iterations, 1, fits);
+  }
+  return energy;
+}
+
+// The UEG2 bins of v (FAMC's run-length binarisation).
+int ueg2_bins(uint32_t v) {
+  if (v < 2) return static_cast<int>(v) + 1;
+  uint64_t u = v - 2;
+  int k = 0;
+  while (u >= (uint64_t{1} << k)) {
+    u -= uint64_t{1} << k;
+    ++k;
+  }
+  return 2 + 2 * k + 1;
+}
+
+}  // namespace
+
+StatusOr<std::vector<AffineFit>> fit_cluster_affines(const std::vector<Vec3f>& x0c,
+                                                     const float* y, int frames,
+                                                     const std::vector<int32_t>& labels,
+                                                     int clusters) {
+  FAMC_TRY(check_common(x0c, y, frames, clusters));
+  FAMC_TRY(check_labels(labels, x0c.size(), clusters));
+  std::vector<size_t> count(static_cast<size_t>(clusters), 0);
+  for (int32_t l : labels) ++count[static_cast<size_t>(l)];
+  for (int k = 0; k < clusters; ++k)
+    if (count[static_cast<size_t>(k)] == 0)
+      return invalid("motion model: cluster " + std::to_string(k) + " has no vertex");
+  return fit_affines(x0c, y, frames, labels, clusters);
+}
+
+double motion_residual_energy(const std::vector<Vec3f>& x0c, const float* y, int frames,
+                              const std::vector<int32_t>& labels, int clusters,
+                              const std::vector<AffineFit>& fits,
+                              std::vector<double>* per_vertex) {
+  const size_t V = x0c.size(), K = static_cast<size_t>(clusters);
+  std::vector<double> e(V, 0.0);
+  for (size_t f = 0; f < static_cast<size_t>(frames); ++f) {
+    const float* yf = y + f * V * 3;
+    for (size_t v = 0; v < V; ++v) {
+      const double* m = fits[f * K + static_cast<size_t>(labels[v])].m;
+      const Vec3f& p = x0c[v];
+      for (size_t r = 0; r < 3; ++r) {
+        const double d = m[4 * r] * p[0] + m[4 * r + 1] * p[1] + m[4 * r + 2] * p[2] +
+                         m[4 * r + 3] - yf[3 * v + r];
+        e[v] += d * d;
+      }
+    }
+  }
+  double total = 0.0;
+  for (double x : e) total += x;
+  if (per_vertex) *per_vertex = std::move(e);
+  return total;
+}
+
+StatusOr<std::vector<int32_t>> segment_by_motion(const std::vector<Vec3f>& x0c, const float* y,
+                                                 int frames, const std::vector<Face>& faces,
+                                                 int clusters,
+                                                 const SegmentationOptions& options) {
+  FAMC_TRY(check_common(x0c, y, frames, clusters));
+  FAMC_TRY(check_faces(faces, x0c.size()));
+  const size_t V = x0c.size();
+  if (clusters == 1) return std::vector<int32_t>(V, 0);
+  if (static_cast<size_t>(clusters) == V) {  // one vertex per cluster is exact
+    std::vector<int32_t> labels(V);
+    for (size_t v = 0; v < V; ++v) labels[v] = static_cast<int32_t>(v);
+    return labels;
+  }
+  Problem p{x0c, y, frames, V, trajectories(y, V, frames), {}, {}, {}, options};
+  p.traj_norm2 = p.traj.colwise().squaredNorm().transpose();
+  vertex_neighbours(faces, V, p.nb_start, p.nb);
+
+  std::vector<int32_t> labels;
+  std::vector<AffineFit> fits;
+  double energy = 0.0;
+  const std::string strat = getenv("FAMC_STRAT") ? getenv("FAMC_STRAT") : "kpp";
+  if (strat.rfind("bisect", 0) == 0) {
+    energy = bisect(p, labels, clusters, fits);
+  } else {
+    labels = initial_labels(p.traj, p.traj_norm2, clusters, options);
+    energy = lloyd(p, labels, clusters, std::max(1, options.max_iterations), 2, fits);
+  }
+  if (strat.find("swap") != std::string::npos)
+    energy = refine_by_swaps(p, labels, clusters, fits, energy, getenv("FAMC_SWAPS") ? atoi(getenv("FAMC_SWAPS")) : 8);
+  if (options.smoothing_tolerance > 0.0) {
+    const MatrixXd cost = assignment_costs(x0c, p.traj, p.traj_norm2, frames, fits, clusters);
+    smooth_labels(labels, cost, faces, clusters, options.smoothing_tolerance);
+  }
+  return labels;
+}
+
+StatusOr<ClusterChoice> choose_cluster_count(const std::vector<Vec3f>& x0c, const float* y,
+                                             int frames, const std::vector<Face>& faces,
+                                             const ClusterCountOptions& options) {
+  FAMC_TRY(check_common(x0c, y, frames, 1));
+  if (options.max_clusters < 1) return invalid("motion model: max_clusters must be at least 1");
+  const size_t V = x0c.size();
+  double step = options.residual_step;
+  if (!(step > 0.0)) {
+    double lo[3], hi[3];
+    for (int c = 0; c < 3; ++c) lo[c] = hi[c] = x0c[0][static_cast<size_t>(c)];
+    for (const Vec3f& p : x0c)
+      for (int c = 0; c < 3; ++c) {
+        lo[c] = std::min(lo[c], static_cast<double>(p[static_cast<size_t>(c)]));
+        hi[c] = std::max(hi[c], static_cast<double>(p[static_cast<size_t>(c)]));
+      }
+    const double diag = std::sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) +
+                                  (hi[1] - lo[1]) * (hi[1] - lo[1]) +
+                                  (hi[2] - lo[2]) * (hi[2] - lo[2]));
+    step = diag > 0.0 ? diag / 4096.0 : 1e-6;
+  }
+  const int max_k = static_cast<int>(std::min<size_t>(static_cast<size_t>(options.max_clusters), V));
+  const double coords_per_vertex = 3.0 * frames;
+  // 2 pi e: the Gaussian's differential entropy is 0.5 log2(2 pi e sigma^2).
+  const double gauss = 17.079468445347132 / (step * step);
+
+  ClusterChoice out;
+  double best_bits = std::numeric_limits<double>::infinity();
+  for (int k = 1;; k = std::min(2 * k, max_k)) {
+    FAMC_ASSIGN_OR_RETURN(std::vector<int32_t> labels,
+                          segment_by_motion(x0c, y, frames, faces, k, options.segmentation));
+    const std::vector<AffineFit> fits = fit_affines(x0c, y, frames, labels, k);
+    std::vector<double> e;
+    ClusterCountTrial t;
+    t.clusters = k;
+    t.energy = motion_residual_energy(x0c, y, frames, labels, k, fits, &e);
+    for (double ev : e) {
+      const double var = ev / coords_per_vertex;
+      if (var * gauss > 1.0) t.residual_bits += coords_per_vertex * 0.5 * std::log2(var * gauss);
+    }
+    t.motion_bits = 12.0 * frames * k * options.bits_per_control_coordinate;
+    const int id_bits = std::max(1, k > 1 ? 32 - __builtin_clz(static_cast<uint32_t>(k - 1)) : 0);
+    for (size_t v = 0; v < V;) {
+      size_t end = v + 1;
+      while (end < V && labels[end] == labels[v]) ++end;
+      t.partition_bits += id_bits + ueg2_bins(static_cast<uint32_t>(end - v - 1));
+      v = end;
+    }
+    out.trials.push_back(t);
+    const bool better = t.total_bits() < best_bits;
+    if (better) {
+      best_bits = t.total_bits();
+      out.clusters = k;
+      out.labels = std::move(labels);
+    }
+    if (!better || k == max_k) break;
+  }
+  return out;
+}
+
+}  // namespace famc::encoder

@@ -1,0 +1,104 @@
+// Motion-based segmentation of an animation segment into K vertex clusters for the FAMC
+// skinning model (spec §2.2): each cluster's motion is one affine transform per frame, so
+// the clusters are chosen to make sum_v sum_f |A_k(f) x0c(v) + t_k(f) - y_f(v)|^2 small
+// (after Mamou, Zaharia, Prêteux, "A skinning approach for dynamic 3D mesh compression",
+// CAVW 2006).
+//
+// Inputs shared by every function here:
+//   x0c  the centred static positions (frame 0 minus its barycentre, as the decoder has
+//        them), V vertices;
+//   y    the targets, float, frame-major: y[(f * V + v) * 3 + c] = x_f(v)[c] - g_f[c] for
+//        the segment's frames f = 1..F stored at f - 1 (g_f = the decoded global motion).
+// Float because that is what animations and the decoder hold; all sums are done in double.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "codec/mesh/static_mesh.h"
+#include "codec/status.h"
+
+namespace famc::encoder {
+
+// One least-squares affine transform, rows (a b c tx), (d e f ty), (g h i tz), the layout of
+// decoder::Affine.
+struct AffineFit {
+  double m[12];
+};
+
+// fits[f * K + k] for frame f = 0..F-1 (segment frame f + 1) and cluster k: the least-squares
+// transform mapping the cluster's x0c onto its y_f. The linear part is regularised very
+// slightly towards the identity, which only matters where the cluster is degenerate (fewer
+// than 4 non-coplanar vertices): there A keeps the identity along the missing directions.
+StatusOr<std::vector<AffineFit>> fit_cluster_affines(const std::vector<Vec3f>& x0c,
+                                                     const float* y, int frames,
+                                                     const std::vector<int32_t>& labels,
+                                                     int clusters);
+
+// sum over vertices and frames of |A_k(f) x0c + t_k(f) - y_f|^2, k = labels[v]; per-vertex
+// terms in `per_vertex` when it is not null.
+double motion_residual_energy(const std::vector<Vec3f>& x0c, const float* y, int frames,
+                              const std::vector<int32_t>& labels, int clusters,
+                              const std::vector<AffineFit>& fits,
+                              std::vector<double>* per_vertex = nullptr);
+
+struct SegmentationOptions {
+  // Lloyd iterations (fit every cluster, re-assign every vertex) after the initialisation;
+  // they stop earlier once fewer than `min_changes_fraction` of the vertices move.
+  int max_iterations = 30;
+  double min_changes_fraction = 0.0005;
+  // Trajectory k-means iterations that build the initial clusters.
+  int init_iterations = 8;
+  // Label smoothing: a vertex takes the label most of its mesh neighbours have, or the
+  // label of both its index neighbours (the partition is run-length coded in vertex order),
+  // when that costs at most `smoothing_tolerance` times the mean per-vertex energy more.
+  // 0 turns smoothing off.
+  double smoothing_tolerance = 0.05;
+  // Seeds the k-means++ initialisation (a fixed generator, so results are reproducible).
+  uint64_t seed = 0x9E3779B97F4A7C15ull;
+};
+
+// A label in [0, K) per vertex; every cluster non-empty; deterministic. Fails on
+// inconsistent input (sizes, K outside [1, V], frames < 1, face indices out of range).
+StatusOr<std::vector<int32_t>> segment_by_motion(const std::vector<Vec3f>& x0c, const float* y,
+                                                 int frames, const std::vector<Face>& faces,
+                                                 int clusters,
+                                                 const SegmentationOptions& options = {});
+
+// `--clusters auto`. The cost of a segmentation is estimated in bits as
+//   residual: per vertex, 3F * max(0, 0.5 log2(2 pi e sigma_v^2 / step^2)), sigma_v^2 the
+//             vertex's mean squared residual per coordinate (high-rate entropy of a Gaussian
+//             quantised with `residual_step`; temporal transforms make the real cost lower,
+//             but alike for every K);
+//   motion:   12 control-point coordinates per cluster and frame at
+//             `bits_per_control_coordinate` each;
+//   partition: per run of equal labels in vertex order, nBinaryBits(K-1) bypass bits plus
+//             the UEG2 bins of its length.
+// K grows 1, 2, 4, ... up to `max_clusters` (and V) while the estimate drops; the K with the
+// lowest estimate wins. Animation weights are not counted: they refine any K.
+struct ClusterCountOptions {
+  int max_clusters = 32;
+  // Quantisation step of the coordinate residuals; <= 0: the x0c bounding-box diagonal / 2^12.
+  double residual_step = 0.0;
+  double bits_per_control_coordinate = 4.0;
+  SegmentationOptions segmentation;
+};
+
+struct ClusterCountTrial {
+  int clusters = 0;
+  double energy = 0.0;  // motion_residual_energy of the segmentation
+  double residual_bits = 0.0, motion_bits = 0.0, partition_bits = 0.0;
+  double total_bits() const { return residual_bits + motion_bits + partition_bits; }
+};
+
+struct ClusterChoice {
+  int clusters = 0;
+  std::vector<int32_t> labels;            // segment_by_motion for `clusters`
+  std::vector<ClusterCountTrial> trials;  // every K tried, in order
+};
+
+StatusOr<ClusterChoice> choose_cluster_count(const std::vector<Vec3f>& x0c, const float* y,
+                                             int frames, const std::vector<Face>& faces,
+                                             const ClusterCountOptions& options = {});
+
+}  // namespace famc::encoder

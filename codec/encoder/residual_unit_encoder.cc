@@ -1,0 +1,302 @@
+#include "codec/encoder/residual_unit_encoder.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "codec/decoder/integer_lifting.h"
+#include "codec/entropy/residual_coder.h"
+
+namespace famc::encoder {
+
+namespace {
+
+constexpr int kMaxNbits = 30;
+constexpr int kMaxPred = 63;  // the reference encoder's search range
+
+// Smallest nbits whose 2^nbits - 1 levels hold `levels`.
+int bits_for(double levels) {
+  int n = 1;
+  while (n < kMaxNbits && static_cast<double>((int64_t{1} << n) - 1) < levels) ++n;
+  return n;
+}
+
+decoder::UnitCoefficients empty_coefficients(int nbr, int len) {
+  decoder::UnitCoefficients u = decoder::empty_unit(nbr, len);
+  u.q.assign(static_cast<size_t>(nbr) * static_cast<size_t>(len) * 3, 0);
+  return u;
+}
+
+void set_bands(QuantisedUnit& u, const UnitQuantiser& quantiser) {
+  const int len = u.q.len;
+  const int bands = std::clamp(quantiser.bands, 1, std::max(1, len));
+  u.header.NMaxLayers = static_cast<uint8_t>(bands);
+  u.header.NLayers = static_cast<uint8_t>(std::clamp(quantiser.coded_bands, 1, bands));
+  // The bands that are not coded are not reconstructed either.
+  int first = 0, width = 0;
+  decoder::band_of_layer(len, bands, u.header.NLayers - 1, first, width);
+  const int coded_end = first + width;
+  for (int v = 0; v < u.q.nbr; ++v)
+    for (int k = coded_end; k < len; ++k)
+      for (int c = 0; c < 3; ++c)
+        u.q.q[(static_cast<size_t>(v) * static_cast<size_t>(len) + static_cast<size_t>(k)) * 3 +
+              static_cast<size_t>(c)] = 0;
+  std::fill(u.q.zero_k.begin(), u.q.zero_k.end(), 1);
+  for (int v = 0; v < u.q.nbr; ++v)
+    for (int k = 0; k < len; ++k)
+      for (int c = 0; c < 3; ++c)
+        if (u.q.q[(static_cast<size_t>(v) * static_cast<size_t>(len) + static_cast<size_t>(k)) * 3 +
+                  static_cast<size_t>(c)])
+          u.q.zero_k[static_cast<size_t>(k)] = 0;
+}
+
+}  // namespace
+
+std::vector<double> forward_dct(const decoder::DctBasis& basis, const std::vector<double>& x,
+                                size_t width) {
+  const int len = basis.size();
+  std::vector<double> out(static_cast<size_t>(len) * width, 0.0);
+  for (int n = 0; n < len; ++n) {
+    double* o = &out[static_cast<size_t>(n) * width];
+    for (int k = 0; k < len; ++k) {
+      const double b = basis.at(n, k);
+      const double* xs = &x[static_cast<size_t>(k) * width];
+      for (size_t j = 0; j < width; ++j) o[j] += b * xs[j];
+    }
+  }
+  return out;
+}
+
+QuantisedUnit quantise_dct_spectrum(const std::vector<double>& spectrum, int nbr, int len,
+                                    const UnitQuantiser& quantiser) {
+  QuantisedUnit u;
+  u.q = empty_coefficients(nbr, len);
+  const size_t width = static_cast<size_t>(nbr) * 3;
+  double largest[3] = {0, 0, 0};
+  for (size_t i = 0; i < spectrum.size(); ++i)
+    largest[i % 3] = std::max(largest[i % 3], std::fabs(spectrum[i]));
+  int nbits = quantiser.nbits;
+  if (quantiser.quantum[0] > 0) {
+    nbits = 1;
+    for (int c = 0; c < 3; ++c)
+      nbits = std::max(nbits, bits_for(largest[c] / quantiser.quantum[c]));
+  }
+  u.header.nbits = static_cast<uint8_t>(nbits);
+  const double levels = static_cast<double>((int64_t{1} << nbits) - 1);
+  double step[3];
+  for (int c = 0; c < 3; ++c) {
+    const double top = quantiser.quantum[0] > 0 ? quantiser.quantum[c] * levels : largest[c];
+    u.header.max[static_cast<size_t>(c)] = largest[c] > 0 ? static_cast<float>(top) : 0.0f;
+    u.header.min[static_cast<size_t>(c)] = 0.0f;
+    step[c] = decoder::dct_step(nbits, u.header.max[static_cast<size_t>(c)]);
+  }
+  const double keep = 0.5 - quantiser.deadzone;
+  for (int n = 0; n < len; ++n)
+    for (size_t j = 0; j < width; ++j) {
+      const double y = spectrum[static_cast<size_t>(n) * width + j] * step[j % 3];
+      const double a = std::floor(std::fabs(y) + keep);
+      const int32_t q = static_cast<int32_t>(std::min(a, levels));
+      u.q.q[((j / 3) * static_cast<size_t>(len) + static_cast<size_t>(n)) * 3 + j % 3] =
+          y < 0 ? -q : q;
+    }
+  set_bands(u, quantiser);
+  return u;
+}
+
+QuantisedUnit quantise_dct_unit(const decoder::DctBasis& basis, const std::vector<double>& values,
+                                int nbr, const UnitQuantiser& quantiser) {
+  return quantise_dct_spectrum(forward_dct(basis, values, static_cast<size_t>(nbr) * 3), nbr,
+                               basis.size(), quantiser);
+}
+
+QuantisedUnit quantise_lifting_unit(const std::vector<double>& values, int nbr, int len,
+                                    const UnitQuantiser& quantiser) {
+  QuantisedUnit u;
+  u.q = empty_coefficients(nbr, len);
+  const size_t width = static_cast<size_t>(nbr) * 3;
+  double lo[3], hi[3];
+  for (int c = 0; c < 3; ++c) {
+    lo[c] = std::numeric_limits<double>::infinity();
+    hi[c] = -lo[c];
+  }
+  for (size_t i = 0; i < values.size(); ++i) {
+    lo[i % 3] = std::min(lo[i % 3], values[i]);
+    hi[i % 3] = std::max(hi[i % 3], values[i]);
+  }
+  int nbits = quantiser.nbits;
+  if (quantiser.quantum[0] > 0) {
+    nbits = 1;
+    for (int c = 0; c < 3; ++c)
+      nbits = std::max(nbits, bits_for((hi[c] - lo[c]) / quantiser.quantum[c] + 1));
+  }
+  u.header.nbits = static_cast<uint8_t>(nbits);
+  const int64_t top = (int64_t{1} << nbits) - 1;
+  double step[3];
+  for (int c = 0; c < 3; ++c) {
+    const size_t cc = static_cast<size_t>(c);
+    u.header.min[cc] = static_cast<float>(lo[c]);
+    u.header.max[cc] =
+        quantiser.quantum[0] > 0
+            ? static_cast<float>(lo[c] + quantiser.quantum[c] * static_cast<double>(top))
+            : static_cast<float>(hi[c]);
+    // As the decoder computes it: (2^nbits - 1) over the float range.
+    const float range = u.header.max[cc] - u.header.min[cc];
+    step[c] = range != 0.0f ? static_cast<double>(top) / range : 1.0;
+  }
+  std::vector<int64_t> signal(static_cast<size_t>(len)), scratch;
+  for (int v = 0; v < nbr; ++v)
+    for (int c = 0; c < 3; ++c) {
+      const size_t j = static_cast<size_t>(v) * 3 + static_cast<size_t>(c);
+      for (int k = 0; k < len; ++k) {
+        const double y = (values[static_cast<size_t>(k) * width + j] -
+                          static_cast<double>(u.header.min[static_cast<size_t>(c)])) *
+                         step[c];
+        signal[static_cast<size_t>(k)] = std::clamp<int64_t>(std::llround(y), 0, top);
+      }
+      decoder::forward_integer_lifting(signal.data(), len, scratch);
+      for (int k = 0; k < len; ++k)
+        u.q.q[(static_cast<size_t>(v) * static_cast<size_t>(len) + static_cast<size_t>(k)) * 3 +
+              static_cast<size_t>(c)] = static_cast<int32_t>(signal[static_cast<size_t>(k)]);
+    }
+  set_bands(u, quantiser);
+  return u;
+}
+
+namespace {
+
+// Estimated bits of one coded value (significance, level, sign): enough to rank choices.
+inline float value_cost(int32_t x) {
+  if (x == 0) return 0.4f;
+  const uint32_t a = static_cast<uint32_t>(x < 0 ? -x : x);
+  return 2.5f + 2.0f * std::log2(static_cast<float>(a));
+}
+
+// Bits of UEG(2) for `v` (unary 0/10/11 + Exp-Golomb), roughly.
+inline float ueg2_cost(uint32_t v) {
+  if (v < 2) return 1.5f;
+  return 2.0f + 2.0f * std::floor(std::log2(static_cast<float>(v - 1))) + 1.0f;
+}
+
+// Exp-Golomb bits of `value` with order k (the level coder's escape).
+int eg_bits(uint32_t value, int k) {
+  int bits = 0;
+  while (value >= (1u << k)) {
+    value -= 1u << k;
+    ++k;
+    ++bits;
+  }
+  return bits + 1 + k;
+}
+
+cabac::ResidualBlock band_block(const QuantisedUnit& unit, int first, int width) {
+  cabac::ResidualBlock b;
+  b.nbr = unit.q.nbr;
+  b.len = width;
+  const size_t count = static_cast<size_t>(b.nbr) * static_cast<size_t>(width) * 3;
+  b.values.resize(count);
+  const size_t len = static_cast<size_t>(unit.q.len);
+  for (int v = 0; v < b.nbr; ++v)
+    for (int k = 0; k < width; ++k)
+      for (int c = 0; c < 3; ++c)
+        b.values[b.index(v, k, c)] =
+            unit.q.q[(static_cast<size_t>(v) * len + static_cast<size_t>(first + k)) * 3 +
+                     static_cast<size_t>(c)];
+  return b;
+}
+
+// For each (v, c): the earlier vector (1..63 back) and the number of leading coefficients
+// (1, 5, 9, ... as PRED_QUANT_BITS allows) whose subtraction saves the most estimated bits.
+void choose_prediction(cabac::ResidualBlock& b) {
+  const int nbr = b.nbr, len = b.len;
+  const size_t n = static_cast<size_t>(nbr) * 3;
+  b.pred.assign(n, 0);
+  b.dim.assign(n, 0);
+  b.residual = b.values;
+  std::vector<float> own(static_cast<size_t>(len) + 1), with(static_cast<size_t>(len) + 1);
+  int prev_dim[3] = {1, 1, 1};
+  for (int v = 1; v < nbr; ++v)
+    for (int c = 0; c < 3; ++c) {
+      // Prefix sums of the cost without prediction.
+      own[0] = 0;
+      bool any = false;
+      for (int k = 0; k < len; ++k) {
+        const int32_t x = b.values[b.index(v, k, c)];
+        any |= x != 0;
+        own[static_cast<size_t>(k) + 1] = own[static_cast<size_t>(k)] + value_cost(x);
+      }
+      if (!any) continue;  // an all-zero vector costs one bin as it is
+      const float total = own[static_cast<size_t>(len)] + 1.0f;
+      float best = total;
+      int best_pred = 0, best_dim = 0;
+      const int max_pred = std::min(kMaxPred, v);
+      for (int p = 1; p <= max_pred; ++p) {
+        with[0] = 0;
+        for (int k = 0; k < len; ++k) {
+          const int32_t d = b.values[b.index(v, k, c)] - b.values[b.index(v - p, k, c)];
+          with[static_cast<size_t>(k) + 1] = with[static_cast<size_t>(k)] + value_cost(d);
+        }
+        for (int dim = 1; dim < len + 4; dim += 4) {
+          const int used = std::min(dim, len);
+          float cost = with[static_cast<size_t>(used)] + own[static_cast<size_t>(len)] -
+                       own[static_cast<size_t>(used)];
+          const bool zero = used == len && with[static_cast<size_t>(len)] <=
+                                               0.4f * static_cast<float>(len) + 1e-3f;
+          if (zero) cost = 0;  // the whole vector predicted exactly: one CBP bin
+          cost += ueg2_cost(static_cast<uint32_t>(p)) +
+                  ueg2_cost(static_cast<uint32_t>(std::abs(dim - prev_dim[c]) >> 2)) + 1.0f;
+          if (cost < best - 0.5f) {
+            best = cost;
+            best_pred = p;
+            best_dim = dim;
+          }
+        }
+      }
+      if (!best_pred) continue;
+      const size_t at = static_cast<size_t>(v) * 3 + static_cast<size_t>(c);
+      b.pred[at] = best_pred;
+      b.dim[at] = best_dim;
+      prev_dim[c] = best_dim;
+      for (int k = 0; k < std::min(best_dim, len); ++k)
+        b.residual[b.index(v, k, c)] =
+            b.values[b.index(v, k, c)] - b.values[b.index(v - best_pred, k, c)];
+    }
+}
+
+}  // namespace
+
+std::vector<syntax::CabacBlock> encode_unit_layers(const QuantisedUnit& unit) {
+  std::vector<syntax::CabacBlock> layers;
+  const int bands = unit.header.NMaxLayers;
+  for (int l = 0; l < unit.header.NLayers; ++l) {
+    int first = 0, width = 0;
+    decoder::band_of_layer(unit.q.len, bands, l, first, width);
+    cabac::ResidualBlock b = band_block(unit, first, width);
+    choose_prediction(b);
+    // The Exp-Golomb order that codes the escaped levels (above 16) in the fewest bits.
+    int64_t best_bits = -1;
+    for (int k = 1; k <= 8; ++k) {
+      int64_t bits = 0;
+      for (int32_t x : b.residual) {
+        const uint32_t a = static_cast<uint32_t>(x < 0 ? -x : x);
+        if (a >= 17) bits += eg_bits(a - 17, k);
+      }
+      if (best_bits < 0 || bits < best_bits) {
+        best_bits = bits;
+        b.gol_par = k;
+      }
+    }
+    std::vector<uint8_t> best;
+    for (int cut : {1, 2}) {
+      b.cut_off = cut;
+      std::vector<uint8_t> bytes = cabac::encode_residual_block(b);
+      if (best.empty() || bytes.size() < best.size()) best = std::move(bytes);
+    }
+    syntax::CabacBlock block;
+    block.cabac_size = static_cast<int32_t>(best.size());
+    block.bytes = std::move(best);
+    layers.push_back(std::move(block));
+  }
+  return layers;
+}
+
+}  // namespace famc::encoder

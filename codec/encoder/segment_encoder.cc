@@ -1,0 +1,483 @@
+#include "codec/encoder/segment_encoder.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "codec/decoder/global_motion.h"
+#include "codec/decoder/motion_compensation.h"
+#include "codec/decoder/normal_prediction.h"
+#include "codec/decoder/parallel.h"
+#include "codec/decoder/scalable_residuals.h"
+#include "codec/decoder/vertex_traversal.h"
+#include "codec/encoder/animation_weights.h"
+#include "codec/encoder/ld_encoder.h"
+#include "codec/encoder/motion_segmentation.h"
+#include "codec/encoder/residual_unit_encoder.h"
+#include "codec/entropy/normal_predictor_coder.h"
+#include "codec/entropy/partition_coder.h"
+#include "codec/entropy/weights_coder.h"
+
+namespace famc::encoder {
+
+namespace {
+
+syntax::CabacBlock cabac_block(std::vector<uint8_t> bytes) {
+  syntax::CabacBlock b;
+  b.cabac_size = static_cast<int32_t>(bytes.size());
+  b.bytes = std::move(bytes);
+  return b;
+}
+
+Vec3f normalised(const float* n) {
+  Vec3f v = {n[0], n[1], n[2]};
+  decoder::normalise(v);
+  return v;
+}
+
+}  // namespace
+
+double bounding_box_diagonal(const std::vector<Vec3f>& p) {
+  if (p.empty()) return 0;
+  Vec3f lo = p[0], hi = p[0];
+  for (const Vec3f& x : p)
+    for (int c = 0; c < 3; ++c) {
+      lo[c] = std::min(lo[c], x[c]);
+      hi[c] = std::max(hi[c], x[c]);
+    }
+  double d = 0;
+  for (int c = 0; c < 3; ++c) d += double(hi[c] - lo[c]) * double(hi[c] - lo[c]);
+  return std::sqrt(d);
+}
+
+SegmentEncoder::SegmentEncoder(const Animation& animation, const EncodeOptions& options,
+                               size_t first, int frames)
+    : anim_(animation), opt_(options), first_(first), frames_(frames) {
+  basis_ = std::make_unique<decoder::DctBasis>(frames);
+  diagonal_ = bounding_box_diagonal(anim_.mesh.coords);
+}
+
+Status SegmentEncoder::design_motion_model(std::vector<int32_t> labels) {
+  const StaticMesh& mesh = anim_.mesh;
+  const size_t V = mesh.num_vertices();
+  const int F = frames_;
+  syntax::AnimationSegment& s = header_;
+  s.isCoordAnimated = 1;
+  s.isNormalAnimated = anim_.normals.empty() ? 0 : 1;
+  s.isColorAnimated = anim_.colors.empty() ? 0 : 1;
+  s.maskPred = static_cast<uint8_t>(std::clamp(opt_.normal_pred, 0, 3));
+  s.numberOfFrames = static_cast<uint32_t>(F + 1);
+  s.timeFrame.resize(static_cast<size_t>(F));
+  for (int f = 0; f < F; ++f) {
+    const size_t key = first_ + static_cast<size_t>(f);
+    const double t = key < anim_.keys.size() ? anim_.keys[key] : 0.0;
+    s.timeFrame[static_cast<size_t>(f)] =
+        static_cast<uint32_t>(std::max(0.0, anim_.duration * 1000 * t));
+  }
+
+  // Global motion: the barycentre of every frame, as a DCT unit of 16 bits.
+  const Vec3f g0 = decoder::barycentre(mesh.coords);
+  centred0_ = decoder::centred(mesh.coords, g0);
+  std::vector<double> g(static_cast<size_t>(F) * 3, 0.0);
+  for (int f = 0; f < F; ++f) {
+    const float* x = anim_.frame_coords(first_ + static_cast<size_t>(f));
+    double acc[3] = {0, 0, 0};
+    for (size_t v = 0; v < V; ++v)
+      for (int c = 0; c < 3; ++c) acc[c] += x[v * 3 + static_cast<size_t>(c)];
+    for (int c = 0; c < 3; ++c)
+      g[static_cast<size_t>(f) * 3 + static_cast<size_t>(c)] = acc[c] / double(V);
+  }
+  UnitQuantiser gq;
+  gq.nbits = 16;
+  QuantisedUnit gu = quantise_dct_unit(*basis_, g, 1, gq);
+  s.globalMotion = gu.header;
+  s.globalMotion.layer = encode_unit_layers(gu);
+  motion_ = decoder::trajectory_from_samples(decoder::dct_samples(gu.q, gu.header, *basis_));
+
+  // Targets of the skinning model: each frame less its decoded global motion.
+  std::vector<float> y(static_cast<size_t>(F) * V * 3);
+  for (int f = 0; f < F; ++f) {
+    const float* x = anim_.frame_coords(first_ + static_cast<size_t>(f));
+    for (size_t v = 0; v < V; ++v)
+      for (int c = 0; c < 3; ++c)
+        y[(static_cast<size_t>(f) * V + v) * 3 + static_cast<size_t>(c)] =
+            x[v * 3 + static_cast<size_t>(c)] -
+            motion_[static_cast<size_t>(f)][static_cast<size_t>(c)];
+  }
+
+  // Partition.
+  if (labels.empty()) {
+    if (opt_.clusters == 1 || V < 8) {
+      labels.assign(V, 0);
+    } else if (opt_.clusters > 1) {
+      FAMC_ASSIGN_OR_RETURN(labels, segment_by_motion(centred0_, y.data(), F, mesh.faces,
+                                                      std::min<int>(opt_.clusters, int(V))));
+    } else {
+      ClusterCountOptions co;
+      if (opt_.max_error > 0) co.residual_step = 2 * opt_.max_error;
+      FAMC_ASSIGN_OR_RETURN(ClusterChoice choice,
+                            choose_cluster_count(centred0_, y.data(), F, mesh.faces, co));
+      labels = std::move(choice.labels);
+    }
+  }
+  if (labels.size() != V)
+    return Status(StatusCode::kInvalidArgument, "the partition has " +
+                                                    std::to_string(labels.size()) + " labels for " +
+                                                    std::to_string(V) + " vertices");
+  clusters_ = 1 + *std::max_element(labels.begin(), labels.end());
+  labels_ = std::move(labels);
+  const int K = clusters_;
+  s.partition.numberOfClusters = K;
+  s.partition.coded = cabac_block(cabac::encode_partition(labels_, K));
+  FAMC_ASSIGN_OR_RETURN(std::vector<decoder::ClusterRest> rest,
+                        decoder::cluster_rest(centred0_, labels_, K));
+
+  // Affine transforms: the least-squares fit of each cluster and frame, sent as the
+  // trajectories of its four control points.
+  FAMC_ASSIGN_OR_RETURN(std::vector<AffineFit> fits,
+                        fit_cluster_affines(centred0_, y.data(), F, labels_, K));
+  const size_t nbr = 4 * static_cast<size_t>(K);
+  std::vector<double> cp(static_cast<size_t>(F) * nbr * 3);
+  for (int f = 0; f < F; ++f)
+    for (int k = 0; k < K; ++k) {
+      const double* m = fits[static_cast<size_t>(f) * K + static_cast<size_t>(k)].m;
+      const decoder::ClusterRest& r = rest[static_cast<size_t>(k)];
+      const double offsets[4][3] = {{0, 0, 0}, {r.dx, 0, 0}, {0, r.dy, 0}, {0, 0, r.dz}};
+      for (int p = 0; p < 4; ++p) {
+        const double q[3] = {r.c0[0] + offsets[p][0], r.c0[1] + offsets[p][1],
+                             r.c0[2] + offsets[p][2]};
+        for (int row = 0; row < 3; ++row)
+          cp[(static_cast<size_t>(f) * nbr + 4 * static_cast<size_t>(k) + static_cast<size_t>(p)) *
+                 3 +
+             static_cast<size_t>(row)] =
+              m[4 * row] * q[0] + m[4 * row + 1] * q[1] + m[4 * row + 2] * q[2] + m[4 * row + 3];
+      }
+    }
+  UnitQuantiser aq;
+  aq.nbits = std::clamp(opt_.q_affine, 1, 30);
+  QuantisedUnit au = quantise_dct_unit(*basis_, cp, static_cast<int>(nbr), aq);
+  s.affineTransforms = au.header;
+  s.affineTransforms.layer = encode_unit_layers(au);
+  const std::vector<float> points = decoder::dct_samples(au.q, au.header, *basis_);
+  model_ = decoder::SkinningModel(labels_, K, F);
+  for (int f = 1; f <= F; ++f)
+    model_.set_transforms(
+        f, decoder::transforms_from_points(
+               points.data() + static_cast<size_t>(f - 1) * 12 * static_cast<size_t>(K), rest));
+
+  // Animation weights, dequantised exactly as the decoder does.
+  FAMC_ASSIGN_OR_RETURN(std::vector<std::vector<int32_t>> adjacency,
+                        cluster_adjacency(mesh.faces, labels_, K));
+  WeightOptions wo;
+  wo.ratio = opt_.ratio_weights >= 0 ? opt_.ratio_weights : 0.0;  // they never paid in tests
+  FAMC_ASSIGN_OR_RETURN(AnimationWeights w,
+                        compute_animation_weights(model_, centred0_, y.data(), adjacency, wo));
+  s.weights.nbits = static_cast<uint8_t>(w.nbits);
+  s.weights.minw = w.minw;
+  s.weights.maxw = w.maxw;
+  s.weights.coded = cabac_block(cabac::encode_weights(w.coded, w.nbits));
+  FAMC_TRY(apply_weights(w, model_));
+  model_.finish();
+  traversal_ = decoder::vertex_traversal(mesh.faces, labels_);
+
+  // Residual targets.
+  residual_.assign(static_cast<size_t>(F) * V * 3, 0.0);
+  for (int f = 1; f <= F; ++f) {
+    const size_t k = static_cast<size_t>(f - 1);
+    const float* yf = &y[k * V * 3];
+    for (size_t v = 0; v < V; ++v) {
+      const Vec3f p = model_.predict(centred0_[v], v, f);
+      for (int c = 0; c < 3; ++c)
+        residual_[(k * V + v) * 3 + static_cast<size_t>(c)] =
+            double(yf[v * 3 + static_cast<size_t>(c)]) - double(p[static_cast<size_t>(c)]);
+    }
+  }
+
+  // Normal predictors: fixed, or per normal the one that predicts best.
+  if (s.isNormalAnimated) {
+    const size_t N = mesh.num_normals();
+    std::vector<Vec3f> n0(mesh.normals);
+    for (Vec3f& n : n0) decoder::normalise(n);
+    normal_predictors_.assign(N, s.maskPred);
+    for (size_t n = 0; n < N; ++n)
+      if (n >= V) normal_predictors_[n] = 0;  // predictors 1 and 2 use vertex n's weights
+    if (s.maskPred == 3) {
+      for (size_t n = 0; n < N; ++n) {
+        double best = std::numeric_limits<double>::infinity();
+        for (int p = 0; p <= (n < V ? 2 : 0); ++p) {
+          double e = 0;
+          for (int f = 1; f <= F; ++f) {
+            Vec3f q = decoder::predict_normal(p, n0[n], &model_, n, f);
+            decoder::normalise(q);
+            const Vec3f t = normalised(anim_.frame_normals(first_ + size_t(f - 1)) + n * 3);
+            for (int c = 0; c < 3; ++c) e += double(t[c] - q[c]) * double(t[c] - q[c]);
+          }
+          if (e < best) {
+            best = e;
+            normal_predictors_[n] = p;
+          }
+        }
+      }
+      s.normalPredictors = cabac_block(cabac::encode_normal_predictors(normal_predictors_));
+    }
+  }
+  return Status();
+}
+
+std::vector<double> SegmentEncoder::coord_values() const {
+  const size_t V = anim_.vertices();
+  std::vector<double> out(residual_.size());
+  for (size_t k = 0; k < static_cast<size_t>(frames_); ++k)
+    for (size_t pos = 0; pos < V; ++pos) {
+      const size_t v = static_cast<size_t>(traversal_[pos]);
+      for (size_t c = 0; c < 3; ++c) out[(k * V + pos) * 3 + c] = residual_[(k * V + v) * 3 + c];
+    }
+  return out;
+}
+
+void SegmentEncoder::normal_residuals(std::vector<double>& out) const {
+  const size_t N = anim_.mesh.num_normals();
+  std::vector<Vec3f> n0(anim_.mesh.normals);
+  for (Vec3f& n : n0) decoder::normalise(n);
+  out.assign(static_cast<size_t>(frames_) * N * 3, 0.0);
+  for (int f = 1; f <= frames_; ++f) {
+    const size_t k = static_cast<size_t>(f - 1);
+    const float* target = anim_.frame_normals(first_ + k);
+    for (size_t n = 0; n < N; ++n) {
+      Vec3f p = decoder::predict_normal(normal_predictors_[n], n0[n], &model_, n, f);
+      decoder::normalise(p);
+      const Vec3f t = normalised(target + n * 3);
+      for (int c = 0; c < 3; ++c) out[(k * N + n) * 3 + size_t(c)] = double(t[c]) - double(p[c]);
+    }
+  }
+}
+
+void SegmentEncoder::color_residuals(std::vector<double>& out) const {
+  const size_t C = anim_.mesh.num_colors();
+  out.assign(static_cast<size_t>(frames_) * C * 3, 0.0);
+  for (size_t k = 0; k < static_cast<size_t>(frames_); ++k) {
+    const float* target = anim_.frame_colors(first_ + k);
+    for (size_t i = 0; i < C; ++i)
+      for (int c = 0; c < 3; ++c)
+        out[(k * C + i) * 3 + size_t(c)] =
+            double(target[i * 3 + size_t(c)]) - double(anim_.mesh.colors[i][size_t(c)]);
+  }
+}
+
+double SegmentEncoder::coord_error(const std::vector<float>& coords) const {
+  const float* x = anim_.frame_coords(first_);
+  double e = 0;
+  for (size_t i = 0; i < coords.size(); ++i)
+    e = std::max(e, std::fabs(double(coords[i]) - double(x[i])));
+  return e;
+}
+
+namespace {
+
+UnitQuantiser coord_quantiser(const EncodeOptions& o, const CoordQuantisation& q) {
+  UnitQuantiser u;
+  u.nbits = std::clamp(o.q_coord, 1, 30);
+  if (q.quantum > 0) u.quantum[0] = u.quantum[1] = u.quantum[2] = q.quantum;
+  u.deadzone = q.deadzone;
+  u.bands = std::max(1, o.snr_layers);
+  u.coded_bands = std::clamp(o.snr_coded_layers, 1, u.bands);
+  return u;
+}
+
+}  // namespace
+
+double SegmentEncoder::residual_error(int transform, const CoordQuantisation& q) const {
+  const std::vector<double> values = coord_values();
+  const int V = static_cast<int>(anim_.vertices());
+  const UnitQuantiser uq = coord_quantiser(opt_, q);
+  const QuantisedUnit u = transform == 1 ? quantise_dct_unit(*basis_, values, V, uq)
+                                         : quantise_lifting_unit(values, V, frames_, uq);
+  std::vector<float> coords;
+  const decoder::MotionContext m{&model_, &centred0_, &motion_, &traversal_};
+  decoder::compensate_coords(u.q, u.header, transform == 1, *basis_, m,
+                             decoder::thread_count(opt_.threads), coords);
+  return coord_error(coords);
+}
+
+StatusOr<EncodedSegment> SegmentEncoder::encode(int transform, const CoordQuantisation& q,
+                                                const StreamState& state,
+                                                const SharedDecomposition& previous_ld) const {
+  EncodedSegment out;
+  out.seg = header_;
+  out.seg.transformType = static_cast<uint8_t>(transform);
+  StatusOr<EncodedSegment> done = transform <= 1
+                                      ? encode_residual_units(transform, q, std::move(out))
+                                      : encode_ld(transform, q, previous_ld, std::move(out));
+  if (!done.ok()) return done.status();
+  FAMC_TRY(finalize_sizes(done->seg, state));
+  done->bytes = done->seg.animationSegmentSize;
+  done->max_error = coord_error(done->coords);
+  return done;
+}
+
+StatusOr<EncodedSegment> SegmentEncoder::encode_residual_units(int transform,
+                                                               const CoordQuantisation& q,
+                                                               EncodedSegment out) const {
+  syntax::AnimationSegment& s = out.seg;
+  const bool dct = transform == 1;
+  const int threads = decoder::thread_count(opt_.threads);
+  const int V = static_cast<int>(anim_.vertices());
+  const UnitQuantiser cq = coord_quantiser(opt_, q);
+  auto quantise = [&](const std::vector<double>& values, int nbr, const UnitQuantiser& uq) {
+    return dct ? quantise_dct_unit(*basis_, values, nbr, uq)
+               : quantise_lifting_unit(values, nbr, frames_, uq);
+  };
+  const QuantisedUnit cu = quantise(coord_values(), V, cq);
+  s.coordResiduals = cu.header;
+  std::vector<syntax::CabacBlock> coord_layers = encode_unit_layers(cu);
+  const decoder::MotionContext m{&model_, &centred0_, &motion_, &traversal_};
+  decoder::compensate_coords(cu.q, cu.header, dct, *basis_, m, threads, out.coords);
+
+  // Normals and colours: reference-style units of q_normal / q_color bits, same bands.
+  std::vector<syntax::CabacBlock> normal_layers, color_layers;
+  auto samples = [&](const QuantisedUnit& u) {
+    std::vector<double> r;
+    if (dct) {
+      const std::vector<float> f = decoder::dct_samples(u.q, u.header, *basis_, threads);
+      r.assign(f.begin(), f.end());  // the decoder adds the float samples in double
+    } else {
+      r = decoder::lifting_samples(u.q, u.header, threads);
+    }
+    return r;
+  };
+  if (s.isNormalAnimated) {
+    std::vector<double> values;
+    normal_residuals(values);
+    UnitQuantiser nq = cq;
+    nq.nbits = std::clamp(opt_.q_normal, 1, 30);
+    nq.quantum[0] = nq.quantum[1] = nq.quantum[2] = 0;
+    nq.deadzone = 0;
+    const QuantisedUnit nu = quantise(values, int(anim_.mesh.num_normals()), nq);
+    s.normalResiduals = nu.header;
+    normal_layers = encode_unit_layers(nu);
+    const std::vector<double> r = samples(nu);
+    decoder::compensate_normals(
+        anim_.mesh.normals, normal_predictors_, &model_, frames_,
+        [&](size_t at, float p) { return static_cast<float>(r[at] + static_cast<double>(p)); },
+        out.normals);
+  }
+  if (s.isColorAnimated) {
+    std::vector<double> values;
+    color_residuals(values);
+    UnitQuantiser kq = cq;
+    kq.nbits = std::clamp(opt_.q_color, 1, 30);
+    kq.quantum[0] = kq.quantum[1] = kq.quantum[2] = 0;
+    kq.deadzone = 0;
+    const size_t C = anim_.mesh.num_colors();
+    const QuantisedUnit ku = quantise(values, int(C), kq);
+    s.colorResiduals = ku.header;
+    color_layers = encode_unit_layers(ku);
+    const std::vector<double> r = samples(ku);
+    out.colors.resize(r.size());
+    for (size_t i = 0; i < r.size(); ++i)
+      out.colors[i] =
+          static_cast<float>(r[i] + static_cast<double>(anim_.mesh.colors[(i / 3) % C][i % 3]));
+  }
+  s.residualLayer.resize(cu.header.NLayers);
+  for (size_t l = 0; l < s.residualLayer.size(); ++l) {
+    s.residualLayer[l].coord = std::move(coord_layers[l]);
+    if (l < normal_layers.size()) s.residualLayer[l].normal = std::move(normal_layers[l]);
+    if (l < color_layers.size()) s.residualLayer[l].color = std::move(color_layers[l]);
+  }
+  return out;
+}
+
+StatusOr<EncodedSegment> SegmentEncoder::encode_ld(int transform, const CoordQuantisation& q,
+                                                   const SharedDecomposition& previous_ld,
+                                                   EncodedSegment out) const {
+  syntax::AnimationSegment& s = out.seg;
+  const StaticMesh& mesh = anim_.mesh;
+  const size_t V = mesh.num_vertices(), F = static_cast<size_t>(frames_);
+  const int threads = decoder::thread_count(opt_.threads);
+  if (s.isNormalAnimated && mesh.num_normals() != V)
+    return Status(StatusCode::kInvalidArgument,
+                  "the LD modes code one normal per vertex, and the mesh has " +
+                      std::to_string(mesh.num_normals()) + " normals for " + std::to_string(V) +
+                      " vertices: use --transform dct or lift");
+  if (s.isColorAnimated && mesh.num_colors() != V)
+    return Status(StatusCode::kInvalidArgument,
+                  "the LD modes code one colour per vertex: use --transform dct or lift");
+
+  // The signal each attribute's LD carries, sample-major [k][v * 3 + c] in vertex order.
+  std::vector<double> signals[3];
+  signals[0] = residual_;
+  if (s.isNormalAnimated) normal_residuals(signals[1]);
+  if (s.isColorAnimated) color_residuals(signals[2]);
+  const int nbits[3] = {opt_.q_coord, opt_.q_normal, opt_.q_color};
+  syntax::LiftLDQuant* lift[3] = {&s.liftLD.coord, &s.liftLD.normal, &s.liftLD.color};
+  for (int a = 0; a < 3; ++a) {
+    if (signals[a].empty()) continue;
+    if (transform == 4) {
+      signals[a] = forward_dct(*basis_, signals[a], V * 3);
+    } else if (transform == 3) {
+      // Quantised and lifted first; the LD codes the integers without loss.
+      UnitQuantiser uq;
+      uq.nbits = std::clamp(nbits[a], 1, 30);
+      if (a == 0 && q.quantum > 0) uq.quantum[0] = uq.quantum[1] = uq.quantum[2] = q.quantum;
+      const QuantisedUnit u = quantise_lifting_unit(signals[a], int(V), frames_, uq);
+      lift[a]->nBits = u.header.nbits;
+      lift[a]->max = u.header.max;
+      lift[a]->min = u.header.min;
+      for (size_t k = 0; k < F; ++k)
+        for (size_t i = 0; i < V * 3; ++i)
+          signals[a][k * V * 3 + i] = u.q.q[(i / 3 * F + k) * 3 + i % 3];
+    }
+  }
+  std::vector<Vec3d> values[3];
+  LDAttributeInput in[3];
+  const double steps[3] = {
+      q.quantum > 0 ? q.quantum : diagonal_ / std::ldexp(1.0, std::clamp(opt_.q_coord, 0, 40)),
+      1.0 / std::ldexp(1.0, std::clamp(opt_.q_normal, 0, 40)),
+      1.0 / std::ldexp(1.0, std::clamp(opt_.q_color, 0, 40))};
+  for (int a = 0; a < 3; ++a) {
+    if (signals[a].empty()) continue;
+    values[a].resize(F * V);
+    for (size_t i = 0; i < F * V; ++i)
+      values[a][i] = {signals[a][3 * i], signals[a][3 * i + 1], signals[a][3 * i + 2]};
+    in[a].values = &values[a];
+    in[a].step = steps[a] > 0 ? steps[a] : 1.0;
+  }
+  LDEncodeOptions lo;
+  lo.layers = std::clamp(opt_.ld_layers, 1, 16);
+  lo.coded_layers = opt_.ld_coded_layers;
+  lo.transmit = opt_.ld_auto;
+  lo.periodic_i = opt_.ld_p;
+  lo.b_frames = opt_.ld_b;
+  lo.pred = opt_.ld_pred;
+  lo.lossless = transform == 3;
+  lo.reuse_previous =
+      previous_ld != nullptr && static_cast<int>(previous_ld->layers.size()) == lo.layers;
+  FAMC_ASSIGN_OR_RETURN(LDEncoded ld, encode_ld_segment(mesh, frames_, in, lo, previous_ld));
+  s.LD = std::move(ld.ld);
+  out.ld = ld.decomposition;
+
+  // The reconstruction, as the decoder's LD path computes it.
+  const decoder::MotionContext m{&model_, &centred0_, &motion_, nullptr};
+  FAMC_ASSIGN_OR_RETURN(
+      std::vector<float> cs,
+      decoder::ld_attribute_samples(ld.coord, transform, *basis_, s.liftLD.coord, threads));
+  decoder::compensate_ld_coords(cs, m, frames_, out.coords);
+  if (s.isNormalAnimated) {
+    FAMC_ASSIGN_OR_RETURN(
+        std::vector<float> ns,
+        decoder::ld_attribute_samples(ld.normal, transform, *basis_, s.liftLD.normal, threads));
+    decoder::compensate_normals(
+        mesh.normals, normal_predictors_, &model_, frames_,
+        [&](size_t at, float p) { return ns[at] + p; }, out.normals);
+  }
+  if (s.isColorAnimated) {
+    FAMC_ASSIGN_OR_RETURN(
+        std::vector<float> ks,
+        decoder::ld_attribute_samples(ld.color, transform, *basis_, s.liftLD.color, threads));
+    out.colors.resize(ks.size());
+    for (size_t i = 0; i < ks.size(); ++i) out.colors[i] = ks[i] + mesh.colors[(i / 3) % V][i % 3];
+  }
+  return out;
+}
+
+}  // namespace famc::encoder

@@ -1,0 +1,95 @@
+// Encoding one animation segment: the motion model (global motion, partition, per-cluster
+// affine control points, animation weights), designed once, then the residuals in the chosen
+// transform mode at a given quantisation, with the reconstruction the decoder will output.
+// The motion model is reconstructed with the decoder's own functions, so that the residuals
+// are taken against exactly the prediction the decoder adds back.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "codec/decoder/skinning_model.h"
+#include "codec/decoder/temporal_dct.h"
+#include "codec/encoder/encoder.h"
+#include "codec/famc_stream.h"
+#include "codec/ld/ld_segment_layers.h"
+#include "codec/mesh/animation.h"
+#include "codec/status.h"
+#include "codec/syntax/famc_syntax.h"
+
+namespace famc::encoder {
+
+// Of the box around the points (0 for none).
+double bounding_box_diagonal(const std::vector<Vec3f>& points);
+
+// How the coordinate residuals are quantised. quantum > 0: the level spacing (DCT: of the
+// coefficients; lifting: of the samples; LD: its step); 0: the reference's rule from q_coord.
+struct CoordQuantisation {
+  double quantum = 0;
+  double deadzone = 0;  // DCT only
+};
+
+struct EncodedSegment {
+  syntax::AnimationSegment seg;                // sizes set
+  std::vector<float> coords, normals, colors;  // the reconstruction, F x count x 3
+  double max_error = 0;                        // largest |coords - input|
+  size_t bytes = 0;
+  SharedDecomposition ld;  // LD modes: the decomposition the decoder will keep
+};
+
+class SegmentEncoder {
+ public:
+  // Keys [first, first + frames) of the animation.
+  SegmentEncoder(const Animation& animation, const EncodeOptions& options, size_t first,
+                 int frames);
+
+  // The clusters: `labels` (one per vertex, ids below K), or chosen from the motion when
+  // empty (options.clusters, 0 = automatic).
+  Status design_motion_model(std::vector<int32_t> labels);
+
+  int clusters() const { return clusters_; }
+  const std::vector<int32_t>& labels() const { return labels_; }
+
+  // The largest coordinate error of DCT (1) or lifting (0) coding at `q`, without entropy
+  // coding (it changes nothing in the reconstruction): for rate control.
+  double residual_error(int transform, const CoordQuantisation& q) const;
+
+  // The whole segment in `transform` mode. `state`: what the earlier segments hand on;
+  // `previous_ld`: the last LD segment's decomposition (may be null).
+  StatusOr<EncodedSegment> encode(int transform, const CoordQuantisation& q,
+                                  const StreamState& state,
+                                  const SharedDecomposition& previous_ld) const;
+
+  double diagonal() const { return diagonal_; }
+
+ private:
+  std::vector<double> coord_values() const;  // residual targets, traversal order, sample-major
+  StatusOr<EncodedSegment> encode_residual_units(int transform, const CoordQuantisation& q,
+                                                 EncodedSegment out) const;
+  StatusOr<EncodedSegment> encode_ld(int transform, const CoordQuantisation& q,
+                                     const SharedDecomposition& previous_ld,
+                                     EncodedSegment out) const;
+  void normal_residuals(std::vector<double>& out) const;  // natural order, sample-major
+  void color_residuals(std::vector<double>& out) const;
+  double coord_error(const std::vector<float>& coords) const;
+
+  const Animation& anim_;
+  const EncodeOptions& opt_;
+  size_t first_;
+  int frames_;
+  double diagonal_ = 0;
+  std::unique_ptr<decoder::DctBasis> basis_;
+  syntax::AnimationSegment header_;  // everything up to the residuals
+  std::vector<Vec3f> centred0_;
+  std::vector<Vec3f> motion_;
+  std::vector<int32_t> labels_;
+  int clusters_ = 1;
+  decoder::SkinningModel model_;
+  std::vector<int32_t> traversal_;
+  std::vector<int32_t> normal_predictors_;
+  std::vector<double> residual_;  // x - g - prediction, F x V x 3, natural order
+};
+
+}  // namespace famc::encoder
