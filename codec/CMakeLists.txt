@@ -4,7 +4,7 @@ add_library(famc_codec
   trace_tsv.cc
   demo_stream.cc
   io/file_io.cc
-  mesh/vrml_reader.cc mesh/mesh_io.cc mesh/animation_io.cc
+  mesh/vrml_reader.cc mesh/mesh_io.cc mesh/animation_io.cc mesh/synthetic_animation.cc
   syntax/visitors.cc
   decoder/float_text.cc decoder/md5.cc decoder/symbols.cc decoder/diagnostics.cc
   decoder/temporal_dct.cc decoder/integer_lifting.cc decoder/scalable_residuals.cc
@@ -34,7 +34,9 @@ add_library(famc_codec
   encoder/encoder.cc
   encoder/ld_encoder.cc
   encoder/motion_segmentation.cc
-  encoder/animation_weights.cc)
+  encoder/animation_weights.cc
+  encoder/named_options.cc)
+target_sources(famc_codec PRIVATE metrics/metrics.cc)
 famc_generate_syntax(famc_codec TABLE ${PROJECT_SOURCE_DIR}/syntax/famc.xml NAME famc_syntax)
 target_include_directories(famc_codec PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_link_libraries(famc_codec PUBLIC fmt::fmt)

@@ -7,6 +7,7 @@
 
 #include <pugixml.hpp>
 
+#include "codec/encoder/named_options.h"
 #include "codec/io/file_io.h"
 
 namespace famc::conformance {
@@ -147,7 +148,7 @@ class Parser {
       if (!seen.insert(name).second) return error(e, "<" + name + "> given twice");
       const bool encode = c.type == CaseType::kEncode;
       if (name == "stream") {
-        // Encoder cases: the expected output's hash (the path is optional).
+        // Encoder cases: the expected output's hash and, optionally, a copy of it.
         FAMC_TRY(check_attributes(e, {"path", "md5", "reference"}));
         if (!encode && !e.attribute("path")) return error(e, "<stream> needs a path");
         c.stream = path_attr(e);
@@ -155,7 +156,7 @@ class Parser {
         if (e.attribute("reference"))
           c.stream_reference =
               resolve_path(base_, expand_variables(e.attribute("reference").value()));
-      } else if (name == "mesh" && !encode) {
+      } else if (name == "mesh") {  // encoder cases: the input's, for inputs without one
         FAMC_TRY(check_attributes(e, {"path"}));
         c.mesh = path_attr(e);
       } else if (name == "options" && !encode) {
@@ -171,7 +172,7 @@ class Parser {
         FAMC_TRY(integer(e, "temporal-layers", 1, 16, v));
         c.options.temporal_layers = static_cast<int>(v);
         FAMC_TRY(boolean(e, "lenient", c.options.lenient));
-      } else if (name == "decoded" && c.type == CaseType::kDecode) {
+      } else if (name == "decoded" && c.type != CaseType::kInvalid) {
         FAMC_TRY(check_attributes(e, {"path", "md5", "coord-tolerance", "coord-tolerance-bbox",
                                       "bbox-diag", "normal-tolerance", "color-tolerance"}));
         GeometryExpectation g;
@@ -188,11 +189,11 @@ class Parser {
         FAMC_TRY(number(e, "normal-tolerance", g.normal_tolerance));
         FAMC_TRY(number(e, "color-tolerance", g.color_tolerance));
         c.decoded = g;
-      } else if (name == "trace" && c.type == CaseType::kDecode) {
+      } else if (name == "trace" && c.type != CaseType::kInvalid) {
         FAMC_TRY(check_attributes(e, {"path"}));
         if (!e.attribute("path")) return error(e, "<trace> needs a path");
         c.trace = path_attr(e);
-      } else if (name == "roundtrip" && c.type == CaseType::kDecode) {
+      } else if (name == "roundtrip" && c.type != CaseType::kInvalid) {
         FAMC_TRY(check_attributes(e, {}));
         c.roundtrip = true;
       } else if (name == "error" && c.type == CaseType::kInvalid) {
@@ -206,8 +207,16 @@ class Parser {
         FAMC_TRY(check_attributes(e, {"path"}));
         c.input = path_attr(e);
       } else if (name == "encoder-options" && encode) {
-        for (const pugi::xml_attribute& a : e.attributes())
-          c.encoder_options.emplace_back(a.name(), a.value());
+        // famc encode's options without the dashes; a partition is a file like the others.
+        for (const pugi::xml_attribute& a : e.attributes()) {
+          const std::string option = a.name();
+          if (!encoder::is_named_option(option))
+            return error(e, "unknown encoder option '" + option +
+                                "' on <encoder-options> (famc encode's options, without --)");
+          c.encoder_options.emplace_back(
+              option, option == "partition" ? resolve_path(base_, expand_variables(a.value()))
+                                            : std::string(a.value()));
+        }
       } else {
         return error(e, "unexpected <" + name + "> in a " + type + " case");
       }

@@ -59,7 +59,11 @@ struct Case {
   std::optional<std::string> trace;  // resolved path of the reference trace
   bool roundtrip = false;
   std::optional<ErrorExpectation> error;  // invalid cases
-  // Encoder cases (reported NOT_SUPPORTED: there is no encoder yet).
+  // Encoder cases: the input animation (read_animation; `mesh` is its static mesh, when it
+  // has none), famc encode's options by name without the dashes ("segment-size", "8"), and
+  // `stream`, when given, the expected stream (for the first differing byte). The stream
+  // made is decoded and judged like a decode case's, and against the encoder's
+  // reconstruction.
   std::string input;
   std::vector<std::pair<std::string, std::string>> encoder_options;
   double timeout_seconds = 0;  // 0: the suite's

@@ -25,10 +25,13 @@
 #include "codec/decoder/decoder.h"
 #include "codec/decoder/level_of_detail.h"
 #include "codec/decoder/md5.h"
+#include "codec/encoder/encoder.h"
+#include "codec/encoder/named_options.h"
 #include "codec/famc_stream.h"
 #include "codec/famc_trace.h"
 #include "codec/io/file_io.h"
 #include "codec/ld/ld_segment_layers.h"
+#include "codec/mesh/animation_io.h"
 #include "codec/mesh/mesh_io.h"
 
 extern char** environ;
@@ -204,16 +207,21 @@ void judge_rejection(const Case& c, const std::string& message, const std::strin
 
 // ------------------------------------------------------------------ the built-in decoder
 
+// `given_mesh`: the static mesh, else the case's file. `decoded_out`: also decode without a
+// reference, and keep the geometry (encoder cases compare it with their reconstruction).
 void run_builtin(const Case& c, const std::vector<uint8_t>& bytes, const RunOptions& options,
-                 int decode_threads, Judge& j) {
+                 int decode_threads, Judge& j, const StaticMesh* given_mesh = nullptr,
+                 Geometry* decoded_out = nullptr) {
   CaseResult& r = j.r;
   References refs;
-  if (c.type == CaseType::kDecode) load_references(c, j, refs);
+  if (c.type != CaseType::kInvalid) load_references(c, j, refs);
   // --generate decodes even when the old expectations are missing or broken.
   if (j.error && !options.keep_outputs) return;
 
   std::optional<StaticMesh> mesh;
-  if (!c.mesh.empty()) {
+  if (given_mesh) {
+    mesh = *given_mesh;
+  } else if (!c.mesh.empty()) {
     auto m = read_static_mesh(c.mesh);
     if (!m.ok()) return j.cannot_judge("static mesh: " + m.status().message());
     mesh = std::move(*m);
@@ -264,7 +272,7 @@ void run_builtin(const Case& c, const std::vector<uint8_t>& bytes, const RunOpti
     if (t.status.ok() && options.keep_outputs) r.trace_text = std::move(t.text);
   }
 
-  if (!refs.geometry && !options.keep_outputs) return;
+  if (!refs.geometry && !options.keep_outputs && !decoded_out) return;
   if (!mesh) return j.cannot_judge("decoding needs a static mesh (<mesh path=...>)");
   // Spatial scalability: the level of detail of the first N layers (as `famc decode`).
   std::optional<decoder::LevelOfDetail> lod;
@@ -311,6 +319,7 @@ void run_builtin(const Case& c, const std::vector<uint8_t>& bytes, const RunOpti
     r.decoded_text = geometry_text(canonical);
     r.bbox_diag = bbox_diagonal(g);
   }
+  if (decoded_out) *decoded_out = g;
   judge_geometry(c, refs, g, j);
 }
 
@@ -429,10 +438,10 @@ std::string last_line(const std::string& text) {
 }
 
 void run_external(const Case& c, const std::string& work_dir, const RunOptions& options,
-                  double timeout, Judge& j) {
+                  double timeout, Judge& j, Geometry* decoded_out = nullptr) {
   CaseResult& r = j.r;
   References refs;
-  if (c.type == CaseType::kDecode) load_references(c, j, refs);
+  if (c.type != CaseType::kInvalid) load_references(c, j, refs);
   // --generate decodes even when the old expectations are missing or broken.
   if (j.error && !options.keep_outputs) return;
   namespace fs = std::filesystem;
@@ -480,7 +489,7 @@ void run_external(const Case& c, const std::string& work_dir, const RunOptions& 
       if (options.keep_outputs) r.trace_text = text_of(*t);
     }
   }
-  if (!refs.geometry && !options.keep_outputs) return;
+  if (!refs.geometry && !options.keep_outputs && !decoded_out) return;
   r.checks.push_back("decoded");
   auto bytes = read_file(out);
   if (!bytes.ok()) return j.fail("decoder", "decoder: wrote no decoded text to {out}");
@@ -492,6 +501,7 @@ void run_external(const Case& c, const std::string& work_dir, const RunOptions& 
     r.decoded_text = text_of(*bytes);
     r.bbox_diag = bbox_diagonal(*g);
   }
+  if (decoded_out) *decoded_out = *g;
   judge_geometry(c, refs, *g, j);
 }
 
@@ -502,6 +512,96 @@ bool selected(const Case& c, const RunOptions& o) {
   return false;
 }
 
+// The stream's md5 against the manifest's; `expected_path` (optional) is a copy of the
+// expected stream, for the first differing byte.
+void check_stream_md5(const Case& c, const std::vector<uint8_t>& bytes,
+                      const std::string& expected_path, Judge& j) {
+  CaseResult& r = j.r;
+  r.stream_md5 = md5_of(bytes);
+  if (c.stream_md5.empty()) return;
+  r.checks.push_back("stream-md5");
+  if (lower(c.stream_md5) == r.stream_md5) return;
+  Divergence d;
+  std::string where;
+  if (!expected_path.empty()) {
+    auto ref = read_file(expected_path);
+    if (!ref.ok()) {
+      j.cannot_judge("reference stream: " + ref.status().message());
+    } else if (auto b = compare_bytes(bytes.data(), bytes.size(), ref->data(), ref->size(),
+                                      "stream-md5")) {
+      d = *b;
+      where = "; " + b->text.substr(std::string("stream-md5: ").size());
+    }
+  }
+  d.check = "stream-md5";
+  d.text = "stream-md5: " + r.stream_md5 + ", expected " + c.stream_md5 + " (" +
+           std::to_string(bytes.size()) + " bytes" + where + ")";
+  j.fail(d);
+}
+
+// An encoder case: the built-in encoder on the input, the stream's md5, then the stream
+// decoded (by the decoder under test) and judged as a decode case's, and against the
+// encoder's own reconstruction, which the decoder must reproduce bit for bit.
+void run_encode(const Case& c, const RunOptions& options, int threads, const std::string& work_dir,
+                double timeout, Judge& j) {
+  CaseResult& r = j.r;
+  auto anim = read_animation(c.input, c.mesh);
+  if (!anim.ok()) return j.cannot_judge("input: " + anim.status().message());
+  encoder::EncodeOptions o;
+  o.threads = threads;  // the stream does not depend on it; the case may still set it
+  auto parsed = encoder::apply_named_options(c.encoder_options, o);
+  if (!parsed.ok()) return j.cannot_judge("encoder options: " + parsed.status().message());
+  encoder::resolve_relative_error(*parsed, anim->mesh.coords, o);
+  r.checks.push_back("encoder");
+  auto res = encoder::encode_animation(*anim, o);
+  if (!res.ok())
+    return j.fail("encoder", "encoder: " + res.status().message() + " (" +
+                                 code_name(res.status().code()) + ")");
+  const std::string expected_path = !c.stream.empty() ? c.stream : c.stream_reference;
+  check_stream_md5(c, res->stream, expected_path, j);
+  if (options.keep_outputs) r.stream_bytes = res->stream;
+  if (j.error && !options.keep_outputs) return;
+
+  Geometry decoded;
+  const size_t failed = r.divergences.size();
+  if (options.decoder_cmd.empty()) {
+    run_builtin(c, res->stream, options, threads, j, &anim->mesh, &decoded);
+  } else {
+    // The other decoder reads files: the stream and its static mesh, as famc encode writes them.
+    std::error_code ec;
+    std::filesystem::create_directories(work_dir, ec);
+    Case written = c;
+    written.stream = work_dir + "/encoded.famc";
+    written.mesh = work_dir + "/encoded.static.wrl";
+    if (Status st = write_file_atomic(written.stream, res->stream); !st.ok())
+      return j.cannot_judge(st.message());
+    if (Status st = write_static_mesh(written.mesh, anim->mesh); !st.ok())
+      return j.cannot_judge(st.message());
+    run_external(written, work_dir + "/decode", options, timeout, j, &decoded);
+  }
+  if (r.verdict == Verdict::kTimeout || j.error) return;
+  for (size_t i = failed; i < r.divergences.size(); ++i)
+    if (r.divergences[i].check == "decoder") return;  // nothing decoded to compare
+  Geometry reconstruction;
+  reconstruction.frames = anim->frames;
+  reconstruction.vertices = anim->vertices();
+  reconstruction.coords = res->coords;
+  reconstruction.has_normals = !res->normals.empty();
+  reconstruction.normals = reconstruction.has_normals ? anim->mesh.num_normals() : 0;
+  reconstruction.normal_values = res->normals;
+  // The canonical text of another decoder has no colours.
+  reconstruction.has_colors = !res->colors.empty() && decoded.has_colors;
+  reconstruction.colors = reconstruction.has_colors ? anim->mesh.num_colors() : 0;
+  if (reconstruction.has_colors) reconstruction.color_values = res->colors;
+  r.checks.push_back("reconstruction");
+  if (auto d = compare_geometry(decoded, reconstruction, 0, 0, 0, nullptr)) {
+    d->text =
+        "reconstruction: the decoder's output is not the encoder's reconstruction: " + d->text;
+    d->check = "reconstruction";
+    j.fail(*d);
+  }
+}
+
 CaseResult run_one(const Suite& suite, const Case& c, const RunOptions& options, int decode_threads,
                    const std::string& work_dir) {
   const auto start = Clock::now();
@@ -509,41 +609,15 @@ CaseResult run_one(const Suite& suite, const Case& c, const RunOptions& options,
   r.name = c.name;
   r.type = c.type;
   Judge j(r);
+  const double timeout = options.timeout_seconds > 0
+                             ? options.timeout_seconds
+                             : (c.timeout_seconds > 0 ? c.timeout_seconds : suite.timeout_seconds);
   if (c.type == CaseType::kEncode) {
-    r.verdict = Verdict::kNotSupported;
-    r.message = "encoder case (input " + c.input + ", " + std::to_string(c.encoder_options.size()) +
-                " encoder options, expected stream md5 " +
-                (c.stream_md5.empty() ? std::string("not given") : c.stream_md5) +
-                "): there is no encoder yet";
+    run_encode(c, options, decode_threads, work_dir, timeout, j);
   } else if (auto bytes = read_file(c.stream); !bytes.ok()) {
     j.cannot_judge("stream: " + bytes.status().message());
   } else {
-    r.stream_md5 = md5_of(*bytes);
-    if (!c.stream_md5.empty()) {
-      r.checks.push_back("stream-md5");
-      if (lower(c.stream_md5) != r.stream_md5) {
-        Divergence d;
-        std::string where;
-        if (!c.stream_reference.empty()) {
-          auto ref = read_file(c.stream_reference);
-          if (!ref.ok()) {
-            j.cannot_judge("reference stream: " + ref.status().message());
-          } else if (auto b = compare_bytes(bytes->data(), bytes->size(), ref->data(), ref->size(),
-                                            "stream-md5")) {
-            d = *b;
-            where = "; " + b->text.substr(std::string("stream-md5: ").size());
-          }
-        }
-        d.check = "stream-md5";
-        d.text = "stream-md5: " + r.stream_md5 + ", expected " + c.stream_md5 + " (" +
-                 std::to_string(bytes->size()) + " bytes" + where + ")";
-        j.fail(d);
-      }
-    }
-    const double timeout =
-        options.timeout_seconds > 0
-            ? options.timeout_seconds
-            : (c.timeout_seconds > 0 ? c.timeout_seconds : suite.timeout_seconds);
+    check_stream_md5(c, *bytes, c.stream_reference, j);
     if (options.decoder_cmd.empty())
       run_builtin(c, *bytes, options, decode_threads, j);
     else
@@ -680,8 +754,18 @@ Status generate_suite(const Suite& suite, const std::vector<CaseResult>& results
     const CaseResult* r = nullptr;
     for (const CaseResult& x : results)
       if (x.name == name) r = &x;
-    if (!r || r->type == CaseType::kEncode) continue;
+    if (!r) continue;
     if (!r->stream_md5.empty()) set_attr(child_or_new(n, "stream"), "md5", r->stream_md5);
+    if (r->type == CaseType::kEncode) {
+      pugi::xml_node s = n.child("stream");
+      if (s && s.attribute("path") && !r->stream_bytes.empty()) {
+        const std::string spath =
+            resolve_path(suite.base_dir, expand_variables(s.attribute("path").value()));
+        FAMC_TRY(write_expectation(spath, text_of(r->stream_bytes), force, log));
+      }
+      // Only the expectations the case asks for: its decode case may hold the others.
+      if (!n.child("decoded") && !n.child("trace")) continue;
+    }
     if (r->type == CaseType::kInvalid) {
       if (!r->error_message) {
         if (log) log->push_back(name + ": the decoder accepted the stream; no <error> written");

@@ -1,8 +1,10 @@
 // Runs the cases of a suite against the built-in decoder (in process) or another decoder (a
 // command template, one process a case, with a timeout), on N threads, and judges each one:
 // SUCCESS, FAIL (naming the first divergence of every failed check), ERROR (the case cannot
-// be judged: a missing reference file, an unreadable stream), NOT_SUPPORTED (encoder cases),
-// TIMEOUT (the external decoder ran past the case's timeout).
+// be judged: a missing reference file, an unreadable stream), NOT_SUPPORTED (a case this
+// runner cannot run; none at present), TIMEOUT (the external decoder ran past the case's
+// timeout). Encoder cases run the built-in encoder, then decode its stream with the decoder
+// under test.
 #pragma once
 
 #include <functional>
@@ -32,6 +34,7 @@ struct CaseResult {
 
   // What the decoder produced, kept for --generate.
   std::string stream_md5;
+  std::vector<uint8_t> stream_bytes;  // encoder cases: the stream made
   std::optional<std::string> decoded_text, trace_text;
   double bbox_diag = 0;
   std::optional<std::string> error_message;  // the decoder rejected the stream
@@ -67,7 +70,9 @@ Summary summarize(const std::vector<CaseResult>& results, double seconds);
 // Fills the expectations of the manifest at `suite_path` from `results` (run with
 // keep_outputs): stream md5s; for decode cases the decoded text and trace files (written
 // beside the manifest's base as NAME.decoded.txt and NAME.trace.tsv unless a path is given),
-// their md5 and the frame-0 bbox diagonal; for invalid cases the error and its offset.
+// their md5 and the frame-0 bbox diagonal; for invalid cases the error and its offset; for
+// encoder cases the stream (to <stream path>, when given) and, when the case has them, the
+// decoded text and trace as for decode cases.
 // Existing expectation files are overwritten only with `force`. Writes the manifest to
 // `out_path` (the suite itself when empty).
 Status generate_suite(const Suite& suite, const std::vector<CaseResult>& results,

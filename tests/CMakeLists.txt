@@ -24,7 +24,11 @@ famc_test(ld_decomposition_test SOURCES ld_decomposition_test.cc test_util.cc sy
 famc_test(decoder_test SOURCES decoder_test.cc test_util.cc symbols_util.cc)
 famc_test(animation_io_test SOURCES animation_io_test.cc test_util.cc)
 famc_test(ld_encoder_test SOURCES ld_encoder_test.cc test_util.cc)
+famc_test(encoder_test SOURCES encoder_test.cc test_util.cc)
 famc_test(motion_model_test SOURCES motion_model_test.cc test_util.cc)
+famc_test(metrics_test SOURCES metrics_test.cc test_util.cc)
+target_compile_definitions(metrics_test PRIVATE FAMC_CLI="$<TARGET_FILE:famc>")
+add_dependencies(metrics_test famc)
 
 famc_test(decoder_scalability_test SOURCES decoder_scalability_test.cc test_util.cc)
 famc_test(validate_test SOURCES validate_test.cc test_util.cc)
@@ -50,6 +54,11 @@ endif()
 add_test(NAME conformance_famc_streams_suite
          COMMAND famc conform ${PROJECT_SOURCE_DIR}/conformance/suites/famc-streams.xml
                  --report junit ${CMAKE_BINARY_DIR}/famc-streams-junit.xml -q)
+# The encoder's regression suite (streams/encoded): its streams decoded, and made again.
+add_test(NAME conformance_famc_encoded_suite
+         COMMAND famc conform ${PROJECT_SOURCE_DIR}/conformance/suites/famc-encoded.xml
+                 --report junit ${CMAKE_BINARY_DIR}/famc-encoded-junit.xml -q)
+famc_test(synthetic_animation_test SOURCES synthetic_animation_test.cc)
 
 # Unit tests of descriptors, visitors and the generator.
 include(${CMAKE_CURRENT_SOURCE_DIR}/syntax_tests.cmake)

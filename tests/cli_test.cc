@@ -122,5 +122,63 @@ TEST(Cli, SymbolLevelsNeedTheStaticMesh) {
       0);
 }
 
+TEST(Cli, EncodeThenDecodeGivesTheEncodersReconstruction) {
+  const std::string dir = temp_dir() + "/encode";
+  ::mkdir(dir.c_str(), 0755);
+  ASSERT_EQ(famc("synth tube -o " + dir + "/tube.wrl --frames 10 --normals").exit_code, 0);
+  for (const char* mode : {"lift", "dct", "ld", "lift+ld", "dct+ld"}) {
+    std::string stem = mode;
+    for (char& ch : stem)
+      if (ch == '+') ch = '_';
+    const std::string name = dir + "/tube_" + stem;
+    const CliRun enc =
+        famc("encode " + dir + "/tube.wrl -o " + name + ".famc --transform " + mode +
+             " --max-error 0.5% --segment-size 6 --reconstruction " + name + ".rec.txt");
+    ASSERT_EQ(enc.exit_code, 0) << enc.err;
+    EXPECT_NE(enc.out.find(std::string(mode) + ","), std::string::npos) << enc.out;
+    EXPECT_TRUE(exists(name + ".static.wrl"));
+    // famc decode finds NAME.static.wrl beside NAME.famc.
+    ASSERT_EQ(famc("decode " + name + ".famc -o " + name + ".dec.txt").exit_code, 0);
+    EXPECT_EQ(test::read_text(name + ".rec.txt"), test::read_text(name + ".dec.txt")) << mode;
+    EXPECT_EQ(famc("validate " + name + ".famc").exit_code, 0) << mode;
+  }
+  // Draco static mesh, reference arguments.
+  const CliRun drc = famc("encode " + dir + "/tube.wrl -o " + dir + "/ref --static-format drc " +
+                          "--ref-args \"64 1 0 1.0 12 10 8 8 8 0 1 1 -1 3 1 1 1 1\"");
+  ASSERT_EQ(drc.exit_code, 0) << drc.err;
+  EXPECT_TRUE(exists(dir + "/ref.static.drc"));
+  EXPECT_EQ(famc("decode " + dir + "/ref.famc --static-mesh " + dir + "/ref.static.drc -o " + dir +
+                 "/ref.txt")
+                .exit_code,
+            0);
+}
+
+TEST(Cli, EncodeRefusesBadOptionsAndLeavesNothingBehind) {
+  const std::string dir = temp_dir() + "/encode-bad";
+  ::mkdir(dir.c_str(), 0755);
+  ASSERT_EQ(famc("synth flag -o " + dir + "/flag.wrl --frames 6").exit_code, 0);
+  const std::string in = dir + "/flag.wrl";
+  for (const char* bad : {"--transform wavelet", "--max-error -1", "--clusters 0",
+                          "--ref-args \"1 2 3\"", "--ld-b 99", "--max-error 1 --target-bpvf 2"}) {
+    const CliRun r = famc("encode " + in + " -o " + dir + "/x.famc " + bad);
+    EXPECT_EQ(r.exit_code, 2) << bad << ": " << r.err;
+    EXPECT_FALSE(exists(dir + "/x.famc")) << bad;
+  }
+  const CliRun missing = famc("encode " + dir + "/none.wrl -o " + dir + "/x.famc");
+  EXPECT_EQ(missing.exit_code, 1);
+  EXPECT_NE(missing.err.find("none.wrl"), std::string::npos) << missing.err;
+  // An output folder that does not exist: an error, and no static mesh left either.
+  const CliRun nowhere = famc("encode " + in + " -o " + dir + "/no/such/dir/x.famc");
+  EXPECT_EQ(nowhere.exit_code, 1);
+  EXPECT_FALSE(exists(dir + "/no/such/dir/x.static.wrl"));
+  // A partition file with a bad line names it.
+  write(dir + "/part.txt", {'0', '\n', 'x', '\n'});
+  const CliRun part =
+      famc("encode " + in + " -o " + dir + "/p.famc --partition " + dir + "/part.txt");
+  EXPECT_EQ(part.exit_code, 1);
+  EXPECT_NE(part.err.find("part.txt:2"), std::string::npos) << part.err;
+  EXPECT_FALSE(exists(dir + "/p.famc"));
+}
+
 }  // namespace
 }  // namespace famc

@@ -8,6 +8,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstring>
@@ -21,7 +22,11 @@
 
 #include "codec/decoder/decoder.h"
 #include "codec/decoder/md5.h"
+#include "codec/encoder/encoder.h"
+#include "codec/encoder/named_options.h"
+#include "codec/mesh/animation_io.h"
 #include "codec/mesh/mesh_io.h"
+#include "codec/mesh/synthetic_animation.h"
 #include "conformance/compare.h"
 #include "conformance/manifest.h"
 #include "conformance/report.h"
@@ -55,6 +60,9 @@ class TempDir {
 void write(const std::string& path, const std::string& text) {
   std::ofstream(path, std::ios::binary) << text;
 }
+std::string text_of(const std::vector<uint8_t>& b) {
+  return std::string(b.begin(), b.end());
+}
 void write_bytes(const std::string& path, const std::vector<uint8_t>& b) {
   std::ofstream(path, std::ios::binary)
       .write(reinterpret_cast<const char*>(b.data()), static_cast<std::streamsize>(b.size()));
@@ -86,7 +94,7 @@ TEST(ConformanceManifest, ParsesEveryCaseType) {
   </case>
   <case name="enc" type="encode">
     <input path="in.wrl"/>
-    <encoder-options transform="1" qCoord="12"/>
+    <encoder-options transform="1" q-coord="12" partition="parts.txt"/>
     <stream md5="abcd"/>
   </case>
 </conformance-suite>)";
@@ -122,9 +130,12 @@ TEST(ConformanceManifest, ParsesEveryCaseType) {
   const fc::Case& e = s.cases[2];
   EXPECT_EQ(e.type, fc::CaseType::kEncode);
   EXPECT_EQ(e.input, "/data/x/in.wrl");
-  ASSERT_EQ(e.encoder_options.size(), 2u);
-  EXPECT_EQ(e.encoder_options[1].first, "qCoord");
+  ASSERT_EQ(e.encoder_options.size(), 3u);
+  EXPECT_EQ(e.encoder_options[1].first, "q-coord");
+  EXPECT_EQ(e.encoder_options[1].second, "12");
+  EXPECT_EQ(e.encoder_options[2].second, "/data/x/parts.txt");  // a path, like the others
   EXPECT_EQ(e.stream_md5, "abcd");
+  EXPECT_EQ(e.stream, "");
 }
 
 TEST(ConformanceManifest, RelativeBaseStartsAtTheManifest) {
@@ -142,6 +153,15 @@ TEST(ConformanceManifest, ErrorsNameTheLine) {
       "m.xml");
   ASSERT_FALSE(s.ok());
   EXPECT_NE(s.status().message().find("m.xml:3: unknown attribute 'sha'"), std::string::npos)
+      << s.status().message();
+  // Encoder options are famc encode's, by name.
+  s = fc::parse_suite(
+      "<conformance-suite>\n<case name='e' type='encode'><input path='a.wrl'/>\n"
+      "<encoder-options transform='dct' sizeAnimSeg='8'/></case></conformance-suite>",
+      "m.xml");
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.status().message().find("m.xml:3: unknown encoder option 'sizeAnimSeg'"),
+            std::string::npos)
       << s.status().message();
   for (const char* bad :
        {"<suite/>", "<conformance-suite><case><stream path='a'/></case></conformance-suite>",
@@ -268,7 +288,7 @@ std::string demo_dir() {
   return std::string(FAMC_SOURCE_DIR) + "/streams/syntax";
 }
 
-TEST(ConformanceRunner, EncoderCasesAreNotSupportedAndInvalidStreamsAreJudged) {
+TEST(ConformanceRunner, EncoderCaseWithoutItsInputAndInvalidStreamsAreJudged) {
   TempDir tmp;
   auto demo = test::read_bytes(demo_dir() + "/demo.famc");
   ASSERT_GT(demo.size(), 100u);
@@ -276,7 +296,7 @@ TEST(ConformanceRunner, EncoderCasesAreNotSupportedAndInvalidStreamsAreJudged) {
   write(tmp.file("s.xml"),
         "<conformance-suite base='" + tmp.path() +
             "'>"
-            "<case name='enc' type='encode'><input path='in.wrl'/><encoder-options q='1'/>"
+            "<case name='enc' type='encode'><input path='in.wrl'/><encoder-options q-coord='1'/>"
             "<stream md5='00'/></case>"
             "<case name='cut' type='invalid'><stream path='cut.famc'/>"
             "<error contains='run past' offset='4' code='truncated'/></case>"
@@ -293,7 +313,8 @@ TEST(ConformanceRunner, EncoderCasesAreNotSupportedAndInvalidStreamsAreJudged) {
   opt.jobs = 2;
   auto r = fc::run_suite(*suite, opt);
   ASSERT_EQ(r.size(), 5u);
-  EXPECT_EQ(r[0].verdict, fc::Verdict::kNotSupported) << r[0].message;
+  EXPECT_EQ(r[0].verdict, fc::Verdict::kError) << r[0].message;  // there is no in.wrl
+  EXPECT_NE(r[0].message.find("input: "), std::string::npos) << r[0].message;
   EXPECT_EQ(r[1].verdict, fc::Verdict::kSuccess) << r[1].message;
   EXPECT_EQ(r[2].verdict, fc::Verdict::kFail) << r[2].message;
   EXPECT_NE(r[2].message.find("names byte 4, expected byte 9"), std::string::npos) << r[2].message;
@@ -302,7 +323,8 @@ TEST(ConformanceRunner, EncoderCasesAreNotSupportedAndInvalidStreamsAreJudged) {
   EXPECT_EQ(r[4].verdict, fc::Verdict::kError) << r[4].message;
   const fc::Summary s = fc::summarize(r, 0.5);
   EXPECT_FALSE(s.passed());
-  EXPECT_EQ(s.not_supported, 1u);
+  EXPECT_EQ(s.not_supported, 0u);
+  EXPECT_EQ(s.error, 2u);
 
   // JUnit: a <failure> a FAIL, an <error> an ERROR, <skipped> NOT_SUPPORTED.
   const std::string junit = fc::render_report(fc::ReportFormat::kJunit, *suite, r, s, "famc");
@@ -311,15 +333,110 @@ TEST(ConformanceRunner, EncoderCasesAreNotSupportedAndInvalidStreamsAreJudged) {
   pugi::xml_node ts = doc.child("testsuites").child("testsuite");
   EXPECT_EQ(ts.attribute("tests").as_int(), 5);
   EXPECT_EQ(ts.attribute("failures").as_int(), 2);
-  EXPECT_EQ(ts.attribute("errors").as_int(), 1);
-  EXPECT_EQ(ts.attribute("skipped").as_int(), 1);
-  EXPECT_TRUE(ts.find_child_by_attribute("testcase", "name", "enc").child("skipped"));
+  EXPECT_EQ(ts.attribute("errors").as_int(), 2);
+  EXPECT_EQ(ts.attribute("skipped").as_int(), 0);
+  EXPECT_TRUE(ts.find_child_by_attribute("testcase", "name", "enc").child("error"));
   EXPECT_TRUE(ts.find_child_by_attribute("testcase", "name", "cut-wrong").child("failure"));
   EXPECT_TRUE(ts.find_child_by_attribute("testcase", "name", "missing").child("error"));
   const std::string json = fc::render_report(fc::ReportFormat::kJson, *suite, r, s, "famc");
-  EXPECT_NE(json.find("\"verdict\": \"NOT_SUPPORTED\""), std::string::npos);
+  EXPECT_NE(json.find("\"verdict\": \"ERROR\""), std::string::npos);
   const std::string md = fc::render_report(fc::ReportFormat::kMarkdown, *suite, r, s, "famc");
   EXPECT_NE(md.find("| cut-wrong | invalid | FAIL |"), std::string::npos) << md;
+}
+
+// Encoder cases: the built-in encoder's stream against the expected md5 (naming the first
+// differing byte when a copy of the expected stream is there), then decoded and judged, and
+// --generate fills them.
+TEST(ConformanceRunner, EncoderCasesCompareTheStreamAndItsDecoding) {
+  TempDir tmp;
+  SyntheticOptions so;
+  so.frames = 8;
+  so.normals = true;
+  auto anim = synthetic_animation("tube", so);
+  ASSERT_TRUE(anim.ok()) << anim.status().message();
+  ASSERT_TRUE(write_animation(tmp.file("tube.wrl"), *anim).ok());
+  // The expected stream: the library's encoder on what the file reads back as.
+  auto input = read_animation(tmp.file("tube.wrl"));
+  ASSERT_TRUE(input.ok()) << input.status().message();
+  encoder::EncodeOptions o;
+  ASSERT_TRUE(encoder::apply_named_options(
+                  {{"transform", "dct"}, {"segment-size", "4"}, {"clusters", "2"}}, o)
+                  .ok());
+  auto made = encoder::encode_animation(*input, o);
+  ASSERT_TRUE(made.ok()) << made.status().message();
+  ASSERT_GT(made->stream.size(), 20u);
+  const std::string md5 = decoder::md5_hex(text_of(made->stream));
+  write_bytes(tmp.file("tube.famc"), made->stream);
+  std::vector<uint8_t> flipped = made->stream;
+  flipped[10] ^= 0x40;
+  write_bytes(tmp.file("flipped.famc"), flipped);
+  const std::string flipped_md5 = decoder::md5_hex(text_of(flipped));
+
+  const std::string options =
+      "<input path='tube.wrl'/><encoder-options transform='dct' segment-size='4' clusters='2'/>";
+  write(tmp.file("s.xml"),
+        "<conformance-suite base='" + tmp.path() + "'>" + "<case name='ok' type='encode'>" +
+            options + "<stream path='tube.famc' md5='" + md5 +
+            "'/></case>"
+            "<case name='wrong-md5' type='encode'>" +
+            options + "<stream path='flipped.famc' md5='" + flipped_md5 +
+            "'/></case>"
+            "<case name='no-copy' type='encode'>" +
+            options + "<stream md5='" + flipped_md5 +
+            "'/></case>"
+            "<case name='gen' type='encode'>" +
+            options + "<stream path='gen.famc'/><decoded path='gen.txt'/></case>" +
+            "<case name='bad-option' type='encode'><input path='tube.wrl'/>"
+            "<encoder-options segment-size='0'/></case>"
+            "</conformance-suite>");
+  auto suite = fc::load_suite(tmp.file("s.xml"));
+  ASSERT_TRUE(suite.ok()) << suite.status().message();
+  fc::RunOptions opt;
+  opt.jobs = 2;
+  opt.only = {"ok", "wrong-md5", "no-copy", "bad-option"};
+  auto r = fc::run_suite(*suite, opt);
+  ASSERT_EQ(r.size(), 4u);
+  EXPECT_EQ(r[0].verdict, fc::Verdict::kSuccess) << r[0].message;
+  EXPECT_EQ(r[0].stream_md5, md5);
+  for (const char* check : {"encoder", "stream-md5", "decoded", "reconstruction"})
+    EXPECT_NE(std::find(r[0].checks.begin(), r[0].checks.end(), check), r[0].checks.end()) << check;
+  EXPECT_EQ(r[1].verdict, fc::Verdict::kFail) << r[1].message;
+  ASSERT_EQ(r[1].divergences.size(), 1u) << r[1].message;
+  EXPECT_EQ(r[1].divergences[0].check, "stream-md5");
+  EXPECT_EQ(r[1].divergences[0].byte, 10);
+  EXPECT_NE(r[1].message.find("stream-md5: " + md5 + ", expected " + flipped_md5),
+            std::string::npos)
+      << r[1].message;
+  EXPECT_NE(r[1].message.find("first differing byte 10"), std::string::npos) << r[1].message;
+  EXPECT_EQ(r[2].verdict, fc::Verdict::kFail) << r[2].message;
+  EXPECT_EQ(r[2].message.find("differing byte"), std::string::npos) << r[2].message;
+  EXPECT_EQ(r[3].verdict, fc::Verdict::kError) << r[3].message;
+  EXPECT_NE(r[3].message.find("segment-size takes an integer"), std::string::npos) << r[3].message;
+
+  // --generate: the stream to <stream path>, its md5, the decoded text; then it conforms, with
+  // the built-in decoder and with the command line's.
+  opt.only = {"gen"};
+  opt.keep_outputs = true;
+  r = fc::run_suite(*suite, opt);
+  ASSERT_EQ(r.size(), 1u);
+  ASSERT_TRUE(fc::generate_suite(*suite, r, "", false, nullptr).ok());
+  EXPECT_EQ(test::read_bytes(tmp.file("gen.famc")), made->stream);
+  suite = fc::load_suite(tmp.file("s.xml"));
+  ASSERT_TRUE(suite.ok()) << suite.status().message();
+  const fc::Case& gen = suite->cases[3];
+  EXPECT_EQ(gen.stream_md5, md5);
+  ASSERT_TRUE(gen.decoded.has_value());
+  EXPECT_EQ(gen.decoded->md5, decoder::md5_hex(test::read_text(tmp.file("gen.txt"))));
+  opt.keep_outputs = false;
+  r = fc::run_suite(*suite, opt);
+  ASSERT_EQ(r.size(), 1u);
+  EXPECT_EQ(r[0].verdict, fc::Verdict::kSuccess) << r[0].message;
+  EXPECT_GT(r[0].stats.exact, 0u);
+  EXPECT_EQ(r[0].stats.exact, r[0].stats.values);
+  opt.decoder_cmd = std::string(FAMC_CLI) + " decode {stream} --static-mesh {mesh} -o {out}";
+  r = fc::run_suite(*suite, opt);
+  ASSERT_EQ(r.size(), 1u);
+  EXPECT_EQ(r[0].verdict, fc::Verdict::kSuccess) << r[0].message;
 }
 
 TEST(ConformanceRunner, ExternalDecoderTimesOut) {

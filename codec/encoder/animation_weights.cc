@@ -3,6 +3,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <string>
 
@@ -25,8 +26,8 @@ Status check_adjacency(const std::vector<std::vector<int32_t>>& adjacency, int c
                      " does not start with the cluster itself");
     std::vector<int32_t> sorted(list.begin(), list.end());
     std::sort(sorted.begin(), sorted.end());
-    if (std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end() ||
-        sorted.front() < 0 || sorted.back() >= clusters)
+    if (std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end() || sorted.front() < 0 ||
+        sorted.back() >= clusters)
       return invalid("animation weights: the adjacency list of cluster " + std::to_string(k) +
                      " repeats a cluster or names one outside [0, " + std::to_string(clusters) +
                      ")");
@@ -46,15 +47,14 @@ float dequantise(uint32_t q, float step, float minw) {
 // Least-squares weights of every vertex over its cluster's adjacency list, both without and
 // with the sum-to-one constraint, and the partition error (own cluster, weight 1).
 struct Fits {
-  std::vector<size_t> offset;     // V + 1: start of vertex v's entries
-  std::vector<double> free, sum1;  // per entry
+  std::vector<size_t> offset;                // V + 1: start of vertex v's entries
+  std::vector<double> free, sum1;            // per entry
   std::vector<double> free_gain, sum1_gain;  // per vertex: partition error - fitted error
-  std::vector<double> partition;  // per vertex
+  std::vector<double> partition;             // per vertex
 };
 
-Fits fit_weights(const decoder::SkinningModel& model, const std::vector<Vec3f>& x0c,
-                 const float* y, const std::vector<std::vector<int32_t>>& adjacency,
-                 double regularization) {
+Fits fit_weights(const decoder::SkinningModel& model, const std::vector<Vec3f>& x0c, const float* y,
+                 const std::vector<std::vector<int32_t>>& adjacency, double regularization) {
   const size_t V = x0c.size();
   const int F = model.frames();
   Fits out;
@@ -76,7 +76,8 @@ Fits fit_weights(const decoder::SkinningModel& model, const std::vector<Vec3f>& 
     for (int f = 1; f <= F; ++f) {
       const float* yf = y + (static_cast<size_t>(f - 1) * V + v) * 3;
       for (Eigen::Index i = 0; i < n; ++i) {
-        const Vec3f q = decoder::apply_affine(model.transform(f, list[static_cast<size_t>(i)]), x0c[v]);
+        const Vec3f q =
+            decoder::apply_affine(model.transform(f, list[static_cast<size_t>(i)]), x0c[v]);
         for (int c = 0; c < 3; ++c) p(3 * (f - 1) + c, i) = q[static_cast<size_t>(c)];
       }
       for (int c = 0; c < 3; ++c) target(3 * (f - 1) + c) = yf[c];
@@ -99,8 +100,12 @@ Fits fit_weights(const decoder::SkinningModel& model, const std::vector<Vec3f>& 
       out.free[at + static_cast<size_t>(i)] = u(i);
       out.sum1[at + static_cast<size_t>(i)] = w1(i);
     }
-    out.free_gain[v] = e0 - (p * u - target).squaredNorm();
-    out.sum1_gain[v] = e0 - (p * w1 - target).squaredNorm();
+    // Non-finite input must not reach minw/maxw: such a vertex keeps the partition.
+    const double ninf = -std::numeric_limits<double>::infinity();
+    const double gu = e0 - (p * u - target).squaredNorm();
+    const double g1 = e0 - (p * w1 - target).squaredNorm();
+    out.free_gain[v] = std::isfinite(gu) && u.allFinite() ? gu : ninf;
+    out.sum1_gain[v] = std::isfinite(g1) && w1.allFinite() ? g1 : ninf;
   }
   return out;
 }
@@ -140,7 +145,25 @@ AnimationWeights quantise(const decoder::SkinningModel& base, const std::vector<
   const size_t budget =
       std::min(V, static_cast<size_t>(std::max(0.0, options.ratio) * static_cast<double>(V)));
   std::vector<uint8_t> filter(V, 0);
-  for (size_t i = 0; i < budget && gain[order[i]] > 0.0; ++i) filter[order[i]] = 1;
+  const double coords = 3.0 * base.frames();
+  // 2 pi e / step^2: see WeightOptions::residual_step.
+  const double gauss = options.residual_step > 0.0
+                           ? 17.079468445347132 / (options.residual_step * options.residual_step)
+                           : 0.0;
+  const auto bits = [&](double e) {
+    const double x = e / coords * gauss;
+    return x > 1.0 ? coords * 0.5 * std::log2(x) : 0.0;
+  };
+  for (size_t i = 0, taken = 0; i < V && taken < budget; ++i) {
+    const size_t v = order[i];
+    if (!(gain[v] > 0.0)) break;
+    if (gauss > 0.0) {
+      const double entries = static_cast<double>(fits.offset[v + 1] - fits.offset[v]);
+      if (bits(fits.partition[v]) - bits(fits.partition[v] - gain[v]) <= entries * nbits) continue;
+    }
+    filter[v] = 1;
+    ++taken;
+  }
 
   AnimationWeights out;
   out.nbits = nbits;
@@ -177,9 +200,8 @@ AnimationWeights quantise(const decoder::SkinningModel& base, const std::vector<
         double best_err = std::fabs(static_cast<double>(dequantise(best, step, minw)) - target);
         for (long long c = r - 1; c <= r + 1; c += 2) {
           if (c < 0 || c > static_cast<long long>(qmax)) continue;
-          const double err =
-              std::fabs(static_cast<double>(dequantise(static_cast<uint32_t>(c), step, minw)) -
-                        target);
+          const double err = std::fabs(
+              static_cast<double>(dequantise(static_cast<uint32_t>(c), step, minw)) - target);
           if (err < best_err) {
             best_err = err;
             best = static_cast<uint32_t>(c);
@@ -281,12 +303,9 @@ StatusOr<AnimationWeights> compute_animation_weights(
   }
   const Fits fits = fit_weights(base, x0c, y, adjacency, options.regularization);
   switch (options.constraint) {
-    case WeightConstraint::kFree:
-      return quantise(base, x0c, y, adjacency, fits, false, options);
-    case WeightConstraint::kSumToOne:
-      return quantise(base, x0c, y, adjacency, fits, true, options);
-    case WeightConstraint::kAuto:
-      break;
+    case WeightConstraint::kFree: return quantise(base, x0c, y, adjacency, fits, false, options);
+    case WeightConstraint::kSumToOne: return quantise(base, x0c, y, adjacency, fits, true, options);
+    case WeightConstraint::kAuto: break;
   }
   AnimationWeights a = quantise(base, x0c, y, adjacency, fits, false, options);
   AnimationWeights b = quantise(base, x0c, y, adjacency, fits, true, options);
@@ -297,22 +316,19 @@ StatusOr<AnimationWeights> compute_animation_weights(
     const std::vector<decoder::Affine>& transforms, int frames, const std::vector<int32_t>& labels,
     int clusters, const std::vector<Vec3f>& x0c, const float* y,
     const std::vector<std::vector<int32_t>>& adjacency, const WeightOptions& options) {
-  if (clusters < 1 || frames < 1)
-    return invalid("animation weights: no cluster or no frame");
+  if (clusters < 1 || frames < 1) return invalid("animation weights: no cluster or no frame");
   if (transforms.size() != static_cast<size_t>(frames) * static_cast<size_t>(clusters))
-    return invalid("animation weights: " + std::to_string(transforms.size()) +
-                   " transforms for " + std::to_string(frames) + " frames x " +
-                   std::to_string(clusters) + " clusters");
+    return invalid("animation weights: " + std::to_string(transforms.size()) + " transforms for " +
+                   std::to_string(frames) + " frames x " + std::to_string(clusters) + " clusters");
   for (size_t v = 0; v < labels.size(); ++v)
     if (labels[v] < 0 || labels[v] >= clusters)
       return invalid("animation weights: vertex " + std::to_string(v) + " has label " +
                      std::to_string(labels[v]) + ", not in [0, " + std::to_string(clusters) + ")");
   decoder::SkinningModel model(labels, clusters, frames);
   for (int f = 1; f <= frames; ++f)
-    model.set_transforms(
-        f, std::vector<decoder::Affine>(
-               transforms.begin() + static_cast<ptrdiff_t>(f - 1) * clusters,
-               transforms.begin() + static_cast<ptrdiff_t>(f) * clusters));
+    model.set_transforms(f, std::vector<decoder::Affine>(
+                                transforms.begin() + static_cast<ptrdiff_t>(f - 1) * clusters,
+                                transforms.begin() + static_cast<ptrdiff_t>(f) * clusters));
   return compute_animation_weights(model, x0c, y, adjacency, options);
 }
 

@@ -37,6 +37,11 @@ struct WeightOptions {
   // diagonal of the vertex's Gram matrix: keeps near-collinear blends from exploding, which
   // would widen [minw, maxw] and coarsen every quantised weight.
   double regularization = 1e-4;
+  // > 0: a vertex also needs its estimated residual saving to pay for its weights. Bits per
+  // vertex as in choose_cluster_count, 3F max(0, 0.5 log2(2 pi e sigma^2 / step^2)) with
+  // sigma^2 its mean squared prediction error per coordinate, against nbits per weight (the
+  // bit-planes cost about that at worst). 0 keeps the plain ratio selection.
+  double residual_step = 0.0;
 };
 
 struct AnimationWeights {

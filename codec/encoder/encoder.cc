@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <sstream>
 
 #include "codec/encoder/segment_encoder.h"
@@ -39,15 +40,24 @@ Status check_animation(const Animation& a) {
 
 // The smallest stream of one segment in mode `t` whose largest error stays within `e`.
 StatusOr<EncodedSegment> encode_within(const SegmentEncoder& se, int t, double e,
-                                       const StreamState& state, const SharedDecomposition& ld) {
+                                       CoordQuantisation base, const StreamState& state,
+                                       const SharedDecomposition& ld) {
   auto encode = [&](double quantum, double deadzone) {
-    return se.encode(t, CoordQuantisation{quantum, deadzone}, state, ld);
+    CoordQuantisation q = base;
+    q.quantum = quantum;
+    q.deadzone = deadzone;
+    return se.encode(t, q, state, ld);
   };
   if (t == 1 || t == 4) {
     // The error grows with the spacing of the coefficient levels, but not in closed form:
     // bracket it, then bisect in log scale. DCT searches on the reconstruction alone.
     auto error = [&](double quantum, double deadzone) -> StatusOr<double> {
-      if (t == 1) return se.residual_error(1, CoordQuantisation{quantum, deadzone});
+      if (t == 1) {
+        CoordQuantisation q = base;
+        q.quantum = quantum;
+        q.deadzone = deadzone;
+        return se.residual_error(1, q);
+      }
       FAMC_ASSIGN_OR_RETURN(EncodedSegment s, encode(quantum, deadzone));
       return s.max_error;
     };
@@ -96,8 +106,10 @@ StatusOr<EncodedSegment> encode_within(const SegmentEncoder& se, int t, double e
   }
   // Lifting and LD: the error is about half the step; shrink it until it holds.
   // The float arithmetic of the reconstruction adds a little: shrink by growing amounts.
+  // The first try leaves room for a few float roundings at the largest coordinate.
+  const double margin = std::ldexp(se.largest_coordinate(), -23);
   for (int i = 0; i < 12; ++i) {
-    const double quantum = 2 * e * (1 - 1e-6 * std::pow(4.0, i));
+    const double quantum = 2 * (e - margin) * (1 - 1e-6 * (std::pow(4.0, i) - 1));
     FAMC_ASSIGN_OR_RETURN(EncodedSegment s, encode(quantum, 0));
     if (s.max_error <= e) return s;
   }
@@ -120,28 +132,64 @@ StatusOr<EncodeResult> encode_pass(const Animation& a, const EncodeOptions& o, d
   r.segments = segments;
   StreamState state;
   SharedDecomposition ld;
+  // LD layers and B frames left to the encoder: both tried on the first segment, the better
+  // kept for the rest.
+  std::vector<std::pair<int, int>> ld_choices;
+  for (int layers : o.ld_layers > 0 ? std::vector<int>{o.ld_layers} : std::vector<int>{1, 3})
+    for (int b : o.ld_b >= 0 ? std::vector<int>{o.ld_b} : std::vector<int>{1, 3})
+      ld_choices.emplace_back(layers, b);
   for (size_t i = 0; i < segments; ++i) {
     const size_t first = i * size;
     const int n = static_cast<int>(std::min(size, F - first));
-    SegmentEncoder se(a, o, first, n);
-    FAMC_TRY(se.design_motion_model(o.partition));
-    if (i == 0) r.clusters = se.clusters();
+    // The motion model: the clusters given, or chosen from the motion; in the LD modes, where
+    // the frames' spatial prediction already takes much of the motion, also one cluster.
+    std::vector<std::unique_ptr<SegmentEncoder>> models;
+    models.push_back(std::make_unique<SegmentEncoder>(a, o, first, n));
+    FAMC_TRY(models.back()->design_motion_model(o.partition));
+    const bool any_ld = std::any_of(modes.begin(), modes.end(), [](int t) { return t >= 2; });
+    if (any_ld && o.partition.empty() && o.clusters == 0 && models[0]->clusters() > 1) {
+      models.push_back(std::make_unique<SegmentEncoder>(a, o, first, n));
+      FAMC_TRY(models.back()->design_motion_model(std::vector<int32_t>(a.vertices(), 0)));
+    }
     StatusOr<EncodedSegment> best = Status(StatusCode::kInvalidArgument, "no mode");
+    int best_clusters = 0;
+    std::pair<int, int> best_ld = ld_choices[0];
     for (int t : modes) {
-      StatusOr<EncodedSegment> s = o.max_error > 0 && quantum == 0
-                                       ? encode_within(se, t, o.max_error, state, ld)
-                                       : se.encode(t, CoordQuantisation{quantum, 0}, state, ld);
-      if (!s.ok()) {
-        if (modes.size() == 1) return s.status();
-        continue;  // e.g. LD without one normal per vertex: the other modes remain
+      for (size_t m = 0; m < models.size(); ++m) {
+        if (t <= 1 && m > 0) continue;  // one cluster only pays in the LD modes
+        for (const auto& choice : ld_choices) {
+          if (t <= 1 && choice != ld_choices[0]) continue;
+          CoordQuantisation q;
+          q.quantum = quantum;
+          q.ld_layers = choice.first;
+          q.ld_b = choice.second;
+          StatusOr<EncodedSegment> s = o.max_error > 0 && quantum == 0
+                                           ? encode_within(*models[m], t, o.max_error, q, state, ld)
+                                           : models[m]->encode(t, q, state, ld);
+          if (!s.ok()) {
+            if (modes.size() == 1) return s.status();
+            continue;  // e.g. LD without one normal per vertex: the other modes remain
+          }
+          if (!best.ok() || s->bytes < best->bytes) {
+            best = std::move(s);
+            best_clusters = models[m]->clusters();
+            if (t >= 2) best_ld = choice;
+          }
+        }
       }
-      if (!best.ok() || s->bytes < best->bytes) best = std::move(s);
     }
     if (!best.ok()) return best.status();
+    if (best->seg.transformType >= 2 && ld_choices.size() > 1) ld_choices = {best_ld};
+    // The mode that won on the first segment serves the rest (trying every mode on every
+    // segment costs five encodes for little).
+    modes = {best->seg.transformType};
     FAMC_TRY(write_segment(best->seg, state, r.stream));
     state.advance(best->seg);
     if (best->seg.transformType >= 2) ld = best->ld;
-    if (i == 0) r.transform = best->seg.transformType;
+    if (i == 0) {
+      r.transform = best->seg.transformType;
+      r.clusters = best_clusters;
+    }
     r.max_error = std::max(r.max_error, best->max_error);
     r.coords.insert(r.coords.end(), best->coords.begin(), best->coords.end());
     r.normals.insert(r.normals.end(), best->normals.begin(), best->normals.end());

@@ -29,10 +29,10 @@ struct EncodeOptions {
   int q_affine = 12, q_coord = 10, q_normal = 8, q_color = 8;
   // Layered decomposition.
   bool ld_auto = false;      // transmit the decomposition (LD_auto)
-  int ld_layers = 1;         // LD_L
+  int ld_layers = 0;         // LD_L; 0 = the better of 1 and 3, chosen on the first segment
   int ld_coded_layers = -1;  // LD_l (-1 = all)
   int ld_p = -1;             // LD_P: an I frame every (LD_P+1)(LD_B+1) frames; -1 = only the first
-  int ld_b = 3;              // LD_B
+  int ld_b = -1;             // LD_B; -1 = the better of 1 and 3, chosen on the first segment
   int ld_pred = -1;          // LD_Pred 0..4, -1 = chosen per frame
   // Quality layers of the DCT/lifting residuals: frequency bands, and how many are coded.
   int snr_layers = 1, snr_coded_layers = 1;

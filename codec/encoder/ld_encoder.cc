@@ -9,6 +9,7 @@
 #include <memory>
 #include <string>
 
+#include "codec/entropy/binarization.h"
 #include "codec/entropy/ld_side_info_coder.h"
 #include "codec/entropy/vx3_coder.h"
 #include "codec/ld/layered_decomposition.h"
@@ -196,10 +197,30 @@ struct InitChains {
   int sig = kFirstInit, abs = kFirstInit, bits = kFirstInit;
 };
 
-// Writes one frame buffer: for each coded layer, a Vx3 block per animated attribute.
+// The context initialisation value whose probability is closest to that of the first bins
+// of a stream (the context adapts after that): what the next stream should start from.
+int init_for(const std::vector<uint8_t>& bins) {
+  const size_t n = std::min<size_t>(bins.size(), 48);
+  if (n == 0) return kFirstInit;
+  double ones = 0.5;
+  for (size_t i = 0; i < n; ++i) ones += bins[i];
+  const double p1 = ones / (static_cast<double>(n) + 1.0);
+  const bool mps = p1 >= 0.5;
+  const double lps = mps ? 1 - p1 : p1;
+  // p_LPS(state) = 0.5 * alpha^state, alpha = (0.01875 / 0.5)^(1/63) (H.264 9.3.1.1).
+  const double alpha = std::pow(0.01875 / 0.5, 1.0 / 63.0);
+  const int state =
+      std::clamp(static_cast<int>(std::lround(std::log(lps / 0.5) / std::log(alpha))), 0, 62);
+  return mps ? state + 64 : 63 - state;
+}
+
+// Writes one frame buffer: for each coded layer, a Vx3 block per animated attribute. With
+// `best_inits`, each stream starts from the initialisation value (the chained one, or one
+// matched to the stream's first bins) that makes it smallest: the values are transmitted.
 Status write_frame_buffer(const std::array<const Candidate*, 3>& cand,
                           const std::array<int, 3>& mode, const std::vector<size_t>& layer_sizes,
-                          InitChains& chains, std::vector<uint8_t>& buffer) {
+                          InitChains& chains, std::vector<uint8_t>& buffer,
+                          bool best_inits = false) {
   buffer.clear();
   syntax_rt::SyntaxWriter writer(buffer);
   for (size_t l = 0; l < layer_sizes.size(); ++l) {
@@ -208,18 +229,43 @@ Status write_frame_buffer(const std::array<const Candidate*, 3>& cand,
     for (size_t a = 0; a < 3; ++a) {
       if (!cand[a]) continue;
       const bool bits = has_pred_bits(mode[a]);
-      const cabac::Vx3Streams s = cabac::encode_vx3(
-          cand[a]->r[l], chains.sig, chains.abs, bits ? &cand[a]->bits[l] : nullptr, chains.bits);
+      const std::vector<uint8_t>* pred_bits = bits ? &cand[a]->bits[l] : nullptr;
+      int sig = chains.sig, abs = chains.abs, pb = chains.bits;
+      if (best_inits) {
+        // The three streams depend each on its own value only: pick them independently.
+        const std::vector<int32_t>& r = cand[a]->r[l];
+        std::vector<uint8_t> sig_bins, abs_bins;
+        uint32_t top = 0;
+        for (int32_t x : r) {
+          sig_bins.push_back(x != 0);
+          top = std::max(top, static_cast<uint32_t>(std::abs(x)));
+        }
+        for (int bp = top > 1 ? cabac::binary_bits(top - 1) - 1 : -1;
+             bp >= 0 && abs_bins.size() < 48; --bp)
+          for (int32_t x : r)
+            if (x)
+              abs_bins.push_back(
+                  static_cast<uint8_t>(((static_cast<uint32_t>(std::abs(x)) - 1) >> bp) & 1));
+        const int sig2 = init_for(sig_bins), abs2 = init_for(abs_bins),
+                  pb2 = pred_bits ? init_for(*pred_bits) : pb;
+        const cabac::Vx3Streams s0 = cabac::encode_vx3(r, sig, abs, pred_bits, pb, true);
+        const cabac::Vx3Streams s1 = cabac::encode_vx3(r, sig2, abs2, pred_bits, pb2, true);
+        if (s1.sig_map_and_signs.size() < s0.sig_map_and_signs.size()) sig = sig2;
+        if (s1.abs_values.size() < s0.abs_values.size()) abs = abs2;
+        if (bits && s1.pred_bits.size() < s0.pred_bits.size()) pb = pb2;
+      }
+      const cabac::Vx3Streams s =
+          cabac::encode_vx3(cand[a]->r[l], sig, abs, pred_bits, pb, /*fewest_planes=*/true);
       syntax::Vx3Block& b = *blocks[a];
-      b.sigMapInitProb = static_cast<uint8_t>(chains.sig);
+      b.sigMapInitProb = static_cast<uint8_t>(sig);
       b.sigMapAndSigns = s.sig_map_and_signs;
-      b.absInitProb = static_cast<uint8_t>(chains.abs);
+      b.absInitProb = static_cast<uint8_t>(abs);
       b.numberOfAbsValuesBitPlanes = static_cast<uint8_t>(s.number_of_abs_values_bit_planes);
       b.absValuesMinusOne = s.abs_values;
       chains.sig = s.sig_final_init;
       chains.abs = s.abs_final_init;
       if (bits) {
-        b.bitsInitProb = static_cast<uint8_t>(chains.bits);
+        b.bitsInitProb = static_cast<uint8_t>(pb);
         b.predBits = s.pred_bits;
         chains.bits = s.pred_final_init;
       }
@@ -298,7 +344,7 @@ StatusOr<CodedFrames> code_frames(std::vector<syntax::LDFrame> headers,
         mode[a] = best;
       }
     }
-    FAMC_TRY(write_frame_buffer(chosen(mode), mode, layer_sizes, chains, h.buffer));
+    FAMC_TRY(write_frame_buffer(chosen(mode), mode, layer_sizes, chains, h.buffer, true));
     h.bufSize = static_cast<uint32_t>(h.buffer.size());
     out.bytes += h.buffer.size();
     h.coordPredMode = static_cast<uint8_t>(mode[0]);

@@ -6,8 +6,6 @@
 #include <limits>
 #include <numeric>
 #include <string>
-#include <cstdio>
-#include <cstdlib>
 
 namespace famc::encoder {
 
@@ -28,8 +26,8 @@ Status invalid(std::string message) {
 
 Status check_common(const std::vector<Vec3f>& x0c, const float* y, int frames, int clusters) {
   if (x0c.empty()) return invalid("motion model: the mesh has no vertex");
-  if (frames < 1) return invalid("motion model: no frame to fit (frames = " +
-                                 std::to_string(frames) + ")");
+  if (frames < 1)
+    return invalid("motion model: no frame to fit (frames = " + std::to_string(frames) + ")");
   if (y == nullptr) return invalid("motion model: no target positions");
   if (clusters < 1 || static_cast<size_t>(clusters) > x0c.size())
     return invalid("motion model: " + std::to_string(clusters) + " clusters for " +
@@ -44,8 +42,7 @@ Status check_labels(const std::vector<int32_t>& labels, size_t vertices, int clu
   for (size_t v = 0; v < labels.size(); ++v)
     if (labels[v] < 0 || labels[v] >= clusters)
       return invalid("motion model: vertex " + std::to_string(v) + " has label " +
-                     std::to_string(labels[v]) + ", not in [0, " + std::to_string(clusters) +
-                     ")");
+                     std::to_string(labels[v]) + ", not in [0, " + std::to_string(clusters) + ")");
   return Status();
 }
 
@@ -209,7 +206,8 @@ void fill_empty_clusters(std::vector<int32_t>& labels, std::vector<double> cost,
     if (count[static_cast<size_t>(k)] != 0) continue;
     size_t best = labels.size();
     for (size_t v = 0; v < labels.size(); ++v)
-      if (count[static_cast<size_t>(labels[v])] > 1 && (best == labels.size() || cost[v] > cost[best]))
+      if (count[static_cast<size_t>(labels[v])] > 1 &&
+          (best == labels.size() || cost[v] > cost[best]))
         best = v;
     --count[static_cast<size_t>(labels[best])];
     labels[best] = k;
@@ -309,14 +307,12 @@ void vertex_neighbours(const std::vector<Face>& faces, size_t V, std::vector<uin
 
 // Cheap relabelling that shortens the partition's runs: see SegmentationOptions.
 void smooth_labels(std::vector<int32_t>& labels, const MatrixXd& cost,
-                   const std::vector<Face>& faces, int clusters, double tolerance) {
+                   const std::vector<uint32_t>& start, const std::vector<int32_t>& nb, int clusters,
+                   double tolerance) {
   const size_t V = labels.size();
   double total = 0.0;
   for (size_t v = 0; v < V; ++v) total += cost(labels[v], static_cast<Eigen::Index>(v));
   const double allowance = tolerance * total / static_cast<double>(V);
-  std::vector<uint32_t> start;
-  std::vector<int32_t> nb;
-  vertex_neighbours(faces, V, start, nb);
   std::vector<size_t> count(static_cast<size_t>(clusters), 0);
   for (int32_t l : labels) ++count[static_cast<size_t>(l)];
   std::vector<uint32_t> votes(static_cast<size_t>(clusters), 0);
@@ -334,7 +330,8 @@ void smooth_labels(std::vector<int32_t>& labels, const MatrixXd& cost,
       if (start[v + 1] > start[v]) {
         uint32_t best = 0;
         int32_t major = labels[v];
-        for (uint32_t i = start[v]; i < start[v + 1]; ++i) ++votes[static_cast<size_t>(labels[nb[i]])];
+        for (uint32_t i = start[v]; i < start[v + 1]; ++i)
+          ++votes[static_cast<size_t>(labels[nb[i]])];
         for (uint32_t i = start[v]; i < start[v + 1]; ++i) {
           const int32_t l = labels[nb[i]];
           const uint32_t n = votes[static_cast<size_t>(l)];
@@ -343,7 +340,8 @@ void smooth_labels(std::vector<int32_t>& labels, const MatrixXd& cost,
             major = l;
           }
         }
-        for (uint32_t i = start[v]; i < start[v + 1]; ++i) votes[static_cast<size_t>(labels[nb[i]])] = 0;
+        for (uint32_t i = start[v]; i < start[v + 1]; ++i)
+          votes[static_cast<size_t>(labels[nb[i]])] = 0;
         // A strict majority of the neighbours: the vertex is an island in that cluster.
         if (2 * best > start[v + 1] - start[v]) try_move(v, major);
       }
@@ -374,8 +372,8 @@ double direct_cost(const Problem& p, size_t v, const std::vector<AffineFit>& fit
   for (int f = 0; f < p.frames; ++f) {
     const double* m = fits[static_cast<size_t>(f * clusters + k)].m;
     for (int r = 0; r < 3; ++r) {
-      const double d =
-          m[4 * r] * x[0] + m[4 * r + 1] * x[1] + m[4 * r + 2] * x[2] + m[4 * r + 3] - yv[3 * f + r];
+      const double d = m[4 * r] * x[0] + m[4 * r + 1] * x[1] + m[4 * r + 2] * x[2] + m[4 * r + 3] -
+                       yv[3 * f + r];
       e += d * d;
     }
   }
@@ -383,31 +381,18 @@ double direct_cost(const Problem& p, size_t v, const std::vector<AffineFit>& fit
 }
 
 // Every vertex to its cheapest cluster, all clusters tried (one matrix product). Returns how
-// many labels changed; `own` gets each vertex's cost, `second` (when not null) the cost of
-// its second-best cluster.
+// many labels changed; `own` gets each vertex's cost.
 size_t assign_full(const Problem& p, const std::vector<AffineFit>& fits, int clusters,
-                   std::vector<int32_t>& labels, std::vector<double>& own,
-                   std::vector<double>* second) {
+                   std::vector<int32_t>& labels, std::vector<double>& own) {
   const MatrixXd cost = assignment_costs(p.x, p.traj, p.traj_norm2, p.frames, fits, clusters);
   size_t changes = 0;
   for (size_t v = 0; v < p.V; ++v) {
-    double best = std::numeric_limits<double>::infinity(), next = best;
-    int32_t arg = 0;
-    for (int k = 0; k < clusters; ++k) {
-      const double c = cost(k, static_cast<Eigen::Index>(v));
-      if (c < best) {
-        next = best;
-        best = c;
-        arg = k;
-      } else if (c < next) {
-        next = c;
-      }
-    }
+    Eigen::Index arg = 0;
+    cost.col(static_cast<Eigen::Index>(v)).minCoeff(&arg);
     // The expanded form loses precision; the chosen cost is recomputed directly.
-    own[v] = direct_cost(p, v, fits, clusters, arg);
-    if (second) (*second)[v] = std::max(next, own[v]);
+    own[v] = direct_cost(p, v, fits, clusters, static_cast<int>(arg));
     if (arg != labels[v]) ++changes;
-    labels[v] = arg;
+    labels[v] = static_cast<int32_t>(arg);
   }
   return changes;
 }
@@ -458,11 +443,9 @@ double lloyd(const Problem& p, std::vector<int32_t>& labels, int clusters, int i
       static_cast<size_t>(p.options.min_changes_fraction * static_cast<double>(p.V));
   for (int it = 0; it < iterations; ++it) {
     fits = fit_affines(p.x, p.y, p.frames, labels, clusters);
-    const size_t changes = it < full_iterations
-                               ? assign_full(p, fits, clusters, labels, own, nullptr)
-                               : assign_local(p, fits, clusters, labels, own);
+    const size_t changes = it < full_iterations ? assign_full(p, fits, clusters, labels, own)
+                                                : assign_local(p, fits, clusters, labels, own);
     fill_empty_clusters(labels, own, clusters);
-    if (getenv("FAMC_DBG")) { double E=0; for (double o: own) E+=o; fprintf(stderr, "K=%d it=%d changes=%zu E=%g\n", clusters, it, changes, E); }
     if (changes <= min_changes) break;
   }
   fits = fit_affines(p.x, p.y, p.frames, labels, clusters);
@@ -508,110 +491,50 @@ double split_cluster(const Problem& p, const std::vector<int32_t>& labels, int32
 }
 
 // Escapes Lloyd's local minima: dissolve the cluster that costs least to remove (its
-// vertices to their second-best cluster) and split the one with the largest energy, when
-// the split's gain is larger than the removal's cost; keep the result when the energy
-// drops after Lloyd, stop at the first swap that does not help.
+// vertices to their next-best cluster) and split the one with the largest energy, when the
+// split gains enough against the removal; keep the result when the energy is lower after
+// Lloyd, stop at the first swap that does not help.
 double refine_by_swaps(const Problem& p, std::vector<int32_t>& labels, int clusters,
                        std::vector<AffineFit>& fits, double energy, int swaps) {
-  std::vector<double> own(p.V), second(p.V);
+  const size_t K = static_cast<size_t>(clusters);
   std::vector<size_t> members;
   std::vector<int32_t> part;
   for (int swap = 0; swap < swaps; ++swap) {
-    std::vector<int32_t> trial = labels;
-    assign_full(p, fits, clusters, trial, own, &second);
-    std::vector<double> removal(static_cast<size_t>(clusters), 0.0), e(static_cast<size_t>(clusters), 0.0);
-    std::vector<size_t> count(static_cast<size_t>(clusters), 0);
+    const MatrixXd cost = assignment_costs(p.x, p.traj, p.traj_norm2, p.frames, fits, clusters);
+    // Per vertex, the best cluster but its own; per cluster, its energy and removal cost.
+    std::vector<int32_t> next(p.V, 0);
+    std::vector<double> e(K, 0.0), removal(K, 0.0);
     for (size_t v = 0; v < p.V; ++v) {
-      const size_t k = static_cast<size_t>(labels[v]);
-      const double c = direct_cost(p, v, fits, clusters, labels[v]);
-      e[k] += c;
-      removal[k] += std::max(0.0, second[v] - c);
-      ++count[k];
-    }
-    // The best split among the clusters with the largest energies.
-    std::vector<int32_t> order(static_cast<size_t>(clusters));
-    std::iota(order.begin(), order.end(), 0);
-    std::stable_sort(order.begin(), order.end(), [&](int32_t a, int32_t b) {
-      return e[static_cast<size_t>(a)] > e[static_cast<size_t>(b)];
-    });
-    int32_t s = -1;
-    double gain = 0.0;
-    std::vector<size_t> best_members;
-    std::vector<int32_t> best_part;
-    const int tries = std::min(clusters, getenv("FAMC_TRIES") ? atoi(getenv("FAMC_TRIES")) : 3);
-    for (int i = 0; i < tries; ++i) {
-      const int32_t c = order[static_cast<size_t>(i)];
-      const double g = e[static_cast<size_t>(c)] - split_cluster(p, labels, c, members, part);
-      if (g > gain) {
-        gain = g;
-        s = c;
-        best_members = members;
-        best_part = part;
-      }
-    }
-    if (s < 0) break;
-    members = std::move(best_members);
-    part = std::move(best_part);
-    int32_t j = -1;
-    for (int k = 0; k < clusters; ++k)
-      if (k != s && (j < 0 || removal[static_cast<size_t>(k)] < removal[static_cast<size_t>(j)])) j = k;
-    if (j < 0) break;
-    if (getenv("FAMC_DBG")) fprintf(stderr, "swap %d: split %d gain %g, remove %d cost %g\n", swap, s, gain, j, removal[static_cast<size_t>(j)]);
-    if (!(gain > removal[static_cast<size_t>(j)])) break;
-    // Dissolve j: its vertices to their best cluster other than j.
-    trial = labels;
-    for (size_t v = 0; v < p.V; ++v) {
-      if (labels[v] != j) continue;
-      double best = std::numeric_limits<double>::infinity();
-      int32_t arg = s;
-      for (int k = 0; k < clusters; ++k) {
-        if (k == j) continue;
-        const double c = direct_cost(p, v, fits, clusters, k);
-        if (c < best) {
-          best = c;
-          arg = k;
+      const Eigen::Index iv = static_cast<Eigen::Index>(v);
+      double alt = std::numeric_limits<double>::infinity();
+      for (int k = 0; k < clusters; ++k)
+        if (k != labels[v] && cost(k, iv) < alt) {
+          alt = cost(k, iv);
+          next[v] = k;
         }
-      }
-      trial[v] = arg;
+      const double own = direct_cost(p, v, fits, clusters, labels[v]);
+      e[static_cast<size_t>(labels[v])] += own;
+      removal[static_cast<size_t>(labels[v])] += std::max(0.0, alt - own);
     }
+    const int32_t s = static_cast<int32_t>(std::max_element(e.begin(), e.end()) - e.begin());
+    const double gain = e[static_cast<size_t>(s)] - split_cluster(p, labels, s, members, part);
+    int32_t j = s == 0 ? 1 : 0;
+    for (int32_t k = 0; k < clusters; ++k)
+      if (k != s && removal[static_cast<size_t>(k)] < removal[static_cast<size_t>(j)]) j = k;
+    // The removal estimate leaves out the refit, so it is pessimistic: try anyway when the
+    // gain comes close, Lloyd decides.
+    if (!(gain > p.options.swap_threshold * removal[static_cast<size_t>(j)])) break;
+    std::vector<int32_t> trial = labels;
+    for (size_t v = 0; v < p.V; ++v)
+      if (labels[v] == j) trial[v] = next[v];
     for (size_t i = 0; i < members.size(); ++i)
       if (part[i] == 1) trial[members[i]] = j;
     std::vector<AffineFit> trial_fits;
     const double e2 = lloyd(p, trial, clusters, p.options.max_iterations, 0, trial_fits);
-    if (getenv("FAMC_DBG")) fprintf(stderr, "swap %d: energy %g -> %g\n", swap, energy, e2);
     if (!(e2 < energy * (1.0 - 1e-4))) break;
     labels = std::move(trial);
     fits = std::move(trial_fits);
     energy = e2;
-  }
-  return energy;
-}
-
-// Top-down: split the clusters with the largest energy (all of them while K allows, so the
-// count doubles), then Lloyd, until there are K.
-double bisect(const Problem& p, std::vector<int32_t>& labels, int clusters,
-              std::vector<AffineFit>& fits) {
-  labels.assign(p.V, 0);
-  int k = 1;
-  fits = fit_affines(p.x, p.y, p.frames, labels, 1);
-  double energy = 0.0;
-  std::vector<size_t> members;
-  std::vector<int32_t> part;
-  while (k < clusters) {
-    std::vector<double> e(static_cast<size_t>(k), 0.0);
-    for (size_t v = 0; v < p.V; ++v) e[static_cast<size_t>(labels[v])] += direct_cost(p, v, fits, k, labels[v]);
-    std::vector<int32_t> order(static_cast<size_t>(k));
-    std::iota(order.begin(), order.end(), 0);
-    std::stable_sort(order.begin(), order.end(), [&](int32_t a, int32_t b) { return e[static_cast<size_t>(a)] > e[static_cast<size_t>(b)]; });
-    const int target = std::min(clusters, 2 * k);
-    for (int32_t c : order) {
-      if (k == target) break;
-      if (!std::isfinite(split_cluster(p, labels, c, members, part))) continue;
-      for (size_t i = 0; i < members.size(); ++i)
-        if (part[i] == 1) labels[members[i]] = k;
-      ++k;
-    }
-    energy = lloyd(p, labels, k, p.options.max_iterations, 1, fits);
   }
   return energy;
 }
@@ -630,9 +553,8 @@ int ueg2_bins(uint32_t v) {
 
 }  // namespace
 
-StatusOr<std::vector<AffineFit>> fit_cluster_affines(const std::vector<Vec3f>& x0c,
-                                                     const float* y, int frames,
-                                                     const std::vector<int32_t>& labels,
+StatusOr<std::vector<AffineFit>> fit_cluster_affines(const std::vector<Vec3f>& x0c, const float* y,
+                                                     int frames, const std::vector<int32_t>& labels,
                                                      int clusters) {
   FAMC_TRY(check_common(x0c, y, frames, clusters));
   FAMC_TRY(check_labels(labels, x0c.size(), clusters));
@@ -646,8 +568,7 @@ StatusOr<std::vector<AffineFit>> fit_cluster_affines(const std::vector<Vec3f>& x
 
 double motion_residual_energy(const std::vector<Vec3f>& x0c, const float* y, int frames,
                               const std::vector<int32_t>& labels, int clusters,
-                              const std::vector<AffineFit>& fits,
-                              std::vector<double>* per_vertex) {
+                              const std::vector<AffineFit>& fits, std::vector<double>* per_vertex) {
   const size_t V = x0c.size(), K = static_cast<size_t>(clusters);
   std::vector<double> e(V, 0.0);
   for (size_t f = 0; f < static_cast<size_t>(frames); ++f) {
@@ -670,8 +591,7 @@ double motion_residual_energy(const std::vector<Vec3f>& x0c, const float* y, int
 
 StatusOr<std::vector<int32_t>> segment_by_motion(const std::vector<Vec3f>& x0c, const float* y,
                                                  int frames, const std::vector<Face>& faces,
-                                                 int clusters,
-                                                 const SegmentationOptions& options) {
+                                                 int clusters, const SegmentationOptions& options) {
   FAMC_TRY(check_common(x0c, y, frames, clusters));
   FAMC_TRY(check_faces(faces, x0c.size()));
   const size_t V = x0c.size();
@@ -685,21 +605,13 @@ StatusOr<std::vector<int32_t>> segment_by_motion(const std::vector<Vec3f>& x0c, 
   p.traj_norm2 = p.traj.colwise().squaredNorm().transpose();
   vertex_neighbours(faces, V, p.nb_start, p.nb);
 
-  std::vector<int32_t> labels;
+  std::vector<int32_t> labels = initial_labels(p.traj, p.traj_norm2, clusters, options);
   std::vector<AffineFit> fits;
-  double energy = 0.0;
-  const std::string strat = getenv("FAMC_STRAT") ? getenv("FAMC_STRAT") : "kpp";
-  if (strat.rfind("bisect", 0) == 0) {
-    energy = bisect(p, labels, clusters, fits);
-  } else {
-    labels = initial_labels(p.traj, p.traj_norm2, clusters, options);
-    energy = lloyd(p, labels, clusters, std::max(1, options.max_iterations), 2, fits);
-  }
-  if (strat.find("swap") != std::string::npos)
-    energy = refine_by_swaps(p, labels, clusters, fits, energy, getenv("FAMC_SWAPS") ? atoi(getenv("FAMC_SWAPS")) : 8);
+  const double energy = lloyd(p, labels, clusters, std::max(1, options.max_iterations), 2, fits);
+  if (options.max_swaps > 0) refine_by_swaps(p, labels, clusters, fits, energy, options.max_swaps);
   if (options.smoothing_tolerance > 0.0) {
     const MatrixXd cost = assignment_costs(x0c, p.traj, p.traj_norm2, frames, fits, clusters);
-    smooth_labels(labels, cost, faces, clusters, options.smoothing_tolerance);
+    smooth_labels(labels, cost, p.nb_start, p.nb, clusters, options.smoothing_tolerance);
   }
   return labels;
 }
@@ -719,12 +631,13 @@ StatusOr<ClusterChoice> choose_cluster_count(const std::vector<Vec3f>& x0c, cons
         lo[c] = std::min(lo[c], static_cast<double>(p[static_cast<size_t>(c)]));
         hi[c] = std::max(hi[c], static_cast<double>(p[static_cast<size_t>(c)]));
       }
-    const double diag = std::sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) +
-                                  (hi[1] - lo[1]) * (hi[1] - lo[1]) +
-                                  (hi[2] - lo[2]) * (hi[2] - lo[2]));
+    const double diag =
+        std::sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) +
+                  (hi[2] - lo[2]) * (hi[2] - lo[2]));
     step = diag > 0.0 ? diag / 4096.0 : 1e-6;
   }
-  const int max_k = static_cast<int>(std::min<size_t>(static_cast<size_t>(options.max_clusters), V));
+  const int max_k =
+      static_cast<int>(std::min<size_t>(static_cast<size_t>(options.max_clusters), V));
   const double coords_per_vertex = 3.0 * frames;
   // 2 pi e: the Gaussian's differential entropy is 0.5 log2(2 pi e sigma^2).
   const double gauss = 17.079468445347132 / (step * step);

@@ -30,9 +30,8 @@ struct AffineFit {
 // transform mapping the cluster's x0c onto its y_f. The linear part is regularised very
 // slightly towards the identity, which only matters where the cluster is degenerate (fewer
 // than 4 non-coplanar vertices): there A keeps the identity along the missing directions.
-StatusOr<std::vector<AffineFit>> fit_cluster_affines(const std::vector<Vec3f>& x0c,
-                                                     const float* y, int frames,
-                                                     const std::vector<int32_t>& labels,
+StatusOr<std::vector<AffineFit>> fit_cluster_affines(const std::vector<Vec3f>& x0c, const float* y,
+                                                     int frames, const std::vector<int32_t>& labels,
                                                      int clusters);
 
 // sum over vertices and frames of |A_k(f) x0c + t_k(f) - y_f|^2, k = labels[v]; per-vertex
@@ -42,13 +41,25 @@ double motion_residual_energy(const std::vector<Vec3f>& x0c, const float* y, int
                               const std::vector<AffineFit>& fits,
                               std::vector<double>* per_vertex = nullptr);
 
+// The method: k-means++ (fixed seed) and a few k-means iterations on the vertex trajectories
+// give spatially coherent initial clusters; Lloyd iterations then fit every cluster's
+// transforms and move every vertex to the cluster that predicts it best (all clusters for
+// the first two iterations, then only the clusters of its mesh and index neighbours, which
+// is where the borders move and much cheaper). Lloyd stalls in local minima, so swaps follow:
+// split the cluster with the largest energy in two, dissolve the cluster that costs least to
+// remove, run Lloyd again, keep the result if the energy dropped. Last, label smoothing.
 struct SegmentationOptions {
-  // Lloyd iterations (fit every cluster, re-assign every vertex) after the initialisation;
-  // they stop earlier once fewer than `min_changes_fraction` of the vertices move.
+  // Lloyd iterations; they stop earlier once at most `min_changes_fraction` of the vertices
+  // move.
   int max_iterations = 30;
   double min_changes_fraction = 0.0005;
   // Trajectory k-means iterations that build the initial clusters.
   int init_iterations = 8;
+  // At most this many split-and-dissolve swaps; one is tried when the split's gain exceeds
+  // `swap_threshold` times the dissolution's estimated cost (the estimate leaves out the
+  // refit, so it is pessimistic), and kept only if Lloyd then ends with a lower energy.
+  int max_swaps = 16;
+  double swap_threshold = 0.5;
   // Label smoothing: a vertex takes the label most of its mesh neighbours have, or the
   // label of both its index neighbours (the partition is run-length coded in vertex order),
   // when that costs at most `smoothing_tolerance` times the mean per-vertex energy more.
@@ -77,7 +88,7 @@ StatusOr<std::vector<int32_t>> segment_by_motion(const std::vector<Vec3f>& x0c, 
 // K grows 1, 2, 4, ... up to `max_clusters` (and V) while the estimate drops; the K with the
 // lowest estimate wins. Animation weights are not counted: they refine any K.
 struct ClusterCountOptions {
-  int max_clusters = 32;
+  int max_clusters = 64;
   // Quantisation step of the coordinate residuals; <= 0: the x0c bounding-box diagonal / 2^12.
   double residual_step = 0.0;
   double bits_per_control_coordinate = 4.0;

@@ -193,6 +193,16 @@ Status SegmentEncoder::design_motion_model(std::vector<int32_t> labels) {
     }
   }
 
+  // The coordinate unit's vectors follow the traversal; their spectrum serves every trial.
+  coord_values_.resize(residual_.size());
+  for (size_t k = 0; k < static_cast<size_t>(F); ++k)
+    for (size_t pos = 0; pos < V; ++pos) {
+      const size_t v = static_cast<size_t>(traversal_[pos]);
+      for (size_t c = 0; c < 3; ++c)
+        coord_values_[(k * V + pos) * 3 + c] = residual_[(k * V + v) * 3 + c];
+    }
+  coord_spectrum_ = forward_dct(*basis_, coord_values_, V * 3);
+
   // Normal predictors: fixed, or per normal the one that predicts best.
   if (s.isNormalAnimated) {
     const size_t N = mesh.num_normals();
@@ -224,17 +234,6 @@ Status SegmentEncoder::design_motion_model(std::vector<int32_t> labels) {
   return Status();
 }
 
-std::vector<double> SegmentEncoder::coord_values() const {
-  const size_t V = anim_.vertices();
-  std::vector<double> out(residual_.size());
-  for (size_t k = 0; k < static_cast<size_t>(frames_); ++k)
-    for (size_t pos = 0; pos < V; ++pos) {
-      const size_t v = static_cast<size_t>(traversal_[pos]);
-      for (size_t c = 0; c < 3; ++c) out[(k * V + pos) * 3 + c] = residual_[(k * V + v) * 3 + c];
-    }
-  return out;
-}
-
 void SegmentEncoder::normal_residuals(std::vector<double>& out) const {
   const size_t N = anim_.mesh.num_normals();
   std::vector<Vec3f> n0(anim_.mesh.normals);
@@ -264,6 +263,14 @@ void SegmentEncoder::color_residuals(std::vector<double>& out) const {
   }
 }
 
+double SegmentEncoder::largest_coordinate() const {
+  const float* x = anim_.frame_coords(first_);
+  double m = 0;
+  for (size_t i = 0; i < size_t(frames_) * anim_.vertices() * 3; ++i)
+    m = std::max(m, std::fabs(double(x[i])));
+  return m;
+}
+
 double SegmentEncoder::coord_error(const std::vector<float>& coords) const {
   const float* x = anim_.frame_coords(first_);
   double e = 0;
@@ -287,11 +294,10 @@ UnitQuantiser coord_quantiser(const EncodeOptions& o, const CoordQuantisation& q
 }  // namespace
 
 double SegmentEncoder::residual_error(int transform, const CoordQuantisation& q) const {
-  const std::vector<double> values = coord_values();
   const int V = static_cast<int>(anim_.vertices());
   const UnitQuantiser uq = coord_quantiser(opt_, q);
-  const QuantisedUnit u = transform == 1 ? quantise_dct_unit(*basis_, values, V, uq)
-                                         : quantise_lifting_unit(values, V, frames_, uq);
+  const QuantisedUnit u = transform == 1 ? quantise_dct_spectrum(coord_spectrum_, V, frames_, uq)
+                                         : quantise_lifting_unit(coord_values_, V, frames_, uq);
   std::vector<float> coords;
   const decoder::MotionContext m{&model_, &centred0_, &motion_, &traversal_};
   decoder::compensate_coords(u.q, u.header, transform == 1, *basis_, m,
@@ -327,7 +333,8 @@ StatusOr<EncodedSegment> SegmentEncoder::encode_residual_units(int transform,
     return dct ? quantise_dct_unit(*basis_, values, nbr, uq)
                : quantise_lifting_unit(values, nbr, frames_, uq);
   };
-  const QuantisedUnit cu = quantise(coord_values(), V, cq);
+  const QuantisedUnit cu = dct ? quantise_dct_spectrum(coord_spectrum_, V, frames_, cq)
+                               : quantise_lifting_unit(coord_values_, V, frames_, cq);
   s.coordResiduals = cu.header;
   std::vector<syntax::CabacBlock> coord_layers = encode_unit_layers(cu);
   const decoder::MotionContext m{&model_, &centred0_, &motion_, &traversal_};
@@ -443,11 +450,11 @@ StatusOr<EncodedSegment> SegmentEncoder::encode_ld(int transform, const CoordQua
     in[a].step = steps[a] > 0 ? steps[a] : 1.0;
   }
   LDEncodeOptions lo;
-  lo.layers = std::clamp(opt_.ld_layers, 1, 16);
+  lo.layers = std::clamp(q.ld_layers > 0 ? q.ld_layers : opt_.ld_layers, 1, 16);
   lo.coded_layers = opt_.ld_coded_layers;
   lo.transmit = opt_.ld_auto;
   lo.periodic_i = opt_.ld_p;
-  lo.b_frames = opt_.ld_b;
+  lo.b_frames = q.ld_b >= 0 ? q.ld_b : std::max(0, opt_.ld_b);
   lo.pred = opt_.ld_pred;
   lo.lossless = transform == 3;
   lo.reuse_previous =

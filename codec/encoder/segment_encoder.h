@@ -29,6 +29,9 @@ double bounding_box_diagonal(const std::vector<Vec3f>& points);
 struct CoordQuantisation {
   double quantum = 0;
   double deadzone = 0;  // DCT only
+  // LD modes: decomposition layers and B frames (0 and -1: the options' values).
+  int ld_layers = 0;
+  int ld_b = -1;
 };
 
 struct EncodedSegment {
@@ -63,9 +66,10 @@ class SegmentEncoder {
                                   const SharedDecomposition& previous_ld) const;
 
   double diagonal() const { return diagonal_; }
+  // The largest |coordinate| of the segment's frames (for float rounding margins).
+  double largest_coordinate() const;
 
  private:
-  std::vector<double> coord_values() const;  // residual targets, traversal order, sample-major
   StatusOr<EncodedSegment> encode_residual_units(int transform, const CoordQuantisation& q,
                                                  EncodedSegment out) const;
   StatusOr<EncodedSegment> encode_ld(int transform, const CoordQuantisation& q,
@@ -89,7 +93,9 @@ class SegmentEncoder {
   decoder::SkinningModel model_;
   std::vector<int32_t> traversal_;
   std::vector<int32_t> normal_predictors_;
-  std::vector<double> residual_;  // x - g - prediction, F x V x 3, natural order
+  std::vector<double> residual_;        // x - g - prediction, F x V x 3, natural order
+  std::vector<double> coord_values_;    // the same in traversal order (the unit's vectors)
+  std::vector<double> coord_spectrum_;  // its temporal DCT, coefficient-major
 };
 
 }  // namespace famc::encoder

@@ -85,7 +85,7 @@ StatusOr<size_t> Vx3Decoder::decode_pred_bits(const uint8_t* data, size_t avail,
 }
 
 Vx3Streams encode_vx3(const std::vector<int32_t>& residuals, int sig_init, int abs_init,
-                      const std::vector<uint8_t>* pred_bits, int pred_init) {
+                      const std::vector<uint8_t>* pred_bits, int pred_init, bool fewest_planes) {
   Vx3Streams out;
   std::vector<uint32_t> significant;
   uint32_t max_abs = 0;
@@ -105,7 +105,8 @@ Vx3Streams encode_vx3(const std::vector<int32_t>& residuals, int sig_init, int a
     out.sig_map_and_signs = e.take();
     out.sig_final_init = ctx.init_value();
   }
-  out.number_of_abs_values_bit_planes = binary_bits(max_abs);
+  out.number_of_abs_values_bit_planes =
+      fewest_planes ? (max_abs > 1 ? binary_bits(max_abs - 1) : 0) : binary_bits(max_abs);
   {
     Encoder e;
     Context ctx = Context::from_init(abs_init);

@@ -45,7 +45,10 @@ struct Vx3Streams {
   int sig_final_init = 0, abs_final_init = 0, pred_final_init = 0;
 };
 
+// `fewest_planes`: code only the bit-planes |r|-1 needs (the reference codes those of |r|,
+// one more when the largest |r| is a power of two; the decoder reads the count either way).
 Vx3Streams encode_vx3(const std::vector<int32_t>& residuals, int sig_init, int abs_init,
-                      const std::vector<uint8_t>* pred_bits, int pred_init);
+                      const std::vector<uint8_t>* pred_bits, int pred_init,
+                      bool fewest_planes = false);
 
 }  // namespace famc::cabac

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "codec/encoder/encoder.h"
+#include "codec/encoder/named_options.h"
 #include "codec/encoder/segment_encoder.h"
 #include "codec/io/file_io.h"
 #include "codec/mesh/animation_io.h"
@@ -19,47 +20,6 @@
 namespace famc::cli {
 
 namespace {
-
-bool parse_int(const std::string& s, int lo, int hi, int& out) {
-  char* end = nullptr;
-  const long v = std::strtol(s.c_str(), &end, 10);
-  if (s.empty() || *end != '\0' || v < lo || v > hi) return false;
-  out = static_cast<int>(v);
-  return true;
-}
-
-bool parse_double(const std::string& s, double& out) {
-  char* end = nullptr;
-  out = std::strtod(s.c_str(), &end);
-  return !s.empty() && *end == '\0' && std::isfinite(out);
-}
-
-StatusOr<std::vector<int32_t>> read_partition(const std::string& path) {
-  FAMC_ASSIGN_OR_RETURN(std::vector<uint8_t> bytes, read_file(path));
-  std::vector<int32_t> labels;
-  std::string word;
-  size_t line = 1;
-  auto flush = [&]() -> Status {
-    if (word.empty()) return Status();
-    int k = 0;
-    if (!parse_int(word, 0, 1 << 20, k))
-      return Status(StatusCode::kInvalidArgument,
-                    path + ":" + std::to_string(line) + ": '" + word + "' is not a cluster id");
-    labels.push_back(k);
-    word.clear();
-    return Status();
-  };
-  for (uint8_t b : bytes) {
-    if (b == '\n' || b == '\r' || b == ' ' || b == '\t') {
-      FAMC_TRY(flush());
-      if (b == '\n') ++line;
-    } else {
-      word.push_back(static_cast<char>(b));
-    }
-  }
-  FAMC_TRY(flush());
-  return labels;
-}
 
 bool ends_with(const std::string& s, const std::string& tail) {
   return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
@@ -117,89 +77,23 @@ int cmd_encode(const Command& c, int argc, char** argv) {
     return usage_error(c, "--static-format is wrl or drc");
 
   encoder::EncodeOptions o;
-  // The reference's numbers first, so that the named options can refine them.
-  if (!a.option("--ref-args").empty()) {
-    const Status st = encoder::apply_reference_args(a.option("--ref-args"), o);
-    if (!st.ok()) return usage_error(c, st.message());
-  }
-  struct IntOption {
-    const char* name;
-    int lo, hi;
-    int* target;
-  };
-  int ld_auto = o.ld_auto ? 1 : 0;
-  const IntOption ints[] = {
-      {"--segment-size", 1, 1 << 20, &o.segment_size},
-      {"--q-affine", 1, 30, &o.q_affine},
-      {"--q-coord", 1, 30, &o.q_coord},
-      {"--q-normal", 1, 30, &o.q_normal},
-      {"--q-color", 1, 30, &o.q_color},
-      {"--ld-auto", 0, 1, &ld_auto},
-      {"--ld-layers", 1, 16, &o.ld_layers},
-      {"--ld-coded-layers", 1, 16, &o.ld_coded_layers},
-      {"--ld-p", -1, 1 << 20, &o.ld_p},
-      {"--ld-b", 0, 63, &o.ld_b},
-      {"--snr-layers", 1, 255, &o.snr_layers},
-      {"--snr-coded-layers", 1, 255, &o.snr_coded_layers},
-      {"--normal-pred", 0, 3, &o.normal_pred},
-      {"--threads", 0, 256, &o.threads},
-  };
-  for (const IntOption& i : ints) {
-    const std::string v = a.option(i.name);
-    if (!v.empty() && !parse_int(v, i.lo, i.hi, *i.target))
-      return usage_error(c, std::string(i.name) + " takes an integer in [" + std::to_string(i.lo) +
-                                ", " + std::to_string(i.hi) + "]");
-  }
-  o.ld_auto = ld_auto == 1;
-  if (const std::string v = a.option("--ld-pred"); !v.empty()) {
-    if (v == "auto")
-      o.ld_pred = -1;
-    else if (!parse_int(v, 0, 4, o.ld_pred))
-      return usage_error(c, "--ld-pred is 0..4 or auto");
-  }
-  if (const std::string v = a.option("--transform"); !v.empty()) {
-    const char* names[] = {"lift", "dct", "ld", "lift+ld", "dct+ld"};
-    int t = -2;
-    for (int i = 0; i < 5; ++i)
-      if (v == names[i] || v == std::to_string(i)) t = i;
-    if (v == "auto") t = -1;
-    if (t == -2) return usage_error(c, "--transform is lift, dct, ld, lift+ld, dct+ld or auto");
-    o.transform = t;
-  }
-  if (const std::string v = a.option("--clusters"); !v.empty()) {
-    if (v == "auto")
-      o.clusters = 0;
-    else if (!parse_int(v, 1, 1 << 16, o.clusters))
-      return usage_error(c, "--clusters is a count (1 or more) or auto");
-    o.partition.clear();
-  }
-  if (const std::string v = a.option("--ratio-weights"); !v.empty()) {
-    if (!parse_double(v, o.ratio_weights) || o.ratio_weights < 0 || o.ratio_weights > 1)
-      return usage_error(c, "--ratio-weights is a fraction in [0, 1]");
-  }
-  bool relative_error = false;
-  if (std::string v = a.option("--max-error"); !v.empty()) {
-    if (v.back() == '%') {
-      relative_error = true;
-      v.pop_back();
-    }
-    if (!parse_double(v, o.max_error) || o.max_error <= 0)
-      return usage_error(c, "--max-error is a positive number, or a percentage of the diagonal");
-  }
-  if (const std::string v = a.option("--target-bpvf"); !v.empty()) {
-    if (!parse_double(v, o.target_bpvf) || o.target_bpvf <= 0)
-      return usage_error(c, "--target-bpvf is a positive number of bits");
-    if (o.max_error > 0) return usage_error(c, "give --max-error or --target-bpvf, not both");
-  }
+  // The library parses the encoder's options, as it does for the conformance harness; the
+  // partition file is read after the animation (a missing file is not a usage error).
+  std::vector<std::pair<std::string, std::string>> named;
+  for (const auto& [flag, value] : a.options)
+    if (flag != "--partition" && flag.size() > 2 && encoder::is_named_option(flag.substr(2)))
+      named.emplace_back(flag.substr(2), value);
+  auto parsed = encoder::apply_named_options(named, o, "--");
+  if (!parsed.ok()) return usage_error(c, parsed.status().message());
 
   auto anim = read_animation(a.positional[0], a.option("--static-mesh"));
   if (!anim.ok()) return report(anim.status(), a.positional[0]);
   if (const std::string p = a.option("--partition"); !p.empty()) {
-    auto labels = read_partition(p);
+    auto labels = encoder::read_partition(p);
     if (!labels.ok()) return report(labels.status(), p);
     o.partition = std::move(*labels);
   }
-  if (relative_error) o.max_error *= encoder::bounding_box_diagonal(anim->mesh.coords) / 100.0;
+  encoder::resolve_relative_error(*parsed, anim->mesh.coords, o);
 
   const bool show = !quiet && ::isatty(2);
   if (show)

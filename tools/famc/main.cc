@@ -105,6 +105,58 @@ const Command kCommands[] = {
      "  --quiet               no progress on stderr (there is none when stderr is not a "
      "terminal)\n",
      cmd_encode},
+    {"metrics", "ORIGINAL DECODED [--static-mesh M] [--stream S] [--json] [--no-hausdorff]",
+     "Measure a decoded animation against its original: max abs error, RMSE, KG error, "
+     "per-frame Hausdorff distance, bits per vertex per frame.",
+     "  ORIGINAL, DECODED  animations read_animation reads (.wrl .pc2 .mdd .txt, mesh folders or\n"
+     "                   patterns); DECODED may also be a .famc stream, decoded in process\n"
+     "  --static-mesh M  the static mesh of DECODED (the canonical .txt needs one: default\n"
+     "                   NAME.static.* beside it); ORIGINAL takes it when it has none beside it\n"
+     "  --stream S       the stream, for bits per vertex per frame (8 bytes / (V F))\n"
+     "  --json           the figures as JSON (keys max_abs_err, rmse, kg, hausdorff, bpvf, "
+     "per_frame)\n"
+     "  --per-frame      also print each frame's max error, RMSE and Hausdorff distance\n"
+     "  --no-hausdorff   skip the surface distance (the slowest figure)\n"
+     "  --threads N      threads (0: one per core)\n"
+     "max_abs_err: max |a - b| over every frame, vertex and axis; rmse: sqrt of the mean over\n"
+     "the VF vertex-frames of the squared Euclidean error |a - b|^2; both also relative to the\n"
+     "original's frame-0 bounding-box diagonal; kg: 100 ||A - B|| / ||A - E(A)||, E(A) the "
+     "per-frame\n"
+     "centroid (Karni & Gotsman 2004); hausdorff: per frame, the larger one-sided max over the\n"
+     "vertices of the distance to the other surface's triangles (the max over frames is shown).\n",
+     cmd_metrics},
+    {"bench", "rd|speed [--shared DIR] [--case SUBSTR] [--json FILE] [--threads N]",
+     "Benchmark the encoder against the reference encoder's streams: rd, the compression table "
+     "with its targets (exit 1 when one is missed); speed, the bench animation's encoding speed.",
+     "  rd               chicken, horse (../shared/data), dance, dog, handstand, eagle\n"
+     "                   (../shared/conformance) in DCT, lifting and LD at the reference's max\n"
+     "                   error, and chicken and horse with --transform auto; each stream decoded\n"
+     "                   by this decoder and measured. Targets: bytes / reference <= 0.6 (DCT,\n"
+     "                   lifting on chicken, horse), <= 0.85 (on the others), <= 0.9 (LD); auto\n"
+     "                   <= 0.5 x the smallest reference stream within the DCT reference's\n"
+     "                   error; the max error never above the reference's\n"
+     "  speed            encode ../shared/bench's bigarm (decoded from bigarm_t1.famc) in DCT and\n"
+     "                   LD: with the reference's arguments (one cluster, the job of its "
+     "published\n"
+     "                   timing), then with clusters chosen at that max error (or --max-error E);\n"
+     "                   bytes, vertex-frames/s, speedup against the published timing\n"
+     "  --shared DIR     the shared material (default $FAMC_SHARED, else ../shared); when it is\n"
+     "                   missing the bench prints 'skipped' and exits 0\n"
+     "  --case SUBSTR    only the cases whose name holds SUBSTR (chicken_t1_q10, horse_auto, ...)\n"
+     "  --json FILE      also write the rows as JSON\n"
+     "  --threads N      encoder and decoder threads (0: one per core)\n",
+     cmd_bench},
+    {"synth", "NAME -o OUT.wrl [--frames F] [--normals] [--colors] | --list",
+     "Write a small synthetic animation (blob, flag, tube, twist) for famc encode.",
+     "  NAME        blob (closed sphere, wobbling), flag (open sheet, waving), tube (closed,\n"
+     "              three skinned bones bending), twist (open cylinder, twisting)\n"
+     "  -o OUT      the animation: .wrl (VRML interpolators), or any format famc encode reads\n"
+     "              (.pc2 .mdd .txt: with the static mesh beside it, STEM.static.wrl)\n"
+     "  --frames F  keys (default 12)\n"
+     "  --normals   animated normals, one per vertex, from the deforming surface\n"
+     "  --colors    animated colours, one per vertex\n"
+     "  --list      list the shapes\n",
+     cmd_synth},
     {"conform",
      "SUITE.xml [--decoder-cmd TEMPLATE] [--report md|json|junit FILE] [-j N] [--generate]",
      "Run a conformance suite (conformance/README.md): SUCCESS, FAIL (with the first "

@@ -1,0 +1,291 @@
+#include "codec/mesh/synthetic_animation.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <functional>
+#include <map>
+#include <utility>
+
+#include "codec/mesh/animation_io.h"
+
+namespace famc {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+using Vec3d = std::array<double, 3>;
+
+Vec3d sub(const Vec3d& a, const Vec3d& b) {
+  return {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
+}
+Vec3d cross(const Vec3d& a, const Vec3d& b) {
+  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+}
+
+// Rotation by `angle` about the z axis through `centre`.
+Vec3d rotate_z(const Vec3d& p, const Vec3d& centre, double angle) {
+  const double c = std::cos(angle), s = std::sin(angle);
+  const double x = p[0] - centre[0], y = p[1] - centre[1];
+  return {centre[0] + c * x - s * y, centre[1] + s * x + c * y, p[2]};
+}
+
+// The rest shape and its motion: where the vertex at rest position `p` is at time t in [0, 1].
+struct Shape {
+  std::vector<Vec3d> rest;
+  std::vector<Face> faces;
+  std::function<Vec3d(const Vec3d& p, double t)> move;
+};
+
+// Two triangles of the quad a b c d (counter-clockwise seen from the outside).
+void quad(std::vector<Face>& faces, int32_t a, int32_t b, int32_t c, int32_t d) {
+  faces.push_back({a, b, c});
+  faces.push_back({a, c, d});
+}
+
+// The quads between consecutive rings of `segs` vertices (ring i, segment j at
+// first + i * segs + j, closed around); `flip` reverses the winding.
+void ring_faces(std::vector<Face>& faces, int32_t first, int rings, int segs, bool flip) {
+  for (int i = 0; i + 1 < rings; ++i) {
+    for (int j = 0; j < segs; ++j) {
+      const int32_t a = first + i * segs + j, b = first + i * segs + (j + 1) % segs;
+      const int32_t c = b + segs, d = a + segs;
+      if (flip)
+        quad(faces, a, d, c, b);
+      else
+        quad(faces, a, b, c, d);
+    }
+  }
+}
+
+// A closed UV sphere (poles and 6 rings of 10) that wobbles, squashes, turns and drifts.
+Shape blob() {
+  Shape s;
+  const int rings = 6, segs = 10;
+  s.rest.push_back({0, 1, 0});
+  for (int i = 1; i <= rings; ++i) {
+    const double theta = kPi * i / (rings + 1);
+    for (int j = 0; j < segs; ++j) {
+      const double phi = 2 * kPi * j / segs;
+      s.rest.push_back(
+          {std::sin(theta) * std::cos(phi), std::cos(theta), std::sin(theta) * std::sin(phi)});
+    }
+  }
+  const int32_t south = static_cast<int32_t>(s.rest.size());
+  s.rest.push_back({0, -1, 0});
+  for (int j = 0; j < segs; ++j) {
+    const int32_t a = 1 + j, b = 1 + (j + 1) % segs;
+    s.faces.push_back({0, b, a});
+    const int32_t c = south - segs + j, d = south - segs + (j + 1) % segs;
+    s.faces.push_back({south, c, d});
+  }
+  ring_faces(s.faces, 1, rings, segs, false);
+  s.move = [](const Vec3d& d, double t) {
+    const double w = 2 * kPi * t;
+    const double r =
+        1 + 0.15 * std::sin(w + 3 * d[0]) * std::cos(2 * d[1]) + 0.08 * std::sin(2 * w + 2 * d[2]);
+    const double squash = 1 + 0.1 * std::sin(w);
+    Vec3d p = {r * d[0] / std::sqrt(squash), r * d[1] * squash, r * d[2] / std::sqrt(squash)};
+    const double turn = 0.5 * t, c = std::cos(turn), sn = std::sin(turn);
+    p = {c * p[0] + sn * p[2], p[1], -sn * p[0] + c * p[2]};
+    return Vec3d{p[0] + 0.4 * t, p[1] + 0.1 * std::sin(w), p[2]};
+  };
+  return s;
+}
+
+// An open 9 x 6 sheet held along x = 0, a travelling wave growing towards its free edge.
+Shape flag() {
+  Shape s;
+  const int nx = 9, ny = 6;
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i) s.rest.push_back({2.0 * i / (nx - 1), 1.2 * j / (ny - 1), 0});
+  for (int j = 0; j + 1 < ny; ++j)
+    for (int i = 0; i + 1 < nx; ++i) {
+      const int32_t a = j * nx + i;
+      quad(s.faces, a, a + 1, a + 1 + nx, a + nx);
+    }
+  s.move = [](const Vec3d& p, double t) {
+    const double phase = 2.5 * p[0] - 3 * kPi * t;
+    const double a = 0.3 * p[0] / 2;
+    return Vec3d{p[0] * (1 - 0.03 * (1 - std::cos(phase))),
+                 p[1] - 0.05 * p[0] * p[0] * (1 + std::sin(2 * kPi * t)) / 2,
+                 a * std::sin(phase) + 0.04 * p[1] * std::sin(2 * kPi * t)};
+  };
+  return s;
+}
+
+// A closed (capped) tube along x over three bones, bending at x = 1 and x = 2 with smooth
+// skinning weights: the case the motion model's clusters and animation weights are for.
+Shape tube() {
+  Shape s;
+  const int rings = 10, segs = 6;
+  const double length = 3, radius = 0.25;
+  for (int i = 0; i < rings; ++i) {
+    const double x = length * i / (rings - 1);
+    for (int j = 0; j < segs; ++j) {
+      const double phi = 2 * kPi * j / segs;
+      s.rest.push_back({x, radius * std::cos(phi), radius * std::sin(phi)});
+    }
+  }
+  ring_faces(s.faces, 0, rings, segs, false);
+  const int32_t start = static_cast<int32_t>(s.rest.size());
+  s.rest.push_back({0, 0, 0});
+  s.rest.push_back({length, 0, 0});
+  const int32_t last = (rings - 1) * segs;
+  for (int j = 0; j < segs; ++j) {
+    const int32_t jn = (j + 1) % segs;
+    s.faces.push_back({start, jn, j});
+    s.faces.push_back({start + 1, last + j, last + jn});
+  }
+  s.move = [](const Vec3d& p, double t) {
+    const double w = 2 * kPi * t;
+    const double a0 = 0.2 * std::sin(w), a1 = 0.5 * std::sin(w), a2 = 0.7 * std::sin(w + 1);
+    // Bone k's transform applied to p: the bones chain from the origin.
+    auto bone = [&](int k) {
+      Vec3d q = p;
+      if (k >= 2) q = rotate_z(q, {2, 0, 0}, a2);
+      if (k >= 1) q = rotate_z(q, {1, 0, 0}, a1);
+      return rotate_z(q, {0, 0, 0}, a0);
+    };
+    // Smoothstep weights over 0.6 around each joint.
+    auto step = [](double x) {
+      const double u = std::clamp((x + 0.3) / 0.6, 0.0, 1.0);
+      return u * u * (3 - 2 * u);
+    };
+    const double s1 = step(p[0] - 1), s2 = step(p[0] - 2);
+    const double weights[3] = {1 - s1, s1 - s2, s2};
+    Vec3d out = {0, 0, 0};
+    for (int k = 0; k < 3; ++k) {
+      const Vec3d q = bone(k);
+      for (int c = 0; c < 3; ++c)
+        out[static_cast<size_t>(c)] += weights[k] * q[static_cast<size_t>(c)];
+    }
+    return out;
+  };
+  return s;
+}
+
+// An open cylinder (8 rings of 8 around y) twisting about its axis and bulging, rising.
+Shape twist() {
+  Shape s;
+  const int rings = 8, segs = 8;
+  for (int i = 0; i < rings; ++i) {
+    const double y = -1 + 2.0 * i / (rings - 1);
+    for (int j = 0; j < segs; ++j) {
+      const double phi = 2 * kPi * j / segs;
+      s.rest.push_back({0.5 * std::cos(phi), y, 0.5 * std::sin(phi)});
+    }
+  }
+  ring_faces(s.faces, 0, rings, segs, true);
+  s.move = [](const Vec3d& p, double t) {
+    const double w = 2 * kPi * t;
+    const double angle = std::sin(w) * (p[1] + 1) / 2;
+    const double bulge = 1 + 0.15 * std::sin(w) * std::cos(kPi * p[1] / 2);
+    const double c = std::cos(angle), sn = std::sin(angle);
+    return Vec3d{bulge * (c * p[0] + sn * p[2]), p[1] + 0.2 * t, bulge * (-sn * p[0] + c * p[2])};
+  };
+  return s;
+}
+
+// Area-weighted vertex normals, unit length ((0, 0, 1) where they vanish).
+void vertex_normals(const std::vector<Vec3d>& p, const std::vector<Face>& faces,
+                    std::vector<Vec3d>& out) {
+  out.assign(p.size(), {0, 0, 0});
+  for (const Face& f : faces) {
+    const Vec3d& a = p[static_cast<size_t>(f[0])];
+    const Vec3d n =
+        cross(sub(p[static_cast<size_t>(f[1])], a), sub(p[static_cast<size_t>(f[2])], a));
+    for (int32_t v : f)
+      for (size_t c = 0; c < 3; ++c) out[static_cast<size_t>(v)][c] += n[c];
+  }
+  for (Vec3d& n : out) {
+    const double len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    n = len > 1e-12 ? Vec3d{n[0] / len, n[1] / len, n[2] / len} : Vec3d{0, 0, 1};
+  }
+}
+
+// A colour per vertex, cycling with a phase from its rest position.
+Vec3d vertex_color(const Vec3d& rest, double t) {
+  const double w = 2 * kPi * t;
+  return {0.5 + 0.45 * std::sin(w + 2 * rest[0]), 0.5 + 0.45 * std::sin(w + 2 * rest[1] + 2),
+          0.5 + 0.45 * std::sin(2 * w + 2 * rest[2] + 4)};
+}
+
+void append(std::vector<float>& out, const Vec3d& v) {
+  for (double x : v) out.push_back(static_cast<float>(x));
+}
+Vec3f to_float(const Vec3d& v) {
+  return {static_cast<float>(v[0]), static_cast<float>(v[1]), static_cast<float>(v[2])};
+}
+
+}  // namespace
+
+const std::vector<SyntheticShape>& synthetic_shapes() {
+  static const std::vector<SyntheticShape> shapes = {
+      {"blob", "a closed UV sphere (62 vertices) that wobbles, squashes, turns and drifts", true},
+      {"flag", "an open 9 x 6 sheet (54 vertices) waving from a held edge", false},
+      {"tube", "a closed capped tube (62 vertices) bending over three skinned bones", true},
+      {"twist", "an open cylinder (64 vertices) twisting, bulging and rising", false},
+  };
+  return shapes;
+}
+
+StatusOr<Animation> synthetic_animation(const std::string& name, const SyntheticOptions& options) {
+  Shape shape;
+  if (name == "blob")
+    shape = blob();
+  else if (name == "flag")
+    shape = flag();
+  else if (name == "tube")
+    shape = tube();
+  else if (name == "twist")
+    shape = twist();
+  else
+    return Status(StatusCode::kInvalidArgument,
+                  "'" + name + "' is not a synthetic shape (blob, flag, tube, twist)");
+  if (options.frames < 2)
+    return Status(StatusCode::kInvalidArgument, "a synthetic animation has 2 frames or more");
+  const size_t F = options.frames, V = shape.rest.size();
+  Animation a;
+  a.frames = F;
+  a.mesh.faces = shape.faces;
+  a.keys = uniform_keys(F);
+  a.duration = static_cast<double>(F);
+  std::vector<Vec3d> p(V), n;
+  for (size_t f = 0; f < F; ++f) {
+    // t from the frame index: the same numbers whatever F's keys are rounded to.
+    const double t = static_cast<double>(f) / static_cast<double>(F - 1);
+    for (size_t v = 0; v < V; ++v) p[v] = shape.move(shape.rest[v], t);
+    for (const Vec3d& q : p) append(a.coords, q);
+    if (options.normals) {
+      vertex_normals(p, shape.faces, n);
+      for (const Vec3d& q : n) append(a.normals, q);
+      if (f == 0)
+        for (const Vec3d& q : n) a.mesh.normals.push_back(to_float(q));
+    }
+    if (options.colors) {
+      for (size_t v = 0; v < V; ++v) {
+        const Vec3d c = vertex_color(shape.rest[v], t);
+        append(a.colors, c);
+        if (f == 0) a.mesh.colors.push_back(to_float(c));
+      }
+    }
+    if (f == 0)
+      for (const Vec3d& q : p) a.mesh.coords.push_back(to_float(q));
+  }
+  return a;
+}
+
+size_t boundary_edge_count(const std::vector<Face>& faces) {
+  std::map<std::pair<int32_t, int32_t>, int> uses;
+  for (const Face& f : faces)
+    for (int k = 0; k < 3; ++k) {
+      const int32_t a = f[static_cast<size_t>(k)], b = f[static_cast<size_t>((k + 1) % 3)];
+      ++uses[{std::min(a, b), std::max(a, b)}];
+    }
+  return static_cast<size_t>(
+      std::count_if(uses.begin(), uses.end(), [](const auto& e) { return e.second == 1; }));
+}
+
+}  // namespace famc

@@ -1,0 +1,265 @@
+// The encoder: closed loop (its reconstruction is what the decoder outputs from its stream,
+// bit for bit) in every mode, with one and several clusters and segments, normals and
+// colours; rate control keeps its promise; the same input gives the same bytes; bad input
+// and bad options are refused with a reason.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <string>
+
+#include "codec/decoder/decoder.h"
+#include "codec/encoder/encoder.h"
+#include "codec/famc_stream.h"
+#include "codec/mesh/animation_io.h"
+#include "codec/mesh/synthetic_animation.h"
+#include "codec/validate/validator.h"
+#include "tests/test_util.h"
+
+namespace famc {
+namespace {
+
+Animation synthetic(const std::string& shape, size_t frames, bool normals, bool colors) {
+  SyntheticOptions o;
+  o.frames = frames;
+  o.normals = normals;
+  o.colors = colors;
+  auto a = synthetic_animation(shape, o);
+  EXPECT_TRUE(a.ok()) << a.status().message();
+  return std::move(*a);
+}
+
+double max_abs_diff(const std::vector<float>& a, const float* b) {
+  double e = 0;
+  for (size_t i = 0; i < a.size(); ++i) e = std::max(e, std::fabs(double(a[i]) - double(b[i])));
+  return e;
+}
+
+// Decodes `r.stream` against the animation's static mesh and checks that every output value
+// equals the encoder's reconstruction, bit for bit.
+void expect_closed_loop(const Animation& a, const encoder::EncodeResult& r) {
+  decoder::AnimationCollector frames;
+  frames.mesh = &a.mesh;
+  auto report = decoder::decode_stream(r.stream.data(), r.stream.size(), a.mesh, {}, frames);
+  ASSERT_TRUE(report.ok()) << report.status().message();
+  ASSERT_EQ(frames.coords.size(), a.coords.size());
+  ASSERT_EQ(r.coords.size(), frames.coords.size());
+  EXPECT_EQ(0, std::memcmp(r.coords.data(), frames.coords.data(), r.coords.size() * 4));
+  if (!a.normals.empty()) {
+    ASSERT_EQ(r.normals.size(), frames.normals.size());
+    EXPECT_EQ(0, std::memcmp(r.normals.data(), frames.normals.data(), r.normals.size() * 4));
+  }
+  if (!a.colors.empty()) {
+    ASSERT_EQ(r.colors.size(), frames.colors.size());
+    EXPECT_EQ(0, std::memcmp(r.colors.data(), frames.colors.data(), r.colors.size() * 4));
+  }
+  EXPECT_EQ(r.max_error, max_abs_diff(r.coords, a.coords.data()));
+  // And the stream conforms.
+  const ValidationReport v = validate_stream(r.stream.data(), r.stream.size(), &a.mesh);
+  EXPECT_TRUE(v.conforms()) << (v.violations.empty() ? "" : v.violations.front().message);
+}
+
+struct ModeCase {
+  int transform;
+  int clusters;
+  int segment_size;
+  int ld_layers;
+  bool normals, colors;
+};
+
+class EncoderClosedLoop : public ::testing::TestWithParam<ModeCase> {};
+
+TEST_P(EncoderClosedLoop, ReconstructionEqualsTheDecodersOutput) {
+  const ModeCase c = GetParam();
+  const Animation a = synthetic("tube", 13, c.normals, c.colors);
+  encoder::EncodeOptions o;
+  o.transform = c.transform;
+  o.clusters = c.clusters;
+  o.segment_size = c.segment_size;
+  o.ld_layers = c.ld_layers;
+  o.ld_b = 1;
+  o.normal_pred = c.normals ? 3 : 1;
+  auto r = encoder::encode_animation(a, o);
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  EXPECT_EQ(r->transform, c.transform);
+  EXPECT_EQ(r->segments, (13 + size_t(c.segment_size) - 1) / size_t(c.segment_size));
+  expect_closed_loop(a, *r);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    EveryMode, EncoderClosedLoop,
+    ::testing::Values(ModeCase{0, 1, 64, 1, false, false}, ModeCase{1, 1, 64, 1, false, false},
+                      ModeCase{2, 1, 64, 1, false, false}, ModeCase{3, 1, 64, 1, false, false},
+                      ModeCase{4, 1, 64, 1, false, false}, ModeCase{0, 3, 5, 1, true, true},
+                      ModeCase{1, 3, 5, 1, true, true}, ModeCase{2, 3, 5, 3, true, true},
+                      ModeCase{3, 3, 6, 3, true, false}, ModeCase{4, 4, 7, 2, true, true},
+                      ModeCase{1, 0, 8, 1, true, false}, ModeCase{2, 0, 8, 0, false, true}),
+    [](const ::testing::TestParamInfo<ModeCase>& i) {
+      const ModeCase& c = i.param;
+      return "t" + std::to_string(c.transform) + "_K" + std::to_string(c.clusters) + "_seg" +
+             std::to_string(c.segment_size) + "_L" + std::to_string(c.ld_layers) +
+             (c.normals ? "_normals" : "") + (c.colors ? "_colors" : "");
+    });
+
+TEST(Encoder, MaxErrorHoldsInEveryMode) {
+  const Animation a = synthetic("twist", 12, false, false);
+  for (int t = 0; t <= 4; ++t)
+    for (double e : {0.01, 0.002}) {
+      encoder::EncodeOptions o;
+      o.transform = t;
+      o.max_error = e;
+      auto r = encoder::encode_animation(a, o);
+      ASSERT_TRUE(r.ok()) << r.status().message();
+      EXPECT_LE(r->max_error, e) << "transform " << t;
+      expect_closed_loop(a, *r);
+    }
+}
+
+TEST(Encoder, SmallerErrorCostsMoreBytes) {
+  const Animation a = synthetic("blob", 12, false, false);
+  for (int t : {0, 1, 2}) {
+    size_t previous = 0;
+    for (double e : {0.02, 0.005, 0.001}) {
+      encoder::EncodeOptions o;
+      o.transform = t;
+      o.max_error = e;
+      auto r = encoder::encode_animation(a, o);
+      ASSERT_TRUE(r.ok());
+      EXPECT_GT(r->stream.size(), previous) << "transform " << t << " error " << e;
+      previous = r->stream.size();
+    }
+  }
+}
+
+TEST(Encoder, TargetBpvfIsMet) {
+  const Animation a = synthetic("flag", 12, false, false);
+  for (double bpvf : {16.0, 32.0}) {
+    encoder::EncodeOptions o;
+    o.transform = 1;
+    o.target_bpvf = bpvf;
+    auto r = encoder::encode_animation(a, o);
+    ASSERT_TRUE(r.ok()) << r.status().message();
+    const double got = 8.0 * double(r->stream.size()) / double(a.vertices() * a.frames);
+    EXPECT_LE(got, bpvf);
+    EXPECT_GT(got, 0.5 * bpvf);  // the search gets close, not just under
+    expect_closed_loop(a, *r);
+  }
+}
+
+TEST(Encoder, AutoModeIsNoLargerThanEachMode) {
+  const Animation a = synthetic("tube", 12, false, false);
+  encoder::EncodeOptions o;
+  o.max_error = 0.005;
+  o.transform = -1;
+  auto best = encoder::encode_animation(a, o);
+  ASSERT_TRUE(best.ok());
+  expect_closed_loop(a, *best);
+  for (int t = 0; t <= 4; ++t) {
+    o.transform = t;
+    auto r = encoder::encode_animation(a, o);
+    ASSERT_TRUE(r.ok());
+    EXPECT_LE(best->stream.size(), r->stream.size()) << "transform " << t;
+  }
+}
+
+TEST(Encoder, SameInputSameBytesWhateverTheThreads) {
+  const Animation a = synthetic("blob", 10, true, false);
+  encoder::EncodeOptions o;
+  o.max_error = 0.003;
+  o.threads = 1;
+  auto one = encoder::encode_animation(a, o);
+  o.threads = 2;
+  auto two = encoder::encode_animation(a, o);
+  auto again = encoder::encode_animation(a, o);
+  ASSERT_TRUE(one.ok() && two.ok() && again.ok());
+  EXPECT_EQ(one->stream, two->stream);
+  EXPECT_EQ(two->stream, again->stream);
+}
+
+TEST(Encoder, ReferenceArgsMatchTheReferenceStreamsLayout) {
+  encoder::EncodeOptions o;
+  ASSERT_TRUE(encoder::apply_reference_args("64 2 0 1.0 12 10 8 8 8 0 3 2 -1 1 2 1 1 3", o).ok());
+  EXPECT_EQ(o.segment_size, 64);
+  EXPECT_EQ(o.transform, 2);
+  EXPECT_EQ(o.clusters, 1);
+  EXPECT_EQ(o.ld_layers, 3);
+  EXPECT_EQ(o.ld_coded_layers, 2);
+  EXPECT_EQ(o.ld_b, 1);
+  EXPECT_EQ(o.ld_pred, 2);
+  EXPECT_EQ(o.normal_pred, 3);
+  for (const char* bad : {"64 1 0", "64 7 0 1.0 12 10 8 8 8 0 1 1 -1 3 1 1 1 1",
+                          "64 1 0 1.0 12 10 8 8 8 0 1 1 -1 3 x 1 1 1"}) {
+    encoder::EncodeOptions p;
+    const Status st = encoder::apply_reference_args(bad, p);
+    EXPECT_FALSE(st.ok()) << bad;
+    EXPECT_NE(st.message().find("--ref-args"), std::string::npos) << st.message();
+  }
+}
+
+TEST(Encoder, RefusesBadInput) {
+  Animation a = synthetic("flag", 6, false, false);
+  encoder::EncodeOptions o;
+  {
+    Animation b = a;
+    b.coords.pop_back();
+    const auto r = encoder::encode_animation(b, o);
+    ASSERT_FALSE(r.ok());
+    EXPECT_NE(r.status().message().find("coordinates"), std::string::npos);
+  }
+  {
+    Animation b = a;
+    b.coords[7] = std::nanf("");
+    EXPECT_FALSE(encoder::encode_animation(b, o).ok());
+  }
+  {
+    encoder::EncodeOptions p;
+    p.partition.assign(a.vertices(), 0);
+    p.partition[3] = 2;  // cluster 1 unused
+    const auto r = encoder::encode_animation(a, p);
+    ASSERT_FALSE(r.ok());
+    EXPECT_NE(r.status().message().find("cluster 1"), std::string::npos);
+  }
+  {
+    encoder::EncodeOptions p;
+    p.partition.assign(3, 0);
+    EXPECT_FALSE(encoder::encode_animation(a, p).ok());
+  }
+  {
+    Animation b = a;  // normals that are not one per vertex: the LD modes refuse them
+    b.mesh.normals.assign(a.vertices() + 1, Vec3f{0, 0, 1});
+    b.normals.assign((a.vertices() + 1) * 3 * a.frames, 0.5f);
+    encoder::EncodeOptions p;
+    p.transform = 2;
+    const auto r = encoder::encode_animation(b, p);
+    ASSERT_FALSE(r.ok());
+    EXPECT_NE(r.status().message().find("normal"), std::string::npos);
+  }
+}
+
+// Against the reference encoder on a conformance input: same parameters, about the same size.
+TEST(Encoder, ReferenceParametersGiveAStreamLikeTheReferences) {
+  if (test::shared_dir().empty()) GTEST_SKIP() << "no ../shared";
+  auto a = read_animation(test::shared_dir() + "/conformance/inputs/dance.wrl");
+  ASSERT_TRUE(a.ok()) << a.status().message();
+  encoder::EncodeOptions o;
+  ASSERT_TRUE(encoder::apply_reference_args("64 1 0 0.0 12 10 8 8 8 0 1 1 -1 3 1 1 1 1", o).ok());
+  auto r = encoder::encode_animation(*a, o);
+  ASSERT_TRUE(r.ok());
+  expect_closed_loop(*a, *r);
+  const auto cases = test::conformance_cases();
+  const double bytes = std::stod(cases.at("dance_t1_q10").at("stream_bytes"));
+  const double error = std::stod(cases.at("dance_t1_q10").at("max_abs_err_vs_input"));
+  EXPECT_LT(std::fabs(double(r->stream.size()) / bytes - 1), 0.1);
+  EXPECT_LT(std::fabs(r->max_error / error - 1), 0.05);
+  // With the same error allowed and the encoder's own choices, it is smaller.
+  encoder::EncodeOptions own;
+  own.transform = 1;
+  own.max_error = error;
+  auto ours = encoder::encode_animation(*a, own);
+  ASSERT_TRUE(ours.ok());
+  EXPECT_LE(ours->max_error, error);
+  EXPECT_LT(double(ours->stream.size()), 0.85 * bytes);
+}
+
+}  // namespace
+}  // namespace famc

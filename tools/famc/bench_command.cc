@@ -1,0 +1,636 @@
+// famc bench: the project's encoder against the reference encoder's streams.
+//   rd     the compression table of issue #6: for each reference case, our stream at the
+//          reference's max error, decoded by our decoder and measured (codec/metrics), with
+//          its target ratio; exit 1 when a target is missed, so that it works as a check.
+//   speed  encoder speed on the bench animation (../shared/bench), against the reference
+//          encoder's published timing.
+// Without the shared material both print "skipped" and exit 0.
+
+#include <sys/stat.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "codec/encoder/encoder.h"
+#include "codec/io/file_io.h"
+#include "codec/mesh/animation_io.h"
+#include "codec/mesh/mesh_io.h"
+#include "codec/metrics/metrics.h"
+#include "tools/famc/commands.h"
+
+namespace famc::cli {
+
+namespace {
+
+bool exists(const std::string& path) {
+  struct stat st {};
+  return ::stat(path.c_str(), &st) == 0;
+}
+
+const char* mode_name(int transform) {
+  static const char* const names[] = {"lift", "dct", "ld", "lift+ld", "dct+ld"};
+  return transform >= 0 && transform < 5 ? names[transform] : "auto";
+}
+
+// The reference encoder's timings, one run each on the machine that made ../shared
+// (../shared/data/README.md, ../shared/bench/README.md): published, not measured here.
+double published_seconds(const std::string& model, int transform) {
+  struct Timing {
+    const char* model;
+    int transform;
+    double seconds;
+  };
+  static const Timing kTimings[] = {
+      {"chicken", 1, 262}, {"chicken", 0, 366}, {"chicken", 2, 3.6}, {"horse", 1, 97},
+      {"horse", 0, 133},   {"horse", 2, 1.6},   {"bigarm", 1, 68.8}, {"bigarm", 2, 2.3},
+  };
+  for (const Timing& t : kTimings)
+    if (model == t.model && transform == t.transform) return t.seconds;
+  return 0;
+}
+
+using TsvRow = std::map<std::string, std::string>;
+
+// case name -> row, by the header's column names.
+StatusOr<std::map<std::string, TsvRow>> read_cases(const std::string& path) {
+  FAMC_ASSIGN_OR_RETURN(std::vector<uint8_t> bytes, read_file(path));
+  std::vector<std::vector<std::string>> lines;
+  std::vector<std::string> fields(1);
+  for (uint8_t b : bytes) {
+    if (b == '\r') continue;
+    if (b == '\n') {
+      if (!(fields.size() == 1 && fields[0].empty())) lines.push_back(std::move(fields));
+      fields.assign(1, "");
+    } else if (b == '\t') {
+      fields.emplace_back();
+    } else {
+      fields.back().push_back(static_cast<char>(b));
+    }
+  }
+  if (!(fields.size() == 1 && fields[0].empty())) lines.push_back(std::move(fields));
+  if (lines.empty() || lines[0].empty() || lines[0][0] != "case")
+    return Status(StatusCode::kInvalidArgument, path + ": no header line starting with 'case'");
+  std::map<std::string, TsvRow> rows;
+  for (size_t i = 1; i < lines.size(); ++i) {
+    if (lines[i].size() != lines[0].size())
+      return Status(StatusCode::kInvalidArgument,
+                    path + ":" + std::to_string(i + 1) + ": " + std::to_string(lines[i].size()) +
+                        " fields, the header has " + std::to_string(lines[0].size()));
+    TsvRow row;
+    for (size_t k = 0; k < lines[0].size(); ++k) row[lines[0][k]] = lines[i][k];
+    rows[lines[i][0]] = std::move(row);
+  }
+  return rows;
+}
+
+StatusOr<double> number(const TsvRow& row, const std::string& column, const std::string& where) {
+  auto it = row.find(column);
+  if (it == row.end())
+    return Status(StatusCode::kInvalidArgument, where + ": no column '" + column + "'");
+  char* end = nullptr;
+  const double v = std::strtod(it->second.c_str(), &end);
+  if (it->second.empty() || *end != '\0' || !std::isfinite(v))
+    return Status(StatusCode::kInvalidArgument,
+                  where + ": " + column + " '" + it->second + "' is not a number");
+  return v;
+}
+
+std::string json_number(double v) {
+  if (!std::isfinite(v)) return "null";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.9g", v);
+  return buf;
+}
+
+std::string json_string(const std::string& s) {
+  std::string out = "\"";
+  for (char ch : s) {
+    if (ch == '"' || ch == '\\') out += '\\';
+    if (static_cast<unsigned char>(ch) >= 0x20) out += ch;
+  }
+  return out + "\"";
+}
+
+// "12.3k", "4.56M": vertex-frames per second.
+std::string si(double v) {
+  char buf[32];
+  if (v >= 1e6)
+    std::snprintf(buf, sizeof buf, "%.3gM", v / 1e6);
+  else if (v >= 1e3)
+    std::snprintf(buf, sizeof buf, "%.3gk", v / 1e3);
+  else
+    std::snprintf(buf, sizeof buf, "%.3g", v);
+  return buf;
+}
+
+// --shared, else $FAMC_SHARED, else ../shared from the current directory.
+std::string shared_dir(const Args& a) {
+  if (!a.option("--shared").empty()) return a.option("--shared");
+  if (const char* env = std::getenv("FAMC_SHARED"); env && *env) return env;
+  return "../shared";
+}
+
+// One encoding of an input, decoded by our decoder and measured against the input.
+struct Measured {
+  size_t bytes = 0;
+  double max_abs = 0, rmse = 0, kg = 0;
+  double seconds = 0, vertex_frames_per_second = 0;
+  int transform = 0, clusters = 0;
+  bool matches_decoder = true;  // the encoder's reconstruction is what the decoder outputs
+};
+
+StatusOr<Measured> encode_and_measure(const Animation& input, const encoder::EncodeOptions& o) {
+  const auto t0 = std::chrono::steady_clock::now();
+  FAMC_ASSIGN_OR_RETURN(encoder::EncodeResult r, encoder::encode_animation(input, o));
+  Measured m;
+  m.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double vf = double(input.vertices()) * double(input.frames);
+  m.vertex_frames_per_second = m.seconds > 0 ? vf / m.seconds : 0;
+  m.bytes = r.stream.size();
+  m.transform = r.transform;
+  m.clusters = r.clusters;
+  FAMC_ASSIGN_OR_RETURN(
+      Animation decoded,
+      metrics::decode_animation(r.stream.data(), r.stream.size(), input.mesh, o.threads));
+  FAMC_ASSIGN_OR_RETURN(metrics::CoordinateErrors e, metrics::coordinate_errors(input, decoded));
+  m.max_abs = e.max_abs;
+  m.rmse = e.rmse;
+  m.kg = e.kg;
+  m.matches_decoder = r.coords == decoded.coords;
+  return m;
+}
+
+// A model of the rd table: its input and where its reference streams and cases are.
+struct Model {
+  std::string name;
+  std::string input, input_mesh;  // input_mesh "" = found beside the input
+  std::string streams;            // folder of <case>.famc (and <case>.static.wrl or the model's)
+  std::string stream_mesh;        // "" = <case>.static.wrl
+  const std::map<std::string, TsvRow>* cases = nullptr;
+  double target_transform_coding = 0;  // ratio for DCT and lifting
+  bool auto_row = false;
+};
+
+struct RdRow {
+  std::string name, model, mode;
+  int transform = 0;
+  double allowed = 0;  // E
+  size_t ref_bytes = 0;
+  double ref_max_abs = 0, ref_kg = NAN;
+  std::string ref_mode;  // auto rows: the reference compared with
+  double target = 0;
+  std::optional<Measured> ours;
+  double ratio = NAN;
+  bool pass = false;
+  double published = 0;
+  std::string error;
+};
+
+void print_rd_header() {
+  std::printf("%-18s %-9s %9s %11s %9s %11s %6s %6s %9s %9s %5s %8s %7s %8s  %s\n", "case", "mode",
+              "ref_bytes", "ref_maxerr", "bytes", "maxerr", "ratio", "target", "kg", "ref_kg", "K",
+              "enc_s", "vf/s", "speedup", "result");
+}
+
+void print_rd_row(const RdRow& r) {
+  if (!r.ours) {
+    std::printf("%-18s %-9s %9zu %11.6g %9s %11s %6s %6.2f %9s %9s %5s %8s %7s %8s  FAIL: %s\n",
+                r.name.c_str(), r.mode.c_str(), r.ref_bytes, r.ref_max_abs, "-", "-", "-", r.target,
+                "-", "-", "-", "-", "-", "-", r.error.c_str());
+    return;
+  }
+  const Measured& m = *r.ours;
+  char speedup[32] = "-";
+  if (r.published > 0 && m.seconds > 0)
+    std::snprintf(speedup, sizeof speedup, "%.1fx", r.published / m.seconds);
+  char ref_kg[32] = "-";
+  if (std::isfinite(r.ref_kg)) std::snprintf(ref_kg, sizeof ref_kg, "%.6g", r.ref_kg);
+  std::string mode = r.mode;
+  if (r.transform < 0) mode += "=" + std::string(mode_name(m.transform));
+  std::string result = r.pass ? "pass" : "FAIL";
+  if (!r.pass && m.max_abs > r.allowed) result += " (max error)";
+  if (!r.ref_mode.empty()) result += " vs ref " + r.ref_mode;
+  if (!m.matches_decoder) result += " [reconstruction != decoder]";
+  std::printf("%-18s %-9s %9zu %11.6g %9zu %11.6g %6.3f %6.2f %9.6g %9s %5d %8.2f %7s %8s  %s\n",
+              r.name.c_str(), mode.c_str(), r.ref_bytes, r.ref_max_abs, m.bytes, m.max_abs, r.ratio,
+              r.target, m.kg, ref_kg, m.clusters, m.seconds, si(m.vertex_frames_per_second).c_str(),
+              speedup, result.c_str());
+}
+
+std::string rd_row_json(const RdRow& r) {
+  std::string o =
+      "    {\"case\": " + json_string(r.name) + ", \"model\": " + json_string(r.model) +
+      ", \"mode\": " + json_string(r.mode) + ", \"transform\": " + std::to_string(r.transform) +
+      ", \"max_error_allowed\": " + json_number(r.allowed) +
+      ", \"ref_bytes\": " + std::to_string(r.ref_bytes) +
+      ", \"ref_max_abs_err\": " + json_number(r.ref_max_abs) +
+      ", \"ref_kg\": " + json_number(r.ref_kg) + ", \"target_ratio\": " + json_number(r.target) +
+      ", \"pass\": " + (r.pass ? "true" : "false");
+  if (!r.ref_mode.empty()) o += ", \"ref_mode\": " + json_string(r.ref_mode);
+  if (r.published > 0) o += ", \"ref_published_encode_seconds\": " + json_number(r.published);
+  if (r.ours) {
+    const Measured& m = *r.ours;
+    o += ", \"bytes\": " + std::to_string(m.bytes) +
+         ", \"max_abs_err\": " + json_number(m.max_abs) + ", \"rmse\": " + json_number(m.rmse) +
+         ", \"kg\": " + json_number(m.kg) + ", \"ratio\": " + json_number(r.ratio) +
+         ", \"transform_used\": " + std::to_string(m.transform) +
+         ", \"clusters\": " + std::to_string(m.clusters) +
+         ", \"encode_seconds\": " + json_number(m.seconds) +
+         ", \"vertex_frames_per_second\": " + json_number(m.vertex_frames_per_second) +
+         ", \"reconstruction_matches_decoder\": " + (m.matches_decoder ? "true" : "false");
+    if (r.published > 0 && m.seconds > 0)
+      o += ", \"speedup_vs_published\": " + json_number(r.published / m.seconds);
+  } else {
+    o += ", \"error\": " + json_string(r.error);
+  }
+  return o + "}";
+}
+
+Status write_json(const std::string& path, const std::string& command, const std::string& shared,
+                  const std::vector<std::string>& rows, size_t failed) {
+  std::string out = "{\n  \"command\": " + json_string(command) +
+                    ",\n  \"shared\": " + json_string(shared) + ",\n  \"rows\": [\n";
+  for (size_t i = 0; i < rows.size(); ++i) out += rows[i] + (i + 1 < rows.size() ? ",\n" : "\n");
+  out += "  ],\n  \"failed\": " + std::to_string(failed) + "\n}\n";
+  return write_file_atomic(path, out);
+}
+
+struct Common {
+  std::string shared, filter, json;
+  int threads = 0;
+};
+
+bool parse_common(const Command& c, int argc, char** argv, const std::vector<std::string>& extra,
+                  Args& a, Common& out, int& rc) {
+  std::vector<std::string> options = {"--shared", "--case", "--json", "--threads"};
+  options.insert(options.end(), extra.begin(), extra.end());
+  if (!parse_args(c, argc, argv, options, a, rc)) return false;
+  if (!a.positional.empty()) {
+    rc = usage_error(c, "unexpected argument '" + a.positional[0] + "'");
+    return false;
+  }
+  out.shared = shared_dir(a);
+  out.filter = a.option("--case");
+  out.json = a.option("--json");
+  if (const std::string v = a.option("--threads"); !v.empty()) {
+    char* end = nullptr;
+    const long n = std::strtol(v.c_str(), &end, 10);
+    if (*end || n < 0 || n > 256) {
+      rc = usage_error(c, "--threads takes a count 0..256");
+      return false;
+    }
+    out.threads = static_cast<int>(n);
+  }
+  return true;
+}
+
+int bench_rd(const Command& c, int argc, char** argv) {
+  Args a;
+  Common common;
+  int rc = 0;
+  if (!parse_common(c, argc, argv, {}, a, common, rc)) return rc;
+  const std::string& shared = common.shared;
+  const std::string data_tsv = shared + "/data/reference/cases.tsv";
+  const std::string conformance_tsv = shared + "/conformance/cases.tsv";
+  if (!exists(data_tsv) && !exists(conformance_tsv)) {
+    std::printf(
+        "famc bench rd: skipped: no reference cases under '%s' (give --shared DIR or set "
+        "FAMC_SHARED)\n",
+        shared.c_str());
+    return 0;
+  }
+  std::map<std::string, TsvRow> data_cases, conformance_cases;
+  std::vector<Model> models;
+  if (exists(data_tsv)) {
+    auto rows = read_cases(data_tsv);
+    if (!rows.ok()) return report(rows.status(), data_tsv);
+    data_cases = std::move(*rows);
+    for (const char* name : {"chicken", "horse"}) {
+      Model m;
+      m.name = name;
+      m.input = shared + "/data/" + name + ".pc2";
+      m.streams = shared + "/data/reference";
+      m.stream_mesh = shared + "/data/reference/" + name + ".static.wrl";
+      m.cases = &data_cases;
+      m.target_transform_coding = 0.6;
+      m.auto_row = true;
+      models.push_back(m);
+    }
+  } else {
+    std::printf("famc bench rd: %s missing: chicken and horse skipped\n", data_tsv.c_str());
+  }
+  if (exists(conformance_tsv)) {
+    auto rows = read_cases(conformance_tsv);
+    if (!rows.ok()) return report(rows.status(), conformance_tsv);
+    conformance_cases = std::move(*rows);
+    for (const char* name : {"dance", "dog", "handstand", "eagle"}) {
+      Model m;
+      m.name = name;
+      m.input = shared + "/conformance/inputs/" + name + ".wrl";
+      m.streams = shared + "/conformance/streams";
+      m.cases = &conformance_cases;
+      m.target_transform_coding = 0.85;
+      models.push_back(m);
+    }
+  } else {
+    std::printf("famc bench rd: %s missing: dance, dog, handstand and eagle skipped\n",
+                conformance_tsv.c_str());
+  }
+
+  struct ModeCase {
+    const char* suffix;
+    int transform;
+  };
+  static const ModeCase kModes[] = {{"_t1_q10", 1}, {"_t0_q10", 0}, {"_t2_L1_p1", 2}};
+  constexpr double kTargetLd = 0.9, kTargetAuto = 0.5;
+
+  print_rd_header();
+  std::fflush(stdout);
+  std::vector<std::string> json_rows;
+  size_t failed = 0, run = 0;
+  auto finish_row = [&](RdRow& r) {
+    if (r.ours) {
+      r.ratio = double(r.ours->bytes) / double(r.ref_bytes);
+      r.pass = r.ratio <= r.target && r.ours->max_abs <= r.allowed;
+    }
+    if (!r.pass) ++failed;
+    ++run;
+    print_rd_row(r);
+    std::fflush(stdout);
+    json_rows.push_back(rd_row_json(r));
+  };
+
+  for (const Model& model : models) {
+    // The reference figures of every mode first: the auto row compares with the smallest.
+    struct Reference {
+      std::string name;
+      int transform;
+      size_t bytes;
+      double max_abs, kg;
+    };
+    std::vector<Reference> refs;
+    std::vector<std::string> errors;
+    for (const ModeCase& mc : kModes) {
+      const std::string name = model.name + mc.suffix;
+      auto it = model.cases->find(name);
+      if (it == model.cases->end()) {
+        errors.push_back(name + ": not in the reference cases");
+        continue;
+      }
+      auto bytes = number(it->second, "stream_bytes", name);
+      auto max_abs = number(it->second, "max_abs_err_vs_input", name);
+      if (!bytes.ok() || !max_abs.ok()) {
+        errors.push_back((bytes.ok() ? max_abs.status() : bytes.status()).message());
+        continue;
+      }
+      double kg = NAN;
+      if (it->second.count("kg")) {
+        auto k = number(it->second, "kg", name);
+        if (k.ok()) kg = *k;
+      }
+      refs.push_back({name, mc.transform, static_cast<size_t>(*bytes), *max_abs, kg});
+    }
+    auto selected = [&](const std::string& name) {
+      return common.filter.empty() || name.find(common.filter) != std::string::npos;
+    };
+    bool any = false;
+    for (const Reference& ref : refs) any = any || selected(ref.name);
+    any = any || (model.auto_row && selected(model.name + "_auto"));
+    for (const std::string& e : errors)
+      if (selected(e.substr(0, e.find(':')))) any = true;
+    if (!any) continue;
+
+    std::optional<Animation> input;
+    std::string input_error;
+    {
+      auto r = read_animation(model.input, model.input_mesh);
+      if (r.ok())
+        input = std::move(*r);
+      else
+        input_error = model.input + ": " + r.status().message();
+    }
+    for (const std::string& e : errors) {
+      if (!selected(e.substr(0, e.find(':')))) continue;
+      RdRow r;
+      r.name = e.substr(0, e.find(':'));
+      r.model = model.name;
+      r.mode = "?";
+      r.error = e;
+      finish_row(r);
+    }
+    for (const Reference& ref : refs) {
+      if (!selected(ref.name)) continue;
+      RdRow r;
+      r.name = ref.name;
+      r.model = model.name;
+      r.mode = mode_name(ref.transform);
+      r.transform = ref.transform;
+      r.allowed = ref.max_abs;
+      r.ref_bytes = ref.bytes;
+      r.ref_max_abs = ref.max_abs;
+      r.ref_kg = ref.kg;
+      r.target = ref.transform == 2 ? kTargetLd : model.target_transform_coding;
+      r.published = published_seconds(model.name, ref.transform);
+      if (!input) {
+        r.error = input_error;
+        finish_row(r);
+        continue;
+      }
+      if (!std::isfinite(r.ref_kg)) {
+        // No KG in the table: the reference stream decoded by our (bit-exact) decoder.
+        const std::string stream = model.streams + "/" + ref.name + ".famc";
+        const std::string mesh_path = model.stream_mesh.empty()
+                                          ? model.streams + "/" + ref.name + ".static.wrl"
+                                          : model.stream_mesh;
+        auto bytes = read_file(stream);
+        auto mesh = bytes.ok() ? read_static_mesh(mesh_path) : StatusOr<StaticMesh>(bytes.status());
+        if (mesh.ok()) {
+          auto decoded =
+              metrics::decode_animation(bytes->data(), bytes->size(), *mesh, common.threads);
+          if (decoded.ok()) {
+            auto e = metrics::coordinate_errors(*input, *decoded);
+            if (e.ok()) r.ref_kg = e->kg;
+          }
+        }
+      }
+      encoder::EncodeOptions o;
+      o.transform = ref.transform;
+      o.max_error = ref.max_abs;
+      o.threads = common.threads;
+      auto m = encode_and_measure(*input, o);
+      if (m.ok())
+        r.ours = *m;
+      else
+        r.error = m.status().message();
+      finish_row(r);
+    }
+    if (model.auto_row && selected(model.name + "_auto")) {
+      RdRow r;
+      r.name = model.name + "_auto";
+      r.model = model.name;
+      r.mode = "auto";
+      r.transform = -1;
+      r.target = kTargetAuto;
+      const Reference* dct = nullptr;
+      for (const Reference& ref : refs)
+        if (ref.transform == 1) dct = &ref;
+      const Reference* smallest = nullptr;
+      if (dct)
+        for (const Reference& ref : refs)
+          if (ref.max_abs <= dct->max_abs && (!smallest || ref.bytes < smallest->bytes))
+            smallest = &ref;
+      if (!input || !smallest) {
+        r.error = !input ? input_error : model.name + ": no DCT reference case";
+        finish_row(r);
+      } else {
+        r.allowed = dct->max_abs;
+        r.ref_bytes = smallest->bytes;
+        r.ref_max_abs = smallest->max_abs;
+        r.ref_kg = smallest->kg;
+        r.ref_mode = mode_name(smallest->transform);
+        encoder::EncodeOptions o;
+        o.transform = -1;
+        o.max_error = dct->max_abs;
+        o.threads = common.threads;
+        auto m = encode_and_measure(*input, o);
+        if (m.ok())
+          r.ours = *m;
+        else
+          r.error = m.status().message();
+        finish_row(r);
+      }
+    }
+  }
+  std::printf("%zu of %zu targets met%s\n", run - failed, run,
+              failed ? "" : (run ? "" : " (no case selected)"));
+  if (!common.json.empty()) {
+    if (Status st = write_json(common.json, "rd", shared, json_rows, failed); !st.ok())
+      return report(st, common.json);
+  }
+  return failed ? 1 : 0;
+}
+
+int bench_speed(const Command& c, int argc, char** argv) {
+  Args a;
+  Common common;
+  int rc = 0;
+  if (!parse_common(c, argc, argv, {"--max-error"}, a, common, rc)) return rc;
+  double max_error = 0;
+  if (const std::string v = a.option("--max-error"); !v.empty()) {
+    char* end = nullptr;
+    max_error = std::strtod(v.c_str(), &end);
+    if (*end || !(max_error > 0)) return usage_error(c, "--max-error is a positive number");
+  }
+  const std::string dir = common.shared + "/bench";
+  const std::string source = dir + "/bigarm_t1.famc";
+  if (!exists(source)) {
+    std::printf("famc bench speed: skipped: no %s (give --shared DIR or set FAMC_SHARED)\n",
+                source.c_str());
+    return 0;
+  }
+  // The bench animation, as the reference DCT stream decodes (the original is not shipped).
+  auto mesh = read_static_mesh(dir + "/bigarm.static.wrl");
+  if (!mesh.ok()) return report(mesh.status(), dir + "/bigarm.static.wrl");
+  auto bytes = read_file(source);
+  if (!bytes.ok()) return report(bytes.status(), source);
+  auto input = metrics::decode_animation(bytes->data(), bytes->size(), *mesh, common.threads);
+  if (!input.ok()) return report(input.status(), source);
+
+  // Per mode two runs. "ref-args": the reference's encoder arguments for these streams
+  // (../shared/bench/README.md), one cluster as the reference: the same job as the published
+  // timing. "max-err": our motion model (clusters chosen) under rate control, at the first run's
+  // max error (or --max-error E).
+  struct SpeedCase {
+    const char* name;
+    int transform;
+    const char* ref_args;
+  };
+  static const SpeedCase kCases[] = {
+      {"bigarm_t1", 1, "64 1 0 1.0 12 10 8 8 8 0 1 1 -1 3 1 1 1 1"},
+      {"bigarm_t2_L3", 2, "64 2 0 1.0 12 10 8 8 8 0 3 3 -1 3 2 1 1 1"},
+  };
+  std::printf("%zu vertices, %zu frames (%s vertex-frames)\n", input->vertices(), input->frames,
+              si(double(input->vertices()) * double(input->frames)).c_str());
+  std::printf("%-14s %-8s %-5s %9s %9s %6s %11s %5s %8s %7s %9s %8s\n", "case", "setup", "mode",
+              "ref_bytes", "bytes", "ratio", "maxerr", "K", "enc_s", "vf/s", "ref_enc_s",
+              "speedup");
+  std::vector<std::string> json_rows;
+  size_t failed = 0;
+  for (const SpeedCase& sc : kCases) {
+    if (!common.filter.empty() && std::string(sc.name).find(common.filter) == std::string::npos)
+      continue;
+    const auto ref = read_file(dir + "/" + sc.name + ".famc");
+    const size_t ref_bytes = ref.ok() ? ref->size() : 0;
+    const double published = published_seconds("bigarm", sc.transform);
+    double reached = 0;  // the first run's max error
+    for (const char* setup : {"ref-args", "max-err"}) {
+      encoder::EncodeOptions o;
+      if (Status st = encoder::apply_reference_args(sc.ref_args, o); !st.ok())
+        return report(st, sc.name);
+      if (setup[0] == 'm') {
+        o.clusters = 0;
+        o.max_error = max_error > 0 ? max_error : reached;
+        if (!(o.max_error > 0)) continue;  // the first run failed or is lossless
+      }
+      o.threads = common.threads;
+      auto m = encode_and_measure(*input, o);
+      std::string row = "    {\"case\": " + json_string(sc.name) +
+                        ", \"setup\": " + json_string(setup) +
+                        ", \"mode\": " + json_string(mode_name(sc.transform)) +
+                        ", \"max_error_allowed\": " + json_number(o.max_error) +
+                        ", \"ref_bytes\": " + std::to_string(ref_bytes) +
+                        ", \"ref_published_encode_seconds\": " + json_number(published);
+      if (!m.ok()) {
+        ++failed;
+        std::printf("%-14s %-8s %-5s FAIL: %s\n", sc.name, setup, mode_name(sc.transform),
+                    m.status().message().c_str());
+        json_rows.push_back(row + ", \"error\": " + json_string(m.status().message()) + "}");
+        continue;
+      }
+      if (setup[0] == 'r') reached = m->max_abs;
+      char speedup[32] = "-";
+      if (m->seconds > 0) std::snprintf(speedup, sizeof speedup, "%.1fx", published / m->seconds);
+      std::printf("%-14s %-8s %-5s %9zu %9zu %6.3f %11.6g %5d %8.2f %7s %9.1f %8s\n", sc.name,
+                  setup, mode_name(sc.transform), ref_bytes, m->bytes,
+                  ref_bytes ? double(m->bytes) / double(ref_bytes) : 0.0, m->max_abs, m->clusters,
+                  m->seconds, si(m->vertex_frames_per_second).c_str(), published, speedup);
+      std::fflush(stdout);
+      json_rows.push_back(
+          row + ", \"bytes\": " + std::to_string(m->bytes) +
+          ", \"max_abs_err\": " + json_number(m->max_abs) + ", \"kg\": " + json_number(m->kg) +
+          ", \"clusters\": " + std::to_string(m->clusters) +
+          ", \"encode_seconds\": " + json_number(m->seconds) +
+          ", \"vertex_frames_per_second\": " + json_number(m->vertex_frames_per_second) +
+          ", \"speedup_vs_published\": " + json_number(published / m->seconds) + "}");
+    }
+  }
+  if (!common.json.empty()) {
+    if (Status st = write_json(common.json, "speed", common.shared, json_rows, failed); !st.ok())
+      return report(st, common.json);
+  }
+  return failed ? 1 : 0;
+}
+
+}  // namespace
+
+int cmd_bench(const Command& c, int argc, char** argv) {
+  if (argc >= 1) {
+    const std::string sub = argv[0];
+    if (sub == "rd") return bench_rd(c, argc - 1, argv + 1);
+    if (sub == "speed") return bench_speed(c, argc - 1, argv + 1);
+    if (sub == "-h" || sub == "--help") {
+      print_command_help(c, stdout);
+      return 0;
+    }
+  }
+  return usage_error(c, "give a subcommand: rd or speed");
+}
+
+}  // namespace famc::cli
