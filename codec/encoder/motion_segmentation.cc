@@ -644,9 +644,13 @@ StatusOr<ClusterChoice> choose_cluster_count(const std::vector<Vec3f>& x0c, cons
 
   ClusterChoice out;
   double best_bits = std::numeric_limits<double>::infinity();
+  // The trials run a shorter search; the count chosen is then segmented in full.
+  SegmentationOptions quick = options.segmentation;
+  quick.max_iterations = std::min(quick.max_iterations, 8);
+  quick.max_swaps = std::min(quick.max_swaps, 2);
   for (int k = 1;; k = std::min(2 * k, max_k)) {
     FAMC_ASSIGN_OR_RETURN(std::vector<int32_t> labels,
-                          segment_by_motion(x0c, y, frames, faces, k, options.segmentation));
+                          segment_by_motion(x0c, y, frames, faces, k, quick));
     const std::vector<AffineFit> fits = fit_affines(x0c, y, frames, labels, k);
     std::vector<double> e;
     ClusterCountTrial t;
@@ -672,6 +676,10 @@ StatusOr<ClusterChoice> choose_cluster_count(const std::vector<Vec3f>& x0c, cons
       out.labels = std::move(labels);
     }
     if (!better || k == max_k) break;
+  }
+  if (out.clusters > 1) {
+    FAMC_ASSIGN_OR_RETURN(
+        out.labels, segment_by_motion(x0c, y, frames, faces, out.clusters, options.segmentation));
   }
   return out;
 }

@@ -5,6 +5,8 @@
 #include <limits>
 
 #include "codec/decoder/integer_lifting.h"
+#include "codec/entropy/cabac_context.h"
+#include "codec/entropy/cabac_tables.h"
 #include "codec/entropy/residual_coder.h"
 
 namespace famc::encoder {
@@ -204,58 +206,182 @@ cabac::ResidualBlock band_block(const QuantisedUnit& unit, int first, int width)
   return b;
 }
 
-// For each (v, c): the earlier vector (1..63 back) and the number of leading coefficients
-// (1, 5, 9, ... as PRED_QUANT_BITS allows) whose subtraction saves the most estimated bits.
+// Bits of a bin under an adaptive context, and the context's update: the estimate the
+// prediction search runs on (the arithmetic coder's own probabilities, p_LPS = 0.5 a^state).
+struct BitCost {
+  float lps[64], mps[64];
+  BitCost() {
+    const double alpha = std::pow(0.01875 / 0.5, 1.0 / 63.0);
+    for (int s = 0; s < 64; ++s) {
+      const double p = 0.5 * std::pow(alpha, s);
+      lps[s] = static_cast<float>(-std::log2(p));
+      mps[s] = static_cast<float>(-std::log2(1 - p));
+    }
+  }
+};
+const BitCost& bit_cost() {
+  static const BitCost c;
+  return c;
+}
+
+inline float code_bin(cabac::Context& c, bool bin) {
+  const BitCost& t = bit_cost();
+  if (bin == (c.mps != 0)) {
+    const float b = t.mps[c.state];
+    c.state = cabac::kTransIdxMps[c.state];
+    return b;
+  }
+  const float b = t.lps[c.state];
+  if (c.state == 0) c.mps = static_cast<uint8_t>(1 - c.mps);
+  c.state = cabac::kTransIdxLps[c.state];
+  return b;
+}
+
+// The residual coder's contexts, for estimating (all start at 64, as the coder's).
+struct Estimator {
+  cabac::Context cbp, sig[64], last[64], unary[2], skip, pred, dim;
+  int cut_off = 2;
+  Estimator() {
+    const cabac::Context c0 = cabac::Context::from_init(64);
+    cbp = skip = pred = dim = c0;
+    for (auto& c : sig) c = c0;
+    for (auto& c : last) c = c0;
+    for (auto& c : unary) c = c0;
+  }
+};
+
+inline int cell_of(int len) {
+  return (len + 63) / 64;
+}
+
+// Bits of one vector's significance map, levels and signs (updating `e`).
+float vector_bits(Estimator& e, const int32_t* x, int len, int cell) {
+  int last_nz = -1;
+  for (int k = 0; k < len; ++k)
+    if (x[k]) last_nz = k;
+  float bits = code_bin(e.cbp, last_nz >= 0);
+  if (last_nz < 0) return bits;
+  for (int k = 0; k < len; ++k) {
+    const bool sig = x[k] != 0;
+    bits += code_bin(e.sig[k / cell], sig);
+    if (!sig) continue;
+    if (k + 1 >= len) break;
+    bits += code_bin(e.last[k / cell], k == last_nz);
+    if (k == last_nz) break;
+    if (k + 2 == len) break;  // the last coefficient is inferred significant
+  }
+  for (int k = 0; k <= last_nz; ++k) {
+    if (!x[k]) continue;
+    const uint32_t level = static_cast<uint32_t>(x[k] < 0 ? -x[k] : x[k]);
+    const uint32_t ones = std::min<uint32_t>(level - 1, 16);
+    for (uint32_t i = 0; i < ones; ++i)
+      bits += code_bin(e.unary[std::min<int>(static_cast<int>(i), e.cut_off - 1)], true);
+    if (ones < 16)
+      bits += code_bin(e.unary[std::min<int>(static_cast<int>(ones), e.cut_off - 1)], false);
+    else
+      bits += static_cast<float>(eg_bits(level - 17, 2));
+    bits += 1;  // the sign
+  }
+  return bits;
+}
+
+inline float ueg2_bits(cabac::Context& c, uint32_t v) {
+  float b = code_bin(c, v != 0);
+  if (v == 0) return b;
+  b += code_bin(c, v != 1);
+  if (v == 1) return b;
+  return b + static_cast<float>(eg_bits(v - 2, 0));
+}
+
+// Bits of the prediction info of (v, c) (updating `e` and prev_dim).
+float pred_bits(Estimator& e, int pred, int dim, int prev_pred, int prev_dim_of_prev, int& prev_dim,
+                int len) {
+  const bool skip = pred == prev_pred && dim == (pred ? prev_dim_of_prev : 0);
+  float bits = code_bin(e.skip, skip);
+  if (skip) return bits;
+  bits += ueg2_bits(e.pred, static_cast<uint32_t>(pred));
+  if (!pred) return bits;
+  const int dim_res = std::abs(dim - prev_dim);
+  bits += ueg2_bits(e.dim, static_cast<uint32_t>(dim_res >> 2));
+  if (dim_res != 0 && prev_dim + dim_res < len + 4 && prev_dim - dim_res >= 0) bits += 1;
+  prev_dim = dim;
+  return bits;
+}
+
+// For each (v, c) in coding order: no prediction, or the earlier vector (1..63 back) and the
+// number of leading coefficients (1, 5, 9, ... as PRED_QUANT_BITS allows) that cost the
+// fewest bits under the coder's adaptive contexts as they stand; a quick estimate first keeps
+// the few most promising vectors.
 void choose_prediction(cabac::ResidualBlock& b) {
-  const int nbr = b.nbr, len = b.len;
+  const int nbr = b.nbr, len = b.len, cell = cell_of(len);
   const size_t n = static_cast<size_t>(nbr) * 3;
   b.pred.assign(n, 0);
   b.dim.assign(n, 0);
   b.residual = b.values;
-  std::vector<float> own(static_cast<size_t>(len) + 1), with(static_cast<size_t>(len) + 1);
+  constexpr int kShortlist = 4;
+  Estimator est;
+  std::vector<float> with(static_cast<size_t>(len) + 1);
+  std::vector<int32_t> x(static_cast<size_t>(len)), best_x(static_cast<size_t>(len));
   int prev_dim[3] = {1, 1, 1};
-  for (int v = 1; v < nbr; ++v)
+  for (int v = 0; v < nbr; ++v)
     for (int c = 0; c < 3; ++c) {
-      // Prefix sums of the cost without prediction.
-      own[0] = 0;
-      bool any = false;
-      for (int k = 0; k < len; ++k) {
-        const int32_t x = b.values[b.index(v, k, c)];
-        any |= x != 0;
-        own[static_cast<size_t>(k) + 1] = own[static_cast<size_t>(k)] + value_cost(x);
-      }
-      if (!any) continue;  // an all-zero vector costs one bin as it is
-      const float total = own[static_cast<size_t>(len)] + 1.0f;
-      float best = total;
-      int best_pred = 0, best_dim = 0;
+      for (int k = 0; k < len; ++k) x[static_cast<size_t>(k)] = b.values[b.index(v, k, c)];
+      const size_t at = static_cast<size_t>(v) * 3 + static_cast<size_t>(c);
+      const int prev_pred = v > 0 ? b.pred[at - 3] : 0, prev_d = v > 0 ? b.dim[at - 3] : 0;
+      // Without prediction.
+      Estimator e0 = est;
+      int pd0 = prev_dim[c];
+      float best = vector_bits(e0, x.data(), len, cell);
+      if (v > 0) best += pred_bits(e0, 0, 0, prev_pred, prev_d, pd0, len);
+      Estimator best_est = e0;
+      int best_pred = 0, best_dim = 0, best_prev_dim = pd0;
+      const bool any = std::any_of(x.begin(), x.end(), [](int32_t q) { return q != 0; });
       const int max_pred = std::min(kMaxPred, v);
-      for (int p = 1; p <= max_pred; ++p) {
-        with[0] = 0;
-        for (int k = 0; k < len; ++k) {
-          const int32_t d = b.values[b.index(v, k, c)] - b.values[b.index(v - p, k, c)];
-          with[static_cast<size_t>(k) + 1] = with[static_cast<size_t>(k)] + value_cost(d);
+      if (any && max_pred > 0) {
+        // Shortlist by the rough per-value estimate.
+        std::pair<float, int> shortlist[kShortlist];
+        int listed = 0;
+        for (int p = 1; p <= max_pred; ++p) {
+          float total = 0;
+          for (int k = 0; k < len; ++k) {
+            const int32_t d = x[static_cast<size_t>(k)] - b.values[b.index(v - p, k, c)];
+            total += value_cost(d) - value_cost(x[static_cast<size_t>(k)]);
+            with[static_cast<size_t>(k) + 1] = total;
+          }
+          const float score = *std::min_element(with.begin() + 1, with.end());
+          if (listed < kShortlist) {
+            shortlist[listed++] = {score, p};
+          } else {
+            auto worst = std::max_element(shortlist, shortlist + kShortlist);
+            if (score < worst->first) *worst = {score, p};
+          }
         }
-        for (int dim = 1; dim < len + 4; dim += 4) {
-          const int used = std::min(dim, len);
-          float cost = with[static_cast<size_t>(used)] + own[static_cast<size_t>(len)] -
-                       own[static_cast<size_t>(used)];
-          const bool zero = used == len && with[static_cast<size_t>(len)] <=
-                                               0.4f * static_cast<float>(len) + 1e-3f;
-          if (zero) cost = 0;  // the whole vector predicted exactly: one CBP bin
-          cost += ueg2_cost(static_cast<uint32_t>(p)) +
-                  ueg2_cost(static_cast<uint32_t>(std::abs(dim - prev_dim[c]) >> 2)) + 1.0f;
-          if (cost < best - 0.5f) {
-            best = cost;
-            best_pred = p;
-            best_dim = dim;
+        for (int i = 0; i < listed; ++i) {
+          const int p = shortlist[i].second;
+          for (int dim = 1; dim < len + 4; dim += 4) {
+            std::vector<int32_t>& y = best_x;  // scratch
+            for (int k = 0; k < len; ++k)
+              y[static_cast<size_t>(k)] =
+                  x[static_cast<size_t>(k)] - (k < dim ? b.values[b.index(v - p, k, c)] : 0);
+            Estimator e = est;
+            int pd = prev_dim[c];
+            const float bits = vector_bits(e, y.data(), len, cell) +
+                               pred_bits(e, p, dim, prev_pred, prev_d, pd, len);
+            if (bits < best) {
+              best = bits;
+              best_est = e;
+              best_pred = p;
+              best_dim = dim;
+              best_prev_dim = pd;
+            }
           }
         }
       }
+      est = best_est;
+      prev_dim[c] = best_prev_dim;
       if (!best_pred) continue;
-      const size_t at = static_cast<size_t>(v) * 3 + static_cast<size_t>(c);
       b.pred[at] = best_pred;
       b.dim[at] = best_dim;
-      prev_dim[c] = best_dim;
       for (int k = 0; k < std::min(best_dim, len); ++k)
         b.residual[b.index(v, k, c)] =
             b.values[b.index(v, k, c)] - b.values[b.index(v - best_pred, k, c)];

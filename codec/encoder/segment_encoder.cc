@@ -105,18 +105,28 @@ Status SegmentEncoder::design_motion_model(std::vector<int32_t> labels) {
             motion_[static_cast<size_t>(f)][static_cast<size_t>(c)];
   }
 
-  // Partition.
+  // Partition. The clusters are found on at most kSegmentationFrames evenly spaced frames:
+  // rigid parts stay rigid between them, and the search costs in proportion.
   if (labels.empty()) {
+    constexpr int kSegmentationFrames = 16;
+    const int Fs = std::min(F, kSegmentationFrames);
+    std::vector<float> ys(static_cast<size_t>(Fs) * V * 3);
+    for (int j = 0; j < Fs; ++j) {
+      const size_t f = Fs == 1 ? 0
+                               : static_cast<size_t>(j) * static_cast<size_t>(F - 1) /
+                                     static_cast<size_t>(Fs - 1);
+      std::copy_n(&y[f * V * 3], V * 3, &ys[static_cast<size_t>(j) * V * 3]);
+    }
     if (opt_.clusters == 1 || V < 8) {
       labels.assign(V, 0);
     } else if (opt_.clusters > 1) {
-      FAMC_ASSIGN_OR_RETURN(labels, segment_by_motion(centred0_, y.data(), F, mesh.faces,
+      FAMC_ASSIGN_OR_RETURN(labels, segment_by_motion(centred0_, ys.data(), Fs, mesh.faces,
                                                       std::min<int>(opt_.clusters, int(V))));
     } else {
       ClusterCountOptions co;
       if (opt_.max_error > 0) co.residual_step = 2 * opt_.max_error;
       FAMC_ASSIGN_OR_RETURN(ClusterChoice choice,
-                            choose_cluster_count(centred0_, y.data(), F, mesh.faces, co));
+                            choose_cluster_count(centred0_, ys.data(), Fs, mesh.faces, co));
       labels = std::move(choice.labels);
     }
   }
@@ -169,7 +179,9 @@ Status SegmentEncoder::design_motion_model(std::vector<int32_t> labels) {
   FAMC_ASSIGN_OR_RETURN(std::vector<std::vector<int32_t>> adjacency,
                         cluster_adjacency(mesh.faces, labels_, K));
   WeightOptions wo;
-  wo.ratio = opt_.ratio_weights >= 0 ? opt_.ratio_weights : 0.0;  // they never paid in tests
+  // Weights blend neighbouring clusters: with one cluster there is nothing to blend (the
+  // reference encoder sends none then either). By default none: they never paid in tests.
+  wo.ratio = K > 1 && opt_.ratio_weights >= 0 ? opt_.ratio_weights : 0.0;
   FAMC_ASSIGN_OR_RETURN(AnimationWeights w,
                         compute_animation_weights(model_, centred0_, y.data(), adjacency, wo));
   s.weights.nbits = static_cast<uint8_t>(w.nbits);
