@@ -154,11 +154,18 @@ StatusOr<EncodeResult> encode_pass(const Animation& a, const EncodeOptions& o, d
     StatusOr<EncodedSegment> best = Status(StatusCode::kInvalidArgument, "no mode");
     int best_clusters = 0;
     std::pair<int, int> best_ld = ld_choices[0];
+    // The LD configuration that codes best in mode 2 serves modes 3 and 4 (whose rate control
+    // costs several encodes each).
+    size_t ld_model = SIZE_MAX;
+    std::pair<int, int> ld_choice = ld_choices[0];
+    size_t ld_bytes = SIZE_MAX;
     for (int t : modes) {
       for (size_t m = 0; m < models.size(); ++m) {
         if (t <= 1 && m > 0) continue;  // one cluster only pays in the LD modes
+        if (t >= 3 && ld_model != SIZE_MAX && m != ld_model) continue;
         for (const auto& choice : ld_choices) {
           if (t <= 1 && choice != ld_choices[0]) continue;
+          if (t >= 3 && ld_model != SIZE_MAX && choice != ld_choice) continue;
           CoordQuantisation q;
           q.quantum = quantum;
           q.ld_layers = choice.first;
@@ -169,6 +176,11 @@ StatusOr<EncodeResult> encode_pass(const Animation& a, const EncodeOptions& o, d
           if (!s.ok()) {
             if (modes.size() == 1) return s.status();
             continue;  // e.g. LD without one normal per vertex: the other modes remain
+          }
+          if (t == 2 && s->bytes < ld_bytes) {
+            ld_bytes = s->bytes;
+            ld_model = m;
+            ld_choice = choice;
           }
           if (!best.ok() || s->bytes < best->bytes) {
             best = std::move(s);
