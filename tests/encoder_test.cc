@@ -261,5 +261,50 @@ TEST(Encoder, ReferenceParametersGiveAStreamLikeTheReferences) {
   EXPECT_LT(double(ours->stream.size()), 0.85 * bytes);
 }
 
+// Small and degenerate animations: one frame, one triangle, no motion at all, a vertex that no
+// face uses, a mesh without faces. Every mode either encodes them (closed loop) or refuses
+// with a reason; none crashes. (Today every mode encodes all of them.)
+TEST(Encoder, DegenerateAnimationsEncodeOrAreRefused) {
+  auto make = [](size_t V, size_t F, bool faces) {
+    Animation a;
+    for (size_t v = 0; v < V; ++v)
+      a.mesh.coords.push_back({float(v % 3), float(v / 3), float(v % 2) * 0.5f});
+    if (faces)
+      for (size_t v = 0; v + 2 < V; v += 3)
+        a.mesh.faces.push_back({int32_t(v), int32_t(v + 1), int32_t(v + 2)});
+    a.frames = F;
+    for (size_t f = 0; f < F; ++f)
+      for (size_t v = 0; v < V; ++v)
+        for (int c = 0; c < 3; ++c)
+          a.coords.push_back(a.mesh.coords[v][size_t(c)] + 0.01f * float(f * (c + 1)));
+    a.keys = uniform_keys(F);
+    return a;
+  };
+  std::vector<Animation> cases = {make(3, 1, true), make(3, 5, true), make(7, 4, true),
+                                  make(6, 3, false)};
+  Animation still = make(9, 6, true);  // no motion at all
+  for (size_t f = 0; f < still.frames; ++f)
+    for (size_t v = 0; v < still.vertices(); ++v)
+      for (int c = 0; c < 3; ++c)
+        still.coords[(f * still.vertices() + v) * 3 + size_t(c)] = still.mesh.coords[v][size_t(c)];
+  cases.push_back(still);
+  for (const Animation& a : cases)
+    for (int t = 0; t <= 4; ++t)
+      for (double e : {0.0, 0.001}) {
+        encoder::EncodeOptions o;
+        o.transform = t;
+        o.max_error = e;
+        auto r = encoder::encode_animation(a, o);
+        if (!r.ok()) {
+          EXPECT_FALSE(r.status().message().empty());
+          continue;
+        }
+        expect_closed_loop(a, *r);
+        if (e > 0) {
+          EXPECT_LE(r->max_error, e) << "V " << a.vertices() << " F " << a.frames << " t " << t;
+        }
+      }
+}
+
 }  // namespace
 }  // namespace famc
