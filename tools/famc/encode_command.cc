@@ -87,7 +87,7 @@ int cmd_encode(const Command& c, int argc, char** argv) {
   if (!parsed.ok()) return usage_error(c, parsed.status().message());
 
   auto anim = read_animation(a.positional[0], a.option("--static-mesh"));
-  if (!anim.ok()) return report(anim.status(), a.positional[0]);
+  if (!anim.ok()) return report(anim.status(), "encode");  // the message names the file
   if (const std::string p = a.option("--partition"); !p.empty()) {
     auto labels = encoder::read_partition(p);
     if (!labels.ok()) return report(labels.status(), p);
