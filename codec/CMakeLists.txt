@@ -11,6 +11,7 @@ add_library(famc_codec
   decoder/global_motion.cc decoder/skinning_model.cc decoder/vertex_traversal.cc
   decoder/normal_prediction.cc decoder/motion_compensation.cc decoder/segment_decoder.cc decoder/decoder.cc
   decoder/level_of_detail.cc
+  decoder/limits.cc
   decoder/decoded_output.cc
   ld/connectivity.cc
   ld/simplification.cc
@@ -37,6 +38,9 @@ add_library(famc_codec
   encoder/animation_weights.cc
   encoder/named_options.cc)
 target_sources(famc_codec PRIVATE metrics/metrics.cc)
+target_sources(famc_codec PRIVATE mesh/gltf_writer.cc mesh/draco_frames.cc)
+target_sources(famc_codec PRIVATE famc.cc)
+set_source_files_properties(famc.cc PROPERTIES COMPILE_DEFINITIONS FAMC_VERSION_STRING="${PROJECT_VERSION}")
 famc_generate_syntax(famc_codec TABLE ${PROJECT_SOURCE_DIR}/syntax/famc.xml NAME famc_syntax)
 target_include_directories(famc_codec PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_link_libraries(famc_codec PUBLIC fmt::fmt)

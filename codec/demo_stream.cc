@@ -301,6 +301,13 @@ StatusOr<std::vector<InvalidDemoStream>> make_invalid_demo_streams() {
     add("reference-before-first-frame", b, "LDFrame.1", "LD.frame.mask16", at);
   }
   add("normals-without-mesh-normals", good, "mesh.consistency", "mask", 9, true);
+  {
+    // 2^30 clusters: refused by DecodeLimits::max_clusters before anything is sized from it.
+    auto b = good;
+    FAMC_ASSIGN_OR_RETURN(size_t at, offset_of(b, "partition.numberOfClusters", 0));
+    put_u32(b, at, 1u << 30);
+    add("huge-cluster-count", b, "decode.limit", "partition.numberOfClusters", at);
+  }
   return out;
 }
 

@@ -39,26 +39,63 @@ class CollectingTrace : public syntax_rt::TraceSink {
   size_t pending_marks_ = 0;
 };
 
+// Passes everything on, and keeps where each element of the current segment starts, for the
+// limit checks' messages.
+class OffsetTee : public syntax_rt::TraceSink {
+ public:
+  explicit OffsetTee(syntax_rt::TraceSink& to) : to_(to) {}
+  void element(size_t offset, std::string_view name, std::string_view value,
+               std::string_view comment) override {
+    offsets.emplace(std::string(name), offset);
+    to_.element(offset, name, value, comment);
+  }
+  void mark(std::string_view text) override { to_.mark(text); }
+  std::map<std::string, size_t> offsets;
+
+ private:
+  syntax_rt::TraceSink& to_;
+};
+
 }  // namespace
 
 TraceResult trace_stream(const uint8_t* data, size_t size, const StaticMesh* mesh,
                          TraceLevel level) {
+  return trace_stream(data, size, mesh, level, decoder::DecodeLimits());
+}
+
+TraceResult trace_stream(const uint8_t* data, size_t size, const StaticMesh* mesh, TraceLevel level,
+                         const decoder::DecodeLimits& limits) {
   TraceResult result;
+  if (mesh) {
+    result.status = decoder::check_stream_limits(size, *mesh, limits);
+    if (!result.status.ok()) return result;
+  }
   if (level > TraceLevel::kSyntax && !mesh) {
     result.status = Status(
         StatusCode::kInvalidArgument,
         "tracing below the syntax level decodes the CABAC blocks, which needs the static mesh");
     return result;
   }
-  CollectingTrace main, buffers;
+  CollectingTrace collected, buffers;
+  OffsetTee main(collected);
   BlockTracer symbols(buffers, level);
   BlockTracer* block_tracer = level > TraceLevel::kSyntax ? &symbols : nullptr;
   SharedDecomposition previous;
+  size_t frames_before = 0;
   std::vector<size_t> buffer_offsets;      // of this segment's LD frame buffers
   std::map<std::string, size_t> payloads;  // of this segment's other payloads
   result.status = parse_stream(
       data, size,
-      [&](AnimationSegment& seg, size_t, size_t) -> Status {
+      [&](AnimationSegment& seg, size_t, size_t segment_offset) -> Status {
+        if (mesh) {
+          FAMC_TRY(decoder::check_segment_limits(
+              seg, *mesh, frames_before, limits, [&](const std::string& element) {
+                auto it = main.offsets.find(element);
+                return it != main.offsets.end() ? it->second : segment_offset;
+              }));
+          frames_before += seg.numberOfFrames - 1;
+        }
+        main.offsets.clear();
         const std::vector<size_t> offsets = std::move(buffer_offsets);
         buffer_offsets.clear();
         const std::map<std::string, size_t> at = std::move(payloads);
@@ -95,7 +132,7 @@ TraceResult trace_stream(const uint8_t* data, size_t size, const StaticMesh* mes
         else
           payloads[path] = at;
       });
-  auto& all = main.entries();
+  auto& all = collected.entries();
   for (auto& e : buffers.entries()) all.push_back(std::move(e));
   std::stable_sort(all.begin(), all.end(),
                    [](const CollectingTrace::Entry& a, const CollectingTrace::Entry& b) {

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "codec/block_trace.h"
+#include "codec/decoder/limits.h"
 #include "codec/mesh/static_mesh.h"
 #include "codec/status.h"
 
@@ -21,5 +22,9 @@ struct TraceResult {
 // Levels above kSyntax decode every CABAC block and need the static mesh.
 TraceResult trace_stream(const uint8_t* data, size_t size, const StaticMesh* mesh,
                          TraceLevel level = TraceLevel::kSyntax);
+// The same, with the caps of codec/decoder/limits.h checked before each segment's blocks are
+// decoded (the defaults above).
+TraceResult trace_stream(const uint8_t* data, size_t size, const StaticMesh* mesh, TraceLevel level,
+                         const decoder::DecodeLimits& limits);
 
 }  // namespace famc

@@ -70,3 +70,20 @@ if(FAMC_BUILD_BENCH)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)
 endif()
+
+# Ecosystem (issue #8): glTF output, famc convert, famc rd, the installed package.
+famc_test(gltf_test SOURCES gltf_test.cc test_util.cc)
+famc_test(convert_test SOURCES convert_test.cc test_util.cc LIBS pugixml::pugixml)
+target_compile_definitions(convert_test PRIVATE FAMC_CLI="$<TARGET_FILE:famc>")
+add_dependencies(convert_test famc)
+# The installed package: cmake --install to a temporary prefix, then tools/examples built
+# against it with find_package(famc).
+add_test(NAME install_package
+         COMMAND ${CMAKE_COMMAND} -DBINARY_DIR=${CMAKE_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                 -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_package
+                 -DLIBDIR=${CMAKE_INSTALL_LIBDIR}
+                 -DGENERATOR=${CMAKE_GENERATOR} -DCXX=${CMAKE_CXX_COMPILER}
+                 -DBUILD_TYPE=${CMAKE_BUILD_TYPE} "-DCXX_FLAGS=${CMAKE_CXX_FLAGS}"
+                 "-DLINKER_FLAGS=${CMAKE_EXE_LINKER_FLAGS}"
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/install_test.cmake)
+set_tests_properties(install_package PROPERTIES TIMEOUT 300)

@@ -35,6 +35,7 @@ struct ParsedSegment {
 Status run(const uint8_t* data, size_t size, const StaticMesh& mesh, const DecodeOptions& options,
            FrameSink& sink, DecodeReport& report) {
   FAMC_TRY(validate_static_mesh(mesh));  // faces inside the vertex list, finite values
+  FAMC_TRY(check_stream_limits(size, mesh, options.limits));
   OffsetRecorder recorder;
   std::vector<ParsedSegment> parsed;
   std::vector<size_t> buffers;
@@ -54,6 +55,12 @@ Status run(const uint8_t* data, size_t size, const StaticMesh& mesh, const Decod
   layout.normals = mesh.num_normals();
   layout.colors = mesh.num_colors();
   for (const ParsedSegment& p : parsed) {
+    // Before the sink sizes its output from the layout.
+    FAMC_TRY(check_segment_limits(p.segment, mesh, layout.frames, options.limits,
+                                  [&](const std::string& element) {
+                                    auto it = p.offsets.find(element);
+                                    return it != p.offsets.end() ? it->second : p.byte_offset;
+                                  }));
     if (options.temporal_layers >= 0 && p.segment.transformType == 2) {
       for (int l : ld_temporal_levels(p.segment.LD)) layout.frames += l < options.temporal_layers;
       layout.normals_animated = layout.normals_animated || p.segment.isNormalAnimated;

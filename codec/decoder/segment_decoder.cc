@@ -122,6 +122,9 @@ Status SegmentDecoder::check_floats(const ScalableResiduals& h, const std::strin
 }
 
 StatusOr<DecodedSegment> SegmentDecoder::run() {
+  // For callers of decode_segment without decode_stream: nothing is allocated before this.
+  FAMC_TRY(check_segment_limits(seg_, mesh_, in_.first_frame, opt_.limits,
+                                [this](const std::string& element) { return offset_of(element); }));
   frames_ = static_cast<int>(seg_.numberOfFrames) - 1;
   threads_ = thread_count(opt_.threads);
   dct_ = seg_.transformType == 1;

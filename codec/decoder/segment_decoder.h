@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "codec/decoder/diagnostics.h"
+#include "codec/decoder/limits.h"
 #include "codec/decoder/symbols.h"
 #include "codec/ld/ld_segment_layers.h"
 #include "codec/mesh/static_mesh.h"
@@ -34,6 +35,9 @@ struct DecodeOptions {
   // Threads for the transforms and motion compensation (0 = one per hardware thread). The
   // result does not depend on it.
   int threads = 0;
+  // Caps on frames, clusters, layers, mesh and stream size and working memory, checked before
+  // anything is allocated from a stream value (codec/decoder/limits.h).
+  DecodeLimits limits;
 };
 
 // The output frames 1..F of one segment, frame-major.

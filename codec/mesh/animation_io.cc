@@ -18,6 +18,7 @@
 
 #include "codec/decoder/float_text.h"
 #include "codec/io/file_io.h"
+#include "codec/mesh/gltf_writer.h"
 #include "codec/mesh/mesh_io.h"
 #include "codec/mesh/text_numbers.h"
 #include "codec/mesh/vrml_reader.h"
@@ -1041,6 +1042,7 @@ StatusOr<Animation> read_animation(const std::string& input, const std::string& 
 }
 
 Status write_animation(const std::string& path, const Animation& a) {
+  if (is_gltf_path(path)) return write_gltf(path, a);  // output only: codec/mesh/gltf_writer.h
   FAMC_ASSIGN_OR_RETURN(const AnimationFormat format, animation_format_from_path(path));
   if (format == AnimationFormat::kMeshPattern) return write_pattern(path, a);
   if (format == AnimationFormat::kMeshFolder)

@@ -54,7 +54,8 @@ StatusOr<AnimationFormat> animation_format_from_path(const std::string& path);
 StatusOr<Animation> read_animation(const std::string& input, const std::string& static_mesh = "");
 
 // Writes all of it or nothing (temporary files, renamed at the end). The static mesh of a point
-// cache or text is not written: write it with write_static_mesh.
+// cache or text is not written: write it with write_static_mesh. Also writes (never reads)
+// NAME.gltf and NAME.glb: glTF 2.0 morph targets with a weights animation (gltf_writer.h).
 Status write_animation(const std::string& path, const Animation& a);
 
 // The single-file formats (.wrl .pc2 .mdd .txt) in memory; `name` prefixes error messages.

@@ -64,6 +64,8 @@ StreamViolation classify_error(const Status& st) {
     v.rule = "cabac.overrun";
   } else if (contains(m, "terminate bin")) {
     v.rule = "cabac.terminate";
+  } else if (st.code() == StatusCode::kUnsupported && contains(m, "above the limit of")) {
+    v.rule = "decode.limit";  // a cap of DecodeLimits, not a rule of the stream
   } else if (contains(m, "static mesh")) {
     v.rule = "mesh.consistency";
   } else {
@@ -75,6 +77,11 @@ StreamViolation classify_error(const Status& st) {
 }
 
 ValidationReport validate_stream(const uint8_t* data, size_t size, const StaticMesh* mesh) {
+  return validate_stream(data, size, mesh, decoder::DecodeLimits());
+}
+
+ValidationReport validate_stream(const uint8_t* data, size_t size, const StaticMesh* mesh,
+                                 const decoder::DecodeLimits& limits) {
   ValidationReport r;
   r.bytes = size;
   // Where the current segment's mask is, from the reader (not from a layout of our own).
@@ -110,7 +117,7 @@ ValidationReport validate_stream(const uint8_t* data, size_t size, const StaticM
   }
   if (!mesh || !r.violations.empty()) return r;
   // 3. Every CABAC block decoded, each consuming exactly its bytes.
-  TraceResult t = trace_stream(data, size, mesh, TraceLevel::kSymbols);
+  TraceResult t = trace_stream(data, size, mesh, TraceLevel::kSymbols, limits);
   if (!t.status.ok()) {
     r.violations.push_back(classify_error(t.status));
     return r;
@@ -119,6 +126,7 @@ ValidationReport validate_stream(const uint8_t* data, size_t size, const StaticM
   r.mesh_checked = true;
   decoder::DecodeOptions opt;
   opt.lenient = true;
+  opt.limits = limits;
   decoder::NullSink sink;
   auto d = decoder::decode_stream(data, size, *mesh, opt, sink);
   if (!d.ok()) {

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "codec/decoder/limits.h"
 #include "codec/mesh/static_mesh.h"
 #include "codec/status.h"
 
@@ -30,6 +31,10 @@ struct ValidationReport {
 
 // Without a mesh only the syntax and what needs no mesh are checked (mesh_checked = false).
 ValidationReport validate_stream(const uint8_t* data, size_t size, const StaticMesh* mesh);
+// The same, decoding within the caps of codec/decoder/limits.h (a cap reached is reported as
+// a "limit" violation: the stream may conform, but was not checked to the end).
+ValidationReport validate_stream(const uint8_t* data, size_t size, const StaticMesh* mesh,
+                                 const decoder::DecodeLimits& limits);
 
 // The rule id and element a library error message stands for ("ELEMENT at byte N: ...").
 StreamViolation classify_error(const Status& st);

@@ -58,4 +58,10 @@
     <mesh path="invalid/no-normals.static.wrl"/>
     <error contains="mask at byte 9" offset="9"/>
   </case>
+  <!-- breaks decode.limit at partition.numberOfClusters -->
+  <case name="invalid-huge-cluster-count" type="invalid">
+    <stream path="invalid/huge-cluster-count.famc" md5="fb0d427b1bcfd414d1e6a78f32f6fe28"/>
+    <mesh path="invalid/../demo.static.wrl"/>
+    <error contains="partition.numberOfClusters at byte 73" offset="73"/>
+  </case>
 </conformance-suite>

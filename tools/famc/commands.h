@@ -50,6 +50,8 @@ int cmd_encode(const Command&, int argc, char** argv);
 int cmd_metrics(const Command&, int argc, char** argv);
 int cmd_bench(const Command&, int argc, char** argv);
 int cmd_synth(const Command&, int argc, char** argv);
+int cmd_convert(const Command&, int argc, char** argv);
+int cmd_rd(const Command&, int argc, char** argv);
 
 // The static mesh of a command: --static-mesh, else NAME.static.wrl beside NAME.famc when it
 // exists (`required`: its absence is an error).

@@ -14,8 +14,11 @@
 #include "codec/famc_stream.h"
 #include "codec/io/file_io.h"
 #include "codec/ld/ld_segment_layers.h"
+#include "codec/mesh/animation_io.h"
+#include "codec/mesh/gltf_writer.h"
 #include "codec/mesh/mesh_io.h"
 #include "tools/famc/commands.h"
+#include "tools/famc/limit_options.h"
 
 namespace famc::cli {
 
@@ -48,8 +51,8 @@ int cmd_decode(const Command& c, int argc, char** argv) {
   Args a;
   int rc = 0;
   if (!parse_args(c, static_cast<int>(rest.size()), rest.data(),
-                  {"-o", "--static-mesh", "--snr-layers", "--spatial-layers", "--temporal-layers",
-                   "--mesh-format", "--symbols"},
+                  with_limit_options({"-o", "--static-mesh", "--snr-layers", "--spatial-layers",
+                                      "--temporal-layers", "--mesh-format", "--symbols"}),
                   a, rc))
     return rc;
   if (a.positional.size() != 1) return usage_error(c, "expects one STREAM");
@@ -59,6 +62,7 @@ int cmd_decode(const Command& c, int argc, char** argv) {
 
   decoder::DecodeOptions opt;
   opt.lenient = lenient;
+  if (!parse_limit_options(c, a, opt.limits, rc)) return rc;
   if (!a.option("--snr-layers").empty()) {
     char* end = nullptr;
     const long n = std::strtol(a.option("--snr-layers").c_str(), &end, 10);
@@ -78,8 +82,8 @@ int cmd_decode(const Command& c, int argc, char** argv) {
   std::unique_ptr<decoder::FrameSink> file_sink;
   std::string pattern;
   if (!out.empty()) {
-    if (ends_with(out, ".txt")) {
-      // made once the mesh is read
+    if (ends_with(out, ".txt") || is_gltf_path(out)) {
+      // made once the mesh is read (glTF: collected, written after decoding)
     } else if (out.find('%') != std::string::npos) {
       pattern = out;
     } else if (ends_with(out, "/") || is_directory(out)) {
@@ -90,7 +94,9 @@ int cmd_decode(const Command& c, int argc, char** argv) {
         return report(Status(StatusCode::kIoError, out + ": no such folder"), "decode");
       pattern = out + (ends_with(out, "/") ? "" : "/") + "frame_%05d." + fmt;
     } else {
-      return usage_error(c, "OUT is NAME.txt, a folder, or a pattern such as frames/f%04d.ply");
+      return usage_error(c,
+                         "OUT is NAME.txt, NAME.gltf, NAME.glb, a folder, or a pattern such as "
+                         "frames/f%04d.ply");
     }
     if (!pattern.empty()) {
       const std::string why = decoder::MeshFramesSink::check_pattern(pattern);
@@ -126,7 +132,11 @@ int cmd_decode(const Command& c, int argc, char** argv) {
   const StaticMesh& m = lod ? lod->mesh : **mesh;
 
   decoder::TeeSink sinks;
-  if (!out.empty()) {
+  decoder::AnimationCollector gltf_frames;
+  gltf_frames.mesh = &m;
+  if (is_gltf_path(out)) {
+    sinks.add(&gltf_frames);
+  } else if (!out.empty()) {
     if (pattern.empty())
       file_sink = std::make_unique<decoder::CanonicalTextSink>(out, m);
     else
@@ -147,6 +157,17 @@ int cmd_decode(const Command& c, int argc, char** argv) {
   for (const decoder::Violation& v : result->violations)
     std::fprintf(stderr, "famc decode: %s: rule broken, decoding went on: %s\n", stream.c_str(),
                  decoder::describe(v).c_str());
+  if (is_gltf_path(out)) {
+    // Uniform keys, one frame a second (the convention of animation_io.h).
+    Animation anim;
+    anim.mesh = m;
+    anim.frames = gltf_frames.layout.frames;
+    anim.coords = std::move(gltf_frames.coords);
+    anim.normals = std::move(gltf_frames.normals);
+    anim.keys = uniform_keys(anim.frames);
+    anim.duration = double(anim.frames);
+    if (Status st = write_gltf(out, anim); !st.ok()) return report(st, "decode");
+  }
   if (opt.symbols) {
     Status st = write_file_atomic(a.option("--symbols"), symbols.text());
     if (!st.ok()) return report(st, "decode");

@@ -31,7 +31,9 @@ const Command kCommands[] = {
      "                   context, state, MPS, range and offset). Needs the static mesh.\n"
      "  -o FILE          write the trace to FILE instead of standard output (nothing is written "
      "if\n"
-     "                   parsing fails)\n",
+     "                   parsing fails)\n"
+     "  --max-frames N   refuse streams of more than N output frames (default 1048576)\n"
+     "  --max-memory MB  refuse segments that need more than MB MiB to decode (default 16384)\n",
      cmd_trace},
     {"validate", "STREAM [--static-mesh M] [--json]",
      "Check that a stream conforms: every syntax rule, exact CABAC consumption, no trailing bytes "
@@ -42,6 +44,8 @@ const Command kCommands[] = {
      "only\n"
      "                   the syntax is checked)\n"
      "  --json           the report as JSON\n"
+     "  --max-frames N   refuse streams of more than N output frames (default 1048576)\n"
+     "  --max-memory MB  refuse segments that need more than MB MiB to decode (default 16384)\n"
      "Exit code 0 only when the stream conforms.\n",
      cmd_validate},
     {"rewrite", "IN OUT",
@@ -54,6 +58,7 @@ const Command kCommands[] = {
      "  --static-mesh M   the static mesh (.wrl .off .obj .ply .drc); default NAME.static.wrl\n"
      "                    beside NAME.famc\n"
      "  -o OUT            OUT.txt: the canonical decoded text (../shared/conformance/README.md);\n"
+     "                    OUT.gltf or OUT.glb: glTF 2.0 morph targets and their animation;\n"
      "                    a pattern such as frames/f%04d.ply, or a folder (frame_%05d.EXT in it,\n"
      "                    EXT from --mesh-format, default ply): one mesh a frame. Nothing is\n"
      "                    left behind when decoding fails.\n"
@@ -66,7 +71,9 @@ const Command kCommands[] = {
      "                    each one (default: reject the stream, naming the rule)\n"
      "  --frame-hashes    print 'frame F coords MD5 [normals MD5]' per frame (the MD5s of the\n"
      "                    reference symbol dumps)\n"
-     "  --symbols FILE    write the intermediate arrays in the reference dump format\n",
+     "  --symbols FILE    write the intermediate arrays in the reference dump format\n"
+     "  --max-frames N    refuse streams of more than N output frames (default 1048576)\n"
+     "  --max-memory MB   refuse segments that need more than MB MiB to decode (default 16384)\n",
      cmd_decode},
     {"encode", "INPUT -o NAME.famc [--transform T] [--max-error E | --target-bpvf B] [options]",
      "Encode an animation: NAME.famc and its static mesh NAME.static.wrl (famc decode finds it).",
@@ -157,6 +164,34 @@ const Command kCommands[] = {
      "  --colors    animated colours, one per vertex\n"
      "  --list      list the shapes\n",
      cmd_synth},
+    {"convert", "IN OUT [--static-mesh M] [--interpolation linear|step]",
+     "Convert an animation between formats: .wrl .pc2 .mdd .txt, mesh frame patterns "
+     "(.off .obj .ply .drc), and to glTF 2.0 (.gltf .glb, output only).",
+     "  IN, OUT          .wrl, .pc2, .mdd, .txt, a pattern such as frames/f%04d.ply (IN may also\n"
+     "                   be a folder of mesh files); OUT may be NAME.gltf (buffer embedded as\n"
+     "                   base64) or NAME.glb: morph targets, one per key, and a weights animation\n"
+     "  --static-mesh M  connectivity and frame 0 of IN (point caches and text need it; default\n"
+     "                   STEM.static.{wrl,obj,off,ply,drc} beside IN)\n"
+     "  --interpolation  glTF: linear (default: blends neighbouring keys, as VRML does) or step\n"
+     "A .pc2, .mdd or .txt OUT gets its static mesh beside it (STEM.static.wrl); a point cache\n"
+     "drops animated normals and colours (with a warning).\n",
+     cmd_convert},
+    {"rd", "INPUT -o DIR [--static-mesh M] [--points N] [--modes LIST] [--no-draco]",
+     "Rate-distortion sweep: every transform mode at several max errors, and Draco per frame, "
+     "measured (bpvf, max error, RMSE, KG); DIR/rd.csv and the plot DIR/rd.svg.",
+     "  INPUT            an animation (any format famc convert reads)\n"
+     "  -o DIR           where rd.csv and rd.svg go (made if missing)\n"
+     "  --static-mesh M  connectivity and frame 0 of INPUT, when it holds none\n"
+     "  --points N       max errors per mode, geometric from 0.005% to 2% of the bounding-box\n"
+     "                   diagonal (default 7)\n"
+     "  --modes LIST     comma-separated modes among lift, dct, ld, lift+ld, dct+ld (default all)\n"
+     "  --draco-bits LO-HI  Draco quantisation bits of the baseline (default 8-14)\n"
+     "  --no-draco       no Draco baseline\n"
+     "  --shared DIR     the reference material (default $FAMC_SHARED, else ../shared): the\n"
+     "                   reference encoder's streams of INPUT (dance, dog, handstand, eagle) in\n"
+     "                   conformance/cases.tsv are added as points\n"
+     "  --threads N      encoder and decoder threads (0: one per core)\n",
+     cmd_rd},
     {"conform",
      "SUITE.xml [--decoder-cmd TEMPLATE] [--report md|json|junit FILE] [-j N] [--generate]",
      "Run a conformance suite (conformance/README.md): SUCCESS, FAIL (with the first "

@@ -13,6 +13,7 @@
 #include "codec/mesh/mesh_io.h"
 #include "codec/trace_tsv.h"
 #include "tools/famc/commands.h"
+#include "tools/famc/limit_options.h"
 
 namespace famc::cli {
 
@@ -154,7 +155,10 @@ StatusOr<std::optional<StaticMesh>> find_static_mesh(const Args& a, const std::s
 int cmd_trace(const Command& c, int argc, char** argv) {
   Args a;
   int rc = 0;
-  if (!parse_args(c, argc, argv, {"-o", "--static-mesh", "--level"}, a, rc)) return rc;
+  if (!parse_args(c, argc, argv, with_limit_options({"-o", "--static-mesh", "--level"}), a, rc))
+    return rc;
+  decoder::DecodeLimits limits;
+  if (!parse_limit_options(c, a, limits, rc)) return rc;
   if (a.positional.size() != 1) return usage_error(c, "expects one STREAM");
   const std::string level_name = a.option("--level", "syntax");
   TraceLevel level;
@@ -172,8 +176,8 @@ int cmd_trace(const Command& c, int argc, char** argv) {
   if (!bytes.ok()) return report(bytes.status(), "trace");
   auto mesh = find_static_mesh(a, a.positional[0], level > TraceLevel::kSyntax);
   if (!mesh.ok()) return report(mesh.status(), "trace");
-  TraceResult t =
-      trace_stream(bytes->data(), bytes->size(), mesh->has_value() ? &**mesh : nullptr, level);
+  TraceResult t = trace_stream(bytes->data(), bytes->size(), mesh->has_value() ? &**mesh : nullptr,
+                               level, limits);
   if (t.unparsed_ld_buffers)
     std::fprintf(
         stderr,

@@ -5,6 +5,7 @@
 #include "codec/io/file_io.h"
 #include "codec/validate/validator.h"
 #include "tools/famc/commands.h"
+#include "tools/famc/limit_options.h"
 
 namespace famc::cli {
 
@@ -19,8 +20,11 @@ int cmd_validate(const Command& c, int argc, char** argv) {
   }
   Args a;
   int rc = 0;
-  if (!parse_args(c, static_cast<int>(rest.size()), rest.data(), {"--static-mesh"}, a, rc))
+  if (!parse_args(c, static_cast<int>(rest.size()), rest.data(),
+                  with_limit_options({"--static-mesh"}), a, rc))
     return rc;
+  decoder::DecodeLimits limits;
+  if (!parse_limit_options(c, a, limits, rc)) return rc;
   if (a.positional.size() != 1) return usage_error(c, "expects one STREAM");
   const std::string& stream = a.positional[0];
   auto bytes = read_file(stream);
@@ -28,7 +32,7 @@ int cmd_validate(const Command& c, int argc, char** argv) {
   auto mesh = find_static_mesh(a, stream, false);
   if (!mesh.ok()) return report(mesh.status(), "validate");
   const ValidationReport r =
-      validate_stream(bytes->data(), bytes->size(), mesh->has_value() ? &**mesh : nullptr);
+      validate_stream(bytes->data(), bytes->size(), mesh->has_value() ? &**mesh : nullptr, limits);
   if (json) {
     std::fputs(validation_json(stream, r).c_str(), stdout);
   } else {

@@ -1,0 +1,290 @@
+#include "codec/mesh/gltf_writer.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstring>
+#include <iterator>
+#include <limits>
+
+#include "codec/io/file_io.h"
+#include "codec/mesh/animation_io.h"
+
+namespace famc {
+
+namespace {
+
+constexpr int kFloat = 5126;        // componentType FLOAT
+constexpr int kUnsignedInt = 5125;  // componentType UNSIGNED_INT
+constexpr int kArrayBuffer = 34962;
+constexpr int kElementArrayBuffer = 34963;
+
+bool ends_with_nocase(const std::string& s, const char* tail) {
+  const size_t n = std::strlen(tail);
+  if (s.size() < n) return false;
+  for (size_t i = 0; i < n; ++i)
+    if (std::tolower(static_cast<unsigned char>(s[s.size() - n + i])) != tail[i]) return false;
+  return true;
+}
+
+std::string json_string(const std::string& s) {
+  std::string out = "\"";
+  for (const char c : s) {
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += c;
+    } else if (static_cast<unsigned char>(c) < 0x20) {
+      out += fmt::format("\\u{:04x}", static_cast<unsigned>(c));
+    } else {
+      out += c;
+    }
+  }
+  return out + "\"";
+}
+
+// A float in JSON as the double it converts to exactly, so that a reader comparing the
+// declared min/max with the float data finds them equal.
+std::string json_float(float f) {
+  return fmt::format("{}", static_cast<double>(f));
+}
+
+std::string base64(const std::vector<uint8_t>& d) {
+  static const char* kDigits = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  out.reserve((d.size() + 2) / 3 * 4);
+  size_t i = 0;
+  for (; i + 2 < d.size(); i += 3) {
+    const uint32_t v = uint32_t(d[i]) << 16 | uint32_t(d[i + 1]) << 8 | d[i + 2];
+    for (int s = 18; s >= 0; s -= 6) out += kDigits[v >> s & 63];
+  }
+  if (i + 1 == d.size()) {
+    const uint32_t v = uint32_t(d[i]) << 16;
+    out += kDigits[v >> 18 & 63];
+    out += kDigits[v >> 12 & 63];
+    out += "==";
+  } else if (i + 2 == d.size()) {
+    const uint32_t v = uint32_t(d[i]) << 16 | uint32_t(d[i + 1]) << 8;
+    out += kDigits[v >> 18 & 63];
+    out += kDigits[v >> 12 & 63];
+    out += kDigits[v >> 6 & 63];
+    out += '=';
+  }
+  return out;
+}
+
+// The float delta d with base + d == key in float arithmetic, the nearest to key - base when
+// there is none: the rounded difference, or one of its few neighbours, is it when it exists.
+float exact_delta(float base, float key) {
+  const float d0 = static_cast<float>(static_cast<double>(key) - static_cast<double>(base));
+  if (base + d0 == key) return d0;
+  float up = d0, down = d0;
+  for (int step = 0; step < 4; ++step) {
+    up = std::nextafter(up, std::numeric_limits<float>::infinity());
+    if (base + up == key) return up;
+    down = std::nextafter(down, -std::numeric_limits<float>::infinity());
+    if (base + down == key) return down;
+  }
+  return d0;
+}
+
+void unit(float* n) {
+  const double len = std::sqrt(double(n[0]) * n[0] + double(n[1]) * n[1] + double(n[2]) * n[2]);
+  if (!(len > 0) || !std::isfinite(len)) {
+    n[0] = n[1] = 0;
+    n[2] = 1;
+    return;
+  }
+  for (int k = 0; k < 3; ++k) n[k] = static_cast<float>(n[k] / len);
+}
+
+// The binary buffer and the JSON arrays that describe it, built together.
+class Builder {
+ public:
+  // One bufferView per accessor, tightly packed (no byteStride needed), 4-byte aligned since
+  // every component is 4 bytes.
+  size_t add_vec3(const std::vector<float>& v, bool min_max, bool vertex_attribute) {
+    return add(v.data(), v.size() * 4, v.size() / 3, "VEC3", kFloat,
+               vertex_attribute ? kArrayBuffer : 0, min_max ? bounds(v.data(), v.size(), 3) : "");
+  }
+  size_t add_scalars(const std::vector<float>& v, bool min_max) {
+    return add(v.data(), v.size() * 4, v.size(), "SCALAR", kFloat, 0,
+               min_max ? bounds(v.data(), v.size(), 1) : "");
+  }
+  size_t add_indices(const std::vector<uint32_t>& v) {
+    return add(v.data(), v.size() * 4, v.size(), "SCALAR", kUnsignedInt, kElementArrayBuffer, "");
+  }
+
+  std::vector<uint8_t> bin;
+  std::string views, accessors;
+
+ private:
+  static std::string bounds(const float* v, size_t size, size_t width) {
+    std::vector<float> lo(width, std::numeric_limits<float>::infinity()),
+        hi(width, -std::numeric_limits<float>::infinity());
+    for (size_t i = 0; i < size; ++i) {
+      lo[i % width] = std::min(lo[i % width], v[i]);
+      hi[i % width] = std::max(hi[i % width], v[i]);
+    }
+    auto list = [](const std::vector<float>& x) {
+      std::string s = "[";
+      for (size_t k = 0; k < x.size(); ++k) s += (k ? "," : "") + json_float(x[k]);
+      return s + "]";
+    };
+    return fmt::format(",\"min\":{},\"max\":{}", list(lo), list(hi));
+  }
+
+  size_t add(const void* data, size_t bytes, size_t count, const char* type, int component,
+             int target, const std::string& min_max) {
+    const size_t offset = bin.size();
+    bin.resize(offset + bytes);
+    if (bytes) std::memcpy(bin.data() + offset, data, bytes);
+    const size_t index = count_++;
+    views +=
+        fmt::format("{}{{\"buffer\":0,\"byteOffset\":{},\"byteLength\":{}{}}}", index ? "," : "",
+                    offset, bytes, target ? fmt::format(",\"target\":{}", target) : "");
+    accessors +=
+        fmt::format("{}{{\"bufferView\":{},\"componentType\":{},\"count\":{},\"type\":\"{}\"{}}}",
+                    index ? "," : "", index, component, count, type, min_max);
+    return index;
+  }
+
+  size_t count_ = 0;
+};
+
+}  // namespace
+
+bool is_gltf_path(const std::string& path) {
+  return ends_with_nocase(path, ".gltf") || ends_with_nocase(path, ".glb");
+}
+
+StatusOr<std::vector<uint8_t>> encode_gltf(const Animation& a, const GltfOptions& options) {
+  FAMC_TRY(validate_animation(a));
+  const size_t v = a.vertices(), frames = a.frames;
+  // Accessor counts, offsets and the GLB length are 32-bit; the weights are F x F floats.
+  const double estimate = 4.0 * (double(frames) * double(frames) + double(frames) * double(v) * 6 +
+                                 double(v) * 9 + double(a.mesh.faces.size()) * 3);
+  if (estimate > double(std::numeric_limits<uint32_t>::max()) - 1e6)
+    return Status(
+        StatusCode::kInvalidArgument,
+        fmt::format("{} frames of {} vertices are too large for a glTF buffer (4 GiB)", frames, v));
+
+  // glTF attributes are per vertex: normals and colours only when there is one per vertex.
+  const bool normals = a.mesh.normals.size() == v;
+  const bool animated_normals = normals && !a.normals.empty();
+  const bool colors = a.mesh.colors.size() == v;
+
+  Builder b;
+  std::vector<float> base(v * 3), base_normals;
+  std::memcpy(base.data(), a.mesh.coords.data(), v * 3 * sizeof(float));
+  std::string attributes = fmt::format("\"POSITION\":{}", b.add_vec3(base, true, true));
+  if (normals) {
+    base_normals.resize(v * 3);
+    std::memcpy(base_normals.data(), a.mesh.normals.data(), v * 3 * sizeof(float));
+    for (size_t i = 0; i < v; ++i) unit(&base_normals[i * 3]);
+    attributes += fmt::format(",\"NORMAL\":{}", b.add_vec3(base_normals, false, true));
+  }
+  if (colors) {
+    std::vector<float> c(v * 3);
+    std::memcpy(c.data(), a.mesh.colors.data(), v * 3 * sizeof(float));
+    // COLOR_0 floats must lie in [0, 1].
+    for (float& x : c) x = std::clamp(x, 0.0f, 1.0f);
+    attributes += fmt::format(",\"COLOR_0\":{}", b.add_vec3(c, false, true));
+  }
+  std::string indices;
+  if (!a.mesh.faces.empty()) {
+    std::vector<uint32_t> idx;
+    idx.reserve(a.mesh.faces.size() * 3);
+    for (const Face& f : a.mesh.faces)
+      for (const int32_t i : f) idx.push_back(static_cast<uint32_t>(i));
+    indices = fmt::format(",\"indices\":{}", b.add_indices(idx));
+  }
+
+  std::string targets, weights, names;
+  std::vector<float> delta(v * 3), normal(v * 3);
+  for (size_t f = 0; f < frames; ++f) {
+    const float* key = a.frame_coords(f);
+    for (size_t i = 0; i < v * 3; ++i) delta[i] = exact_delta(base[i], key[i]);
+    std::string t = fmt::format("\"POSITION\":{}", b.add_vec3(delta, true, true));
+    if (animated_normals) {
+      std::memcpy(normal.data(), a.frame_normals(f), v * 3 * sizeof(float));
+      for (size_t i = 0; i < v; ++i) unit(&normal[i * 3]);
+      for (size_t i = 0; i < v * 3; ++i) normal[i] = exact_delta(base_normals[i], normal[i]);
+      t += fmt::format(",\"NORMAL\":{}", b.add_vec3(normal, false, true));
+    }
+    targets += fmt::format("{}{{{}}}", f ? "," : "", t);
+    weights += f ? ",0" : "0";
+    names += fmt::format("{}\"key {}\"", f ? "," : "", f);
+  }
+
+  // Keyframe f: target f at weight 1. Times strictly increasing, as glTF requires.
+  std::vector<float> times(frames);
+  for (size_t f = 0; f < frames; ++f) {
+    times[f] = static_cast<float>(static_cast<double>(a.keys[f]) * a.duration);
+    if (f > 0 && !(times[f] > times[f - 1]))
+      times[f] = std::nextafter(times[f - 1], std::numeric_limits<float>::infinity());
+  }
+  const size_t input = b.add_scalars(times, true);
+  std::vector<float> w(frames * frames, 0.0f);
+  for (size_t f = 0; f < frames; ++f) w[f * frames + f] = 1.0f;
+  const size_t output = b.add_scalars(w, false);
+
+  const std::string name = json_string(options.name);
+  const size_t bin_size = b.bin.size();
+  std::string json = fmt::format(
+      "{{\"asset\":{{\"version\":\"2.0\",\"generator\":\"famc\"}},\"scene\":0,"
+      "\"scenes\":[{{\"nodes\":[0]}}],\"nodes\":[{{\"mesh\":0,\"name\":{}}}],"
+      "\"meshes\":[{{\"name\":{},\"primitives\":[{{\"attributes\":{{{}}}{},\"mode\":{},"
+      "\"targets\":[{}]}}],\"weights\":[{}],\"extras\":{{\"targetNames\":[{}]}}}}],"
+      "\"animations\":[{{\"name\":{},\"channels\":[{{\"sampler\":0,\"target\":{{\"node\":0,"
+      "\"path\":\"weights\"}}}}],\"samplers\":[{{\"input\":{},\"output\":{},"
+      "\"interpolation\":\"{}\"}}]}}],\"accessors\":[{}],\"bufferViews\":[{}],"
+      "\"buffers\":[{{\"byteLength\":{}",
+      name, name, attributes, indices, a.mesh.faces.empty() ? 0 : 4, targets, weights, names, name,
+      input, output, options.interpolation == GltfInterpolation::kStep ? "STEP" : "LINEAR",
+      b.accessors, b.views, bin_size);
+
+  if (!options.binary) {
+    json += ",\"uri\":\"data:application/octet-stream;base64," + base64(b.bin) + "\"}]}\n";
+    return std::vector<uint8_t>(json.begin(), json.end());
+  }
+  json += "}]}";
+  // GLB: header, JSON chunk padded with spaces, BIN chunk padded with zeros (4-byte aligned).
+  while (json.size() % 4) json += ' ';
+  while (b.bin.size() % 4) b.bin.push_back(0);
+  const size_t total = 12 + 8 + json.size() + 8 + b.bin.size();
+  if (total > std::numeric_limits<uint32_t>::max())
+    return Status(StatusCode::kInvalidArgument, "the animation is too large for a GLB file");
+  std::vector<uint8_t> out;
+  out.reserve(total);
+  auto u32 = [&out](size_t x) {
+    for (int s = 0; s < 32; s += 8) out.push_back(static_cast<uint8_t>(x >> s));
+  };
+  u32(0x46546C67);  // "glTF"
+  u32(2);
+  u32(total);
+  u32(json.size());
+  u32(0x4E4F534A);  // "JSON"
+  out.insert(out.end(), json.begin(), json.end());
+  u32(b.bin.size());
+  u32(0x004E4942);  // "BIN\0"
+  out.insert(out.end(), b.bin.begin(), b.bin.end());
+  return out;
+}
+
+Status write_gltf(const std::string& path, const Animation& a, GltfInterpolation interpolation) {
+  GltfOptions o;
+  o.binary = ends_with_nocase(path, ".glb");
+  o.interpolation = interpolation;
+  // The node takes the file's stem as its name.
+  const size_t slash = path.find_last_of('/');
+  std::string stem = path.substr(slash == std::string::npos ? 0 : slash + 1);
+  stem = stem.substr(0, stem.find_last_of('.'));
+  if (!stem.empty()) o.name = stem;
+  auto bytes = encode_gltf(a, o);
+  if (!bytes.ok()) return Status(bytes.status().code(), path + ": " + bytes.status().message());
+  return write_file_atomic(path, *bytes);
+}
+
+}  // namespace famc

@@ -1,0 +1,50 @@
+// glTF 2.0 output of an animation as morph targets, so that it plays in any glTF viewer.
+//
+// One node, one mesh, one triangle primitive: the static mesh is the base (POSITION, NORMAL
+// when the mesh has one normal per vertex, COLOR_0 when it has one colour per vertex, and the
+// faces as UNSIGNED_INT indices; a mesh without faces is written as POINTS). Each of the F
+// keys is one morph target holding POSITION deltas (key f - base) and, when the normals are
+// animated, NORMAL deltas. One animation drives the node's `weights`: keyframe f at time
+// key_f * duration seconds with weight 1 on target f and 0 on the others, so that the mesh
+// shows key f exactly at its time and, with LINEAR interpolation, blends two neighbouring
+// keys in between (as a VRML CoordinateInterpolator does). Repeated keys are pushed to the
+// next float time, since glTF needs strictly increasing times.
+//
+// The deltas are chosen so that base + delta == key in float (the sum a viewer makes at
+// weight 1) whenever such a float exists: it does unless a key's coordinate is much smaller
+// in magnitude than the base's (the nearest delta is written then). Normals are written unit
+// length (glTF requires it; a zero normal becomes +z); animated colours are not written
+// (the colour is the static mesh's).
+//
+// .gltf embeds the buffer as a base64 data: URI; .glb is the binary container.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "codec/mesh/animation.h"
+#include "codec/status.h"
+
+namespace famc {
+
+enum class GltfInterpolation { kLinear, kStep };
+
+struct GltfOptions {
+  bool binary = false;  // .glb rather than .gltf
+  GltfInterpolation interpolation = GltfInterpolation::kLinear;
+  std::string name = "famc";  // of the node, mesh and animation
+};
+
+// True for a path ending in .gltf or .glb (case-insensitive).
+bool is_gltf_path(const std::string& path);
+
+// The file's bytes. kInvalidArgument for an animation validate_animation rejects, or one too
+// large for glTF's 32-bit sizes.
+StatusOr<std::vector<uint8_t>> encode_gltf(const Animation& a, const GltfOptions& options);
+
+// Chooses .gltf or .glb from the extension; writes all of the file or nothing.
+Status write_gltf(const std::string& path, const Animation& a,
+                  GltfInterpolation interpolation = GltfInterpolation::kLinear);
+
+}  // namespace famc
