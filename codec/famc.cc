@@ -19,15 +19,7 @@ StatusOr<Animation> decode(const std::vector<uint8_t>& stream, const StaticMesh&
   decoder::AnimationCollector frames;
   frames.mesh = &mesh;  // fills the normals of segments that do not animate them
   FAMC_TRY(decoder::decode_stream(stream.data(), stream.size(), mesh, o, frames).status());
-  Animation a;
-  a.mesh = mesh;
-  a.frames = frames.layout.frames;
-  a.coords = std::move(frames.coords);
-  a.normals = std::move(frames.normals);
-  a.colors = std::move(frames.colors);
-  a.keys = uniform_keys(a.frames);
-  a.duration = static_cast<double>(a.frames);
-  return a;
+  return frames.take_animation(mesh);
 }
 
 StatusOr<Animation> decode_file(const std::string& stream_path,

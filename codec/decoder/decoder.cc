@@ -1,5 +1,7 @@
 #include "codec/decoder/decoder.h"
 
+#include "codec/mesh/animation_io.h"
+
 #include <string>
 #include <utility>
 
@@ -131,6 +133,18 @@ Status AnimationCollector::segment(const DecodedSegment& seg) {
   if (layout.colors_animated)
     fill(colors, seg.color_values, mesh ? &mesh->colors : nullptr, seg.colors);
   return Status();
+}
+
+Animation AnimationCollector::take_animation(const StaticMesh& m) {
+  Animation a;
+  a.mesh = m;
+  a.frames = layout.frames;
+  a.coords = std::move(coords);
+  a.normals = std::move(normals);
+  a.colors = std::move(colors);
+  a.keys = uniform_keys(a.frames);
+  a.duration = static_cast<double>(a.frames);
+  return a;
 }
 
 }  // namespace famc::decoder

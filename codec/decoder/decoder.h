@@ -16,6 +16,7 @@
 
 #include "codec/decoder/diagnostics.h"
 #include "codec/decoder/segment_decoder.h"
+#include "codec/mesh/animation.h"
 #include "codec/mesh/static_mesh.h"
 #include "codec/status.h"
 
@@ -64,6 +65,10 @@ class AnimationCollector : public FrameSink {
   std::vector<float> coords;         // frames x V x 3
   std::vector<float> normals;        // frames x N x 3 when layout.normals_animated
   std::vector<float> colors;         // frames x C x 3 when layout.colors_animated
+
+  // What was collected as an animation of `mesh` (uniform keys, a second a frame); moves the
+  // frames out.
+  Animation take_animation(const StaticMesh& mesh);
 };
 
 }  // namespace famc::decoder

@@ -352,7 +352,6 @@ StatusOr<EncodedSegment> SegmentEncoder::encode_residual_units(int transform,
   const decoder::MotionContext m{&model_, &centred0_, &motion_, &traversal_};
   decoder::compensate_coords(cu.q, cu.header, dct, *basis_, m, threads, out.coords);
 
-  // Normals and colours: reference-style units of q_normal / q_color bits, same bands.
   std::vector<syntax::CabacBlock> normal_layers, color_layers;
   auto samples = [&](const QuantisedUnit& u) {
     std::vector<double> r;
@@ -364,14 +363,18 @@ StatusOr<EncodedSegment> SegmentEncoder::encode_residual_units(int transform,
     }
     return r;
   };
+  // Normals and colours: units of q_normal / q_color bits over their largest value.
+  auto attribute_unit = [&](const std::vector<double>& values, size_t count, int nbits) {
+    UnitQuantiser aq = cq;
+    aq.nbits = std::clamp(nbits, 1, 30);
+    aq.quantum[0] = aq.quantum[1] = aq.quantum[2] = 0;
+    aq.deadzone = 0;
+    return quantise(values, static_cast<int>(count), aq);
+  };
   if (s.isNormalAnimated) {
     std::vector<double> values;
     normal_residuals(values);
-    UnitQuantiser nq = cq;
-    nq.nbits = std::clamp(opt_.q_normal, 1, 30);
-    nq.quantum[0] = nq.quantum[1] = nq.quantum[2] = 0;
-    nq.deadzone = 0;
-    const QuantisedUnit nu = quantise(values, int(anim_.mesh.num_normals()), nq);
+    const QuantisedUnit nu = attribute_unit(values, anim_.mesh.num_normals(), opt_.q_normal);
     s.normalResiduals = nu.header;
     normal_layers = encode_unit_layers(nu);
     const std::vector<double> r = samples(nu);
@@ -383,12 +386,8 @@ StatusOr<EncodedSegment> SegmentEncoder::encode_residual_units(int transform,
   if (s.isColorAnimated) {
     std::vector<double> values;
     color_residuals(values);
-    UnitQuantiser kq = cq;
-    kq.nbits = std::clamp(opt_.q_color, 1, 30);
-    kq.quantum[0] = kq.quantum[1] = kq.quantum[2] = 0;
-    kq.deadzone = 0;
     const size_t C = anim_.mesh.num_colors();
-    const QuantisedUnit ku = quantise(values, int(C), kq);
+    const QuantisedUnit ku = attribute_unit(values, C, opt_.q_color);
     s.colorResiduals = ku.header;
     color_layers = encode_unit_layers(ku);
     const std::vector<double> r = samples(ku);

@@ -423,15 +423,7 @@ StatusOr<Animation> decode_animation(const uint8_t* data, size_t size, const Sta
   frames.mesh = &mesh;
   auto report = decoder::decode_stream(data, size, mesh, options, frames);
   if (!report.ok()) return report.status();
-  Animation a;
-  a.mesh = mesh;
-  a.frames = frames.layout.frames;
-  a.coords = std::move(frames.coords);
-  a.normals = std::move(frames.normals);
-  a.colors = std::move(frames.colors);
-  a.keys = uniform_keys(a.frames);
-  a.duration = double(a.frames);
-  return a;
+  return frames.take_animation(mesh);
 }
 
 }  // namespace famc::metrics
