@@ -138,21 +138,39 @@ StatusOr<EncodeResult> encode_pass(const Animation& a, const EncodeOptions& o, d
   for (int layers : o.ld_layers > 0 ? std::vector<int>{o.ld_layers} : std::vector<int>{1, 3})
     for (int b : o.ld_b >= 0 ? std::vector<int>{o.ld_b} : std::vector<int>{1, 3})
       ld_choices.emplace_back(layers, b);
+  EncodeOptions coarse = o;  // 12-bit control points whatever the error bound
+  coarse.affine_fraction = 0;
+  int affine_pick = -1;  // chosen on the first segment: 0 finer control points, 1 12 bits
   for (size_t i = 0; i < segments; ++i) {
     const size_t first = i * size;
     const int n = static_cast<int>(std::min(size, F - first));
     // The motion model: the clusters given, or chosen from the motion; in the LD modes, where
     // the frames' spatial prediction already takes much of the motion, also one cluster.
-    std::vector<std::unique_ptr<SegmentEncoder>> models;
-    models.push_back(std::make_unique<SegmentEncoder>(a, o, first, n));
-    FAMC_TRY(models.back()->design_motion_model(o.partition));
+    // With an error bound, the control points are quantised finer than 12 bits where the
+    // bound asks for it; on short or small animations that costs more than it saves, so the
+    // first segment tries both and the better serves the rest.
+    struct Model {
+      std::unique_ptr<SegmentEncoder> enc;
+      bool ld_only = false, coarse = false;
+    };
+    std::vector<Model> models;
+    models.push_back({std::make_unique<SegmentEncoder>(a, affine_pick == 1 ? coarse : o, first, n),
+                      false, affine_pick == 1});
+    FAMC_TRY(models.back().enc->design_motion_model(o.partition));
     const bool any_ld = std::any_of(modes.begin(), modes.end(), [](int t) { return t >= 2; });
-    if (any_ld && o.partition.empty() && o.clusters == 0 && models[0]->clusters() > 1) {
-      models.push_back(std::make_unique<SegmentEncoder>(a, o, first, n));
-      FAMC_TRY(models.back()->design_motion_model(std::vector<int32_t>(a.vertices(), 0)));
+    const bool any_residual_units =
+        std::any_of(modes.begin(), modes.end(), [](int t) { return t <= 1; });
+    if (affine_pick < 0 && any_residual_units && o.max_error > 0 && o.q_affine <= 0) {
+      models.push_back({std::make_unique<SegmentEncoder>(a, coarse, first, n), false, true});
+      FAMC_TRY(models.back().enc->design_motion_model(models[0].enc->labels()));
+    }
+    if (any_ld && o.partition.empty() && o.clusters == 0 && models[0].enc->clusters() > 1) {
+      models.push_back({std::make_unique<SegmentEncoder>(a, o, first, n), true, false});
+      FAMC_TRY(models.back().enc->design_motion_model(std::vector<int32_t>(a.vertices(), 0)));
     }
     StatusOr<EncodedSegment> best = Status(StatusCode::kInvalidArgument, "no mode");
     int best_clusters = 0;
+    bool best_coarse = false;
     std::pair<int, int> best_ld = ld_choices[0];
     // The LD configuration that codes best in mode 2 serves modes 3 and 4 (whose rate control
     // costs several encodes each).
@@ -161,7 +179,8 @@ StatusOr<EncodeResult> encode_pass(const Animation& a, const EncodeOptions& o, d
     size_t ld_bytes = SIZE_MAX;
     for (int t : modes) {
       for (size_t m = 0; m < models.size(); ++m) {
-        if (t <= 1 && m > 0) continue;  // one cluster only pays in the LD modes
+        if (t <= 1 && models[m].ld_only) continue;  // one cluster only pays in the LD modes
+        if (t >= 2 && models[m].coarse && m > 0) continue;
         if (t >= 3 && ld_model != SIZE_MAX && m != ld_model) continue;
         for (const auto& choice : ld_choices) {
           if (t <= 1 && choice != ld_choices[0]) continue;
@@ -170,9 +189,10 @@ StatusOr<EncodeResult> encode_pass(const Animation& a, const EncodeOptions& o, d
           q.quantum = quantum;
           q.ld_layers = choice.first;
           q.ld_b = choice.second;
+          const SegmentEncoder& se = *models[m].enc;
           StatusOr<EncodedSegment> s = o.max_error > 0 && quantum == 0
-                                           ? encode_within(*models[m], t, o.max_error, q, state, ld)
-                                           : models[m]->encode(t, q, state, ld);
+                                           ? encode_within(se, t, o.max_error, q, state, ld)
+                                           : se.encode(t, q, state, ld);
           if (!s.ok()) {
             if (modes.size() == 1) return s.status();
             continue;  // e.g. LD without one normal per vertex: the other modes remain
@@ -184,13 +204,15 @@ StatusOr<EncodeResult> encode_pass(const Animation& a, const EncodeOptions& o, d
           }
           if (!best.ok() || s->bytes < best->bytes) {
             best = std::move(s);
-            best_clusters = models[m]->clusters();
+            best_clusters = se.clusters();
+            best_coarse = models[m].coarse;
             if (t >= 2) best_ld = choice;
           }
         }
       }
     }
     if (!best.ok()) return best.status();
+    if (affine_pick < 0) affine_pick = best_coarse ? 1 : 0;
     if (best->seg.transformType >= 2 && ld_choices.size() > 1) ld_choices = {best_ld};
     // The mode that won on the first segment serves the rest (trying every mode on every
     // segment costs five encodes for little).

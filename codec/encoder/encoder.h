@@ -26,7 +26,9 @@ struct EncodeOptions {
   // Quantisation (the reference's parameters): bits of the affine control points, of the
   // residuals of coordinates (DCT/lifting: bits of the unit; LD: step = diagonal / 2^q),
   // normals and colours.
-  int q_affine = 12, q_coord = 10, q_normal = 8, q_color = 8;
+  // q_affine 0: 12, or finer with max_error (levels at most max_error / affine_fraction apart).
+  int q_affine = 0, q_coord = 10, q_normal = 8, q_color = 8;
+  double affine_fraction = 4;
   // Layered decomposition.
   bool ld_auto = false;      // transmit the decomposition (LD_auto)
   int ld_layers = 0;         // LD_L; 0 = the better of 1 and 3, chosen on the first segment

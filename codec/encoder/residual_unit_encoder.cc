@@ -167,9 +167,18 @@ QuantisedUnit quantise_lifting_unit(const std::vector<double>& values, int nbr, 
 namespace {
 
 // Estimated bits of one coded value (significance, level, sign): enough to rank choices.
+struct ValueCosts {
+  float small[256];
+  ValueCosts() {
+    small[0] = 0.4f;
+    for (int a = 1; a < 256; ++a) small[a] = 2.5f + 2.0f * std::log2(static_cast<float>(a));
+  }
+};
+const ValueCosts kValueCosts;
+
 inline float value_cost(int32_t x) {
-  if (x == 0) return 0.4f;
   const uint32_t a = static_cast<uint32_t>(x < 0 ? -x : x);
+  if (a < 256) return kValueCosts.small[a];
   return 2.5f + 2.0f * std::log2(static_cast<float>(a));
 }
 
@@ -219,9 +228,9 @@ struct BitCost {
     }
   }
 };
-const BitCost& bit_cost() {
-  static const BitCost c;
-  return c;
+const BitCost kBitCost;
+inline const BitCost& bit_cost() {
+  return kBitCost;
 }
 
 inline float code_bin(cabac::Context& c, bool bin) {
@@ -320,7 +329,6 @@ void choose_prediction(cabac::ResidualBlock& b) {
   b.residual = b.values;
   constexpr int kShortlist = 4;
   Estimator est;
-  std::vector<float> with(static_cast<size_t>(len) + 1);
   std::vector<int32_t> x(static_cast<size_t>(len)), best_x(static_cast<size_t>(len));
   int prev_dim[3] = {1, 1, 1};
   for (int v = 0; v < nbr; ++v)
@@ -338,27 +346,41 @@ void choose_prediction(cabac::ResidualBlock& b) {
       const bool any = std::any_of(x.begin(), x.end(), [](int32_t q) { return q != 0; });
       const int max_pred = std::min(kMaxPred, v);
       if (any && max_pred > 0) {
-        // Shortlist by the rough per-value estimate.
-        std::pair<float, int> shortlist[kShortlist];
+        // Shortlist by the rough per-value estimate: the vectors whose subtraction promises
+        // a gain, each with the prefix length where the gain peaks.
+        struct Pick {
+          float score;
+          int p, k;
+        };
+        Pick shortlist[kShortlist];
         int listed = 0;
         for (int p = 1; p <= max_pred; ++p) {
-          float total = 0;
+          float total = 0, low = 0;
+          int low_k = 0;
           for (int k = 0; k < len; ++k) {
             const int32_t d = x[static_cast<size_t>(k)] - b.values[b.index(v - p, k, c)];
             total += value_cost(d) - value_cost(x[static_cast<size_t>(k)]);
-            with[static_cast<size_t>(k) + 1] = total;
+            if (total < low) low = total, low_k = k + 1;
           }
-          const float score = *std::min_element(with.begin() + 1, with.end());
+          if (low >= 0) continue;  // no prefix gains
           if (listed < kShortlist) {
-            shortlist[listed++] = {score, p};
+            shortlist[listed++] = {low, p, low_k};
           } else {
-            auto worst = std::max_element(shortlist, shortlist + kShortlist);
-            if (score < worst->first) *worst = {score, p};
+            auto worst =
+                std::max_element(shortlist, shortlist + kShortlist,
+                                 [](const Pick& a, const Pick& b2) { return a.score < b2.score; });
+            if (low < worst->score) *worst = {low, p, low_k};
           }
         }
         for (int i = 0; i < listed; ++i) {
-          const int p = shortlist[i].second;
-          for (int dim = 1; dim < len + 4; dim += 4) {
+          const int p = shortlist[i].p;
+          // The codable lengths (1, 5, 9, ...) around the peak, the previous one (cheapest to
+          // code) and the whole vector.
+          const int d0 = 1 + 4 * ((shortlist[i].k - 1) / 4);
+          int dims[5] = {d0, d0 + 4, d0 - 4, prev_dim[c], 1 + 4 * ((len + 2) / 4)};
+          for (int j = 0; j < 5; ++j) {
+            const int dim = dims[j];
+            if (dim < 1 || dim >= len + 4 || std::find(dims, dims + j, dim) != dims + j) continue;
             std::vector<int32_t>& y = best_x;  // scratch
             for (int k = 0; k < len; ++k)
               y[static_cast<size_t>(k)] =

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
 
 #include "codec/decoder/global_motion.h"
@@ -164,8 +165,17 @@ Status SegmentEncoder::design_motion_model(std::vector<int32_t> labels) {
       }
     }
   UnitQuantiser aq;
-  aq.nbits = std::clamp(opt_.q_affine, 1, 30);
+  // The control points' quantisation error reaches every vertex of the cluster in every
+  // frame: with an error bound, their levels are at most a fraction of it apart (and never
+  // coarser than 12 bits over the largest coefficient).
+  aq.nbits = std::clamp(opt_.q_affine > 0 ? opt_.q_affine : 12, 1, 30);
   QuantisedUnit au = quantise_dct_unit(*basis_, cp, static_cast<int>(nbr), aq);
+  if (opt_.q_affine <= 0 && opt_.max_error > 0 && opt_.affine_fraction > 0) {
+    UnitQuantiser fine = aq;
+    fine.quantum[0] = fine.quantum[1] = fine.quantum[2] = opt_.max_error / opt_.affine_fraction;
+    QuantisedUnit u = quantise_dct_unit(*basis_, cp, static_cast<int>(nbr), fine);
+    if (u.header.nbits > au.header.nbits) au = std::move(u);
+  }
   s.affineTransforms = au.header;
   s.affineTransforms.layer = encode_unit_layers(au);
   const std::vector<float> points = decoder::dct_samples(au.q, au.header, *basis_);
