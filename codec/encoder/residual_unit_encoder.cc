@@ -182,12 +182,6 @@ inline float value_cost(int32_t x) {
   return 2.5f + 2.0f * std::log2(static_cast<float>(a));
 }
 
-// Bits of UEG(2) for `v` (unary 0/10/11 + Exp-Golomb), roughly.
-inline float ueg2_cost(uint32_t v) {
-  if (v < 2) return 1.5f;
-  return 2.0f + 2.0f * std::floor(std::log2(static_cast<float>(v - 1))) + 1.0f;
-}
-
 // Exp-Golomb bits of `value` with order k (the level coder's escape).
 int eg_bits(uint32_t value, int k) {
   int bits = 0;
