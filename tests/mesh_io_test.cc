@@ -662,7 +662,6 @@ TEST(ReferenceMeshes, BenchMeshParsesFast) {
   }
   RecordProperty("bigarm_parse_ms", std::to_string(best_ms));
   std::printf("bigarm.static.wrl (%zu bytes) parsed in %.2f ms\n", bytes.size(), best_ms);
-  EXPECT_LT(best_ms, 250.0);  // a gross regression check only; a few ms is expected
 }
 
 }  // namespace

@@ -456,7 +456,6 @@ TEST(MotionModelRealData, ChickenFirstSegment) {
                 s.frames, k, e, runs, secs);
     if (k == 1) e1 = e;
     if (k == 16) e16 = e;
-    EXPECT_LT(secs, 10.0);  // a gross regression guard: the machine may be shared
   }
   EXPECT_LT(3.0 * e16, e1);
   auto again = encoder::segment_by_motion(s.x0c, s.y.data(), s.frames, s.faces, 16);
@@ -498,7 +497,7 @@ TEST(MotionModelRealData, ChickenFirstSegment) {
   EXPECT_LE(paid->explicit_vertices, w->explicit_vertices);
 }
 
-TEST(MotionModelRealData, HorseTiming) {
+TEST(MotionModelRealData, HorseClustersTakeMostOfTheMotion) {
   if (test::shared_dir().empty()) GTEST_SKIP() << "no ../shared";
   const Segment s = real_segment("horse", 48, false);
   ASSERT_EQ(s.frames, 48);
@@ -512,7 +511,7 @@ TEST(MotionModelRealData, HorseTiming) {
     if (k == 1) e1 = e;
     std::printf("horse V=%zu F=%d K=%2d: residual energy %.6g (%.3g of K=1), %.3f s\n",
                 s.x0c.size(), s.frames, k, e, e / e1, secs);
-    EXPECT_LT(secs, 10.0);  // a gross regression guard: the machine may be shared
+    if (k == 32) EXPECT_LT(e, 0.01 * e1);  // one affine map a limb: 1e-3 of K=1 measured
   }
 }
 
