@@ -511,7 +511,9 @@ TEST(MotionModelRealData, HorseClustersTakeMostOfTheMotion) {
     if (k == 1) e1 = e;
     std::printf("horse V=%zu F=%d K=%2d: residual energy %.6g (%.3g of K=1), %.3f s\n",
                 s.x0c.size(), s.frames, k, e, e / e1, secs);
-    if (k == 32) EXPECT_LT(e, 0.01 * e1);  // one affine map a limb: 1e-3 of K=1 measured
+    if (k == 32) {
+      EXPECT_LT(e, 0.01 * e1);  // one affine map a limb: 1e-3 of K=1 measured
+    }
   }
 }
 
