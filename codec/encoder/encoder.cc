@@ -140,7 +140,8 @@ StatusOr<EncodeResult> encode_pass(const Animation& a, const EncodeOptions& o, d
       ld_choices.emplace_back(layers, b);
   EncodeOptions coarse = o;  // 12-bit control points whatever the error bound
   coarse.affine_fraction = 0;
-  int affine_pick = -1;  // chosen on the first segment: 0 finer control points, 1 12 bits
+  int affine_pick = -1;       // chosen on the first segment: 0 finer control points, 1 12 bits
+  int one_cluster_pick = -1;  // DCT/lifting, on the first segment: 1 if one cluster won
   for (size_t i = 0; i < segments; ++i) {
     const size_t first = i * size;
     const int n = static_cast<int>(std::min(size, F - first));
@@ -156,7 +157,9 @@ StatusOr<EncodeResult> encode_pass(const Animation& a, const EncodeOptions& o, d
     std::vector<Model> models;
     models.push_back({std::make_unique<SegmentEncoder>(a, affine_pick == 1 ? coarse : o, first, n),
                       false, affine_pick == 1});
-    FAMC_TRY(models.back().enc->design_motion_model(o.partition));
+    const bool one_cluster_won = one_cluster_pick == 1 && o.partition.empty() && o.clusters == 0;
+    FAMC_TRY(models.back().enc->design_motion_model(
+        one_cluster_won ? std::vector<int32_t>(a.vertices(), 0) : o.partition));
     const bool any_ld = std::any_of(modes.begin(), modes.end(), [](int t) { return t >= 2; });
     const bool any_residual_units =
         std::any_of(modes.begin(), modes.end(), [](int t) { return t <= 1; });
@@ -164,8 +167,14 @@ StatusOr<EncodeResult> encode_pass(const Animation& a, const EncodeOptions& o, d
       models.push_back({std::make_unique<SegmentEncoder>(a, coarse, first, n), false, true});
       FAMC_TRY(models.back().enc->design_motion_model(models[0].enc->labels()));
     }
-    if (any_ld && o.partition.empty() && o.clusters == 0 && models[0].enc->clusters() > 1) {
-      models.push_back({std::make_unique<SegmentEncoder>(a, o, first, n), true, false});
+    // One cluster as well: in the LD modes always (their spatial prediction already takes
+    // much of the motion); in DCT and lifting on the first segment, in case the motion model
+    // chosen does not pay.
+    const bool one_cluster_too = (any_ld || one_cluster_pick < 0) && o.partition.empty() &&
+                                 o.clusters == 0 && models[0].enc->clusters() > 1;
+    if (one_cluster_too) {
+      models.push_back(
+          {std::make_unique<SegmentEncoder>(a, o, first, n), one_cluster_pick >= 0, false});
       FAMC_TRY(models.back().enc->design_motion_model(std::vector<int32_t>(a.vertices(), 0)));
     }
     StatusOr<EncodedSegment> best = Status(StatusCode::kInvalidArgument, "no mode");
@@ -213,6 +222,8 @@ StatusOr<EncodeResult> encode_pass(const Animation& a, const EncodeOptions& o, d
     }
     if (!best.ok()) return best.status();
     if (affine_pick < 0) affine_pick = best_coarse ? 1 : 0;
+    if (one_cluster_pick < 0 && best->seg.transformType <= 1)
+      one_cluster_pick = best_clusters == 1 ? 1 : 0;
     if (best->seg.transformType >= 2 && ld_choices.size() > 1) ld_choices = {best_ld};
     // The mode that won on the first segment serves the rest (trying every mode on every
     // segment costs five encodes for little).

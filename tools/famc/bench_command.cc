@@ -575,7 +575,12 @@ int bench_speed(const Command& c, int argc, char** argv) {
       if (Status st = encoder::apply_reference_args(sc.ref_args, o); !st.ok())
         return report(st, sc.name);
       if (setup[0] == 'm') {
-        o.clusters = 0;
+        // The encoder's own choices, as `famc encode --transform T --max-error E` makes them
+        // (the reference's numbers would force 12-bit control points and weights on every
+        // vertex).
+        const int transform = o.transform;
+        o = encoder::EncodeOptions();
+        o.transform = transform;
         o.max_error = max_error > 0 ? max_error : reached;
         if (!(o.max_error > 0)) continue;  // the first run failed or is lossless
       }
