@@ -24,6 +24,7 @@
 #include "codec/mesh/mesh_io.h"
 #include "codec/metrics/metrics.h"
 #include "tools/famc/commands.h"
+#include "tools/famc/json_text.h"
 
 namespace famc::cli {
 
@@ -100,22 +101,6 @@ StatusOr<double> number(const TsvRow& row, const std::string& column, const std:
     return Status(StatusCode::kInvalidArgument,
                   where + ": " + column + " '" + it->second + "' is not a number");
   return v;
-}
-
-std::string json_number(double v) {
-  if (!std::isfinite(v)) return "null";
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.9g", v);
-  return buf;
-}
-
-std::string json_string(const std::string& s) {
-  std::string out = "\"";
-  for (char ch : s) {
-    if (ch == '"' || ch == '\\') out += '\\';
-    if (static_cast<unsigned char>(ch) >= 0x20) out += ch;
-  }
-  return out + "\"";
 }
 
 // "12.3k", "4.56M": vertex-frames per second.

@@ -14,6 +14,7 @@
 #include "codec/mesh/mesh_io.h"
 #include "codec/metrics/metrics.h"
 #include "tools/famc/commands.h"
+#include "tools/famc/json_text.h"
 
 namespace famc::cli {
 
@@ -26,31 +27,6 @@ bool ends_with(const std::string& s, const std::string& tail) {
 bool exists(const std::string& path) {
   struct stat st {};
   return ::stat(path.c_str(), &st) == 0;
-}
-
-// JSON has no infinity: a KG error against a motionless point set is written as null.
-std::string json_number(double v) {
-  if (!std::isfinite(v)) return "null";
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.9g", v);
-  return buf;
-}
-
-std::string json_string(const std::string& s) {
-  std::string out = "\"";
-  for (char ch : s) {
-    if (ch == '"' || ch == '\\') {
-      out += '\\';
-      out += ch;
-    } else if (static_cast<unsigned char>(ch) < 0x20) {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\u%04x", ch);
-      out += buf;
-    } else {
-      out += ch;
-    }
-  }
-  return out + "\"";
 }
 
 std::string json_array(const std::vector<double>& values) {
