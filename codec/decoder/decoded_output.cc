@@ -221,22 +221,9 @@ Status MeshFramesSink::segment(const DecodedSegment& seg) {
       frame_.colors = mesh_.colors;
     FAMC_ASSIGN_OR_RETURN(std::vector<uint8_t> bytes, encode_static_mesh(format_, frame_));
     const std::string path = frame_path(seg.first_frame + static_cast<size_t>(f));
-    std::string tmp = path + ".famc-tmp-XXXXXX";
-    const int fd = ::mkstemp(tmp.data());
-    if (fd < 0) return io_error(path, "cannot create a temporary file beside it");
-    written_.emplace_back(tmp, path);
-    size_t done = 0;
-    while (done < bytes.size()) {
-      const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
-      if (n < 0 && errno == EINTR) continue;
-      if (n <= 0) {
-        ::close(fd);
-        return io_error(path, "cannot write");
-      }
-      done += static_cast<size_t>(n);
-    }
-    ::fchmod(fd, 0644);
-    if (::close(fd) != 0) return io_error(path, "cannot write");
+    FAMC_ASSIGN_OR_RETURN(std::string tmp,
+                          write_temporary_beside(path, bytes.data(), bytes.size()));
+    written_.emplace_back(std::move(tmp), path);
   }
   return Status();
 }

@@ -40,7 +40,8 @@ StatusOr<std::vector<uint8_t>> read_file(const std::string& path) {
   return bytes;
 }
 
-Status write_file_atomic(const std::string& path, const uint8_t* data, size_t size) {
+StatusOr<std::string> write_temporary_beside(const std::string& path, const uint8_t* data,
+                                             size_t size) {
   std::string tmp = path + ".famc-tmp-XXXXXX";
   const int fd = ::mkstemp(tmp.data());
   if (fd < 0) return io_error(path, "cannot create a temporary file beside it");
@@ -62,6 +63,11 @@ Status write_file_atomic(const std::string& path, const uint8_t* data, size_t si
     ::unlink(tmp.c_str());
     return st;
   }
+  return tmp;
+}
+
+Status write_file_atomic(const std::string& path, const uint8_t* data, size_t size) {
+  FAMC_ASSIGN_OR_RETURN(std::string tmp, write_temporary_beside(path, data, size));
   if (std::rename(tmp.c_str(), path.c_str()) != 0) {
     Status st = io_error(path, "cannot rename the temporary file onto it");
     ::unlink(tmp.c_str());

@@ -811,23 +811,9 @@ class PendingFiles {
   }
 
   Status add(const std::string& path, const std::vector<uint8_t>& bytes) {
-    std::string tmp = path + ".famc-tmp-XXXXXX";
-    const int fd = ::mkstemp(tmp.data());
-    if (fd < 0) return io_error(path, "cannot create a temporary file beside it");
-    files_.emplace_back(tmp, path);
-    size_t done = 0;
-    while (done < bytes.size()) {
-      const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
-      if (n < 0 && errno == EINTR) continue;
-      if (n <= 0) {
-        Status st = io_error(path, "cannot write");
-        ::close(fd);
-        return st;
-      }
-      done += static_cast<size_t>(n);
-    }
-    ::fchmod(fd, 0644);
-    if (::close(fd) != 0) return io_error(path, "cannot write");
+    FAMC_ASSIGN_OR_RETURN(std::string tmp,
+                          write_temporary_beside(path, bytes.data(), bytes.size()));
+    files_.emplace_back(std::move(tmp), path);
     return Status();
   }
 
