@@ -233,6 +233,34 @@ TEST(LdFrameOrder, HierarchicalBFramesThenTrailingP) {
                   .ok());
 }
 
+TEST(LdFrameOrder, ClosedTailEndsOnAPAnchorWithBFramesBetween) {
+  // LD_B 7 over 11 frames: the group 0..8, then a P anchor on frame 10 and a B frame at 9.
+  auto f = encoder::ld_frame_order(11, -1, 7, true);
+  ASSERT_TRUE(f.ok()) << f.status().message();
+  const Order o = order_of(*f);
+  EXPECT_EQ(o.display, (std::vector<int>{0, 8, 4, 2, 6, 1, 3, 5, 7, 10, 9}));
+  EXPECT_EQ(o.type, (std::vector<int>{0, 1, 2, 2, 2, 2, 2, 2, 2, 1, 2}));
+  const auto refs = encoder::ld_frame_refs(*f);
+  EXPECT_EQ(refs[9].r0, 8);
+  EXPECT_EQ(refs[10].r0, 8);
+  EXPECT_EQ(refs[10].r1, 10);
+  // Without a full group the tail is halved unevenly: 0, then P 6 from 0, B 3 (0, 6), ...
+  auto g = encoder::ld_frame_order(7, -1, 15, true);
+  ASSERT_TRUE(g.ok());
+  EXPECT_EQ(order_of(*g).display, (std::vector<int>{0, 6, 3, 1, 4, 2, 5}));
+  for (int frames = 1; frames <= 40; ++frames) {
+    auto h = encoder::ld_frame_order(frames, -1, 3, true);
+    ASSERT_TRUE(h.ok());
+    syntax::LDSegment ld;
+    ld.frame = *h;
+    auto display = ld_display_order(ld);
+    ASSERT_TRUE(display.ok()) << frames << ": " << display.status().message();
+    std::vector<int> sorted = *display;
+    std::sort(sorted.begin(), sorted.end());
+    for (int d = 0; d < frames; ++d) EXPECT_EQ(sorted[static_cast<size_t>(d)], d) << frames;
+  }
+}
+
 TEST(LdFrameOrder, PeriodicIFramesEveryPeriod) {
   // LD_P 1, LD_B 1: an I frame every 4 frames, P frames at the other anchors.
   auto f = encoder::ld_frame_order(17, 1, 1);

@@ -117,6 +117,17 @@ StatusOr<EncodedSegment> encode_within(const SegmentEncoder& se, int t, double e
                 "the error cannot be brought under " + std::to_string(e));
 }
 
+// An LD configuration the encoder chooses: decomposition layers, B frames, and in mode 2 the
+// spacing of the control points' levels as a fraction of the LD step.
+constexpr double kAffineStepFraction = 0.5, kFineAffineStepFraction = 0.125;
+struct LDChoice {
+  int layers = 0, b = -1;
+  double affine_step_fraction = kAffineStepFraction;
+  bool operator==(const LDChoice& c) const {
+    return layers == c.layers && b == c.b && affine_step_fraction == c.affine_step_fraction;
+  }
+};
+
 // One whole encode at a fixed coordinate quantisation (quantum 0: the q_coord rule) or, with
 // max_error, at the largest spacing that keeps each segment within it.
 StatusOr<EncodeResult> encode_pass(const Animation& a, const EncodeOptions& o, double quantum) {
@@ -132,16 +143,17 @@ StatusOr<EncodeResult> encode_pass(const Animation& a, const EncodeOptions& o, d
   r.segments = segments;
   StreamState state;
   SharedDecomposition ld;
-  // LD layers and B frames left to the encoder: both tried on the first segment, the better
-  // kept for the rest.
-  std::vector<std::pair<int, int>> ld_choices;
+  // LD layers and B frames left to the encoder: tried on the first segment, the best kept for
+  // the rest.
+  std::vector<LDChoice> ld_choices;
   for (int layers : o.ld_layers > 0 ? std::vector<int>{o.ld_layers} : std::vector<int>{1, 3})
-    for (int b : o.ld_b >= 0 ? std::vector<int>{o.ld_b} : std::vector<int>{1, 3})
-      ld_choices.emplace_back(layers, b);
+    for (int b : o.ld_b >= 0 ? std::vector<int>{o.ld_b} : std::vector<int>{1, 3, 7})
+      ld_choices.push_back({layers, b, kAffineStepFraction});
   EncodeOptions coarse = o;  // 12-bit control points whatever the error bound
   coarse.affine_fraction = 0;
   int affine_pick = -1;       // chosen on the first segment: 0 finer control points, 1 12 bits
   int one_cluster_pick = -1;  // DCT/lifting, on the first segment: 1 if one cluster won
+  bool many_won = false;      // mode 2, on the first segment: the 16 clusters won
   for (size_t i = 0; i < segments; ++i) {
     const size_t first = i * size;
     const int n = static_cast<int>(std::min(size, F - first));
@@ -153,10 +165,11 @@ StatusOr<EncodeResult> encode_pass(const Animation& a, const EncodeOptions& o, d
     struct Model {
       std::unique_ptr<SegmentEncoder> enc;
       bool ld_only = false, coarse = false;
+      std::unique_ptr<EncodeOptions> options;  // when not o or coarse (enc refers to them)
     };
     std::vector<Model> models;
     models.push_back({std::make_unique<SegmentEncoder>(a, affine_pick == 1 ? coarse : o, first, n),
-                      false, affine_pick == 1});
+                      false, affine_pick == 1, nullptr});
     const bool one_cluster_won = one_cluster_pick == 1 && o.partition.empty() && o.clusters == 0;
     FAMC_TRY(models.back().enc->design_motion_model(
         one_cluster_won ? std::vector<int32_t>(a.vertices(), 0) : o.partition));
@@ -164,7 +177,8 @@ StatusOr<EncodeResult> encode_pass(const Animation& a, const EncodeOptions& o, d
     const bool any_residual_units =
         std::any_of(modes.begin(), modes.end(), [](int t) { return t <= 1; });
     if (affine_pick < 0 && any_residual_units && o.max_error > 0 && o.q_affine <= 0) {
-      models.push_back({std::make_unique<SegmentEncoder>(a, coarse, first, n), false, true});
+      models.push_back(
+          {std::make_unique<SegmentEncoder>(a, coarse, first, n), false, true, nullptr});
       FAMC_TRY(models.back().enc->design_motion_model(models[0].enc->labels()));
     }
     // One cluster as well: in the LD modes always (their spatial prediction already takes
@@ -173,55 +187,95 @@ StatusOr<EncodeResult> encode_pass(const Animation& a, const EncodeOptions& o, d
     const bool one_cluster_too = (any_ld || one_cluster_pick < 0) && o.partition.empty() &&
                                  o.clusters == 0 && models[0].enc->clusters() > 1;
     if (one_cluster_too) {
-      models.push_back(
-          {std::make_unique<SegmentEncoder>(a, o, first, n), one_cluster_pick >= 0, false});
+      models.push_back({std::make_unique<SegmentEncoder>(a, o, first, n), one_cluster_pick >= 0,
+                        false, nullptr});
       FAMC_TRY(models.back().enc->design_motion_model(std::vector<int32_t>(a.vertices(), 0)));
+    }
+    // Mode 2 fits the transforms to what the LD predictors leave (ld_motion_fit.h), where more
+    // clusters pay than the count chosen for the positions: on the first segment also 16,
+    // and on the others if they won there.
+    constexpr int kLDClusters = 16;
+    if (std::find(modes.begin(), modes.end(), 2) != modes.end() && (i == 0 || many_won) &&
+        o.partition.empty() && o.clusters == 0 && a.vertices() >= 8 * kLDClusters &&
+        models[0].enc->clusters() != kLDClusters) {
+      auto many = std::make_unique<EncodeOptions>(o);
+      many->clusters = kLDClusters;
+      auto enc = std::make_unique<SegmentEncoder>(a, *many, first, n);
+      models.push_back({std::move(enc), true, false, std::move(many)});
+      FAMC_TRY(models.back().enc->design_motion_model({}));
     }
     StatusOr<EncodedSegment> best = Status(StatusCode::kInvalidArgument, "no mode");
     int best_clusters = 0;
-    bool best_coarse = false;
-    std::pair<int, int> best_ld = ld_choices[0];
+    bool best_coarse = false, best_many = false;
+    LDChoice best_ld = ld_choices[0];
     // The LD configuration that codes best in mode 2 serves modes 3 and 4 (whose rate control
     // costs several encodes each).
     size_t ld_model = SIZE_MAX;
-    std::pair<int, int> ld_choice = ld_choices[0];
-    size_t ld_bytes = SIZE_MAX;
+    LDChoice ld_choice = ld_choices[0];
+    // One encode; false when the mode cannot code this animation (and others remain).
+    struct Trial {
+      size_t bytes = SIZE_MAX;
+      size_t model = SIZE_MAX;
+      LDChoice choice;
+    };
+    auto attempt = [&](int t, size_t m, const LDChoice& choice, Trial& trial) -> Status {
+      CoordQuantisation q;
+      q.quantum = quantum;
+      q.ld_layers = choice.layers;
+      q.ld_b = choice.b;
+      q.ld_affine_step_fraction = choice.affine_step_fraction;
+      const SegmentEncoder& se = *models[m].enc;
+      StatusOr<EncodedSegment> s = o.max_error > 0 && quantum == 0
+                                       ? encode_within(se, t, o.max_error, q, state, ld)
+                                       : se.encode(t, q, state, ld);
+      if (!s.ok()) return modes.size() == 1 ? s.status() : Status();
+      if (s->bytes < trial.bytes) trial = {s->bytes, m, choice};
+      if (!best.ok() || s->bytes < best->bytes) {
+        best = std::move(s);
+        best_clusters = se.clusters();
+        best_coarse = models[m].coarse;
+        best_many = models[m].options != nullptr;
+        if (t >= 2) best_ld = choice;
+      }
+      return Status();
+    };
     for (int t : modes) {
-      for (size_t m = 0; m < models.size(); ++m) {
-        if (t <= 1 && models[m].ld_only) continue;  // one cluster only pays in the LD modes
-        if (t >= 2 && models[m].coarse && m > 0) continue;
-        if (t >= 3 && ld_model != SIZE_MAX && m != ld_model) continue;
-        for (const auto& choice : ld_choices) {
-          if (t <= 1 && choice != ld_choices[0]) continue;
-          if (t >= 3 && ld_model != SIZE_MAX && choice != ld_choice) continue;
-          CoordQuantisation q;
-          q.quantum = quantum;
-          q.ld_layers = choice.first;
-          q.ld_b = choice.second;
-          const SegmentEncoder& se = *models[m].enc;
-          StatusOr<EncodedSegment> s = o.max_error > 0 && quantum == 0
-                                           ? encode_within(se, t, o.max_error, q, state, ld)
-                                           : se.encode(t, q, state, ld);
-          if (!s.ok()) {
-            if (modes.size() == 1) return s.status();
-            continue;  // e.g. LD without one normal per vertex: the other modes remain
-          }
-          if (t == 2 && s->bytes < ld_bytes) {
-            ld_bytes = s->bytes;
-            ld_model = m;
-            ld_choice = choice;
-          }
-          if (!best.ok() || s->bytes < best->bytes) {
-            best = std::move(s);
-            best_clusters = se.clusters();
-            best_coarse = models[m].coarse;
-            if (t >= 2) best_ld = choice;
-          }
-        }
+      Trial trial;
+      if (t <= 1) {
+        for (size_t m = 0; m < models.size(); ++m)
+          if (!models[m].ld_only) FAMC_TRY(attempt(t, m, ld_choices[0], trial));
+        continue;
+      }
+      if (t >= 3 && ld_model != SIZE_MAX) {
+        FAMC_TRY(attempt(t, ld_model, ld_choice, trial));
+        continue;
+      }
+      // The models at the middle configuration first, then the configurations with the best
+      // model (every pair would cost their product in encodes).
+      const LDChoice middle = *std::find_if(ld_choices.begin(), ld_choices.end(), [&](auto& c) {
+        return c == ld_choices.back() || (c.layers == 3 && c.b == 3);
+      });
+      for (size_t m = 0; m < models.size(); ++m)
+        if (!(models[m].coarse && m > 0)) FAMC_TRY(attempt(t, m, middle, trial));
+      if (trial.model == SIZE_MAX) continue;
+      const size_t m = trial.model;
+      for (const LDChoice& c : ld_choices)
+        if (!(c == middle)) FAMC_TRY(attempt(t, m, c, trial));
+      // Control points at a quarter of their default spacing: on long segments with many
+      // clusters they save more in the frames than they cost.
+      if (t == 2 && ld_choices.size() > 1) {
+        LDChoice fine = trial.choice;
+        fine.affine_step_fraction = kFineAffineStepFraction;
+        FAMC_TRY(attempt(t, m, fine, trial));
+      }
+      if (t == 2) {
+        ld_model = trial.model;
+        ld_choice = trial.choice;
       }
     }
     if (!best.ok()) return best.status();
     if (affine_pick < 0) affine_pick = best_coarse ? 1 : 0;
+    if (i == 0) many_won = best_many;
     if (one_cluster_pick < 0 && best->seg.transformType <= 1)
       one_cluster_pick = best_clusters == 1 ? 1 : 0;
     if (best->seg.transformType >= 2 && ld_choices.size() > 1) ld_choices = {best_ld};

@@ -30,16 +30,31 @@ Status invalid(const std::string& what) {
   return Status(StatusCode::kInvalidArgument, "LD encoder: " + what);
 }
 
-// A frame of the coding order, with its references as display indices.
-struct FrameRef {
-  int display = 0, type = 0, r0 = 0, r1 = 0;
-};
+// B frames between anchors lo and hi (both coded), coarsest level first: the midpoint of
+// every interval of a level before the next level. With hi - lo a power of 2 this is spec
+// §4.5's dyadic order.
+void bisection_b_frames(int lo, int hi, std::vector<LDFrameRef>& order) {
+  std::vector<std::pair<int, int>> level{{lo, hi}}, next;
+  while (!level.empty()) {
+    next.clear();
+    for (const auto& [a, b] : level) {
+      if (b - a < 2) continue;
+      const int m = a + (b - a) / 2;
+      order.push_back({m, 2, a, b});
+      next.emplace_back(a, m);
+      next.emplace_back(m, b);
+    }
+    level.swap(next);
+  }
+}
 
 // Spec §4.5 with anchors every `group` frames and an I frame at every multiple of `period`
 // (0: none but the first). The I test is the intended one, (LD_P+1)*(LD_B+1), not the
-// reference's precedence slip.
-std::vector<FrameRef> coding_order(int frames, int64_t period, int group) {
-  std::vector<FrameRef> order;
+// reference's precedence slip. The frames after the last anchor: P frames from the previous
+// frame, as the reference encoder codes them, or (`close_tail`) a P anchor on the last frame
+// and B frames between.
+std::vector<LDFrameRef> coding_order(int frames, int64_t period, int group, bool close_tail) {
+  std::vector<LDFrameRef> order;
   int last_anchor = 0;
   for (int64_t a64 = 0; a64 < frames; a64 += group) {
     const int a = static_cast<int>(a64);
@@ -48,11 +63,12 @@ std::vector<FrameRef> coding_order(int frames, int64_t period, int group) {
       order.push_back({a, 0, 0, 0});
     else
       order.push_back({a, 1, a - group, 0});
-    if (a == 0) continue;
-    // The B frames of the group just closed, coarsest level first.
-    for (int offset = group / 2; offset >= 1; offset /= 2)
-      for (int b = a - group + offset; b < a; b += 2 * offset)
-        order.push_back({b, 2, b - offset, b + offset});
+    if (a > 0) bisection_b_frames(a - group, a, order);
+  }
+  if (close_tail && frames - 1 > last_anchor + 1) {
+    order.push_back({frames - 1, 1, last_anchor, 0});
+    bisection_b_frames(last_anchor, frames - 1, order);
+    return order;
   }
   for (int d = last_anchor + 1; d < frames; ++d) order.push_back({d, 1, d - 1, 0});
   return order;
@@ -60,12 +76,12 @@ std::vector<FrameRef> coding_order(int frames, int64_t period, int group) {
 
 // The headers of `order`; false when an offset does not fit its field (i8 display offset,
 // 7-bit reference offsets in decoding order).
-bool frame_headers(const std::vector<FrameRef>& order, std::vector<syntax::LDFrame>& out) {
+bool frame_headers(const std::vector<LDFrameRef>& order, std::vector<syntax::LDFrame>& out) {
   std::vector<int> coded_at(order.size(), -1);
   out.assign(order.size(), syntax::LDFrame());
   int previous = 0;
   for (size_t j = 0; j < order.size(); ++j) {
-    const FrameRef& r = order[j];
+    const LDFrameRef& r = order[j];
     syntax::LDFrame& f = out[j];
     const int offset = r.display - previous;
     if (offset < -128 || offset > 127) return false;
@@ -111,7 +127,7 @@ class AttributeCoder {
 
   // Codes frame `fr.display` with `mode`; leaves `rec_` holding that trial, which commit()
   // replaces by the chosen one.
-  StatusOr<Candidate> code(int mode, const FrameRef& fr) {
+  StatusOr<Candidate> code(int mode, const LDFrameRef& fr) {
     const size_t V = rec_.vertices, base = static_cast<size_t>(fr.display) * V;
     // Before the decoder reaches a frame all its values are 0, and a vertex can appear in its
     // own 'from' list (degenerate faces): start every trial from that state.
@@ -161,7 +177,7 @@ class AttributeCoder {
   LDSignal& reconstruction() { return rec_; }
 
  private:
-  Vec3d predict(const LDLayer& layer, size_t i, int predictor, const FrameRef& fr) const {
+  Vec3d predict(const LDLayer& layer, size_t i, int predictor, const LDFrameRef& fr) const {
     return ld_predict(rec_, layer.from[i], layer.vertices[i], predictor, fr.type, fr.display, fr.r0,
                       fr.r1);
   }
@@ -298,13 +314,10 @@ StatusOr<CodedFrames> code_frames(std::vector<syntax::LDFrame> headers,
 
   CodedFrames out;
   InitChains chains;
-  std::vector<int> display(headers.size());
+  const std::vector<LDFrameRef> refs = ld_frame_refs(headers);
   for (size_t j = 0; j < headers.size(); ++j) {
     syntax::LDFrame& h = headers[j];
-    display[j] = (j ? display[j - 1] : 0) + h.frameNumberOffsetDis;
-    FrameRef fr{display[j], h.frameType, 0, 0};
-    if (h.frameType >= 1) fr.r0 = display[j - h.refFrameNumberOffsetDec0];
-    if (h.frameType == 2) fr.r1 = display[j - h.refFrameNumberOffsetDec1];
+    const LDFrameRef& fr = refs[j];
 
     // Every candidate mode of every attribute, each from the same decoder state.
     std::array<std::vector<Candidate>, 3> cand;
@@ -382,7 +395,8 @@ Status check_input(const LDAttributeInput& in, const char* name, int frames, siz
 
 }  // namespace
 
-StatusOr<std::vector<syntax::LDFrame>> ld_frame_order(int frames, int periodic_i, int b_frames) {
+StatusOr<std::vector<syntax::LDFrame>> ld_frame_order(int frames, int periodic_i, int b_frames,
+                                                      bool close_tail) {
   if (frames < 1) return invalid("an LD segment needs at least one frame");
   if (periodic_i < -1) return invalid("LD_P must be -1 or more");
   if (b_frames < 0 || (b_frames & (b_frames + 1)) != 0)
@@ -391,22 +405,16 @@ StatusOr<std::vector<syntax::LDFrame>> ld_frame_order(int frames, int periodic_i
   std::vector<syntax::LDFrame> headers;
   // Halving the group keeps every I frame an anchor: the period stays a multiple of it.
   for (int group = b_frames + 1; group >= 1; group /= 2)
-    if (frame_headers(coding_order(frames, period, group), headers)) return headers;
+    if (frame_headers(coding_order(frames, period, group, close_tail), headers)) return headers;
   return invalid("no frame order fits the frame headers");  // unreachable: LD_B 0 always fits
 }
 
-StatusOr<LDEncoded> encode_ld_segment(const StaticMesh& mesh, int frames,
-                                      const LDAttributeInput in[3], const LDEncodeOptions& o,
-                                      const SharedDecomposition& previous) {
-  const size_t V = mesh.num_vertices();
-  if (o.pred < -1 || o.pred >= kModes) return invalid("LD_Pred must be -1..4");
-  const char* names[3] = {"coords", "normals", "colours"};
-  for (size_t a = 0; a < 3; ++a) FAMC_TRY(check_input(in[a], names[a], frames, V, o.lossless));
-  FAMC_ASSIGN_OR_RETURN(std::vector<syntax::LDFrame> headers,
-                        ld_frame_order(frames, o.periodic_i, o.b_frames));
-
-  LDEncoded out;
-  syntax::LDSegment& ld = out.ld;
+StatusOr<LDPlan> plan_ld_segment(const StaticMesh& mesh, int frames, const LDEncodeOptions& o,
+                                 const SharedDecomposition& previous) {
+  LDPlan plan;
+  FAMC_ASSIGN_OR_RETURN(plan.headers,
+                        ld_frame_order(frames, o.periodic_i, o.b_frames, o.close_tail));
+  syntax::LDSegment& ld = plan.ld;
   if (o.reuse_previous) {
     if (!previous) return invalid("there is no previous decomposition to reuse");
     ld.numberOfDecomposedLayers = static_cast<uint32_t>(previous->layers.size());
@@ -428,19 +436,54 @@ StatusOr<LDEncoded> encode_ld_segment(const StaticMesh& mesh, int frames,
   }
   // The decoder's own path to the decomposition (transmitted buffers decoded and replayed),
   // so that both sides predict from the same neighbours.
-  FAMC_ASSIGN_OR_RETURN(out.decomposition, ld_segment_decomposition(ld, mesh, previous));
-  const LayeredDecomposition& d = *out.decomposition;
-  const size_t L = d.layers.size();
+  FAMC_ASSIGN_OR_RETURN(plan.decomposition, ld_segment_decomposition(ld, mesh, previous));
+  const size_t L = plan.decomposition->layers.size();
   if (o.coded_layers == 0 || o.coded_layers < -1 || o.coded_layers > static_cast<int>(L))
     return invalid("LD_l must be 1.." + std::to_string(L) + " or -1, not " +
                    std::to_string(o.coded_layers));
-  const size_t coded = o.coded_layers < 0 ? L : static_cast<size_t>(o.coded_layers);
-  ld.numberOfEncodedLayers = static_cast<uint32_t>(coded);
+  plan.coded_layers = o.coded_layers < 0 ? L : static_cast<size_t>(o.coded_layers);
+  ld.numberOfEncodedLayers = static_cast<uint32_t>(plan.coded_layers);
+  return plan;
+}
+
+std::vector<LDFrameRef> ld_frame_refs(const std::vector<syntax::LDFrame>& headers) {
+  std::vector<LDFrameRef> refs(headers.size());
+  for (size_t j = 0; j < headers.size(); ++j) {
+    const syntax::LDFrame& h = headers[j];
+    LDFrameRef& r = refs[j];
+    r.display = (j ? refs[j - 1].display : 0) + h.frameNumberOffsetDis;
+    r.type = h.frameType;
+    if (h.frameType >= 1) r.r0 = refs[j - h.refFrameNumberOffsetDec0].display;
+    if (h.frameType == 2) r.r1 = refs[j - h.refFrameNumberOffsetDec1].display;
+  }
+  return refs;
+}
+
+StatusOr<LDEncoded> encode_ld_segment(const StaticMesh& mesh, int frames,
+                                      const LDAttributeInput in[3], const LDEncodeOptions& o,
+                                      const SharedDecomposition& previous) {
+  FAMC_ASSIGN_OR_RETURN(LDPlan plan, plan_ld_segment(mesh, frames, o, previous));
+  return encode_ld_segment(mesh, frames, in, o, std::move(plan));
+}
+
+StatusOr<LDEncoded> encode_ld_segment(const StaticMesh& mesh, int frames,
+                                      const LDAttributeInput in[3], const LDEncodeOptions& o,
+                                      LDPlan plan) {
+  const size_t V = mesh.num_vertices();
+  if (o.pred < -1 || o.pred >= kModes) return invalid("LD_Pred must be -1..4");
+  const char* names[3] = {"coords", "normals", "colours"};
+  for (size_t a = 0; a < 3; ++a) FAMC_TRY(check_input(in[a], names[a], frames, V, o.lossless));
+  std::vector<syntax::LDFrame> headers = std::move(plan.headers);
+  LDEncoded out;
+  syntax::LDSegment& ld = out.ld;
+  ld = std::move(plan.ld);
+  out.decomposition = plan.decomposition;
+  const LayeredDecomposition& d = *out.decomposition;
   ld.coordsQuantizationStep = in[0].values ? in[0].step : 0;
   ld.normalsQuantizationStep = in[1].values ? in[1].step : 0;
   ld.colorsQuantizationStep = in[2].values ? in[2].step : 0;
   std::vector<size_t> layer_sizes = ld_layer_sizes(d);
-  layer_sizes.resize(coded);
+  layer_sizes.resize(plan.coded_layers);
 
   // The choice frame by frame is greedy: in the lossy loop a mode also changes what later
   // frames predict from. Coding the segment with each fixed mode as well, and keeping the

@@ -28,6 +28,9 @@ struct LDEncodeOptions {
   // LD_B: B frames between anchors, LD_B + 1 a power of 2. Fewer are used when the offsets
   // of the frame headers would not fit their fields (the I period stays the same).
   int b_frames = 3;
+  // The frames after the last anchor: a P anchor on the last frame and B frames between
+  // (true), or the reference encoder's chain of P frames (false).
+  bool close_tail = false;
   // LD_Pred 0..4 for every frame and attribute; -1: chosen per frame and attribute for the
   // fewest coded bytes (and, in modes 3 and 4, per vertex for the smaller residual), unless
   // one fixed mode codes the whole segment in fewer bytes, which is then used.
@@ -63,11 +66,37 @@ StatusOr<LDEncoded> encode_ld_segment(const StaticMesh& mesh, int frames,
                                       const LDAttributeInput in[3], const LDEncodeOptions& o,
                                       const SharedDecomposition& previous = nullptr);
 
+// What the LD of a segment will use before anything is coded: the segment header with the
+// transmitted decomposition (LD_auto), the decomposition both sides predict from, the frame
+// headers in coding order (modes and buffers empty) and the number of spatial layers coded.
+// The encoder fits its motion model to these (ld_motion_fit.h).
+struct LDPlan {
+  syntax::LDSegment ld;
+  SharedDecomposition decomposition;
+  std::vector<syntax::LDFrame> headers;
+  size_t coded_layers = 0;
+};
+StatusOr<LDPlan> plan_ld_segment(const StaticMesh& mesh, int frames, const LDEncodeOptions& o,
+                                 const SharedDecomposition& previous = nullptr);
+
+// The same as the overload above with the plan given.
+StatusOr<LDEncoded> encode_ld_segment(const StaticMesh& mesh, int frames,
+                                      const LDAttributeInput in[3], const LDEncodeOptions& o,
+                                      LDPlan plan);
+
+// A frame of the coding order, with its type and references as display indices.
+struct LDFrameRef {
+  int display = 0, type = 0, r0 = 0, r1 = 0;
+};
+std::vector<LDFrameRef> ld_frame_refs(const std::vector<syntax::LDFrame>& headers);
+
 // The frame order of spec §4.5 in coding order, as LDFrame headers (prediction modes and
 // buffers left empty): I at display 0, an anchor every LD_B + 1 frames (P from the previous
 // anchor, or I every (LD_P + 1) * (LD_B + 1) frames), dyadic B frames between anchors, P
-// frames from the previous frame after the last anchor. Falls back to fewer B frames when an
-// offset would not fit its field.
-StatusOr<std::vector<syntax::LDFrame>> ld_frame_order(int frames, int periodic_i, int b_frames);
+// frames from the previous frame after the last anchor (or, `close_tail`, a P anchor on the
+// last frame and B frames between, halving the interval). Falls back to fewer B frames when
+// an offset would not fit its field.
+StatusOr<std::vector<syntax::LDFrame>> ld_frame_order(int frames, int periodic_i, int b_frames,
+                                                      bool close_tail = false);
 
 }  // namespace famc::encoder

@@ -13,6 +13,7 @@
 #include "codec/decoder/vertex_traversal.h"
 #include "codec/encoder/animation_weights.h"
 #include "codec/encoder/ld_encoder.h"
+#include "codec/encoder/ld_motion_fit.h"
 #include "codec/encoder/motion_segmentation.h"
 #include "codec/encoder/residual_unit_encoder.h"
 #include "codec/entropy/normal_predictor_coder.h"
@@ -96,7 +97,8 @@ Status SegmentEncoder::design_motion_model(std::vector<int32_t> labels) {
   motion_ = decoder::trajectory_from_samples(decoder::dct_samples(gu.q, gu.header, *basis_));
 
   // Targets of the skinning model: each frame less its decoded global motion.
-  std::vector<float> y(static_cast<size_t>(F) * V * 3);
+  std::vector<float>& y = targets_;
+  y.assign(static_cast<size_t>(F) * V * 3, 0.0f);
   for (int f = 0; f < F; ++f) {
     const float* x = anim_.frame_coords(first_ + static_cast<size_t>(f));
     for (size_t v = 0; v < V; ++v)
@@ -147,43 +149,9 @@ Status SegmentEncoder::design_motion_model(std::vector<int32_t> labels) {
   // trajectories of its four control points.
   FAMC_ASSIGN_OR_RETURN(std::vector<AffineFit> fits,
                         fit_cluster_affines(centred0_, y.data(), F, labels_, K));
-  const size_t nbr = 4 * static_cast<size_t>(K);
-  std::vector<double> cp(static_cast<size_t>(F) * nbr * 3);
-  for (int f = 0; f < F; ++f)
-    for (int k = 0; k < K; ++k) {
-      const double* m = fits[static_cast<size_t>(f) * K + static_cast<size_t>(k)].m;
-      const decoder::ClusterRest& r = rest[static_cast<size_t>(k)];
-      const double offsets[4][3] = {{0, 0, 0}, {r.dx, 0, 0}, {0, r.dy, 0}, {0, 0, r.dz}};
-      for (int p = 0; p < 4; ++p) {
-        const double q[3] = {r.c0[0] + offsets[p][0], r.c0[1] + offsets[p][1],
-                             r.c0[2] + offsets[p][2]};
-        for (int row = 0; row < 3; ++row)
-          cp[(static_cast<size_t>(f) * nbr + 4 * static_cast<size_t>(k) + static_cast<size_t>(p)) *
-                 3 +
-             static_cast<size_t>(row)] =
-              m[4 * row] * q[0] + m[4 * row + 1] * q[1] + m[4 * row + 2] * q[2] + m[4 * row + 3];
-      }
-    }
-  UnitQuantiser aq;
-  // The control points' quantisation error reaches every vertex of the cluster in every
-  // frame: with an error bound, their levels are at most a fraction of it apart (and never
-  // coarser than 12 bits over the largest coefficient).
-  aq.nbits = std::clamp(opt_.q_affine > 0 ? opt_.q_affine : 12, 1, 30);
-  QuantisedUnit au = quantise_dct_unit(*basis_, cp, static_cast<int>(nbr), aq);
-  if (opt_.q_affine <= 0 && opt_.max_error > 0 && opt_.affine_fraction > 0) {
-    UnitQuantiser fine = aq;
-    fine.quantum[0] = fine.quantum[1] = fine.quantum[2] = opt_.max_error / opt_.affine_fraction;
-    QuantisedUnit u = quantise_dct_unit(*basis_, cp, static_cast<int>(nbr), fine);
-    if (u.header.nbits > au.header.nbits) au = std::move(u);
-  }
-  s.affineTransforms = au.header;
-  s.affineTransforms.layer = encode_unit_layers(au);
-  const std::vector<float> points = decoder::dct_samples(au.q, au.header, *basis_);
+  rest_ = std::move(rest);
   model_ = decoder::SkinningModel(labels_, K, F);
-  for (int f = 1; f <= F; ++f)
-    model_.set_transforms(
-        f, decoder::transforms_from_points(
-               points.data() + static_cast<size_t>(f - 1) * 12 * static_cast<size_t>(K), rest));
+  set_affine_transforms(fits, s.affineTransforms, model_);
 
   // Animation weights, dequantised exactly as the decoder does.
   FAMC_ASSIGN_OR_RETURN(std::vector<std::vector<int32_t>> adjacency,
@@ -192,6 +160,7 @@ Status SegmentEncoder::design_motion_model(std::vector<int32_t> labels) {
   // Weights blend neighbouring clusters: with one cluster there is nothing to blend (the
   // reference encoder sends none then either). By default none: they never paid in tests.
   wo.ratio = K > 1 && opt_.ratio_weights >= 0 ? opt_.ratio_weights : 0.0;
+  explicit_weights_ = wo.ratio > 0;
   FAMC_ASSIGN_OR_RETURN(AnimationWeights w,
                         compute_animation_weights(model_, centred0_, y.data(), adjacency, wo));
   s.weights.nbits = static_cast<uint8_t>(w.nbits);
@@ -202,18 +171,7 @@ Status SegmentEncoder::design_motion_model(std::vector<int32_t> labels) {
   model_.finish();
   traversal_ = decoder::vertex_traversal(mesh.faces, labels_);
 
-  // Residual targets.
-  residual_.assign(static_cast<size_t>(F) * V * 3, 0.0);
-  for (int f = 1; f <= F; ++f) {
-    const size_t k = static_cast<size_t>(f - 1);
-    const float* yf = &y[k * V * 3];
-    for (size_t v = 0; v < V; ++v) {
-      const Vec3f p = model_.predict(centred0_[v], v, f);
-      for (int c = 0; c < 3; ++c)
-        residual_[(k * V + v) * 3 + static_cast<size_t>(c)] =
-            double(yf[v * 3 + static_cast<size_t>(c)]) - double(p[static_cast<size_t>(c)]);
-    }
-  }
+  residual_ = motion_residual(model_);
 
   // The coordinate unit's vectors follow the traversal; their spectrum serves every trial.
   coord_values_.resize(residual_.size());
@@ -254,6 +212,71 @@ Status SegmentEncoder::design_motion_model(std::vector<int32_t> labels) {
     }
   }
   return Status();
+}
+
+void SegmentEncoder::set_affine_transforms(const std::vector<AffineFit>& fits,
+                                           syntax::ScalableResiduals& header,
+                                           decoder::SkinningModel& model, double quantum) const {
+  const int F = frames_, K = clusters_;
+  const std::vector<decoder::ClusterRest>& rest = rest_;
+  const size_t nbr = 4 * static_cast<size_t>(K);
+  std::vector<double> cp(static_cast<size_t>(F) * nbr * 3);
+  for (int f = 0; f < F; ++f)
+    for (int k = 0; k < K; ++k) {
+      const double* m = fits[static_cast<size_t>(f) * K + static_cast<size_t>(k)].m;
+      const decoder::ClusterRest& r = rest[static_cast<size_t>(k)];
+      const double offsets[4][3] = {{0, 0, 0}, {r.dx, 0, 0}, {0, r.dy, 0}, {0, 0, r.dz}};
+      for (int p = 0; p < 4; ++p) {
+        const double q[3] = {r.c0[0] + offsets[p][0], r.c0[1] + offsets[p][1],
+                             r.c0[2] + offsets[p][2]};
+        for (int row = 0; row < 3; ++row)
+          cp[(static_cast<size_t>(f) * nbr + 4 * static_cast<size_t>(k) + static_cast<size_t>(p)) *
+                 3 +
+             static_cast<size_t>(row)] =
+              m[4 * row] * q[0] + m[4 * row + 1] * q[1] + m[4 * row + 2] * q[2] + m[4 * row + 3];
+      }
+    }
+  UnitQuantiser aq;
+  // The control points' quantisation error reaches every vertex of the cluster in every
+  // frame: with an error bound, their levels are at most a fraction of it apart (and never
+  // coarser than 12 bits over the largest coefficient).
+  aq.nbits = std::clamp(opt_.q_affine > 0 ? opt_.q_affine : 12, 1, 30);
+  QuantisedUnit au = quantise_dct_unit(*basis_, cp, static_cast<int>(nbr), aq);
+  if (opt_.q_affine <= 0 && quantum > 0) {
+    UnitQuantiser given = aq;
+    given.quantum[0] = given.quantum[1] = given.quantum[2] = quantum;
+    au = quantise_dct_unit(*basis_, cp, static_cast<int>(nbr), given);
+  } else if (opt_.q_affine <= 0 && opt_.max_error > 0 && opt_.affine_fraction > 0) {
+    UnitQuantiser fine = aq;
+    fine.quantum[0] = fine.quantum[1] = fine.quantum[2] = opt_.max_error / opt_.affine_fraction;
+    QuantisedUnit u = quantise_dct_unit(*basis_, cp, static_cast<int>(nbr), fine);
+    if (u.header.nbits > au.header.nbits) au = std::move(u);
+  }
+  header = au.header;
+  header.layer = encode_unit_layers(au);
+  const std::vector<float> points = decoder::dct_samples(au.q, au.header, *basis_);
+  for (int f = 1; f <= F; ++f)
+    model.set_transforms(
+        f, decoder::transforms_from_points(
+               points.data() + static_cast<size_t>(f - 1) * 12 * static_cast<size_t>(K), rest));
+}
+
+std::vector<double> SegmentEncoder::motion_residual(const decoder::SkinningModel& model) const {
+  const size_t V = anim_.mesh.num_vertices();
+  const int F = frames_;
+  const std::vector<float>& y = targets_;
+  std::vector<double> residual(static_cast<size_t>(F) * V * 3, 0.0);
+  for (int f = 1; f <= F; ++f) {
+    const size_t k = static_cast<size_t>(f - 1);
+    const float* yf = &y[k * V * 3];
+    for (size_t v = 0; v < V; ++v) {
+      const Vec3f p = model.predict(centred0_[v], v, f);
+      for (int c = 0; c < 3; ++c)
+        residual[(k * V + v) * 3 + static_cast<size_t>(c)] =
+            double(yf[v * 3 + static_cast<size_t>(c)]) - double(p[static_cast<size_t>(c)]);
+    }
+  }
+  return residual;
 }
 
 void SegmentEncoder::normal_residuals(std::vector<double>& out) const {
@@ -432,8 +455,43 @@ StatusOr<EncodedSegment> SegmentEncoder::encode_ld(int transform, const CoordQua
                   "the LD modes code one colour per vertex: use --transform dct or lift");
 
   // The signal each attribute's LD carries, sample-major [k][v * 3 + c] in vertex order.
+  // In mode 2 the LD codes the motion residual itself: the affine transforms are refitted to
+  // what its predictors leave (ld_motion_fit.h), unless explicit weights blend the clusters,
+  // which that fit does not model.
+  LDEncodeOptions lo;
+  lo.layers = std::clamp(q.ld_layers > 0 ? q.ld_layers : opt_.ld_layers, 1, 16);
+  lo.coded_layers = opt_.ld_coded_layers;
+  lo.transmit = opt_.ld_auto;
+  lo.periodic_i = opt_.ld_p;
+  lo.b_frames = q.ld_b >= 0 ? q.ld_b : std::max(0, opt_.ld_b);
+  lo.pred = opt_.ld_pred;
+  lo.close_tail = true;
+  lo.lossless = transform == 3;
+  lo.reuse_previous =
+      previous_ld != nullptr && static_cast<int>(previous_ld->layers.size()) == lo.layers;
+  FAMC_ASSIGN_OR_RETURN(LDPlan plan, plan_ld_segment(mesh, frames_, lo, previous_ld));
+  const double coord_step =
+      q.quantum > 0 ? q.quantum : diagonal_ / std::ldexp(1.0, std::clamp(opt_.q_coord, 0, 40));
+  const decoder::SkinningModel* model = &model_;
+  decoder::SkinningModel refitted;
   std::vector<double> signals[3];
-  signals[0] = residual_;
+  if (transform == 2 && !explicit_weights_) {
+    FAMC_ASSIGN_OR_RETURN(std::vector<AffineFit> fits,
+                          fit_affines_for_ld(centred0_, targets_.data(), frames_, labels_,
+                                             clusters_, *plan.decomposition, plan.coded_layers,
+                                             ld_frame_refs(plan.headers), 0.5 * coord_step));
+    refitted = decoder::SkinningModel(labels_, clusters_, frames_);
+    // The closed loop takes up the control points' error; what is left of it in the frame
+    // differences is noise the predictors cannot take. Levels half the LD step apart cost
+    // least in tests (finer ones cost more bytes than they save).
+    set_affine_transforms(fits, s.affineTransforms, refitted,
+                          q.ld_affine_step_fraction * coord_step);
+    refitted.finish();
+    model = &refitted;
+    signals[0] = motion_residual(refitted);
+  } else {
+    signals[0] = residual_;
+  }
   if (s.isNormalAnimated) normal_residuals(signals[1]);
   if (s.isColorAnimated) color_residuals(signals[2]);
   const int nbits[3] = {opt_.q_coord, opt_.q_normal, opt_.q_color};
@@ -458,10 +516,8 @@ StatusOr<EncodedSegment> SegmentEncoder::encode_ld(int transform, const CoordQua
   }
   std::vector<Vec3d> values[3];
   LDAttributeInput in[3];
-  const double steps[3] = {
-      q.quantum > 0 ? q.quantum : diagonal_ / std::ldexp(1.0, std::clamp(opt_.q_coord, 0, 40)),
-      1.0 / std::ldexp(1.0, std::clamp(opt_.q_normal, 0, 40)),
-      1.0 / std::ldexp(1.0, std::clamp(opt_.q_color, 0, 40))};
+  const double steps[3] = {coord_step, 1.0 / std::ldexp(1.0, std::clamp(opt_.q_normal, 0, 40)),
+                           1.0 / std::ldexp(1.0, std::clamp(opt_.q_color, 0, 40))};
   for (int a = 0; a < 3; ++a) {
     if (signals[a].empty()) continue;
     values[a].resize(F * V);
@@ -470,22 +526,12 @@ StatusOr<EncodedSegment> SegmentEncoder::encode_ld(int transform, const CoordQua
     in[a].values = &values[a];
     in[a].step = steps[a] > 0 ? steps[a] : 1.0;
   }
-  LDEncodeOptions lo;
-  lo.layers = std::clamp(q.ld_layers > 0 ? q.ld_layers : opt_.ld_layers, 1, 16);
-  lo.coded_layers = opt_.ld_coded_layers;
-  lo.transmit = opt_.ld_auto;
-  lo.periodic_i = opt_.ld_p;
-  lo.b_frames = q.ld_b >= 0 ? q.ld_b : std::max(0, opt_.ld_b);
-  lo.pred = opt_.ld_pred;
-  lo.lossless = transform == 3;
-  lo.reuse_previous =
-      previous_ld != nullptr && static_cast<int>(previous_ld->layers.size()) == lo.layers;
-  FAMC_ASSIGN_OR_RETURN(LDEncoded ld, encode_ld_segment(mesh, frames_, in, lo, previous_ld));
+  FAMC_ASSIGN_OR_RETURN(LDEncoded ld, encode_ld_segment(mesh, frames_, in, lo, std::move(plan)));
   s.LD = std::move(ld.ld);
   out.ld = ld.decomposition;
 
   // The reconstruction, as the decoder's LD path computes it.
-  const decoder::MotionContext m{&model_, &centred0_, &motion_, nullptr};
+  const decoder::MotionContext m{model, &centred0_, &motion_, nullptr};
   FAMC_ASSIGN_OR_RETURN(
       std::vector<float> cs,
       decoder::ld_attribute_samples(ld.coord, transform, *basis_, s.liftLD.coord, threads));
@@ -495,7 +541,7 @@ StatusOr<EncodedSegment> SegmentEncoder::encode_ld(int transform, const CoordQua
         std::vector<float> ns,
         decoder::ld_attribute_samples(ld.normal, transform, *basis_, s.liftLD.normal, threads));
     decoder::compensate_normals(
-        mesh.normals, normal_predictors_, &model_, frames_,
+        mesh.normals, normal_predictors_, model, frames_,
         [&](size_t at, float p) { return ns[at] + p; }, out.normals);
   }
   if (s.isColorAnimated) {

@@ -13,6 +13,7 @@
 #include "codec/decoder/skinning_model.h"
 #include "codec/decoder/temporal_dct.h"
 #include "codec/encoder/encoder.h"
+#include "codec/encoder/motion_segmentation.h"
 #include "codec/famc_stream.h"
 #include "codec/ld/ld_segment_layers.h"
 #include "codec/mesh/animation.h"
@@ -32,6 +33,9 @@ struct CoordQuantisation {
   // LD modes: decomposition layers and B frames (0 and -1: the options' values).
   int ld_layers = 0;
   int ld_b = -1;
+  // Mode 2: the control points' level spacing, as a fraction of the LD step (when the
+  // options leave q_affine to the encoder).
+  double ld_affine_step_fraction = 0.5;
 };
 
 struct EncodedSegment {
@@ -75,6 +79,13 @@ class SegmentEncoder {
   StatusOr<EncodedSegment> encode_ld(int transform, const CoordQuantisation& q,
                                      const SharedDecomposition& previous_ld,
                                      EncodedSegment out) const;
+  // The control points of `fits` (frame-major, as fit_cluster_affines gives them), quantised
+  // and coded into `header` (level spacing `quantum`, or 0: the options' rule), and the
+  // transforms they decode to set in `model`.
+  void set_affine_transforms(const std::vector<AffineFit>& fits, syntax::ScalableResiduals& header,
+                             decoder::SkinningModel& model, double quantum = 0) const;
+  // targets_ less the prediction of `model` (finished), F x V x 3 in vertex order.
+  std::vector<double> motion_residual(const decoder::SkinningModel& model) const;
   void normal_residuals(std::vector<double>& out) const;  // natural order, sample-major
   void color_residuals(std::vector<double>& out) const;
   double coord_error(const std::vector<float>& coords) const;
@@ -90,6 +101,9 @@ class SegmentEncoder {
   std::vector<Vec3f> motion_;
   std::vector<int32_t> labels_;
   int clusters_ = 1;
+  std::vector<decoder::ClusterRest> rest_;
+  bool explicit_weights_ = false;
+  std::vector<float> targets_;  // frames less the decoded global motion, F x V x 3
   decoder::SkinningModel model_;
   std::vector<int32_t> traversal_;
   std::vector<int32_t> normal_predictors_;

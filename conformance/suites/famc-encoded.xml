@@ -33,19 +33,19 @@
     <stream path="blob-n-dct.famc" md5="35a0c99193be5a6386e7d65ffe2ee100"/>
     <decoded path="blob-n-dct.decoded.txt" md5="b13c222aef0dda0f02d4a4ad98f9f7c5" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
   </case>
-  <!-- blob-n (closed surface, animated normals), transform="ld" ld-layers="3": 3078 bytes, 39.716 bpvf, max error 0.00169122, ld, 1 cluster, 1 segment -->
+  <!-- blob-n (closed surface, animated normals), transform="ld" ld-layers="3": 3054 bytes, 39.406 bpvf, max error 0.0016911, ld, 1 cluster, 1 segment -->
   <case name="blob-n-ld" type="decode">
-    <stream path="blob-n-ld.famc" md5="a250d017fe2763d3a0c0352461047958"/>
+    <stream path="blob-n-ld.famc" md5="1578627ab7a3f55ce16f081f4afcb036"/>
     <mesh path="blob-n-ld.static.wrl"/>
-    <decoded path="blob-n-ld.decoded.txt" md5="436dd6c7f826bcea97918ef5cead928e" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
+    <decoded path="blob-n-ld.decoded.txt" md5="8173856d819a75ed31092e1ad6c77df5" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
     <trace path="blob-n-ld.trace.tsv"/>
     <roundtrip/>
   </case>
   <case name="encode-blob-n-ld" type="encode">
     <input path="inputs/blob-n.wrl"/>
     <encoder-options transform="ld" ld-layers="3"/>
-    <stream path="blob-n-ld.famc" md5="a250d017fe2763d3a0c0352461047958"/>
-    <decoded path="blob-n-ld.decoded.txt" md5="436dd6c7f826bcea97918ef5cead928e" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
+    <stream path="blob-n-ld.famc" md5="1578627ab7a3f55ce16f081f4afcb036"/>
+    <decoded path="blob-n-ld.decoded.txt" md5="8173856d819a75ed31092e1ad6c77df5" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
   </case>
   <!-- blob-n (closed surface, animated normals), transform="lift+ld" segment-size="4" ld-layers="1": 4357 bytes, 56.219 bpvf, max error 0.00022164, lift+ld, 1 cluster, 3 segments -->
   <case name="blob-n-lift-ld" type="decode">
@@ -103,23 +103,23 @@
     <stream path="flag-nc-dct.famc" md5="7489c0350f7b9a56e24ebd05ed037c5a"/>
     <decoded path="flag-nc-dct.decoded.txt" md5="8ea2578b0891f4bb5a5d37e3e9f0a226" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
   </case>
-  <!-- flag-nc (open surface, animated normals and colours), transform="ld" segment-size="6" ld-layers="1": 3296 bytes, 48.830 bpvf, max error 0.00116283, ld, 4 clusters, 2 segments -->
+  <!-- flag-nc (open surface, animated normals and colours), transform="ld" segment-size="6" ld-layers="1": 3206 bytes, 47.496 bpvf, max error 0.00116211, ld, 4 clusters, 2 segments -->
   <case name="flag-nc-ld" type="decode">
-    <stream path="flag-nc-ld.famc" md5="10411ed8b679b1e8cda1a34ae8a3c871"/>
+    <stream path="flag-nc-ld.famc" md5="94d37ed8b5dad1abdcfe9f2691e5db95"/>
     <mesh path="flag-nc-ld.static.wrl"/>
-    <decoded path="flag-nc-ld.decoded.txt" md5="179e97d170221ffe1e3ebf61f8636de8" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
+    <decoded path="flag-nc-ld.decoded.txt" md5="e34ed46303ef953cba1ac6e91b4f14f7" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
     <trace path="flag-nc-ld.trace.tsv"/>
     <roundtrip/>
   </case>
   <case name="encode-flag-nc-ld" type="encode">
     <input path="inputs/flag-nc.wrl"/>
     <encoder-options transform="ld" segment-size="6" ld-layers="1"/>
-    <stream path="flag-nc-ld.famc" md5="10411ed8b679b1e8cda1a34ae8a3c871"/>
-    <decoded path="flag-nc-ld.decoded.txt" md5="179e97d170221ffe1e3ebf61f8636de8" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
+    <stream path="flag-nc-ld.famc" md5="94d37ed8b5dad1abdcfe9f2691e5db95"/>
+    <decoded path="flag-nc-ld.decoded.txt" md5="e34ed46303ef953cba1ac6e91b4f14f7" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
   </case>
-  <!-- flag-nc (open surface, animated normals and colours), transform="lift+ld" ld-layers="3": 4564 bytes, 67.615 bpvf, max error 0.000115678, lift+ld, 1 cluster, 1 segment -->
+  <!-- flag-nc (open surface, animated normals and colours), transform="lift+ld" ld-layers="3": 4526 bytes, 67.052 bpvf, max error 0.000115678, lift+ld, 1 cluster, 1 segment -->
   <case name="flag-nc-lift-ld" type="decode">
-    <stream path="flag-nc-lift-ld.famc" md5="b3a7e9961300f281494a97733d0ec529"/>
+    <stream path="flag-nc-lift-ld.famc" md5="2288c07ef13179adc2ce224d1aec994d"/>
     <mesh path="flag-nc-lift-ld.static.wrl"/>
     <decoded path="flag-nc-lift-ld.decoded.txt" md5="2a372df0c4a395ca3d406eb07b9ae12d" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
     <trace path="flag-nc-lift-ld.trace.tsv"/>
@@ -128,22 +128,22 @@
   <case name="encode-flag-nc-lift-ld" type="encode">
     <input path="inputs/flag-nc.wrl"/>
     <encoder-options transform="lift+ld" ld-layers="3"/>
-    <stream path="flag-nc-lift-ld.famc" md5="b3a7e9961300f281494a97733d0ec529"/>
+    <stream path="flag-nc-lift-ld.famc" md5="2288c07ef13179adc2ce224d1aec994d"/>
     <decoded path="flag-nc-lift-ld.decoded.txt" md5="2a372df0c4a395ca3d406eb07b9ae12d" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
   </case>
-  <!-- flag-nc (open surface, animated normals and colours), transform="dct+ld" segment-size="6" ld-layers="3" max-error="0.002": 4323 bytes, 64.044 bpvf, max error 0.00191292, dct+ld, 4 clusters, 2 segments -->
+  <!-- flag-nc (open surface, animated normals and colours), transform="dct+ld" segment-size="6" ld-layers="3" max-error="0.002": 4335 bytes, 64.222 bpvf, max error 0.00198094, dct+ld, 4 clusters, 2 segments -->
   <case name="flag-nc-dct-ld" type="decode">
-    <stream path="flag-nc-dct-ld.famc" md5="31b4fb1150db022693f31794a0f6d07e"/>
+    <stream path="flag-nc-dct-ld.famc" md5="659ce4f26a268c728670a32d913793c2"/>
     <mesh path="flag-nc-dct-ld.static.wrl"/>
-    <decoded path="flag-nc-dct-ld.decoded.txt" md5="6bdfe42a753347da1a2f0b88c3a522f8" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
+    <decoded path="flag-nc-dct-ld.decoded.txt" md5="ca684835fe646a9c878a0eac1c2b432b" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
     <trace path="flag-nc-dct-ld.trace.tsv"/>
     <roundtrip/>
   </case>
   <case name="encode-flag-nc-dct-ld" type="encode">
     <input path="inputs/flag-nc.wrl"/>
     <encoder-options transform="dct+ld" segment-size="6" ld-layers="3" max-error="0.002"/>
-    <stream path="flag-nc-dct-ld.famc" md5="31b4fb1150db022693f31794a0f6d07e"/>
-    <decoded path="flag-nc-dct-ld.decoded.txt" md5="6bdfe42a753347da1a2f0b88c3a522f8" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
+    <stream path="flag-nc-dct-ld.famc" md5="659ce4f26a268c728670a32d913793c2"/>
+    <decoded path="flag-nc-dct-ld.decoded.txt" md5="ca684835fe646a9c878a0eac1c2b432b" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
   </case>
   <!-- tube (closed surface, three bending bones), transform="lift" segment-size="4" clusters="3": 1857 bytes, 23.961 bpvf, max error 9.67979e-05, lift, 3 clusters, 3 segments -->
   <case name="tube-lift" type="decode">
@@ -173,19 +173,19 @@
     <stream path="tube-dct.famc" md5="bbd9866785c5d635e03aa57dd582bc06"/>
     <decoded path="tube-dct.decoded.txt" md5="243a6adcebe35985b2e0a7700d282bb4" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
   </case>
-  <!-- tube (closed surface, three bending bones), transform="ld" segment-size="6" clusters="3" ld-layers="3": 1407 bytes, 18.155 bpvf, max error 0.00154665, ld, 3 clusters, 2 segments -->
+  <!-- tube (closed surface, three bending bones), transform="ld" segment-size="6" clusters="3" ld-layers="3": 1411 bytes, 18.206 bpvf, max error 0.00154364, ld, 3 clusters, 2 segments -->
   <case name="tube-ld" type="decode">
-    <stream path="tube-ld.famc" md5="577e8cfd30012fb293d3ddeb0c246192"/>
+    <stream path="tube-ld.famc" md5="7a32c518d53c0522c58903916dee7c7e"/>
     <mesh path="tube-ld.static.wrl"/>
-    <decoded path="tube-ld.decoded.txt" md5="d4bbdd22c5b48ce1d8c0ad69438e2cb9" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
+    <decoded path="tube-ld.decoded.txt" md5="91ebaa075174f0b25871fbc7c2ef2ca0" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
     <trace path="tube-ld.trace.tsv"/>
     <roundtrip/>
   </case>
   <case name="encode-tube-ld" type="encode">
     <input path="inputs/tube.wrl"/>
     <encoder-options transform="ld" segment-size="6" clusters="3" ld-layers="3"/>
-    <stream path="tube-ld.famc" md5="577e8cfd30012fb293d3ddeb0c246192"/>
-    <decoded path="tube-ld.decoded.txt" md5="d4bbdd22c5b48ce1d8c0ad69438e2cb9" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
+    <stream path="tube-ld.famc" md5="7a32c518d53c0522c58903916dee7c7e"/>
+    <decoded path="tube-ld.decoded.txt" md5="91ebaa075174f0b25871fbc7c2ef2ca0" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
   </case>
   <!-- tube (closed surface, three bending bones), transform="lift+ld" clusters="1" ld-layers="1": 1915 bytes, 24.710 bpvf, max error 0.000444457, lift+ld, 1 cluster, 1 segment -->
   <case name="tube-lift-ld" type="decode">
@@ -203,7 +203,7 @@
   </case>
   <!-- tube (closed surface, three bending bones), transform="dct+ld" segment-size="4" ld-layers="1": 1395 bytes, 18.000 bpvf, max error 0.00216746, dct+ld, 8 clusters, 3 segments -->
   <case name="tube-dct-ld" type="decode">
-    <stream path="tube-dct-ld.famc" md5="a832e2ce75d7ba65385db8f986d83a9a"/>
+    <stream path="tube-dct-ld.famc" md5="f5aa1164efa51bb78cc96571704966b9"/>
     <mesh path="tube-dct-ld.static.wrl"/>
     <decoded path="tube-dct-ld.decoded.txt" md5="0b45e781e3ba71dbc32564ba56c069ca" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
     <trace path="tube-dct-ld.trace.tsv"/>
@@ -212,7 +212,7 @@
   <case name="encode-tube-dct-ld" type="encode">
     <input path="inputs/tube.wrl"/>
     <encoder-options transform="dct+ld" segment-size="4" ld-layers="1"/>
-    <stream path="tube-dct-ld.famc" md5="a832e2ce75d7ba65385db8f986d83a9a"/>
+    <stream path="tube-dct-ld.famc" md5="f5aa1164efa51bb78cc96571704966b9"/>
     <decoded path="tube-dct-ld.decoded.txt" md5="0b45e781e3ba71dbc32564ba56c069ca" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
   </case>
   <!-- twist-c (open surface, animated colours), transform="lift" segment-size="6" snr-layers="2" snr-coded-layers="2": 2511 bytes, 31.387 bpvf, max error 0.000241369, lift, 1 cluster, 2 segments -->
@@ -243,23 +243,23 @@
     <stream path="twist-c-dct.famc" md5="caac1571833ad97dad233a7fb7fa0a9f"/>
     <decoded path="twist-c-dct.decoded.txt" md5="d548eb4ce67acaf757ce749c5c4d4c8d" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
   </case>
-  <!-- twist-c (open surface, animated colours), transform="ld" segment-size="4" ld-layers="3" ld-auto="1": 3499 bytes, 43.737 bpvf, max error 0.00119597, ld, 1 cluster, 3 segments -->
+  <!-- twist-c (open surface, animated colours), transform="ld" segment-size="4" ld-layers="3" ld-auto="1": 3497 bytes, 43.712 bpvf, max error 0.00119538, ld, 1 cluster, 3 segments -->
   <case name="twist-c-ld" type="decode">
-    <stream path="twist-c-ld.famc" md5="39d41120237645fa06710173aa611fbe"/>
+    <stream path="twist-c-ld.famc" md5="7a19c7a43891b664097af464bcce1fa2"/>
     <mesh path="twist-c-ld.static.wrl"/>
-    <decoded path="twist-c-ld.decoded.txt" md5="afe00f7eaa91d99411ab77be7ba868dd" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
+    <decoded path="twist-c-ld.decoded.txt" md5="476579cb26e469aeff78a5e93caac3b5" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
     <trace path="twist-c-ld.trace.tsv"/>
     <roundtrip/>
   </case>
   <case name="encode-twist-c-ld" type="encode">
     <input path="inputs/twist-c.wrl"/>
     <encoder-options transform="ld" segment-size="4" ld-layers="3" ld-auto="1"/>
-    <stream path="twist-c-ld.famc" md5="39d41120237645fa06710173aa611fbe"/>
-    <decoded path="twist-c-ld.decoded.txt" md5="afe00f7eaa91d99411ab77be7ba868dd" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
+    <stream path="twist-c-ld.famc" md5="7a19c7a43891b664097af464bcce1fa2"/>
+    <decoded path="twist-c-ld.decoded.txt" md5="476579cb26e469aeff78a5e93caac3b5" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
   </case>
-  <!-- twist-c (open surface, animated colours), transform="lift+ld" clusters="1" ld-layers="3": 3804 bytes, 47.550 bpvf, max error 0.000241995, lift+ld, 1 cluster, 1 segment -->
+  <!-- twist-c (open surface, animated colours), transform="lift+ld" clusters="1" ld-layers="3": 3747 bytes, 46.837 bpvf, max error 0.000241995, lift+ld, 1 cluster, 1 segment -->
   <case name="twist-c-lift-ld" type="decode">
-    <stream path="twist-c-lift-ld.famc" md5="77272523558432bcaef5c1173cdd81b9"/>
+    <stream path="twist-c-lift-ld.famc" md5="861f426a1cf913624d44fa064bbda63b"/>
     <mesh path="twist-c-lift-ld.static.wrl"/>
     <decoded path="twist-c-lift-ld.decoded.txt" md5="5bdb13062e5cba64efcc6b6e10f0ac23" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
     <trace path="twist-c-lift-ld.trace.tsv"/>
@@ -268,7 +268,7 @@
   <case name="encode-twist-c-lift-ld" type="encode">
     <input path="inputs/twist-c.wrl"/>
     <encoder-options transform="lift+ld" clusters="1" ld-layers="3"/>
-    <stream path="twist-c-lift-ld.famc" md5="77272523558432bcaef5c1173cdd81b9"/>
+    <stream path="twist-c-lift-ld.famc" md5="861f426a1cf913624d44fa064bbda63b"/>
     <decoded path="twist-c-lift-ld.decoded.txt" md5="5bdb13062e5cba64efcc6b6e10f0ac23" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
   </case>
   <!-- twist-c (open surface, animated colours), transform="dct+ld" clusters="1" ld-layers="1": 3054 bytes, 38.175 bpvf, max error 0.00211197, dct+ld, 1 cluster, 1 segment -->
@@ -292,9 +292,9 @@
     <decoded path="blob-n-dct.snr1.decoded.txt" md5="e5289f7c70cff39b02979e83a45bd243" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
   </case>
   <case name="tube-ld-spatial2" type="decode">
-    <stream path="tube-ld.famc" md5="577e8cfd30012fb293d3ddeb0c246192"/>
+    <stream path="tube-ld.famc" md5="7a32c518d53c0522c58903916dee7c7e"/>
     <mesh path="tube-ld.static.wrl"/>
     <options spatial-layers="2"/>
-    <decoded path="tube-ld.spatial2.decoded.txt" md5="39c85970e02cea145b3c75ab32538aef" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
+    <decoded path="tube-ld.spatial2.decoded.txt" md5="6a74d68fb3a8919d6b70fe903f9d11c3" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
   </case>
 </conformance-suite>

@@ -1,0 +1,147 @@
+#include "codec/encoder/ld_motion_fit.h"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <string>
+
+namespace famc::encoder {
+
+namespace {
+
+Status invalid(const std::string& what) {
+  return Status(StatusCode::kInvalidArgument, "LD motion fit: " + what);
+}
+
+// One vertex's row of the least-squares problem: sum over entries of coef * (x0c(u), 1) in
+// the columns of cluster k, entries merged by cluster.
+struct RowEntry {
+  int32_t k;
+  double phi[4];
+};
+
+}  // namespace
+
+StatusOr<std::vector<AffineFit>> fit_affines_for_ld(const std::vector<Vec3f>& x0c, const float* y,
+                                                    int frames, const std::vector<int32_t>& labels,
+                                                    int clusters, const LayeredDecomposition& d,
+                                                    size_t coded_layers,
+                                                    const std::vector<LDFrameRef>& order,
+                                                    double robust_scale) {
+  const int iterations = robust_scale > 0 ? 4 : 1;
+  const size_t V = x0c.size(), K = static_cast<size_t>(clusters), F = static_cast<size_t>(frames);
+  if (labels.size() != V || clusters < 1) return invalid("labels do not match the vertices");
+  if (order.size() != F) return invalid("the coding order does not have one entry per frame");
+  if (coded_layers > d.layers.size()) return invalid("more coded layers than decomposed");
+  FAMC_ASSIGN_OR_RETURN(std::vector<AffineFit> fits,
+                        fit_cluster_affines(x0c, y, frames, labels, clusters));
+
+  const Eigen::Index n = static_cast<Eigen::Index>(4 * K);
+  std::vector<double> e(F * V * 3, 0.0);  // each fitted frame's residual y - model
+  std::vector<double> z(V * 3);           // y less what the predictor takes from references
+  std::vector<RowEntry> row;
+  for (const LDFrameRef& fr : order) {
+    if (fr.display < 0 || static_cast<size_t>(fr.display) >= F) return invalid("bad frame order");
+    const size_t f = static_cast<size_t>(fr.display);
+    const float* yf = y + f * V * 3;
+    const double* e0 = fr.type >= 1 ? &e[static_cast<size_t>(fr.r0) * V * 3] : nullptr;
+    const double* e1 = fr.type == 2 ? &e[static_cast<size_t>(fr.r1) * V * 3] : nullptr;
+    for (size_t i = 0; i < V * 3; ++i) {
+      double p = 0;
+      if (e1)
+        p = 0.5 * (e0[i] + e1[i]);
+      else if (e0)
+        p = e0[i];
+      z[i] = double(yf[i]) - p;
+    }
+
+    for (int iteration = 0; iteration < iterations; ++iteration) {
+      Eigen::MatrixXd N = Eigen::MatrixXd::Zero(n, n);
+      Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(n, 3);
+      size_t row_index = 0;
+      for (size_t l = 0; l < coded_layers; ++l) {
+        const LDLayer& layer = d.layers[l];
+        for (size_t i = 0; i < layer.vertices.size(); ++i) {
+          const auto v = static_cast<size_t>(layer.vertices[i]);
+          const std::vector<int32_t>& from = layer.from[i];
+          row.clear();
+          double target[3] = {z[3 * v], z[3 * v + 1], z[3 * v + 2]};
+          auto add = [&](size_t u, double coef) {
+            const int32_t k = labels[u];
+            auto it =
+                std::find_if(row.begin(), row.end(), [&](const RowEntry& r) { return r.k == k; });
+            if (it == row.end()) it = row.insert(row.end(), RowEntry{k, {0, 0, 0, 0}});
+            for (int c = 0; c < 3; ++c) it->phi[c] += coef * double(x0c[u][static_cast<size_t>(c)]);
+            it->phi[3] += coef;
+          };
+          add(v, 1.0);
+          if (!from.empty()) {
+            const double w = 1.0 / static_cast<double>(from.size());
+            for (int32_t u : from) {
+              add(static_cast<size_t>(u), -w);
+              for (size_t c = 0; c < 3; ++c) target[c] -= w * z[3 * static_cast<size_t>(u) + c];
+            }
+          }
+          double rw = 1.0;
+          if (iteration > 0) {
+            // Iteratively reweighted: |d| approximates the coded magnitude's cost better than d^2.
+            double dd = 0;
+            for (size_t c = 0; c < 3; ++c) {
+              double pred = 0;
+              for (const RowEntry& a : row) {
+                const double* m = fits[f * K + static_cast<size_t>(a.k)].m;
+                pred += m[4 * c] * a.phi[0] + m[4 * c + 1] * a.phi[1] + m[4 * c + 2] * a.phi[2] +
+                        m[4 * c + 3] * a.phi[3];
+              }
+              dd += (target[c] - pred) * (target[c] - pred);
+            }
+            rw = 1.0 / std::max(std::sqrt(dd), robust_scale);
+          }
+          ++row_index;
+          for (const RowEntry& a : row) {
+            const Eigen::Index ia = 4 * a.k;
+            for (int p = 0; p < 4; ++p)
+              for (size_t c = 0; c < 3; ++c)
+                rhs(ia + p, static_cast<Eigen::Index>(c)) += rw * a.phi[p] * target[c];
+            for (const RowEntry& b : row) {
+              const Eigen::Index ib = 4 * b.k;
+              for (int p = 0; p < 4; ++p)
+                for (int q = 0; q < 4; ++q) N(ia + p, ib + q) += rw * a.phi[p] * b.phi[q];
+            }
+          }
+        }
+      }
+      // The neighbour means cancel a translation common to the clusters (and a cluster's whole
+      // transform where no coded vertex sees it): a tiny pull towards the position fit decides
+      // those directions and leaves the others as they are.
+      const double mean_diag = std::max(N.diagonal().mean(), 1e-30);
+      Eigen::MatrixXd prior(n, 3);
+      for (size_t k = 0; k < K; ++k)
+        for (Eigen::Index c = 0; c < 3; ++c)
+          for (Eigen::Index p = 0; p < 4; ++p)
+            prior(static_cast<Eigen::Index>(4 * k) + p, c) = fits[f * K + k].m[4 * c + p];
+      for (Eigen::Index i = 0; i < n; ++i) {
+        const double mu = 1e-7 * N(i, i) + 1e-10 * mean_diag;
+        N(i, i) += mu;
+        rhs.row(i) += mu * prior.row(i);
+      }
+      const Eigen::LDLT<Eigen::MatrixXd> solver(N);
+      const Eigen::MatrixXd theta = solver.solve(rhs);
+      if (solver.info() == Eigen::Success && theta.allFinite())  // else the position fit stays
+        for (size_t k = 0; k < K; ++k)
+          for (Eigen::Index c = 0; c < 3; ++c)
+            for (Eigen::Index p = 0; p < 4; ++p)
+              fits[f * K + k].m[4 * c + p] = theta(static_cast<Eigen::Index>(4 * k) + p, c);
+    }
+
+    double* ef = &e[f * V * 3];
+    for (size_t v = 0; v < V; ++v) {
+      const double* m = fits[f * K + static_cast<size_t>(labels[v])].m;
+      for (size_t c = 0; c < 3; ++c)
+        ef[3 * v + c] = double(yf[3 * v + c]) - (m[4 * c] * x0c[v][0] + m[4 * c + 1] * x0c[v][1] +
+                                                 m[4 * c + 2] * x0c[v][2] + m[4 * c + 3]);
+    }
+  }
+  return fits;
+}
+
+}  // namespace famc::encoder
