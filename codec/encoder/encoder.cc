@@ -118,11 +118,15 @@ StatusOr<EncodedSegment> encode_within(const SegmentEncoder& se, int t, double e
 }
 
 // An LD configuration the encoder chooses: decomposition layers, B frames, and in mode 2 the
-// spacing of the control points' levels as a fraction of the LD step.
-constexpr double kAffineStepFraction = 0.5, kFineAffineStepFraction = 0.125;
+// affine transforms: the position fit (0) or refitted to the LD predictors, the control
+// points' levels this fraction of the LD step apart (CoordQuantisation). The refit pays on
+// short segments with coarse control points, the position fit on long ones with many clusters
+// (where coarse control points add noise at every cluster border); finer refitted points lie
+// between.
+constexpr double kCoarseRefit = 0.5, kFineRefit = 0.125;
 struct LDChoice {
   int layers = 0, b = -1;
-  double affine_step_fraction = kAffineStepFraction;
+  double affine_step_fraction = 0;
   bool operator==(const LDChoice& c) const {
     return layers == c.layers && b == c.b && affine_step_fraction == c.affine_step_fraction;
   }
@@ -148,7 +152,7 @@ StatusOr<EncodeResult> encode_pass(const Animation& a, const EncodeOptions& o, d
   std::vector<LDChoice> ld_choices;
   for (int layers : o.ld_layers > 0 ? std::vector<int>{o.ld_layers} : std::vector<int>{1, 3})
     for (int b : o.ld_b >= 0 ? std::vector<int>{o.ld_b} : std::vector<int>{1, 3, 7})
-      ld_choices.push_back({layers, b, kAffineStepFraction});
+      ld_choices.push_back({layers, b, 0});
   EncodeOptions coarse = o;  // 12-bit control points whatever the error bound
   coarse.affine_fraction = 0;
   int affine_pick = -1;       // chosen on the first segment: 0 finer control points, 1 12 bits
@@ -250,22 +254,31 @@ StatusOr<EncodeResult> encode_pass(const Animation& a, const EncodeOptions& o, d
         FAMC_TRY(attempt(t, ld_model, ld_choice, trial));
         continue;
       }
-      // The models at the middle configuration first, then the configurations with the best
-      // model (every pair would cost their product in encodes).
-      const LDChoice middle = *std::find_if(ld_choices.begin(), ld_choices.end(), [&](auto& c) {
+      // The models (in mode 2 with either fit) at the middle configuration first, then the
+      // configurations with the best of them, then in mode 2 the finer refit (every
+      // combination would cost their product in encodes).
+      const bool first_choice = ld_choices.size() > 1;
+      LDChoice middle = *std::find_if(ld_choices.begin(), ld_choices.end(), [&](auto& c) {
         return c == ld_choices.back() || (c.layers == 3 && c.b == 3);
       });
+      std::vector<double> fits{middle.affine_step_fraction};
+      if (t == 2 && first_choice) fits = {0, kCoarseRefit};
       for (size_t m = 0; m < models.size(); ++m)
-        if (!(models[m].coarse && m > 0)) FAMC_TRY(attempt(t, m, middle, trial));
+        for (double fit : fits) {
+          if (models[m].coarse && m > 0) continue;
+          middle.affine_step_fraction = fit;
+          FAMC_TRY(attempt(t, m, middle, trial));
+        }
       if (trial.model == SIZE_MAX) continue;
       const size_t m = trial.model;
-      for (const LDChoice& c : ld_choices)
-        if (!(c == middle)) FAMC_TRY(attempt(t, m, c, trial));
-      // Control points at a quarter of their default spacing: on long segments with many
-      // clusters they save more in the frames than they cost.
-      if (t == 2 && ld_choices.size() > 1) {
+      const double fit = trial.choice.affine_step_fraction;
+      for (LDChoice c : ld_choices) {
+        c.affine_step_fraction = fit;
+        if (!(c.layers == middle.layers && c.b == middle.b)) FAMC_TRY(attempt(t, m, c, trial));
+      }
+      if (t == 2 && first_choice) {
         LDChoice fine = trial.choice;
-        fine.affine_step_fraction = kFineAffineStepFraction;
+        fine.affine_step_fraction = kFineRefit;
         FAMC_TRY(attempt(t, m, fine, trial));
       }
       if (t == 2) {

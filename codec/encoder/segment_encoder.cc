@@ -455,9 +455,9 @@ StatusOr<EncodedSegment> SegmentEncoder::encode_ld(int transform, const CoordQua
                   "the LD modes code one colour per vertex: use --transform dct or lift");
 
   // The signal each attribute's LD carries, sample-major [k][v * 3 + c] in vertex order.
-  // In mode 2 the LD codes the motion residual itself: the affine transforms are refitted to
-  // what its predictors leave (ld_motion_fit.h), unless explicit weights blend the clusters,
-  // which that fit does not model.
+  // In mode 2 the LD codes the motion residual itself: the affine transforms can be refitted
+  // to what its predictors leave (ld_motion_fit.h), unless explicit weights blend the
+  // clusters, which that fit does not model.
   LDEncodeOptions lo;
   lo.layers = std::clamp(q.ld_layers > 0 ? q.ld_layers : opt_.ld_layers, 1, 16);
   lo.coded_layers = opt_.ld_coded_layers;
@@ -475,15 +475,12 @@ StatusOr<EncodedSegment> SegmentEncoder::encode_ld(int transform, const CoordQua
   const decoder::SkinningModel* model = &model_;
   decoder::SkinningModel refitted;
   std::vector<double> signals[3];
-  if (transform == 2 && !explicit_weights_) {
+  if (transform == 2 && !explicit_weights_ && q.ld_affine_step_fraction > 0) {
     FAMC_ASSIGN_OR_RETURN(std::vector<AffineFit> fits,
                           fit_affines_for_ld(centred0_, targets_.data(), frames_, labels_,
                                              clusters_, *plan.decomposition, plan.coded_layers,
                                              ld_frame_refs(plan.headers), 0.5 * coord_step));
     refitted = decoder::SkinningModel(labels_, clusters_, frames_);
-    // The closed loop takes up the control points' error; what is left of it in the frame
-    // differences is noise the predictors cannot take. Levels half the LD step apart cost
-    // least in tests (finer ones cost more bytes than they save).
     set_affine_transforms(fits, s.affineTransforms, refitted,
                           q.ld_affine_step_fraction * coord_step);
     refitted.finish();

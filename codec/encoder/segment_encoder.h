@@ -33,9 +33,10 @@ struct CoordQuantisation {
   // LD modes: decomposition layers and B frames (0 and -1: the options' values).
   int ld_layers = 0;
   int ld_b = -1;
-  // Mode 2: the control points' level spacing, as a fraction of the LD step (when the
-  // options leave q_affine to the encoder).
-  double ld_affine_step_fraction = 0.5;
+  // Mode 2: > 0 refits the affine transforms to the LD predictors (ld_motion_fit.h), their
+  // control points' levels this fraction of the LD step apart (unless the options set
+  // q_affine); 0 keeps the motion model's position fit.
+  double ld_affine_step_fraction = 0;
 };
 
 struct EncodedSegment {

@@ -33,19 +33,19 @@
     <stream path="blob-n-dct.famc" md5="35a0c99193be5a6386e7d65ffe2ee100"/>
     <decoded path="blob-n-dct.decoded.txt" md5="b13c222aef0dda0f02d4a4ad98f9f7c5" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
   </case>
-  <!-- blob-n (closed surface, animated normals), transform="ld" ld-layers="3": 3054 bytes, 39.406 bpvf, max error 0.0016911, ld, 1 cluster, 1 segment -->
+  <!-- blob-n (closed surface, animated normals), transform="ld" ld-layers="3": 3016 bytes, 38.916 bpvf, max error 0.00169188, ld, 1 cluster, 1 segment -->
   <case name="blob-n-ld" type="decode">
-    <stream path="blob-n-ld.famc" md5="1578627ab7a3f55ce16f081f4afcb036"/>
+    <stream path="blob-n-ld.famc" md5="ad6fbf9180299dd98113b7ff056d8774"/>
     <mesh path="blob-n-ld.static.wrl"/>
-    <decoded path="blob-n-ld.decoded.txt" md5="8173856d819a75ed31092e1ad6c77df5" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
+    <decoded path="blob-n-ld.decoded.txt" md5="a0b128c6886b1a7aafc5266848e8b254" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
     <trace path="blob-n-ld.trace.tsv"/>
     <roundtrip/>
   </case>
   <case name="encode-blob-n-ld" type="encode">
     <input path="inputs/blob-n.wrl"/>
     <encoder-options transform="ld" ld-layers="3"/>
-    <stream path="blob-n-ld.famc" md5="1578627ab7a3f55ce16f081f4afcb036"/>
-    <decoded path="blob-n-ld.decoded.txt" md5="8173856d819a75ed31092e1ad6c77df5" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
+    <stream path="blob-n-ld.famc" md5="ad6fbf9180299dd98113b7ff056d8774"/>
+    <decoded path="blob-n-ld.decoded.txt" md5="a0b128c6886b1a7aafc5266848e8b254" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
   </case>
   <!-- blob-n (closed surface, animated normals), transform="lift+ld" segment-size="4" ld-layers="1": 4357 bytes, 56.219 bpvf, max error 0.00022164, lift+ld, 1 cluster, 3 segments -->
   <case name="blob-n-lift-ld" type="decode">
@@ -173,19 +173,19 @@
     <stream path="tube-dct.famc" md5="bbd9866785c5d635e03aa57dd582bc06"/>
     <decoded path="tube-dct.decoded.txt" md5="243a6adcebe35985b2e0a7700d282bb4" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
   </case>
-  <!-- tube (closed surface, three bending bones), transform="ld" segment-size="6" clusters="3" ld-layers="3": 1411 bytes, 18.206 bpvf, max error 0.00154364, ld, 3 clusters, 2 segments -->
+  <!-- tube (closed surface, three bending bones), transform="ld" segment-size="6" clusters="3" ld-layers="3": 1407 bytes, 18.155 bpvf, max error 0.00154665, ld, 3 clusters, 2 segments -->
   <case name="tube-ld" type="decode">
-    <stream path="tube-ld.famc" md5="7a32c518d53c0522c58903916dee7c7e"/>
+    <stream path="tube-ld.famc" md5="577e8cfd30012fb293d3ddeb0c246192"/>
     <mesh path="tube-ld.static.wrl"/>
-    <decoded path="tube-ld.decoded.txt" md5="91ebaa075174f0b25871fbc7c2ef2ca0" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
+    <decoded path="tube-ld.decoded.txt" md5="d4bbdd22c5b48ce1d8c0ad69438e2cb9" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
     <trace path="tube-ld.trace.tsv"/>
     <roundtrip/>
   </case>
   <case name="encode-tube-ld" type="encode">
     <input path="inputs/tube.wrl"/>
     <encoder-options transform="ld" segment-size="6" clusters="3" ld-layers="3"/>
-    <stream path="tube-ld.famc" md5="7a32c518d53c0522c58903916dee7c7e"/>
-    <decoded path="tube-ld.decoded.txt" md5="91ebaa075174f0b25871fbc7c2ef2ca0" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
+    <stream path="tube-ld.famc" md5="577e8cfd30012fb293d3ddeb0c246192"/>
+    <decoded path="tube-ld.decoded.txt" md5="d4bbdd22c5b48ce1d8c0ad69438e2cb9" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
   </case>
   <!-- tube (closed surface, three bending bones), transform="lift+ld" clusters="1" ld-layers="1": 1915 bytes, 24.710 bpvf, max error 0.000444457, lift+ld, 1 cluster, 1 segment -->
   <case name="tube-lift-ld" type="decode">
@@ -243,19 +243,19 @@
     <stream path="twist-c-dct.famc" md5="caac1571833ad97dad233a7fb7fa0a9f"/>
     <decoded path="twist-c-dct.decoded.txt" md5="d548eb4ce67acaf757ce749c5c4d4c8d" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
   </case>
-  <!-- twist-c (open surface, animated colours), transform="ld" segment-size="4" ld-layers="3" ld-auto="1": 3497 bytes, 43.712 bpvf, max error 0.00119538, ld, 1 cluster, 3 segments -->
+  <!-- twist-c (open surface, animated colours), transform="ld" segment-size="4" ld-layers="3" ld-auto="1": 3499 bytes, 43.737 bpvf, max error 0.00119597, ld, 1 cluster, 3 segments -->
   <case name="twist-c-ld" type="decode">
-    <stream path="twist-c-ld.famc" md5="7a19c7a43891b664097af464bcce1fa2"/>
+    <stream path="twist-c-ld.famc" md5="39d41120237645fa06710173aa611fbe"/>
     <mesh path="twist-c-ld.static.wrl"/>
-    <decoded path="twist-c-ld.decoded.txt" md5="476579cb26e469aeff78a5e93caac3b5" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
+    <decoded path="twist-c-ld.decoded.txt" md5="afe00f7eaa91d99411ab77be7ba868dd" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
     <trace path="twist-c-ld.trace.tsv"/>
     <roundtrip/>
   </case>
   <case name="encode-twist-c-ld" type="encode">
     <input path="inputs/twist-c.wrl"/>
     <encoder-options transform="ld" segment-size="4" ld-layers="3" ld-auto="1"/>
-    <stream path="twist-c-ld.famc" md5="7a19c7a43891b664097af464bcce1fa2"/>
-    <decoded path="twist-c-ld.decoded.txt" md5="476579cb26e469aeff78a5e93caac3b5" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
+    <stream path="twist-c-ld.famc" md5="39d41120237645fa06710173aa611fbe"/>
+    <decoded path="twist-c-ld.decoded.txt" md5="afe00f7eaa91d99411ab77be7ba868dd" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
   </case>
   <!-- twist-c (open surface, animated colours), transform="lift+ld" clusters="1" ld-layers="3": 3747 bytes, 46.837 bpvf, max error 0.000241995, lift+ld, 1 cluster, 1 segment -->
   <case name="twist-c-lift-ld" type="decode">
@@ -292,9 +292,9 @@
     <decoded path="blob-n-dct.snr1.decoded.txt" md5="e5289f7c70cff39b02979e83a45bd243" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
   </case>
   <case name="tube-ld-spatial2" type="decode">
-    <stream path="tube-ld.famc" md5="7a32c518d53c0522c58903916dee7c7e"/>
+    <stream path="tube-ld.famc" md5="577e8cfd30012fb293d3ddeb0c246192"/>
     <mesh path="tube-ld.static.wrl"/>
     <options spatial-layers="2"/>
-    <decoded path="tube-ld.spatial2.decoded.txt" md5="6a74d68fb3a8919d6b70fe903f9d11c3" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
+    <decoded path="tube-ld.spatial2.decoded.txt" md5="39c85970e02cea145b3c75ab32538aef" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
   </case>
 </conformance-suite>
