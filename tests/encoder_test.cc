@@ -10,9 +10,13 @@
 
 #include "codec/decoder/decoder.h"
 #include "codec/encoder/encoder.h"
+#include "codec/encoder/segment_encoder.h"
 #include "codec/famc_stream.h"
+#include "codec/io/file_io.h"
 #include "codec/mesh/animation_io.h"
+#include "codec/mesh/mesh_io.h"
 #include "codec/mesh/synthetic_animation.h"
+#include "codec/metrics/metrics.h"
 #include "codec/validate/validator.h"
 #include "tests/test_util.h"
 
@@ -174,6 +178,71 @@ TEST(Encoder, SameInputSameBytesWhateverTheThreads) {
   ASSERT_TRUE(one.ok() && two.ok() && again.ok());
   EXPECT_EQ(one->stream, two->stream);
   EXPECT_EQ(two->stream, again->stream);
+}
+
+TEST(Encoder, SameBytesWhateverTheThreadsWithTheModelSearch) {
+  // DCT and lifting within an error bound, clusters chosen: the one-cluster model's search
+  // runs on a second thread beside the segmentation; the stream must not depend on it.
+  const Animation a = synthetic("tube", 12, false, false);
+  for (int t : {0, 1, -1}) {
+    encoder::EncodeOptions o;
+    o.transform = t;
+    o.max_error = 0.004;
+    o.threads = 1;
+    auto one = encoder::encode_animation(a, o);
+    o.threads = 2;
+    auto two = encoder::encode_animation(a, o);
+    ASSERT_TRUE(one.ok() && two.ok()) << "transform " << t;
+    EXPECT_EQ(one->stream, two->stream) << "transform " << t;
+    expect_closed_loop(a, *two);
+  }
+}
+
+TEST(SegmentEncoder, RateControlErrorIsTheReconstructionsError) {
+  // residual_error computes the DCT reconstruction's error without building it (predictions
+  // kept from the model): it must be exactly the error of what encode() reconstructs.
+  for (const char* shape : {"tube", "twist"}) {
+    const Animation a = synthetic(shape, 12, false, false);
+    encoder::EncodeOptions o;
+    o.clusters = 3;
+    encoder::SegmentEncoder se(a, o, 0, static_cast<int>(a.frames));
+    ASSERT_TRUE(se.design_motion_model({}).ok());
+    for (double quantum : {0.0005, 0.002, 0.01})
+      for (double deadzone : {0.0, 0.18}) {
+        encoder::CoordQuantisation q;
+        q.quantum = quantum;
+        q.deadzone = deadzone;
+        auto s = se.encode(1, q, StreamState(), nullptr);
+        ASSERT_TRUE(s.ok()) << s.status().message();
+        EXPECT_EQ(se.residual_error(1, q), s->max_error) << shape << " " << quantum;
+      }
+  }
+}
+
+TEST(Encoder, MaxErrorNeverLosesToTheReferenceRuleAtItsOwnError) {
+  // The reference's rule (q_coord bits over each axis's largest coefficient) reaches some
+  // error E; rate control within E must not come out larger. On the bench animation the
+  // maximum error is far from monotone in the level spacing, and the bisection alone lands
+  // 20% above the rule's 10-bit point (which rate control now tries too).
+  const std::string dir = test::shared_dir();
+  if (dir.empty()) GTEST_SKIP() << "no ../shared";
+  auto mesh = read_static_mesh(dir + "/bench/bigarm.static.wrl");
+  auto bytes = read_file(dir + "/bench/bigarm_t1.famc");
+  if (!mesh.ok() || !bytes.ok()) GTEST_SKIP() << "no ../shared/bench";
+  auto a = metrics::decode_animation(bytes->data(), bytes->size(), *mesh, 0);
+  ASSERT_TRUE(a.ok()) << a.status().message();
+  encoder::EncodeOptions o;
+  o.transform = 1;
+  o.clusters = 1;
+  o.q_affine = 12;
+  o.q_coord = 10;
+  auto rule = encoder::encode_animation(*a, o);
+  ASSERT_TRUE(rule.ok()) << rule.status().message();
+  o.max_error = rule->max_error;
+  auto within = encoder::encode_animation(*a, o);
+  ASSERT_TRUE(within.ok()) << within.status().message();
+  EXPECT_LE(within->max_error, rule->max_error);
+  EXPECT_LE(within->stream.size(), rule->stream.size());
 }
 
 TEST(Encoder, ReferenceArgsMatchTheReferenceStreamsLayout) {

@@ -1,10 +1,14 @@
 #include "codec/encoder/encoder.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <future>
 #include <memory>
 #include <sstream>
+#include <system_error>
 
+#include "codec/decoder/parallel.h"
 #include "codec/encoder/segment_encoder.h"
 #include "codec/famc_stream.h"
 #include "codec/mesh/mesh_io.h"
@@ -38,6 +42,40 @@ Status check_animation(const Animation& a) {
   return Status();
 }
 
+// The dead zone DCT quantisation also tries (in level spacings, around 0).
+constexpr double kDeadzone = 0.18;
+
+CoordQuantisation with_deadzone(CoordQuantisation q) {
+  q.deadzone = std::max(0.0, q.deadzone);
+  return q;
+}
+
+// DCT: the maximum error is far from monotone in the level spacing (on the bench animation
+// 0.0186, 0.0025 and 0.0020 at the reference's 9, 10 and 11 bits), and the reference's rule
+// (each axis's largest coefficient over 2^nbits - 1 levels) now and then lands on a point
+// well below the bisection's. So the rule's coarsest point within `e` among the few coarser
+// than `spacing` (the bisection's) is encoded too, and kept if smaller.
+Status try_reference_rule(const SegmentEncoder& se, double e, CoordQuantisation q, double spacing,
+                          const StreamState& state, const SharedDecomposition& ld,
+                          StatusOr<EncodedSegment>& best) {
+  const double largest = se.largest_coefficient();
+  if (!(largest > 0) || !(spacing > 0)) return Status();
+  // The rule's spacing at nbits is largest / (2^nbits - 1): at most this many bits are coarser.
+  const int most = std::min(30, static_cast<int>(std::floor(std::log2(largest / spacing + 1))));
+  q.quantum = 0;
+  q.deadzone = 0;
+  for (int nbits = std::max(1, most - 3); nbits <= most; ++nbits) {
+    q.nbits = nbits;
+    if (se.residual_error(1, q) > e) continue;
+    StatusOr<EncodedSegment> s = se.encode(1, q, state, ld);
+    if (!s.ok()) return s.status();
+    s->quantum = spacing;  // where the next search starts
+    if (s->max_error <= e && (!best.ok() || s->bytes < best->bytes)) best = std::move(s);
+    break;
+  }
+  return Status();
+}
+
 // The smallest stream of one segment in mode `t` whose largest error stays within `e`.
 StatusOr<EncodedSegment> encode_within(const SegmentEncoder& se, int t, double e,
                                        CoordQuantisation base, const StreamState& state,
@@ -62,22 +100,32 @@ StatusOr<EncodedSegment> encode_within(const SegmentEncoder& se, int t, double e
       return s.max_error;
     };
     StatusOr<EncodedSegment> best = Status(StatusCode::kInvalidArgument, "no quantisation");
-    const double deadzones[2] = {0.0, 0.18};
-    for (double dz :
-         (t == 1 ? std::vector<double>{deadzones[0], deadzones[1]} : std::vector<double>{0.0})) {
-      double lo = 0, hi = 2 * e;
-      FAMC_ASSIGN_OR_RETURN(double err, error(hi, dz));
+    // DCT: without a dead zone and with one (base.deadzone < 0), or the one given.
+    std::vector<double> deadzones{std::max(0.0, base.deadzone)};
+    if (t == 1 && base.deadzone < 0) deadzones = {0.0, kDeadzone};
+    for (double dz : deadzones) {
+      // From the guess (the error is about the spacing), steps of 1.25 until the bound is
+      // crossed: a bracket in few trials.
+      double guess = base.quantum > 0 ? base.quantum : 0.9 * e;
+      if (dz > 0) guess *= 0.75;  // a dead zone adds about a quarter of the spacing
+      double lo = 0, hi = 0;
+      constexpr double kStep = 1.25;
+      FAMC_ASSIGN_OR_RETURN(double err, error(guess, dz));
       if (err <= e) {
-        lo = hi;
-        for (int i = 0; i < 20; ++i) {
-          hi = lo * 2;
-          FAMC_ASSIGN_OR_RETURN(double eh, error(hi, dz));
-          if (eh > e) break;
-          lo = hi;
+        lo = guess;
+        for (int i = 0; i < 60; ++i) {
+          FAMC_ASSIGN_OR_RETURN(double eh, error(lo * kStep, dz));
+          if (eh > e) {
+            hi = lo * kStep;
+            break;
+          }
+          lo *= kStep;
         }
+        if (hi == 0) hi = lo;  // the error stays within the bound at any spacing tried
       } else {
-        for (int i = 0; i < 30 && lo == 0; ++i) {
-          const double q = hi / 2;
+        hi = guess;
+        for (int i = 0; i < 120 && lo == 0; ++i) {
+          const double q = hi / kStep;
           FAMC_ASSIGN_OR_RETURN(double eq, error(q, dz));
           if (eq <= e)
             lo = q;
@@ -89,7 +137,7 @@ StatusOr<EncodedSegment> encode_within(const SegmentEncoder& se, int t, double e
                                                           std::to_string(e) +
                                                           " (float precision of the motion model)");
       }
-      for (int i = 0; i < (t == 1 ? 10 : 6) && hi / lo > 1.01; ++i) {
+      for (int i = 0; i < (t == 1 ? 10 : 6) && hi / lo > 1.02; ++i) {
         const double mid = std::sqrt(lo * hi);
         FAMC_ASSIGN_OR_RETURN(double em, error(mid, dz));
         if (em <= e)
@@ -99,8 +147,11 @@ StatusOr<EncodedSegment> encode_within(const SegmentEncoder& se, int t, double e
       }
       StatusOr<EncodedSegment> s = encode(lo, dz);
       if (!s.ok()) return s.status();
+      s->quantum = lo;
+      s->deadzone = dz;
       if (s->max_error > e) continue;  // cannot happen for DCT (same reconstruction)
       if (!best.ok() || s->bytes < best->bytes) best = std::move(s);
+      if (t == 1 && dz == 0) FAMC_TRY(try_reference_rule(se, e, base, lo, state, ld, best));
     }
     return best;
   }
@@ -116,6 +167,85 @@ StatusOr<EncodedSegment> encode_within(const SegmentEncoder& se, int t, double e
   return Status(StatusCode::kInvalidArgument,
                 "the error cannot be brought under " + std::to_string(e));
 }
+
+// One motion model's search in DCT or lifting mode (t 1 or 0). The first stage codes the
+// segment without a dead zone; the rest (with_coarse) its clusters with 12-bit control
+// points, then (DCT within an error bound) the better of the two with a dead zone. Each
+// search starts where the last one ended (the spacing it found). It depends on its inputs
+// alone, so it runs on either thread with the same result.
+struct ResidualSearchInput {
+  const Animation& animation;
+  const SegmentEncoder& model;
+  const EncodeOptions& options;         // those `model` was designed with
+  const EncodeOptions& coarse_options;  // 12-bit control points
+  size_t first = 0;
+  int frames = 0;
+  int t = 1;
+  bool with_coarse = false;
+  double quantum = 0;  // the fixed quantisation, or 0 to search within options.max_error
+  double hint = 0;     // where a search starts
+  const StreamState& state;
+  const SharedDecomposition& previous_ld;
+};
+
+class ResidualSearch {
+ public:
+  explicit ResidualSearch(const ResidualSearchInput& in) : in_(in), hint_(in.hint) {}
+
+  void first_stage() { first_bytes_ = consider(in_.model, false, first_deadzone()); }
+
+  void rest() {
+    const bool split = searched() && in_.t == 1;
+    if (in_.with_coarse) {
+      auto coarse = std::make_unique<SegmentEncoder>(in_.animation, in_.coarse_options, in_.first,
+                                                     in_.frames);
+      if (coarse->design_motion_model(in_.model.labels()).ok()) {
+        coarse_ = std::move(coarse);
+        consider(*coarse_, true, first_deadzone());
+      }
+    }
+    if (split && best_.ok()) consider(best_coarse_ ? *coarse_ : in_.model, best_coarse_, kDeadzone);
+  }
+
+  size_t first_bytes() const { return first_bytes_; }
+  const StatusOr<EncodedSegment>& best() const { return best_; }
+  StatusOr<EncodedSegment> take_best() { return std::move(best_); }
+  bool best_coarse() const { return best_coarse_; }
+  // The spacing the next search starts from (without a dead zone).
+  double hint() const { return hint_; }
+
+ private:
+  bool searched() const { return in_.options.max_error > 0 && in_.quantum == 0; }
+  // With several trials to compare, DCT first without a dead zone (rest() adds one).
+  double first_deadzone() const { return searched() && in_.t == 1 ? 0.0 : -1.0; }
+
+  size_t consider(const SegmentEncoder& se, bool coarse, double deadzone) {
+    CoordQuantisation q;
+    q.quantum = searched() ? hint_ : in_.quantum;
+    q.deadzone = deadzone;
+    StatusOr<EncodedSegment> s =
+        searched() ? encode_within(se, in_.t, in_.options.max_error, q, in_.state, in_.previous_ld)
+                   : se.encode(in_.t, with_deadzone(q), in_.state, in_.previous_ld);
+    if (!s.ok()) {
+      if (!best_.ok()) best_ = s.status();
+      return SIZE_MAX;
+    }
+    if (searched() && s->quantum > 0) hint_ = s->deadzone > 0 ? s->quantum / 0.75 : s->quantum;
+    const size_t bytes = s->bytes;
+    if (!best_.ok() || bytes < best_->bytes) {
+      best_ = std::move(s);
+      best_coarse_ = coarse;
+    }
+    return bytes;
+  }
+
+  ResidualSearchInput in_;
+  double hint_;
+  std::unique_ptr<SegmentEncoder> coarse_;
+  StatusOr<EncodedSegment> best_ = Status(StatusCode::kInvalidArgument, "not searched");
+  bool best_coarse_ = false;
+  size_t first_bytes_ = SIZE_MAX;
+};
 
 // An LD configuration the encoder chooses: decomposition layers, B frames, and in mode 2 the
 // affine transforms: the position fit (0) or refitted to the LD predictors, the control
@@ -158,6 +288,9 @@ StatusOr<EncodeResult> encode_pass(const Animation& a, const EncodeOptions& o, d
   int affine_pick = -1;       // chosen on the first segment: 0 finer control points, 1 12 bits
   int one_cluster_pick = -1;  // DCT/lifting, on the first segment: 1 if one cluster won
   bool many_won = false;      // mode 2, on the first segment: the 16 clusters won
+  // Per mode, the level spacing the last search ended on (without a dead zone): where the
+  // next one starts.
+  std::array<double, 5> hints{};
   for (size_t i = 0; i < segments; ++i) {
     const size_t first = i * size;
     const int n = static_cast<int>(std::min(size, F - first));
@@ -175,39 +308,84 @@ StatusOr<EncodeResult> encode_pass(const Animation& a, const EncodeOptions& o, d
     models.push_back({std::make_unique<SegmentEncoder>(a, affine_pick == 1 ? coarse : o, first, n),
                       false, affine_pick == 1, nullptr});
     const bool one_cluster_won = one_cluster_pick == 1 && o.partition.empty() && o.clusters == 0;
-    FAMC_TRY(models.back().enc->design_motion_model(
-        one_cluster_won ? std::vector<int32_t>(a.vertices(), 0) : o.partition));
     const bool any_ld = std::any_of(modes.begin(), modes.end(), [](int t) { return t >= 2; });
-    const bool any_residual_units =
-        std::any_of(modes.begin(), modes.end(), [](int t) { return t <= 1; });
-    if (affine_pick < 0 && any_residual_units && o.max_error > 0 && o.q_affine <= 0) {
-      models.push_back(
-          {std::make_unique<SegmentEncoder>(a, coarse, first, n), false, true, nullptr});
-      FAMC_TRY(models.back().enc->design_motion_model(models[0].enc->labels()));
-    }
     // One cluster as well: in the LD modes always (their spatial prediction already takes
     // much of the motion); in DCT and lifting on the first segment, in case the motion model
-    // chosen does not pay.
-    const bool one_cluster_too = (any_ld || one_cluster_pick < 0) && o.partition.empty() &&
-                                 o.clusters == 0 && models[0].enc->clusters() > 1;
-    if (one_cluster_too) {
-      models.push_back({std::make_unique<SegmentEncoder>(a, o, first, n), one_cluster_pick >= 0,
-                        false, nullptr});
-      FAMC_TRY(models.back().enc->design_motion_model(std::vector<int32_t>(a.vertices(), 0)));
-    }
+    // chosen does not pay. Kept only if the clusters chosen are more than one.
+    std::vector<Model> side;
+    if ((any_ld || one_cluster_pick < 0) && o.partition.empty() && o.clusters == 0 &&
+        !one_cluster_won)
+      side.push_back({std::make_unique<SegmentEncoder>(a, o, first, n), one_cluster_pick >= 0,
+                      false, nullptr});
     // Mode 2 fits the transforms to what the LD predictors leave (ld_motion_fit.h), where more
     // clusters pay than the count chosen for the positions: on the first segment also 16,
-    // and on the others if they won there.
+    // and on the others if they won there. Kept unless the count chosen is 16.
     constexpr int kLDClusters = 16;
     if (std::find(modes.begin(), modes.end(), 2) != modes.end() && (i == 0 || many_won) &&
-        o.partition.empty() && o.clusters == 0 && a.vertices() >= 8 * kLDClusters &&
-        models[0].enc->clusters() != kLDClusters) {
+        o.partition.empty() && o.clusters == 0 && a.vertices() >= 8 * kLDClusters) {
       auto many = std::make_unique<EncodeOptions>(o);
       many->clusters = kLDClusters;
       auto enc = std::make_unique<SegmentEncoder>(a, *many, first, n);
-      models.push_back({std::move(enc), true, false, std::move(many)});
-      FAMC_TRY(models.back().enc->design_motion_model({}));
+      side.push_back({std::move(enc), true, false, std::move(many)});
     }
+    // DCT and lifting: each model's ResidualSearch; the first time, also at 12-bit control
+    // points.
+    const bool with_coarse = affine_pick < 0 && o.max_error > 0 && o.q_affine <= 0;
+    std::vector<int> residual_modes;
+    for (int t : modes)
+      if (t <= 1) residual_modes.push_back(t);
+    auto searches_of = [&](const SegmentEncoder& se, const EncodeOptions& designed) {
+      std::vector<ResidualSearch> out;
+      for (int t : residual_modes)
+        out.emplace_back(ResidualSearchInput{a, se, designed, coarse, first, n, t, with_coarse,
+                                             quantum, hints[static_cast<size_t>(t)], state, ld});
+      return out;
+    };
+    // The side models are designed on a second thread while the clusters are chosen (the
+    // longest step), and the one-cluster model's searches run there in full. Which searches
+    // run depends only on their results, so the stream does not depend on the threads.
+    std::vector<ResidualSearch> side_searches;
+    auto design_side = [&]() -> Status {
+      for (Model& m : side)
+        FAMC_TRY(m.enc->design_motion_model(m.options ? std::vector<int32_t>()
+                                                      : std::vector<int32_t>(a.vertices(), 0)));
+      if (side.empty() || side[0].options || side[0].ld_only) return Status();
+      side_searches = searches_of(*side[0].enc, o);
+      for (ResidualSearch& rs : side_searches) {
+        rs.first_stage();
+        rs.rest();
+      }
+      return Status();
+    };
+    std::future<Status> side_done;
+    if (!side.empty()) {
+      const bool thread = decoder::thread_count(o.threads) > 1;
+      try {
+        side_done = std::async(thread ? std::launch::async : std::launch::deferred, design_side);
+      } catch (const std::system_error&) {  // no thread to be had: the same work in sequence
+        side_done = std::async(std::launch::deferred, design_side);
+      }
+    }
+    const Status main_designed = models.back().enc->design_motion_model(
+        one_cluster_won ? std::vector<int32_t>(a.vertices(), 0) : o.partition);
+    std::vector<ResidualSearch> main_searches;
+    if (main_designed.ok()) {
+      main_searches = searches_of(*models[0].enc, affine_pick == 1 ? coarse : o);
+      for (ResidualSearch& rs : main_searches) rs.first_stage();
+    }
+    if (side_done.valid()) FAMC_TRY(side_done.get());
+    FAMC_TRY(main_designed);
+    bool one_cluster_kept = false;
+    for (Model& m : side) {
+      if (m.enc->clusters() == models[0].enc->clusters()) continue;  // the count chosen
+      if (!m.options) one_cluster_kept = true;
+      models.push_back(std::move(m));
+    }
+    if (!one_cluster_kept) side_searches.clear();
+    // The rest of the main model's searches where its first stage beat the one cluster's.
+    for (size_t j = 0; j < main_searches.size(); ++j)
+      if (side_searches.empty() || main_searches[j].first_bytes() < side_searches[j].first_bytes())
+        main_searches[j].rest();
     StatusOr<EncodedSegment> best = Status(StatusCode::kInvalidArgument, "no mode");
     int best_clusters = 0;
     bool best_coarse = false, best_many = false;
@@ -246,8 +424,25 @@ StatusOr<EncodeResult> encode_pass(const Animation& a, const EncodeOptions& o, d
     for (int t : modes) {
       Trial trial;
       if (t <= 1) {
-        for (size_t m = 0; m < models.size(); ++m)
-          if (!models[m].ld_only) FAMC_TRY(attempt(t, m, ld_choices[0], trial));
+        const size_t j = static_cast<size_t>(
+            std::find(residual_modes.begin(), residual_modes.end(), t) - residual_modes.begin());
+        // The main model first: it wins ties.
+        ResidualSearch* found[2] = {j < main_searches.size() ? &main_searches[j] : nullptr,
+                                    j < side_searches.size() ? &side_searches[j] : nullptr};
+        ResidualSearch* won = nullptr;
+        for (ResidualSearch* rs : found)
+          if (rs && rs->best().ok() && (!won || rs->best()->bytes < won->best()->bytes)) won = rs;
+        if (!won) {
+          if (modes.size() == 1 && found[0]) return found[0]->best().status();
+          continue;
+        }
+        hints[static_cast<size_t>(t)] = won->hint();
+        if (!best.ok() || won->best()->bytes < best->bytes) {
+          best_clusters = won == found[0] ? models[0].enc->clusters() : 1;
+          best_coarse = won->best_coarse() || (won == found[0] && models[0].coarse);
+          best_many = false;
+          best = won->take_best();
+        }
         continue;
       }
       if (t >= 3 && ld_model != SIZE_MAX) {

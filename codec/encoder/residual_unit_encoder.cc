@@ -2,6 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 #include <limits>
 
 #include "codec/decoder/integer_lifting.h"
@@ -78,29 +82,36 @@ QuantisedUnit quantise_dct_spectrum(const std::vector<double>& spectrum, int nbr
   for (size_t i = 0; i < spectrum.size(); ++i)
     largest[i % 3] = std::max(largest[i % 3], std::fabs(spectrum[i]));
   int nbits = quantiser.nbits;
-  if (quantiser.quantum[0] > 0) {
+  const double* quantum = quantiser.quantum;
+  if (quantum[0] > 0) {
     nbits = 1;
-    for (int c = 0; c < 3; ++c)
-      nbits = std::max(nbits, bits_for(largest[c] / quantiser.quantum[c]));
+    for (int c = 0; c < 3; ++c) nbits = std::max(nbits, bits_for(largest[c] / quantum[c]));
   }
   u.header.nbits = static_cast<uint8_t>(nbits);
   const double levels = static_cast<double>((int64_t{1} << nbits) - 1);
   double step[3];
   for (int c = 0; c < 3; ++c) {
-    const double top = quantiser.quantum[0] > 0 ? quantiser.quantum[c] * levels : largest[c];
+    const double top = quantum[0] > 0 ? quantum[c] * levels : largest[c];
     u.header.max[static_cast<size_t>(c)] = largest[c] > 0 ? static_cast<float>(top) : 0.0f;
     u.header.min[static_cast<size_t>(c)] = 0.0f;
     step[c] = decoder::dct_step(nbits, u.header.max[static_cast<size_t>(c)]);
   }
   const double keep = 0.5 - quantiser.deadzone;
-  for (int n = 0; n < len; ++n)
-    for (size_t j = 0; j < width; ++j) {
-      const double y = spectrum[static_cast<size_t>(n) * width + j] * step[j % 3];
-      const double a = std::floor(std::fabs(y) + keep);
-      const int32_t q = static_cast<int32_t>(std::min(a, levels));
-      u.q.q[((j / 3) * static_cast<size_t>(len) + static_cast<size_t>(n)) * 3 + j % 3] =
-          y < 0 ? -q : q;
+  // In tiles of vectors: the spectrum is coefficient-major, the levels vector-major.
+  constexpr size_t kTile = 16 * 3;
+  const size_t L = static_cast<size_t>(len);
+  for (size_t j0 = 0; j0 < width; j0 += kTile) {
+    const size_t j1 = std::min(width, j0 + kTile);
+    for (size_t n = 0; n < L; ++n) {
+      const double* row = &spectrum[n * width];
+      for (size_t j = j0; j < j1; ++j) {
+        const double y = row[j] * step[j % 3];
+        const double a = std::floor(std::fabs(y) + keep);
+        const int32_t q = static_cast<int32_t>(std::min(a, levels));
+        u.q.q[((j / 3) * L + n) * 3 + j % 3] = y < 0 ? -q : q;
+      }
     }
+  }
   set_bands(u, quantiser);
   return u;
 }
@@ -180,6 +191,58 @@ inline float value_cost(int32_t x) {
   const uint32_t a = static_cast<uint32_t>(x < 0 ? -x : x);
   if (a < 256) return kValueCosts.small[a];
   return 2.5f + 2.0f * std::log2(static_cast<float>(a));
+}
+
+// value_cost in 1/16 bits with log2 read off the float's exponent and mantissa (piecewise
+// linear): integer sums, no table, so the shortlist's scan runs in vector lanes.
+inline int32_t fixed_value_cost(int32_t x) {
+  const int32_t a = x < 0 ? -x : x;
+  const float f = static_cast<float>(a);
+  int32_t bits;
+  std::memcpy(&bits, &f, sizeof bits);
+  const int32_t log2_16ths = (bits - 0x3F800000) >> 18;  // 32 log2(a), a >= 1
+  return a == 0 ? 6 : 40 + log2_16ths;
+}
+
+// The shortlist's scan at coefficient k (`k1` = k + 1) for lanes 0..m-1: the earlier
+// vectors' coefficient k in `col` (readable up to kLanes), x's coefficient `xk` costing
+// `cost_xk`. Lanes m..kLanes-1 compute garbage that is never read.
+constexpr int kLanes = 64;
+static_assert(kLanes >= kMaxPred && kLanes % 4 == 0);
+inline void scan_lanes(const int32_t* col, int32_t xk, int32_t cost_xk, int32_t k1, int m,
+                       int32_t* total, int32_t* low, int32_t* low_k) {
+#if defined(__SSE2__)
+  const __m128i x4 = _mm_set1_epi32(xk), cx4 = _mm_set1_epi32(cost_xk - 40);
+  const __m128i k4 = _mm_set1_epi32(k1), one = _mm_set1_epi32(0x3F800000);
+  const __m128i six = _mm_set1_epi32(6 - 40), zero = _mm_setzero_si128();
+  for (int j = 0; j < m; j += 4) {
+    const __m128i d = _mm_sub_epi32(x4, _mm_loadu_si128(reinterpret_cast<const __m128i*>(col + j)));
+    const __m128i sign = _mm_srai_epi32(d, 31);
+    const __m128i a = _mm_sub_epi32(_mm_xor_si128(d, sign), sign);
+    const __m128i bits = _mm_castps_si128(_mm_cvtepi32_ps(a));
+    const __m128i lg = _mm_srai_epi32(_mm_sub_epi32(bits, one), 18);
+    const __m128i is0 = _mm_cmpeq_epi32(a, zero);
+    const __m128i c = _mm_or_si128(_mm_and_si128(is0, six), _mm_andnot_si128(is0, lg));
+    __m128i* tp = reinterpret_cast<__m128i*>(total + j);
+    __m128i* lp = reinterpret_cast<__m128i*>(low + j);
+    __m128i* kp = reinterpret_cast<__m128i*>(low_k + j);
+    const __m128i t = _mm_sub_epi32(_mm_add_epi32(_mm_load_si128(tp), c), cx4);
+    _mm_store_si128(tp, t);
+    const __m128i l = _mm_load_si128(lp);
+    const __m128i lower = _mm_cmplt_epi32(t, l);
+    _mm_store_si128(lp, _mm_or_si128(_mm_and_si128(lower, t), _mm_andnot_si128(lower, l)));
+    const __m128i lk = _mm_load_si128(kp);
+    _mm_store_si128(kp, _mm_or_si128(_mm_and_si128(lower, k4), _mm_andnot_si128(lower, lk)));
+  }
+#else
+  for (int j = 0; j < m; ++j) {
+    const int32_t t = total[j] + fixed_value_cost(xk - col[j]) - cost_xk;
+    total[j] = t;
+    const bool lower = t < low[j];
+    low[j] = lower ? t : low[j];
+    low_k[j] = lower ? k1 : low_k[j];
+  }
+#endif
 }
 
 // Exp-Golomb bits of `value` with order k (the level coder's escape).
@@ -324,6 +387,17 @@ void choose_prediction(cabac::ResidualBlock& b) {
   constexpr int kShortlist = 4;
   Estimator est;
   std::vector<int32_t> x(static_cast<size_t>(len)), best_x(static_cast<size_t>(len));
+  // Each coordinate's coefficient k of every vector contiguous: the shortlist scans the
+  // earlier vectors side by side (one lane each).
+  std::vector<int32_t> planes[3];
+  for (int c = 0; c < 3; ++c) {
+    planes[c].resize(static_cast<size_t>(nbr) * static_cast<size_t>(len) + kLanes);
+    for (int v = 0; v < nbr; ++v)
+      for (int k = 0; k < len; ++k)
+        planes[c][static_cast<size_t>(k) * static_cast<size_t>(nbr) + static_cast<size_t>(v)] =
+            b.values[b.index(v, k, c)];
+  }
+  alignas(16) int32_t total[kLanes], low[kLanes], low_k[kLanes];
   int prev_dim[3] = {1, 1, 1};
   for (int v = 0; v < nbr; ++v)
     for (int c = 0; c < 3; ++c) {
@@ -343,27 +417,33 @@ void choose_prediction(cabac::ResidualBlock& b) {
         // Shortlist by the rough per-value estimate: the vectors whose subtraction promises
         // a gain, each with the prefix length where the gain peaks.
         struct Pick {
-          float score;
+          int32_t score;
           int p, k;
         };
         Pick shortlist[kShortlist];
         int listed = 0;
-        for (int p = 1; p <= max_pred; ++p) {
-          float total = 0, low = 0;
-          int low_k = 0;
-          for (int k = 0; k < len; ++k) {
-            const int32_t d = x[static_cast<size_t>(k)] - b.values[b.index(v - p, k, c)];
-            total += value_cost(d) - value_cost(x[static_cast<size_t>(k)]);
-            if (total < low) low = total, low_k = k + 1;
-          }
-          if (low >= 0) continue;  // no prefix gains
+        // Lane j is the vector v - max_pred + j (p = max_pred - j): the prefix of its
+        // subtraction's estimated gain, and where the gain peaks.
+        const int m = max_pred;
+        std::fill_n(total, kLanes, 0);
+        std::fill_n(low, kLanes, 0);
+        std::fill_n(low_k, kLanes, 0);
+        for (int k = 0; k < len; ++k) {
+          const int32_t xk = x[static_cast<size_t>(k)], cost_xk = fixed_value_cost(xk);
+          const int32_t* col = &planes[c][static_cast<size_t>(k) * static_cast<size_t>(nbr) +
+                                          static_cast<size_t>(v - m)];
+          scan_lanes(col, xk, cost_xk, k + 1, m, total, low, low_k);
+        }
+        for (int j = m - 1; j >= 0; --j) {  // p = 1 first, as before
+          const int p = m - j;
+          if (low[j] >= 0) continue;  // no prefix gains
           if (listed < kShortlist) {
-            shortlist[listed++] = {low, p, low_k};
+            shortlist[listed++] = {low[j], p, low_k[j]};
           } else {
             auto worst =
                 std::max_element(shortlist, shortlist + kShortlist,
                                  [](const Pick& a, const Pick& b2) { return a.score < b2.score; });
-            if (low < worst->score) *worst = {low, p, low_k};
+            if (low[j] < worst->score) *worst = {low[j], p, low_k[j]};
           }
         }
         for (int i = 0; i < listed; ++i) {

@@ -172,6 +172,11 @@ Status SegmentEncoder::design_motion_model(std::vector<int32_t> labels) {
   traversal_ = decoder::vertex_traversal(mesh.faces, labels_);
 
   residual_ = motion_residual(model_);
+  // The model's prediction of every vertex and frame, for the rate control's DCT trials.
+  prediction_.resize(static_cast<size_t>(F) * V);
+  for (int f = 1; f <= F; ++f)
+    for (size_t v = 0; v < V; ++v)
+      prediction_[static_cast<size_t>(f - 1) * V + v] = model_.predict(centred0_[v], v, f);
 
   // The coordinate unit's vectors follow the traversal; their spectrum serves every trial.
   coord_values_.resize(residual_.size());
@@ -328,7 +333,7 @@ namespace {
 
 UnitQuantiser coord_quantiser(const EncodeOptions& o, const CoordQuantisation& q) {
   UnitQuantiser u;
-  u.nbits = std::clamp(o.q_coord, 1, 30);
+  u.nbits = std::clamp(q.nbits > 0 ? q.nbits : o.q_coord, 1, 30);
   if (q.quantum > 0) u.quantum[0] = u.quantum[1] = u.quantum[2] = q.quantum;
   u.deadzone = q.deadzone;
   u.bands = std::max(1, o.snr_layers);
@@ -343,11 +348,51 @@ double SegmentEncoder::residual_error(int transform, const CoordQuantisation& q)
   const UnitQuantiser uq = coord_quantiser(opt_, q);
   const QuantisedUnit u = transform == 1 ? quantise_dct_spectrum(coord_spectrum_, V, frames_, uq)
                                          : quantise_lifting_unit(coord_values_, V, frames_, uq);
+  if (transform == 1 && !prediction_.empty()) return dct_error(u);
   std::vector<float> coords;
   const decoder::MotionContext m{&model_, &centred0_, &motion_, &traversal_};
   decoder::compensate_coords(u.q, u.header, transform == 1, *basis_, m,
                              decoder::thread_count(opt_.threads), coords);
   return coord_error(coords);
+}
+
+double SegmentEncoder::largest_coefficient() const {
+  double m = 0;
+  for (double c : coord_spectrum_) m = std::max(m, std::fabs(c));
+  return m;
+}
+
+double SegmentEncoder::dct_error(const QuantisedUnit& u) const {
+  // compensate_coords' arithmetic, with the model's predictions computed once.
+  const decoder::DctSignal signal(u.q, u.header, *basis_);
+  const size_t V = anim_.vertices(), F = static_cast<size_t>(frames_);
+  const size_t blocks = (V + decoder::kSignalBlock - 1) / decoder::kSignalBlock;
+  const float* input = anim_.frame_coords(first_);
+  std::vector<double> worst(blocks, 0.0);
+  decoder::parallel_for(blocks, decoder::thread_count(opt_.threads), 1, [&](size_t b0, size_t b1) {
+    std::vector<float> buf(decoder::kSignalBlock * 3 * F), scratch;
+    for (size_t b = b0; b < b1; ++b) {
+      const size_t p0 = b * decoder::kSignalBlock;
+      const size_t n = std::min(decoder::kSignalBlock, V - p0), stride = n * 3;
+      signal.block(p0, n, buf.data(), stride, scratch);
+      double e = 0;
+      for (size_t k = 0; k < F; ++k) {
+        const Vec3f& g = motion_[k];
+        const float* r = &buf[k * stride];
+        const Vec3f* pred = &prediction_[k * V];
+        const float* x = input + k * V * 3;
+        for (size_t i = 0; i < n; ++i) {
+          const size_t v = static_cast<size_t>(traversal_[p0 + i]);
+          for (size_t c = 0; c < 3; ++c) {
+            const float y = (r[i * 3 + c] + pred[v][c]) + g[c];
+            e = std::max(e, std::fabs(double(y) - double(x[v * 3 + c])));
+          }
+        }
+      }
+      worst[b] = e;
+    }
+  });
+  return worst.empty() ? 0.0 : *std::max_element(worst.begin(), worst.end());
 }
 
 StatusOr<EncodedSegment> SegmentEncoder::encode(int transform, const CoordQuantisation& q,

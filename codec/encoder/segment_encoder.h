@@ -14,6 +14,7 @@
 #include "codec/decoder/temporal_dct.h"
 #include "codec/encoder/encoder.h"
 #include "codec/encoder/motion_segmentation.h"
+#include "codec/encoder/residual_unit_encoder.h"
 #include "codec/famc_stream.h"
 #include "codec/ld/ld_segment_layers.h"
 #include "codec/mesh/animation.h"
@@ -28,7 +29,8 @@ double bounding_box_diagonal(const std::vector<Vec3f>& points);
 // How the coordinate residuals are quantised. quantum > 0: the level spacing (DCT: of the
 // coefficients; lifting: of the samples; LD: its step); 0: the reference's rule from q_coord.
 struct CoordQuantisation {
-  double quantum = 0;
+  double quantum = 0;   // the rate control's starting guess, when it searches
+  int nbits = 0;        // with quantum 0: the reference's rule at these bits (0: q_coord)
   double deadzone = 0;  // DCT only
   // LD modes: decomposition layers and B frames (0 and -1: the options' values).
   int ld_layers = 0;
@@ -43,6 +45,7 @@ struct EncodedSegment {
   syntax::AnimationSegment seg;                // sizes set
   std::vector<float> coords, normals, colors;  // the reconstruction, F x count x 3
   double max_error = 0;                        // largest |coords - input|
+  double quantum = 0, deadzone = 0;            // the coordinate quantisation's
   size_t bytes = 0;
   SharedDecomposition ld;  // LD modes: the decomposition the decoder will keep
 };
@@ -71,6 +74,8 @@ class SegmentEncoder {
                                   const SharedDecomposition& previous_ld) const;
 
   double diagonal() const { return diagonal_; }
+  // The largest |coefficient| of the coordinate residual's temporal DCT.
+  double largest_coefficient() const;
   // The largest |coordinate| of the segment's frames (for float rounding margins).
   double largest_coordinate() const;
 
@@ -90,6 +95,8 @@ class SegmentEncoder {
   void normal_residuals(std::vector<double>& out) const;  // natural order, sample-major
   void color_residuals(std::vector<double>& out) const;
   double coord_error(const std::vector<float>& coords) const;
+  // coord_error of the DCT unit `u`'s reconstruction, without building it.
+  double dct_error(const QuantisedUnit& u) const;
 
   const Animation& anim_;
   const EncodeOptions& opt_;
@@ -109,6 +116,7 @@ class SegmentEncoder {
   std::vector<int32_t> traversal_;
   std::vector<int32_t> normal_predictors_;
   std::vector<double> residual_;        // x - g - prediction, F x V x 3, natural order
+  std::vector<Vec3f> prediction_;       // model_.predict of each frame and vertex, F x V
   std::vector<double> coord_values_;    // the same in traversal order (the unit's vectors)
   std::vector<double> coord_spectrum_;  // its temporal DCT, coefficient-major
 };
