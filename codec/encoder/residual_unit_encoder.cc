@@ -448,11 +448,12 @@ void choose_prediction(cabac::ResidualBlock& b) {
         }
         for (int i = 0; i < listed; ++i) {
           const int p = shortlist[i].p;
-          // The codable lengths (1, 5, 9, ...) around the peak, the previous one (cheapest to
-          // code) and the whole vector.
+          // The codable length (1, 5, 9, ...) at the peak, the previous one (cheapest to code)
+          // and the whole vector. (The lengths either side of the peak as well cost 40% more
+          // time and saved nothing on chicken, dance or the bench animation.)
           const int d0 = 1 + 4 * ((shortlist[i].k - 1) / 4);
-          int dims[5] = {d0, d0 + 4, d0 - 4, prev_dim[c], 1 + 4 * ((len + 2) / 4)};
-          for (int j = 0; j < 5; ++j) {
+          int dims[3] = {d0, prev_dim[c], 1 + 4 * ((len + 2) / 4)};
+          for (int j = 0; j < 3; ++j) {
             const int dim = dims[j];
             if (dim < 1 || dim >= len + 4 || std::find(dims, dims + j, dim) != dims + j) continue;
             std::vector<int32_t>& y = best_x;  // scratch

@@ -7,7 +7,7 @@
 <conformance-suite name="famc-encoded" version="1" timeout="60" base="../../streams/encoded">
   <!-- blob-n (closed surface, animated normals), transform="lift" segment-size="6": 3487 bytes, 44.994 bpvf, max error 0.000240564, lift, 1 cluster, 2 segments -->
   <case name="blob-n-lift" type="decode">
-    <stream path="blob-n-lift.famc" md5="494d6515b8529565f4139197cebad483"/>
+    <stream path="blob-n-lift.famc" md5="2718827c0725a17cab855a599847a7c2"/>
     <mesh path="blob-n-lift.static.wrl"/>
     <decoded path="blob-n-lift.decoded.txt" md5="d2cf8b207d4ead332bd2592e79dccbb7" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
     <trace path="blob-n-lift.trace.tsv"/>
@@ -16,7 +16,7 @@
   <case name="encode-blob-n-lift" type="encode">
     <input path="inputs/blob-n.wrl"/>
     <encoder-options transform="lift" segment-size="6"/>
-    <stream path="blob-n-lift.famc" md5="494d6515b8529565f4139197cebad483"/>
+    <stream path="blob-n-lift.famc" md5="2718827c0725a17cab855a599847a7c2"/>
     <decoded path="blob-n-lift.decoded.txt" md5="d2cf8b207d4ead332bd2592e79dccbb7" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
   </case>
   <!-- blob-n (closed surface, animated normals), transform="dct" clusters="1" snr-layers="2" snr-coded-layers="2": 3422 bytes, 44.155 bpvf, max error 0.000332415, dct, 1 cluster, 1 segment -->
@@ -61,9 +61,9 @@
     <stream path="blob-n-lift-ld.famc" md5="d749e577c026acb78681ce7a16e52056"/>
     <decoded path="blob-n-lift-ld.decoded.txt" md5="0630f62257ebbb2d321dab69966197f0" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
   </case>
-  <!-- blob-n (closed surface, animated normals), transform="dct+ld" clusters="4" ld-layers="3" normal-pred="2": 3668 bytes, 47.329 bpvf, max error 0.00328559, dct+ld, 4 clusters, 1 segment -->
+  <!-- blob-n (closed surface, animated normals), transform="dct+ld" clusters="4" ld-layers="3" normal-pred="2": 3669 bytes, 47.342 bpvf, max error 0.00328559, dct+ld, 4 clusters, 1 segment -->
   <case name="blob-n-dct-ld" type="decode">
-    <stream path="blob-n-dct-ld.famc" md5="9a4164f6dd3f5f8541be5e9c4583ffac"/>
+    <stream path="blob-n-dct-ld.famc" md5="c8171fab9872b60e684a1099273d54d6"/>
     <mesh path="blob-n-dct-ld.static.wrl"/>
     <decoded path="blob-n-dct-ld.decoded.txt" md5="25a5f95d40c78175931992ae6499b885" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
     <trace path="blob-n-dct-ld.trace.tsv"/>
@@ -72,12 +72,12 @@
   <case name="encode-blob-n-dct-ld" type="encode">
     <input path="inputs/blob-n.wrl"/>
     <encoder-options transform="dct+ld" clusters="4" ld-layers="3" normal-pred="2"/>
-    <stream path="blob-n-dct-ld.famc" md5="9a4164f6dd3f5f8541be5e9c4583ffac"/>
+    <stream path="blob-n-dct-ld.famc" md5="c8171fab9872b60e684a1099273d54d6"/>
     <decoded path="blob-n-dct-ld.decoded.txt" md5="25a5f95d40c78175931992ae6499b885" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
   </case>
-  <!-- flag-nc (open surface, animated normals and colours), transform="lift" clusters="1" normal-pred="0": 1585 bytes, 23.481 bpvf, max error 0.000115678, lift, 1 cluster, 1 segment -->
+  <!-- flag-nc (open surface, animated normals and colours), transform="lift" clusters="1" normal-pred="0": 1584 bytes, 23.467 bpvf, max error 0.000115678, lift, 1 cluster, 1 segment -->
   <case name="flag-nc-lift" type="decode">
-    <stream path="flag-nc-lift.famc" md5="ed5832f4da16284dbe03676631ab7c7f"/>
+    <stream path="flag-nc-lift.famc" md5="8dd8450edeff631ce78cebdd5911c7d3"/>
     <mesh path="flag-nc-lift.static.wrl"/>
     <decoded path="flag-nc-lift.decoded.txt" md5="8991f96ce46cf4cfc67a6bcc8ca1aad4" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
     <trace path="flag-nc-lift.trace.tsv"/>
@@ -86,7 +86,7 @@
   <case name="encode-flag-nc-lift" type="encode">
     <input path="inputs/flag-nc.wrl"/>
     <encoder-options transform="lift" clusters="1" normal-pred="0"/>
-    <stream path="flag-nc-lift.famc" md5="ed5832f4da16284dbe03676631ab7c7f"/>
+    <stream path="flag-nc-lift.famc" md5="8dd8450edeff631ce78cebdd5911c7d3"/>
     <decoded path="flag-nc-lift.decoded.txt" md5="8991f96ce46cf4cfc67a6bcc8ca1aad4" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
   </case>
   <!-- flag-nc (open surface, animated normals and colours), transform="dct" segment-size="4" clusters="4" normal-pred="3": 3685 bytes, 54.593 bpvf, max error 3.60608e-06, dct, 4 clusters, 3 segments -->
@@ -159,9 +159,9 @@
     <stream path="tube-lift.famc" md5="26f7b9e0c94401eecdb6c26cb020afad"/>
     <decoded path="tube-lift.decoded.txt" md5="879c8c7037accacf5655dbb1bd1325eb" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
   </case>
-  <!-- tube (closed surface, three bending bones), transform="dct" clusters="3" max-error="0.001": 873 bytes, 11.265 bpvf, max error 0.000990391, dct, 3 clusters, 1 segment -->
+  <!-- tube (closed surface, three bending bones), transform="dct" clusters="3" max-error="0.001": 872 bytes, 11.252 bpvf, max error 0.000990391, dct, 3 clusters, 1 segment -->
   <case name="tube-dct" type="decode">
-    <stream path="tube-dct.famc" md5="3eb8925693b515ad1739469b3d6ffa2c"/>
+    <stream path="tube-dct.famc" md5="1bbcc308762b9bc3f0d6dbb8f12186ec"/>
     <mesh path="tube-dct.static.wrl"/>
     <decoded path="tube-dct.decoded.txt" md5="6dad09dd7302c2dc711bf15d8f6ad49a" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
     <trace path="tube-dct.trace.tsv"/>
@@ -170,7 +170,7 @@
   <case name="encode-tube-dct" type="encode">
     <input path="inputs/tube.wrl"/>
     <encoder-options transform="dct" clusters="3" max-error="0.001"/>
-    <stream path="tube-dct.famc" md5="3eb8925693b515ad1739469b3d6ffa2c"/>
+    <stream path="tube-dct.famc" md5="1bbcc308762b9bc3f0d6dbb8f12186ec"/>
     <decoded path="tube-dct.decoded.txt" md5="6dad09dd7302c2dc711bf15d8f6ad49a" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
   </case>
   <!-- tube (closed surface, three bending bones), transform="ld" segment-size="6" clusters="3" ld-layers="3": 1407 bytes, 18.155 bpvf, max error 0.00154665, ld, 3 clusters, 2 segments -->
@@ -231,7 +231,7 @@
   </case>
   <!-- twist-c (open surface, animated colours), transform="dct" clusters="4" max-error="0.5%": 1097 bytes, 13.713 bpvf, max error 0.0121587, dct, 4 clusters, 1 segment -->
   <case name="twist-c-dct" type="decode">
-    <stream path="twist-c-dct.famc" md5="f5a10fb2d165e3118fa799fd1b6c7dc0"/>
+    <stream path="twist-c-dct.famc" md5="d26161c829640c70ef1c90e23c5e636d"/>
     <mesh path="twist-c-dct.static.wrl"/>
     <decoded path="twist-c-dct.decoded.txt" md5="4aa8f6694789f4016e264b5a1f1c70ba" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
     <trace path="twist-c-dct.trace.tsv"/>
@@ -240,7 +240,7 @@
   <case name="encode-twist-c-dct" type="encode">
     <input path="inputs/twist-c.wrl"/>
     <encoder-options transform="dct" clusters="4" max-error="0.5%"/>
-    <stream path="twist-c-dct.famc" md5="f5a10fb2d165e3118fa799fd1b6c7dc0"/>
+    <stream path="twist-c-dct.famc" md5="d26161c829640c70ef1c90e23c5e636d"/>
     <decoded path="twist-c-dct.decoded.txt" md5="4aa8f6694789f4016e264b5a1f1c70ba" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
   </case>
   <!-- twist-c (open surface, animated colours), transform="ld" segment-size="4" ld-layers="3" ld-auto="1": 3499 bytes, 43.737 bpvf, max error 0.00119597, ld, 1 cluster, 3 segments -->
