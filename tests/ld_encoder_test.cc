@@ -398,6 +398,30 @@ TEST(LdEncoder, EveryModeOrderAndLayeringDecodesToTheEncodersValues) {
   }
 }
 
+TEST(LdEncoder, QuickChoiceDecodesAndIsNeverSmaller) {
+  // Without the fixed-mode passes (the encoder's configuration search) the segment still
+  // decodes to the encoder's values, and the full choice is never larger.
+  const StaticMesh mesh = icosphere(2);
+  const int frames = 13;
+  for (bool lossless : {false, true}) {
+    const Signals s = signals(mesh, frames, lossless);
+    for (bool close_tail : {false, true}) {
+      LDEncodeOptions o;
+      o.layers = 3;
+      o.lossless = lossless;
+      o.close_tail = close_tail;
+      auto full = encoder::encode_ld_segment(mesh, frames, s.in, o);
+      o.fixed_mode_passes = false;
+      auto quick = encoder::encode_ld_segment(mesh, frames, s.in, o);
+      ASSERT_TRUE(full.ok() && quick.ok());
+      const std::string what = std::string("quick, lossless ") + (lossless ? "1" : "0") +
+                               ", tail " + (close_tail ? "closed" : "chain");
+      const size_t q = check_segment(mesh, *quick, s, lossless, what);
+      EXPECT_LE(check_segment(mesh, *full, s, lossless, what), q) << what;
+    }
+  }
+}
+
 TEST(LdEncoder, PeriodicIAndReusedDecomposition) {
   const StaticMesh mesh = icosphere(2);
   const int frames = 17;

@@ -400,9 +400,11 @@ StatusOr<EncodeResult> encode_pass(const Animation& a, const EncodeOptions& o, d
       size_t model = SIZE_MAX;
       LDChoice choice;
     };
-    auto attempt = [&](int t, size_t m, const LDChoice& choice, Trial& trial) -> Status {
+    auto attempt = [&](int t, size_t m, const LDChoice& choice, Trial& trial,
+                       bool quick = false) -> Status {
       CoordQuantisation q;
       q.quantum = quantum;
+      q.ld_quick = quick;
       q.ld_layers = choice.layers;
       q.ld_b = choice.b;
       q.ld_affine_step_fraction = choice.affine_step_fraction;
@@ -458,24 +460,29 @@ StatusOr<EncodeResult> encode_pass(const Animation& a, const EncodeOptions& o, d
       });
       std::vector<double> fits{middle.affine_step_fraction};
       if (t == 2 && first_choice) fits = {0, kCoarseRefit};
+      // The trials compare without the fixed-mode passes (half the time); the winner is coded
+      // with them at the end (never larger).
+      const bool quick = true;
       for (size_t m = 0; m < models.size(); ++m)
         for (double fit : fits) {
           if (models[m].coarse && m > 0) continue;
           middle.affine_step_fraction = fit;
-          FAMC_TRY(attempt(t, m, middle, trial));
+          FAMC_TRY(attempt(t, m, middle, trial, quick));
         }
       if (trial.model == SIZE_MAX) continue;
       const size_t m = trial.model;
       const double fit = trial.choice.affine_step_fraction;
       for (LDChoice c : ld_choices) {
         c.affine_step_fraction = fit;
-        if (!(c.layers == middle.layers && c.b == middle.b)) FAMC_TRY(attempt(t, m, c, trial));
+        if (!(c.layers == middle.layers && c.b == middle.b))
+          FAMC_TRY(attempt(t, m, c, trial, quick));
       }
       if (t == 2 && first_choice) {
         LDChoice fine = trial.choice;
         fine.affine_step_fraction = kFineRefit;
-        FAMC_TRY(attempt(t, m, fine, trial));
+        FAMC_TRY(attempt(t, m, fine, trial, quick));
       }
+      FAMC_TRY(attempt(t, trial.model, trial.choice, trial));
       if (t == 2) {
         ld_model = trial.model;
         ld_choice = trial.choice;

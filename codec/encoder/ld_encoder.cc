@@ -491,7 +491,8 @@ StatusOr<LDEncoded> encode_ld_segment(const StaticMesh& mesh, int frames,
   // cost of the greedy pass alone).
   CodedFrames best;
   best.bytes = SIZE_MAX;
-  for (int pred = o.pred; pred < (o.pred >= 0 ? o.pred + 1 : kModes); ++pred) {
+  const int last = o.pred >= 0 ? o.pred + 1 : o.fixed_mode_passes ? kModes : 0;
+  for (int pred = o.pred; pred < last; ++pred) {
     FAMC_ASSIGN_OR_RETURN(CodedFrames c,
                           code_frames(headers, in, o.lossless, d, layer_sizes, frames, V, pred));
     if (c.bytes < best.bytes) best = std::move(c);

@@ -35,6 +35,9 @@ struct LDEncodeOptions {
   // fewest coded bytes (and, in modes 3 and 4, per vertex for the smaller residual), unless
   // one fixed mode codes the whole segment in fewer bytes, which is then used.
   int pred = -1;
+  // With pred -1: also code the segment with each fixed mode and keep the smallest (about
+  // twice the time of the choice per frame alone, which is all that runs when false).
+  bool fixed_mode_passes = true;
   // transformType 3: the signal is integer-valued and coded without loss, x = round(pred) + r.
   bool lossless = false;
   // Write newLayeredDecompositionNeeded = 0: keep the previous segment's decomposition (its

@@ -124,7 +124,9 @@ StatusOr<std::vector<AffineFit>> fit_affines_for_ld(const std::vector<Vec3f>& x0
         N(i, i) += mu;
         rhs.row(i) += mu * prior.row(i);
       }
-      const Eigen::LDLT<Eigen::MatrixXd> solver(N);
+      // Positive definite with the pull: Cholesky (blocked, several times faster than LDLT at
+      // 64 clusters).
+      const Eigen::LLT<Eigen::MatrixXd> solver(N);
       const Eigen::MatrixXd theta = solver.solve(rhs);
       if (solver.info() == Eigen::Success && theta.allFinite())  // else the position fit stays
         for (size_t k = 0; k < K; ++k)

@@ -511,6 +511,7 @@ StatusOr<EncodedSegment> SegmentEncoder::encode_ld(int transform, const CoordQua
   lo.b_frames = q.ld_b >= 0 ? q.ld_b : std::max(0, opt_.ld_b);
   lo.pred = opt_.ld_pred;
   lo.close_tail = true;
+  lo.fixed_mode_passes = !q.ld_quick;
   lo.lossless = transform == 3;
   lo.reuse_previous =
       previous_ld != nullptr && static_cast<int>(previous_ld->layers.size()) == lo.layers;

@@ -39,6 +39,9 @@ struct CoordQuantisation {
   // control points' levels this fraction of the LD step apart (unless the options set
   // q_affine); 0 keeps the motion model's position fit.
   double ld_affine_step_fraction = 0;
+  // LD: only the predictor choice per frame, not the fixed-mode passes (LDEncodeOptions), for
+  // comparing configurations.
+  bool ld_quick = false;
 };
 
 struct EncodedSegment {
