@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <functional>
 #include <future>
 #include <memory>
 #include <sstream>
@@ -64,9 +65,15 @@ Status try_reference_rule(const SegmentEncoder& se, double e, CoordQuantisation 
   const int most = std::min(30, static_cast<int>(std::floor(std::log2(largest / spacing + 1))));
   q.quantum = 0;
   q.deadzone = 0;
+  CoordQuantisation searched = q;
+  searched.quantum = spacing;
+  const double searched_cost = se.level_cost(1, searched);
   for (int nbits = std::max(1, most - 3); nbits <= most; ++nbits) {
     q.nbits = nbits;
     if (se.residual_error(1, q) > e) continue;
+    // Coded only if its levels promise fewer bits (the rule's finer spacing on the smaller
+    // axes can outweigh the coarser one on the largest).
+    if (se.level_cost(1, q) >= searched_cost) break;
     StatusOr<EncodedSegment> s = se.encode(1, q, state, ld);
     if (!s.ok()) return s.status();
     s->quantum = spacing;  // where the next search starts
@@ -342,50 +349,99 @@ StatusOr<EncodeResult> encode_pass(const Animation& a, const EncodeOptions& o, d
       return out;
     };
     // The side models are designed on a second thread while the clusters are chosen (the
-    // longest step), and the one-cluster model's searches run there in full. Which searches
-    // run depends only on their results, so the stream does not depend on the threads.
-    std::vector<ResidualSearch> side_searches;
-    auto design_side = [&]() -> Status {
-      for (Model& m : side)
-        FAMC_TRY(m.enc->design_motion_model(m.options ? std::vector<int32_t>()
-                                                      : std::vector<int32_t>(a.vertices(), 0)));
-      if (side.empty() || side[0].options || side[0].ld_only) return Status();
-      side_searches = searches_of(*side[0].enc, o);
-      for (ResidualSearch& rs : side_searches) {
-        rs.first_stage();
-        rs.rest();
+    // longest step), and the one-cluster model's searches run there too. Which searches run
+    // depends only on their results, so the stream does not depend on the threads.
+    bool threaded = decoder::thread_count(o.threads) > 1;
+    auto launch = [&](std::function<Status()> job) {
+      try {
+        return std::async(threaded ? std::launch::async : std::launch::deferred, std::move(job));
+      } catch (const std::system_error&) {  // no thread to be had: the same work in sequence
+        threaded = false;
+        return std::async(std::launch::deferred, std::move(job));
       }
-      return Status();
     };
+    std::vector<ResidualSearch> side_searches;
+    // What the one cluster's first stages found (spacing, bytes), handed over before its
+    // other stages run on.
+    using Found = std::vector<std::pair<double, size_t>>;
+    std::promise<Found> first_found;
+    std::future<Found> side_found_future = first_found.get_future();
     std::future<Status> side_done;
     if (!side.empty()) {
-      const bool thread = decoder::thread_count(o.threads) > 1;
-      try {
-        side_done = std::async(thread ? std::launch::async : std::launch::deferred, design_side);
-      } catch (const std::system_error&) {  // no thread to be had: the same work in sequence
-        side_done = std::async(std::launch::deferred, design_side);
-      }
+      side_done = launch([&]() -> Status {
+        struct Handover {  // the promise is kept whatever happens
+          std::promise<Found>& p;
+          bool kept = false;
+          void keep(Found f) {
+            p.set_value(std::move(f));
+            kept = true;
+          }
+          ~Handover() {
+            if (!kept) p.set_value({});
+          }
+        } handover{first_found};
+        for (Model& m : side)
+          FAMC_TRY(m.enc->design_motion_model(m.options ? std::vector<int32_t>()
+                                                        : std::vector<int32_t>(a.vertices(), 0)));
+        if (side[0].options || side[0].ld_only) return Status();
+        side_searches = searches_of(*side[0].enc, o);
+        Found found;
+        for (ResidualSearch& rs : side_searches) {
+          rs.first_stage();
+          found.emplace_back(rs.hint(), rs.first_bytes());
+        }
+        handover.keep(std::move(found));
+        for (ResidualSearch& rs : side_searches) rs.rest();
+        return Status();
+      });
+    } else {
+      first_found.set_value({});
     }
     const Status main_designed = models.back().enc->design_motion_model(
         one_cluster_won ? std::vector<int32_t>(a.vertices(), 0) : o.partition);
-    std::vector<ResidualSearch> main_searches;
-    if (main_designed.ok()) {
-      main_searches = searches_of(*models[0].enc, affine_pick == 1 ? coarse : o);
-      for (ResidualSearch& rs : main_searches) rs.first_stage();
-    }
-    if (side_done.valid()) FAMC_TRY(side_done.get());
-    FAMC_TRY(main_designed);
+    // In sequence (one thread) the side's work runs here, all of it.
+    Status side_status;
+    if (side_done.valid() && !threaded) side_status = side_done.get();
+    Found side_found = side_found_future.get();
     bool one_cluster_kept = false;
+    if (main_designed.ok())
+      for (const Model& m : side)
+        if (!m.options && m.enc->clusters() != models[0].enc->clusters()) one_cluster_kept = true;
+    if (!one_cluster_kept) side_found.clear();
+    // The clusters chosen: searched in full unless they lose to one cluster at once. DCT
+    // within a bound probes with one encode at the spacing one cluster's search ended on;
+    // otherwise the first stages compare.
+    std::vector<ResidualSearch> main_searches;
+    if (main_designed.ok())
+      main_searches = searches_of(*models[0].enc, affine_pick == 1 ? coarse : o);
+    for (size_t j = 0; j < main_searches.size(); ++j) {
+      ResidualSearch& rs = main_searches[j];
+      if (j >= side_found.size()) {
+        rs.first_stage();
+        rs.rest();
+        continue;
+      }
+      const int t = residual_modes[j];
+      if (t == 1 && o.max_error > 0 && quantum == 0 && side_found[j].first > 0) {
+        CoordQuantisation q;
+        q.quantum = side_found[j].first;
+        StatusOr<EncodedSegment> probe = models[0].enc->encode(1, q, state, ld);
+        if (probe.ok() && probe->bytes >= side_found[j].second) continue;
+        rs.first_stage();
+        rs.rest();
+        continue;
+      }
+      rs.first_stage();
+      if (rs.first_bytes() < side_found[j].second) rs.rest();
+    }
+    if (side_done.valid() && threaded) side_status = side_done.get();
+    FAMC_TRY(side_status);
+    FAMC_TRY(main_designed);
     for (Model& m : side) {
       if (m.enc->clusters() == models[0].enc->clusters()) continue;  // the count chosen
-      if (!m.options) one_cluster_kept = true;
       models.push_back(std::move(m));
     }
     if (!one_cluster_kept) side_searches.clear();
-    // The rest of the main model's searches where its first stage beat the one cluster's.
-    for (size_t j = 0; j < main_searches.size(); ++j)
-      if (side_searches.empty() || main_searches[j].first_bytes() < side_searches[j].first_bytes())
-        main_searches[j].rest();
     StatusOr<EncodedSegment> best = Status(StatusCode::kInvalidArgument, "no mode");
     int best_clusters = 0;
     bool best_coarse = false, best_many = false;

@@ -487,6 +487,12 @@ void choose_prediction(cabac::ResidualBlock& b) {
 
 }  // namespace
 
+double estimated_level_bits(const QuantisedUnit& unit) {
+  double bits = 0;
+  for (int32_t q : unit.q.q) bits += value_cost(q);
+  return bits;
+}
+
 std::vector<syntax::CabacBlock> encode_unit_layers(const QuantisedUnit& unit) {
   std::vector<syntax::CabacBlock> layers;
   const int bands = unit.header.NMaxLayers;

@@ -48,6 +48,10 @@ QuantisedUnit quantise_lifting_unit(const std::vector<double>& values, int nbr, 
 QuantisedUnit quantise_dct_spectrum(const std::vector<double>& spectrum, int nbr, int len,
                                     const UnitQuantiser& quantiser);
 
+// A rough size of the unit's levels in bits (about 2.5 + 2 log2|q| a non-zero level, 0.4 a
+// zero), without prediction or entropy coding: to compare quantisations of one signal.
+double estimated_level_bits(const QuantisedUnit& unit);
+
 // The CABAC block of each coded band, residual coder parameters and inter-vector prediction
 // chosen to keep the blocks small.
 std::vector<syntax::CabacBlock> encode_unit_layers(const QuantisedUnit& unit);

@@ -356,6 +356,14 @@ double SegmentEncoder::residual_error(int transform, const CoordQuantisation& q)
   return coord_error(coords);
 }
 
+double SegmentEncoder::level_cost(int transform, const CoordQuantisation& q) const {
+  const int V = static_cast<int>(anim_.vertices());
+  const UnitQuantiser uq = coord_quantiser(opt_, q);
+  const QuantisedUnit u = transform == 1 ? quantise_dct_spectrum(coord_spectrum_, V, frames_, uq)
+                                         : quantise_lifting_unit(coord_values_, V, frames_, uq);
+  return estimated_level_bits(u);
+}
+
 double SegmentEncoder::largest_coefficient() const {
   double m = 0;
   for (double c : coord_spectrum_) m = std::max(m, std::fabs(c));

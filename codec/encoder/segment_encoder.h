@@ -77,6 +77,9 @@ class SegmentEncoder {
                                   const SharedDecomposition& previous_ld) const;
 
   double diagonal() const { return diagonal_; }
+  // estimated_level_bits of the coordinate unit at `q` (cheap: no prediction search, no
+  // entropy coding), for deciding which quantisations are worth coding.
+  double level_cost(int transform, const CoordQuantisation& q) const;
   // The largest |coefficient| of the coordinate residual's temporal DCT.
   double largest_coefficient() const;
   // The largest |coordinate| of the segment's frames (for float rounding margins).
