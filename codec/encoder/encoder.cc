@@ -338,6 +338,7 @@ StatusOr<EncodeResult> encode_pass(const Animation& a, const EncodeOptions& o, d
     // DCT and lifting: each model's ResidualSearch; the first time, also at 12-bit control
     // points.
     const bool with_coarse = affine_pick < 0 && o.max_error > 0 && o.q_affine <= 0;
+    const bool searched = o.max_error > 0 && quantum == 0;  // rate control, not a fixed spacing
     std::vector<int> residual_modes;
     for (int t : modes)
       if (t <= 1) residual_modes.push_back(t);
@@ -422,7 +423,7 @@ StatusOr<EncodeResult> encode_pass(const Animation& a, const EncodeOptions& o, d
         continue;
       }
       const int t = residual_modes[j];
-      if (t == 1 && o.max_error > 0 && quantum == 0 && side_found[j].first > 0) {
+      if (t == 1 && searched && side_found[j].first > 0) {
         CoordQuantisation q;
         q.quantum = side_found[j].first;
         StatusOr<EncodedSegment> probe = models[0].enc->encode(1, q, state, ld);
@@ -465,9 +466,8 @@ StatusOr<EncodeResult> encode_pass(const Animation& a, const EncodeOptions& o, d
       q.ld_b = choice.b;
       q.ld_affine_step_fraction = choice.affine_step_fraction;
       const SegmentEncoder& se = *models[m].enc;
-      StatusOr<EncodedSegment> s = o.max_error > 0 && quantum == 0
-                                       ? encode_within(se, t, o.max_error, q, state, ld)
-                                       : se.encode(t, q, state, ld);
+      StatusOr<EncodedSegment> s =
+          searched ? encode_within(se, t, o.max_error, q, state, ld) : se.encode(t, q, state, ld);
       if (!s.ok()) return modes.size() == 1 ? s.status() : Status();
       if (s->bytes < trial.bytes) trial = {s->bytes, m, choice};
       if (!best.ok() || s->bytes < best->bytes) {

@@ -343,11 +343,15 @@ UnitQuantiser coord_quantiser(const EncodeOptions& o, const CoordQuantisation& q
 
 }  // namespace
 
-double SegmentEncoder::residual_error(int transform, const CoordQuantisation& q) const {
+QuantisedUnit SegmentEncoder::coord_unit(int transform, const CoordQuantisation& q) const {
   const int V = static_cast<int>(anim_.vertices());
   const UnitQuantiser uq = coord_quantiser(opt_, q);
-  const QuantisedUnit u = transform == 1 ? quantise_dct_spectrum(coord_spectrum_, V, frames_, uq)
-                                         : quantise_lifting_unit(coord_values_, V, frames_, uq);
+  return transform == 1 ? quantise_dct_spectrum(coord_spectrum_, V, frames_, uq)
+                        : quantise_lifting_unit(coord_values_, V, frames_, uq);
+}
+
+double SegmentEncoder::residual_error(int transform, const CoordQuantisation& q) const {
+  const QuantisedUnit u = coord_unit(transform, q);
   if (transform == 1 && !prediction_.empty()) return dct_error(u);
   std::vector<float> coords;
   const decoder::MotionContext m{&model_, &centred0_, &motion_, &traversal_};
@@ -357,11 +361,7 @@ double SegmentEncoder::residual_error(int transform, const CoordQuantisation& q)
 }
 
 double SegmentEncoder::level_cost(int transform, const CoordQuantisation& q) const {
-  const int V = static_cast<int>(anim_.vertices());
-  const UnitQuantiser uq = coord_quantiser(opt_, q);
-  const QuantisedUnit u = transform == 1 ? quantise_dct_spectrum(coord_spectrum_, V, frames_, uq)
-                                         : quantise_lifting_unit(coord_values_, V, frames_, uq);
-  return estimated_level_bits(u);
+  return estimated_level_bits(coord_unit(transform, q));
 }
 
 double SegmentEncoder::largest_coefficient() const {
@@ -425,14 +425,12 @@ StatusOr<EncodedSegment> SegmentEncoder::encode_residual_units(int transform,
   syntax::AnimationSegment& s = out.seg;
   const bool dct = transform == 1;
   const int threads = decoder::thread_count(opt_.threads);
-  const int V = static_cast<int>(anim_.vertices());
   const UnitQuantiser cq = coord_quantiser(opt_, q);
   auto quantise = [&](const std::vector<double>& values, int nbr, const UnitQuantiser& uq) {
     return dct ? quantise_dct_unit(*basis_, values, nbr, uq)
                : quantise_lifting_unit(values, nbr, frames_, uq);
   };
-  const QuantisedUnit cu = dct ? quantise_dct_spectrum(coord_spectrum_, V, frames_, cq)
-                               : quantise_lifting_unit(coord_values_, V, frames_, cq);
+  const QuantisedUnit cu = coord_unit(transform, q);
   s.coordResiduals = cu.header;
   std::vector<syntax::CabacBlock> coord_layers = encode_unit_layers(cu);
   const decoder::MotionContext m{&model_, &centred0_, &motion_, &traversal_};

@@ -101,6 +101,8 @@ class SegmentEncoder {
   void normal_residuals(std::vector<double>& out) const;  // natural order, sample-major
   void color_residuals(std::vector<double>& out) const;
   double coord_error(const std::vector<float>& coords) const;
+  // The coordinate residual unit quantised at `q` (DCT: of the cached spectrum).
+  QuantisedUnit coord_unit(int transform, const CoordQuantisation& q) const;
   // coord_error of the DCT unit `u`'s reconstruction, without building it.
   double dct_error(const QuantisedUnit& u) const;
 
