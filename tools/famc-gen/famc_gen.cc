@@ -764,6 +764,9 @@ class Emitter {
                        s.name);
       o += fmt::format("inline constexpr uint64_t kMinBits_{} = {};\n\n", s.name, s.min_bits);
     }
+    o += "// The table's semantic rules (<check>), each with its rule id.\n";
+    o += "extern const ::famc::syntax_rt::CheckDesc kTableChecks[];\n";
+    o += "extern const size_t kTableCheckCount;\n\n";
     o +=
         "// One body per structure; instantiated for SyntaxReader, SyntaxWriter and SyntaxSizer.\n";
     for (const Struct& s : t_.structs)
@@ -1052,6 +1055,17 @@ class Emitter {
       }
     }
     o += "\n}  // namespace\n\n";
+    // Every semantic rule of the table, for the validator's list of rule ids.
+    o += "const ::famc::syntax_rt::CheckDesc kTableChecks[] = {\n";
+    size_t checks = 0;
+    for (const Struct& s : t_.structs)
+      for (size_t i = 0; i < s.items.size(); ++i)
+        if (s.items[i].kind == Kind::kCheck) {
+          o += fmt::format("    kC_{}_{},\n", s.name, i);
+          ++checks;
+        }
+    if (checks == 0) o += "    {\"\", \"\", \"\"},\n";
+    o += "};\nconst size_t kTableCheckCount = " + std::to_string(checks) + ";\n\n";
     for (const Struct& s : t_.structs) emit_body(o, s);
     o += "// Explicit instantiations: the three directions.\n";
     for (const char* v : {"SyntaxReader", "SyntaxWriter", "SyntaxSizer"})
