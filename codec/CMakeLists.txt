@@ -27,6 +27,9 @@ add_library(famc_codec
   ld/ld_frame_buffer.cc
   ld/ld_segment_layers.cc
   ld/ld_reconstruction.cc
+  coverage/coverage.cc
+  coverage/syntax_coverage.cc
+  coverage/stream_coverage.cc
   famc_trace.cc
   validate/validator.cc
   block_trace.cc

@@ -7,6 +7,7 @@
 #include <pugixml.hpp>
 
 #include "codec/io/file_io.h"
+#include "codec/io/json_text.h"
 
 namespace famc::conformance {
 
@@ -20,39 +21,10 @@ StatusOr<ReportFormat> report_format(const std::string& name) {
 
 namespace {
 
-std::string num(double v) {
-  if (!std::isfinite(v)) return "null";
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.9g", v);
-  return buf;
-}
-
 std::string seconds(double v) {
   char buf[40];
   std::snprintf(buf, sizeof buf, "%.3f", v);
   return buf;
-}
-
-std::string json_string(const std::string& s) {
-  std::string out = "\"";
-  for (unsigned char c : s) {
-    switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\r': out += "\\r"; break;
-      case '\t': out += "\\t"; break;
-      default:
-        if (c < 0x20) {
-          char buf[8];
-          std::snprintf(buf, sizeof buf, "\\u%04x", c);
-          out += buf;
-        } else {
-          out += static_cast<char>(c);
-        }
-    }
-  }
-  return out + "\"";
 }
 
 std::string md_cell(const std::string& s) {
@@ -113,8 +85,9 @@ std::string json(const Suite& suite, const std::vector<CaseResult>& results, con
       << ", \"checks\": [";
     for (size_t k = 0; k < r.checks.size(); ++k) o << (k ? ", " : "") << json_string(r.checks[k]);
     o << "], \"values\": " << r.stats.values << ", \"bit_exact\": " << r.stats.exact
-      << ", \"max_coord_error\": " << num(r.stats.max_coord_error)
-      << ", \"max_normal_error\": " << num(r.stats.max_normal_error) << ", \"divergences\": [";
+      << ", \"max_coord_error\": " << json_number(r.stats.max_coord_error)
+      << ", \"max_normal_error\": " << json_number(r.stats.max_normal_error)
+      << ", \"divergences\": [";
     for (size_t k = 0; k < r.divergences.size(); ++k) {
       const Divergence& d = r.divergences[k];
       o << (k ? ", " : "") << "{\"check\": " << json_string(d.check)
@@ -127,10 +100,11 @@ std::string json(const Suite& suite, const std::vector<CaseResult>& results, con
       }
       if (d.frame >= 0) {
         o << ", \"frame\": " << d.frame << ", \"index\": " << d.index << ", \"expected\": ["
-          << num(d.expected_xyz[0]) << ", " << num(d.expected_xyz[1]) << ", "
-          << num(d.expected_xyz[2]) << "], \"actual\": [" << num(d.actual_xyz[0]) << ", "
-          << num(d.actual_xyz[1]) << ", " << num(d.actual_xyz[2])
-          << "], \"error\": " << num(d.error) << ", \"tolerance\": " << num(d.tolerance);
+          << json_number(d.expected_xyz[0]) << ", " << json_number(d.expected_xyz[1]) << ", "
+          << json_number(d.expected_xyz[2]) << "], \"actual\": [" << json_number(d.actual_xyz[0])
+          << ", " << json_number(d.actual_xyz[1]) << ", " << json_number(d.actual_xyz[2])
+          << "], \"error\": " << json_number(d.error)
+          << ", \"tolerance\": " << json_number(d.tolerance);
       }
       if (d.byte >= 0) o << ", \"byte\": " << d.byte;
       o << "}";

@@ -19,7 +19,7 @@
     <field name="max" type="f32" count="3" cond="nbits > 0" doc="Per component: DCT, max abs coefficient; lifting, max of the signal."/>
     <field name="min" type="f32" count="3" cond="nbits > 0" doc="Per component: DCT, 0 (unused); lifting, min of the signal."/>
     <field name="NMaxLayers" type="u8" min="1" cond="nbits > 0" default="0" doc="Number of frequency bands."/>
-    <field name="NLayers" type="u8" max="NMaxLayers" cond="nbits > 0" default="0" doc="Number of bands actually coded."/>
+    <field name="NLayers" type="u8" min="0" max="NMaxLayers" cond="nbits > 0" default="0" doc="Number of bands actually coded."/>
     <member name="layer" type="CabacBlock" count="min(NLayers, inlineLayers)" index="l"/>
   </struct>
 
@@ -64,7 +64,7 @@
     <param name="j" doc="Index of the frame in decoding order."/>
     <field name="frameNumberOffsetDis" type="i8" doc="Display index minus the previous coded frame's display index."/>
     <field name="mask16" type="u16" format="hex4">
-      <bits name="frameType" pos="0" width="2" max="2" label="frameType" doc="0 I, 1 P, 2 B."/>
+      <bits name="frameType" pos="0" width="2" max="2" values="0:I 1:P 2:B" label="frameType" doc="0 I, 1 P, 2 B."/>
       <bits name="refFrameNumberOffsetDec0" pos="2" width="7" label="refOffsetDec0" doc="First reference: this many frames earlier in decoding order."/>
       <bits name="refFrameNumberOffsetDec1" pos="9" width="7" label="refOffsetDec1" doc="Second reference (B frames)."/>
     </field>
@@ -73,9 +73,9 @@
     <check cond="frameType != 2 or (refFrameNumberOffsetDec1 >= 1 and refFrameNumberOffsetDec1 &lt;= j)"
            rule="a B frame's refFrameNumberOffsetDec1 must name an earlier frame in decoding order"/>
     <field name="predModes16" type="u16" format="hex4">
-      <bits name="coordPredMode" pos="0" width="4" max="4" label="coord" doc="0 delta, 1 linear, 2 non-linear, 3 per-vertex {1,2}, 4 per-vertex {1,0}."/>
-      <bits name="normalPredMode" pos="4" width="4" max="4" label="normal"/>
-      <bits name="colorPredMode" pos="8" width="4" max="4" label="color"/>
+      <bits name="coordPredMode" pos="0" width="4" max="4" values="0:delta 1:linear 2:non-linear 3:per-vertex-linear|non-linear 4:per-vertex-linear|delta" label="coord" doc="0 delta, 1 linear, 2 non-linear, 3 per-vertex {1,2}, 4 per-vertex {1,0}."/>
+      <bits name="normalPredMode" pos="4" width="4" max="4" values="0:delta 1:linear 2:non-linear 3:per-vertex-linear|non-linear 4:per-vertex-linear|delta" label="normal"/>
+      <bits name="colorPredMode" pos="8" width="4" max="4" values="0:delta 1:linear 2:non-linear 3:per-vertex-linear|non-linear 4:per-vertex-linear|delta" label="color"/>
       <bits name="otherPredMode" pos="12" width="4" label="other"/>
     </field>
     <field name="bufSize" type="u32"/>
@@ -110,16 +110,16 @@
   <struct name="Vx3Block" doc="One attribute of one spatial layer inside an LD frame buffer. The CABAC streams carry no length: their extent is found by decoding them (args: what the decoder needs).">
     <param name="nValues" doc="Vertices of the spatial layer."/>
     <param name="hasPredBits" doc="The attribute's prediction mode is 3 or 4."/>
-    <field name="sigMapInitProb" type="u8" max="127" doc="Context initialisation value of the significance stream."/>
+    <field name="sigMapInitProb" type="u8" min="0" max="127" doc="Context initialisation value of the significance stream."/>
     <cabac name="sigMapAndSigns" args="nValues, sigMapInitProb" doc="A significance bin per value (v, then x y z), then a bypass sign per significant value, then terminate."/>
-    <field name="absInitProb" type="u8" max="127"/>
-    <field name="numberOfAbsValuesBitPlanes" type="u8" max="31" doc="Bits of the largest magnitude."/>
+    <field name="absInitProb" type="u8" min="0" max="127"/>
+    <field name="numberOfAbsValuesBitPlanes" type="u8" min="0" max="31" doc="Bits of the largest magnitude."/>
     <cabac name="absValuesMinusOne" args="absInitProb, numberOfAbsValuesBitPlanes" doc="Bit-planes of |r|-1, MSB first, over the significant values."/>
-    <field name="bitsInitProb" type="u8" max="127" cond="hasPredBits"/>
+    <field name="bitsInitProb" type="u8" min="0" max="127" cond="hasPredBits"/>
     <cabac name="predBits" cond="hasPredBits" args="nValues, bitsInitProb" doc="One bin per vertex: 1 = linear predictor."/>
   </struct>
 
-  <struct name="LDLayerBuffer" doc="The part of an LD frame buffer that codes one spatial layer: a Vx3 block per animated attribute.">
+  <struct name="LDLayerBuffer" path="LD.frame.layer" doc="The part of an LD frame buffer that codes one spatial layer: a Vx3 block per animated attribute.">
     <param name="nValues"/>
     <param name="hasCoord"/>
     <param name="hasNormal"/>
@@ -142,10 +142,10 @@
       <bits name="isNormalAnimated" pos="1" width="1" label="normal"/>
       <bits name="isColorAnimated" pos="2" width="1" label="color"/>
       <bits name="isOtherAttributeAnimated" pos="3" width="1" max="0" label="other" doc="No decoding process is defined for other attributes."/>
-      <bits name="transformType" pos="4" width="3" max="4" label="transformType" doc="0 lifting, 1 DCT, 2 LD, 3 lifting+LD, 4 DCT+LD."/>
+      <bits name="transformType" pos="4" width="3" max="4" values="0:lifting 1:DCT 2:LD 3:lifting+LD 4:DCT+LD" label="transformType" doc="0 lifting, 1 DCT, 2 LD, 3 lifting+LD, 4 DCT+LD."/>
       <bits name="isInterpolationNeeded" pos="7" width="1" max="0" label="interpolation" doc="Never set; no decoding process is defined."/>
     </field>
-    <field name="maskPred" type="u8" max="3" doc="Normal predictor: 0 delta, 1 skinning, 2 tangent skinning, 3 per normal."/>
+    <field name="maskPred" type="u8" max="3" values="0:delta 1:skinning 2:tangent-skinning 3:per-normal" doc="Normal predictor: 0 delta, 1 skinning, 2 tangent skinning, 3 per normal."/>
     <field name="numberOfFrames" type="u32" min="2" doc="Frames of the segment, frame 0 (the static mesh) included."/>
     <field name="timeFrame" type="u32" count="numberOfFrames - 1" doc="Key times of frames 1..numberOfFrames-1, in ms."/>
     <member name="globalMotion" type="ScalableResiduals" args="1" cond="isCoordAnimated"/>

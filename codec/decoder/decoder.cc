@@ -5,6 +5,8 @@
 #include <string>
 #include <utility>
 
+#include "codec/coverage/coverage.h"
+#include "codec/coverage/syntax_coverage.h"
 #include "codec/famc_stream.h"
 #include "codec/ld/ld_reconstruction.h"
 #include "codec/mesh/mesh_io.h"
@@ -34,6 +36,22 @@ struct ParsedSegment {
   std::vector<size_t> ld_buffer_offsets;
 };
 
+void cover_stream(const std::vector<ParsedSegment>& parsed) {
+  if (parsed.size() == 1)
+    FAMC_COVER(kStreamOneSegment);
+  else
+    FAMC_COVER(kStreamSeveralSegments);
+  for (size_t s = 1; s < parsed.size(); ++s) {
+    const syntax::AnimationSegment& a = parsed[s - 1].segment;
+    const syntax::AnimationSegment& b = parsed[s].segment;
+    if (a.transformType != b.transformType) FAMC_COVER(kStreamTransformChange);
+    if (a.numberOfFrames != b.numberOfFrames) FAMC_COVER(kStreamFramesDiffer);
+    // Reuse across another transform: the last LD segment is not the one just before.
+    if (b.transformType >= 2 && !b.LD.newLayeredDecompositionNeeded && a.transformType < 2)
+      FAMC_COVER(kLdReusedAcross);
+  }
+}
+
 Status run(const uint8_t* data, size_t size, const StaticMesh& mesh, const DecodeOptions& options,
            FrameSink& sink, DecodeReport& report) {
   FAMC_TRY(validate_static_mesh(mesh));  // faces inside the vertex list, finite values
@@ -41,9 +59,11 @@ Status run(const uint8_t* data, size_t size, const StaticMesh& mesh, const Decod
   OffsetRecorder recorder;
   std::vector<ParsedSegment> parsed;
   std::vector<size_t> buffers;
+  StreamState coverage_state;
   FAMC_TRY(parse_stream(
       data, size,
       [&](syntax::AnimationSegment& seg, size_t, size_t offset) {
+        if (coverage::enabled()) coverage::cover_segment(seg, coverage_state);
         parsed.push_back({std::move(seg), offset, recorder.take(), std::exchange(buffers, {})});
         return Status();
       },
@@ -74,6 +94,7 @@ Status run(const uint8_t* data, size_t size, const StaticMesh& mesh, const Decod
     layout.colors_animated = layout.colors_animated || p.segment.isColorAnimated;
   }
   FAMC_TRY(sink.begin(layout));
+  if (coverage::enabled()) cover_stream(parsed);
   size_t first_frame = 0;
   SharedDecomposition decomposition;  // LD segments may keep the previous one
   for (size_t s = 0; s < parsed.size(); ++s) {

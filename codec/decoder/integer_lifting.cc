@@ -2,6 +2,8 @@
 
 #include <cstddef>
 
+#include "codec/coverage/coverage.h"
+
 namespace famc::decoder {
 
 namespace {
@@ -45,6 +47,20 @@ std::vector<int> levels(int n) {
 
 void inverse_integer_lifting(int64_t* x, int n, std::vector<int64_t>& scratch) {
   const std::vector<int> lv = levels(n);
+  if (coverage::enabled()) {
+    if (lv.empty())
+      FAMC_COVER(kLiftingNoLevel);
+    else if (lv.size() == 1)
+      FAMC_COVER(kLiftingOneLevel);
+    else
+      FAMC_COVER(kLiftingLevels);
+    for (int m : lv) {
+      if (m % 2)
+        FAMC_COVER(kLiftingOddLevel);
+      else
+        FAMC_COVER(kLiftingEvenLevel);
+    }
+  }
   scratch.resize(static_cast<size_t>(n));
   for (auto it = lv.rbegin(); it != lv.rend(); ++it) {
     const int m = *it;

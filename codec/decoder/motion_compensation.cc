@@ -4,6 +4,7 @@
 #include <cmath>
 #include <type_traits>
 
+#include "codec/coverage/coverage.h"
 #include "codec/decoder/normal_prediction.h"
 #include "codec/decoder/parallel.h"
 
@@ -98,6 +99,8 @@ StatusOr<std::vector<float>> ld_attribute_samples(const LDSignal& rec, int trans
           return Status(StatusCode::kInvalidStream, "lossless LD value out of range");
         u.q[(i / 3 * F + k) * 3 + i % 3] = static_cast<int32_t>(x);
       }
+    for (int c = 0; c < 3; ++c)
+      if (lift.max[c] == lift.min[c]) FAMC_COVER(kLiftLdConstant);
     syntax::ScalableResiduals h;
     h.nbits = lift.nBits;
     h.max = lift.max;

@@ -8,6 +8,8 @@
 #include <thread>
 #include <vector>
 
+#include "codec/coverage/coverage.h"
+
 namespace famc::decoder {
 
 // Threads to use for `threads` (0 = one per hardware thread).
@@ -28,7 +30,13 @@ inline void parallel_for(size_t n, int threads, size_t grain,
   }
   std::vector<std::thread> pool;
   const size_t step = (n + pieces - 1) / pieces;
-  for (size_t b = step; b < n; b += step) pool.emplace_back(fn, b, std::min(n, b + step));
+  // The workers record coverage where their caller does.
+  coverage::Recorder* recorder = coverage::active();
+  for (size_t b = step; b < n; b += step)
+    pool.emplace_back([&fn, recorder, b, e = std::min(n, b + step)] {
+      coverage::Scope scope(recorder);
+      fn(b, e);
+    });
   fn(0, std::min(n, step));
   for (std::thread& t : pool) t.join();
 }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "codec/coverage/coverage.h"
 #include "codec/decoder/integer_lifting.h"
 #include "codec/decoder/parallel.h"
 #include "codec/entropy/residual_coder.h"
@@ -40,6 +41,8 @@ Status decode_unit_layer(const UnitRef& unit, int l, UnitCoefficients& u, Diagno
         return cabac::decode_residual_block(data, size, nbr, width);
       };
   FAMC_ASSIGN_OR_RETURN(cabac::ResidualBlock block, diag.decode_block(ref, fn));
+  if (l > 0) FAMC_COVER(kBandsSeveral);
+  if (l == bands - 1 && len % bands != 0) FAMC_COVER(kBandRemainder);
   if (symbols) symbols->ints(symbol_prefix + ".layer[" + std::to_string(l) + "].q", block.values);
   if (width == len) {  // one band holds everything: same layout, no copy
     u.q = std::move(block.values);

@@ -1,10 +1,13 @@
 #include "codec/decoder/segment_decoder.h"
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <memory>
 #include <type_traits>
 
+#include "codec/coverage/coverage.h"
+#include "codec/coverage/syntax_coverage.h"
 #include "codec/decoder/global_motion.h"
 #include "codec/decoder/motion_compensation.h"
 #include "codec/decoder/normal_prediction.h"
@@ -151,7 +154,12 @@ StatusOr<DecodedSegment> SegmentDecoder::run() {
                   "mask at byte " + std::to_string(offset_of("mask")) +
                       ": the segment animates colours, but the static mesh has none");
 
-  if (seg_.isCoordAnimated) FAMC_TRY(decode_skinning());
+  if (seg_.isCoordAnimated)
+    FAMC_TRY(decode_skinning());
+  else if (seg_.transformType >= 2)
+    FAMC_COVER(kModelAbsentLd);
+  else
+    FAMC_COVER(kModelAbsentDctLift);
   if (seg_.isNormalAnimated) FAMC_TRY(decode_normal_predictors());
   if (seg_.transformType >= 2) {
     FAMC_TRY(decode_ld());
@@ -192,6 +200,7 @@ Status SegmentDecoder::decode_skinning() {
     FAMC_ASSIGN_OR_RETURN(UnitCoefficients q,
                           decode_unit(unit(seg_.globalMotion, "globalMotion", layers), 1, F, -1,
                                       diag_, symbols(), sym("globalMotion")));
+    if (layers.empty()) FAMC_COVER(kGlobalMotionNoLayer);
     motion_ = trajectory_from_samples(dct_samples(q, seg_.globalMotion, *basis_, threads_));
     if (symbols()) {
       std::vector<float> g;
@@ -202,6 +211,17 @@ Status SegmentDecoder::decode_skinning() {
 
   // Partition.
   const int K = seg_.partition.numberOfClusters;
+  if (coverage::enabled()) {
+    using coverage::DecodingPoint;
+    static constexpr DecodingPoint kOne[] = {
+        DecodingPoint::kModelLiftOne, DecodingPoint::kModelDctOne, DecodingPoint::kModelLdOne,
+        DecodingPoint::kModelLiftLdOne, DecodingPoint::kModelDctLdOne};
+    static constexpr DecodingPoint kSeveral[] = {
+        DecodingPoint::kModelLiftSeveral, DecodingPoint::kModelDctSeveral,
+        DecodingPoint::kModelLdSeveral, DecodingPoint::kModelLiftLdSeveral,
+        DecodingPoint::kModelDctLdSeveral};
+    coverage::cover((K == 1 ? kOne : kSeveral)[seg_.transformType]);
+  }
   const BlockRef pref = block(seg_.partition.coded, "partition");
   std::function<StatusOr<cabac::DecodedPartition>(const uint8_t*, size_t)> pfn =
       [&](const uint8_t* d, size_t n) { return cabac::decode_partition(d, n, K, V); };
@@ -211,6 +231,10 @@ Status SegmentDecoder::decode_skinning() {
                   decoded_partition.status().message() + " (the static mesh has " +
                       std::to_string(V) + " vertices: is it this stream's?)");
   cabac::DecodedPartition partition = std::move(*decoded_partition);
+  if (partition.runs.size() == 1)
+    FAMC_COVER(kPartitionOneRun);
+  else
+    FAMC_COVER(kPartitionRuns);
   if (symbols()) symbols()->ints(sym("partition.labels"), partition.labels);
 
   // Affine transforms from the control-point trajectories.
@@ -227,6 +251,7 @@ Status SegmentDecoder::decode_skinning() {
     FAMC_ASSIGN_OR_RETURN(UnitCoefficients q,
                           decode_unit(unit(seg_.affineTransforms, "affineTransforms", layers),
                                       4 * K, F, -1, diag_, symbols(), sym("affineTransforms")));
+    if (layers.empty()) FAMC_COVER(kAffineNoLayer);
     points = dct_samples(q, seg_.affineTransforms, *basis_, threads_);
   }
   auto rest = cluster_rest(centred0_, partition.labels, K);
@@ -263,6 +288,23 @@ Status SegmentDecoder::decode_skinning() {
         diag_.violation("weights.minw", offset_of("weights.minw"), "minw and maxw must be finite"));
   const float range = maxw - minw;
   const float step = range != 0.0f ? static_cast<float>(1u << (nbits - 1)) / range : 1.0f;
+  if (coverage::enabled()) {
+    const size_t explicit_count =
+        static_cast<size_t>(std::count(w.filter.begin(), w.filter.end(), 1));
+    if (explicit_count == 0)
+      FAMC_COVER(kWeightsNone);
+    else if (explicit_count == V)
+      FAMC_COVER(kWeightsAll);
+    else
+      FAMC_COVER(kWeightsSome);
+    if (explicit_count && range == 0.0f) FAMC_COVER(kWeightsFlatRange);
+    for (const auto& list : w.adjacency) {
+      if (list.size() > 1)
+        FAMC_COVER(kWeightsNeighbours);
+      else
+        FAMC_COVER(kWeightsNoNeighbour);
+    }
+  }
   const uint32_t qmax = 1u << (nbits - 1);
   size_t pos = 0;
   bool reported = false;
@@ -331,6 +373,26 @@ Status SegmentDecoder::decode_normal_predictors() {
     }
     p = 0;
   }
+  if (coverage::enabled()) {
+    using coverage::DecodingPoint;
+    static constexpr DecodingPoint kApplied[5][3] = {
+        {DecodingPoint::kNormalsLiftDelta, DecodingPoint::kNormalsLiftSkin,
+         DecodingPoint::kNormalsLiftTangent},
+        {DecodingPoint::kNormalsDctDelta, DecodingPoint::kNormalsDctSkin,
+         DecodingPoint::kNormalsDctTangent},
+        {DecodingPoint::kNormalsLdDelta, DecodingPoint::kNormalsLdSkin,
+         DecodingPoint::kNormalsLdTangent},
+        {DecodingPoint::kNormalsLiftLdDelta, DecodingPoint::kNormalsLiftLdSkin,
+         DecodingPoint::kNormalsLiftLdTangent},
+        {DecodingPoint::kNormalsDctLdDelta, DecodingPoint::kNormalsDctLdSkin,
+         DecodingPoint::kNormalsDctLdTangent}};
+    bool used[3] = {false, false, false};
+    for (int32_t p : predictors_) used[p] = true;
+    for (int p = 0; p < 3; ++p)
+      if (used[p]) coverage::cover(kApplied[seg_.transformType][p]);
+    if (used[0] + used[1] + used[2] > 1) FAMC_COVER(kNormalsMixed);
+    if (seg_.transformType <= 1 && N != mesh_.num_vertices()) FAMC_COVER(kNormalsFewerThanVertices);
+  }
   return Status();
 }
 
@@ -354,6 +416,7 @@ Status SegmentDecoder::decode_residuals() {
     }
     units_[u] = unit(*headers[u], kUnitNames[u], layers);
     coefficients_[u] = empty_unit(counts[u], frames_);
+    if (headers[u]->nbits == 0) FAMC_COVER(kResidualsUnitEmpty);
   }
   int layers = static_cast<int>(seg_.residualLayer.size());
   if (opt_.snr_layers >= 0) layers = std::min(layers, opt_.snr_layers);
@@ -369,10 +432,13 @@ SegmentDecoder::Samples SegmentDecoder::residual_samples(int which) {
   Samples s;
   const UnitCoefficients& q = coefficients_[which];
   const ScalableResiduals& h = *units_[which].header;
-  if (dct_)
+  if (dct_) {
     s.dct = dct_samples(q, h, *basis_, threads_);
-  else
+  } else {
+    for (int c = 0; c < 3; ++c)
+      if (h.nbits > 0 && h.max[c] == h.min[c]) FAMC_COVER(kLiftingConstant);
     s.lift = lifting_samples(q, h, threads_);
+  }
   coefficients_[which] = UnitCoefficients();  // not needed any more
   return s;
 }
@@ -413,6 +479,10 @@ Status SegmentDecoder::reconstruct_colors() {
   const size_t C = mesh_.num_colors();
   const size_t frame_size = C * 3;
   const Samples r = residual_samples(2);
+  if (dct_)
+    FAMC_COVER(kColorsDct);
+  else
+    FAMC_COVER(kColorsLift);
   out_.color_values.resize(frame_size * static_cast<size_t>(frames_));
   for (int f = 0; f < frames_; ++f)
     for (size_t i = 0; i < C; ++i)
@@ -446,6 +516,17 @@ Status SegmentDecoder::decode_ld() {
                                                      decomposition.status().message());
   if (in_.ld_decomposition) *in_.ld_decomposition = *decomposition;
   ld_ = *decomposition;
+  if (coverage::enabled()) {
+    if (!ld.newLayeredDecompositionNeeded)
+      FAMC_COVER(kLdReused);
+    else if (ld.layeredDecompositionIsEncoded)
+      FAMC_COVER(kLdTransmitted);
+    else
+      FAMC_COVER(kLdComputed);
+    if (ld_->layers.size() == 1) FAMC_COVER(kLdOneLayer);
+    for (const LDLayer& layer : ld_->layers)
+      if (layer.vertices.empty()) FAMC_COVER(kLdEmptyLayer);
+  }
   if (symbols()) {
     symbols()->ints(sym("LD.vertexLayer"), ld_->vertexLayer);
     for (size_t l = 0; l < ld_->layers.size(); ++l) {
@@ -469,6 +550,13 @@ Status SegmentDecoder::decode_ld() {
         {seg_.isCoordAnimated != 0, seg_.isNormalAnimated != 0, seg_.isColorAnimated != 0},
         nullptr);
     if (!c.ok()) return c.status();
+    if (coverage::enabled()) {
+      const syntax::LDFrame& f = ld.frame[j];
+      for (size_t l = 0; l < c->layers.size(); ++l)
+        coverage::cover_ld_layer(c->layers[l], static_cast<int64_t>(sizes[l]), seg_.isCoordAnimated,
+                                 seg_.isNormalAnimated, seg_.isColorAnimated, f.coordPredMode >= 3,
+                                 f.normalPredMode >= 3, f.colorPredMode >= 3);
+    }
     // Spatial scalability: the layers above the requested ones are left out.
     for (auto* list : {&c->coord, &c->normal, &c->color})
       if (list->size() > layers) list->resize(layers);
@@ -564,6 +652,12 @@ void SegmentDecoder::compensate_ld(const std::vector<float>& coords,
   if (seg_.isNormalAnimated)
     compensate_normals([&](size_t at, float p) { return normals[at] + p; });
   if (seg_.isColorAnimated) {
+    if (seg_.transformType == 2)
+      FAMC_COVER(kColorsLd);
+    else if (seg_.transformType == 3)
+      FAMC_COVER(kColorsLiftLd);
+    else
+      FAMC_COVER(kColorsDctLd);
     const size_t C = mesh_.num_colors(), csize = C * 3;
     out_.color_values.resize(csize * static_cast<size_t>(frames_));
     for (size_t k = 0; k < static_cast<size_t>(frames_); ++k)

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <string>
 
+#include "codec/coverage/coverage.h"
+
 namespace famc::decoder {
 
 namespace {
@@ -34,8 +36,9 @@ StatusOr<std::vector<ClusterRest>> cluster_rest(const std::vector<Vec3f>& centre
     float axis[3];
     for (int c = 0; c < 3; ++c) {
       // max(ext, TOL) compares in double and rounds the chosen value to float.
-      const float e =
-          static_cast<double>(ext[c]) > kMinExtent ? ext[c] : static_cast<float>(kMinExtent);
+      const bool floor = !(static_cast<double>(ext[c]) > kMinExtent);
+      if (floor) FAMC_COVER(kModelExtentFloor);
+      const float e = floor ? static_cast<float>(kMinExtent) : ext[c];
       axis[c] = (c0[c] + e) - c0[c];
     }
     out[k] = {c0, axis[0], axis[1], axis[2]};

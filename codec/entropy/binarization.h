@@ -5,6 +5,7 @@
 
 #include <cstdint>
 
+#include "codec/coverage/coverage.h"
 #include "codec/entropy/cabac_decoder.h"
 #include "codec/entropy/cabac_encoder.h"
 
@@ -47,9 +48,17 @@ inline void encode_eg_bypass(Encoder& e, uint32_t v, int k) {
 // unary_exp_golomb with exp_start 2 and one context for both unary bins:
 // 0 -> "0", 1 -> "10", v >= 2 -> "11" then EG0(v - 2) in bypass bins.
 inline uint32_t decode_ueg2(Decoder& d, Context& c, bool& overflow) {
-  if (!d.decision(c)) return 0;
-  if (!d.decision(c)) return 1;
+  if (!d.decision(c)) {
+    FAMC_COVER(kUeg2Zero);
+    return 0;
+  }
+  if (!d.decision(c)) {
+    FAMC_COVER(kUeg2One);
+    return 1;
+  }
   const uint32_t rest = decode_eg_bypass(d, 0, overflow);
+  FAMC_COVER(kUeg2Escape);
+  if (rest > 0) FAMC_COVER(kUeg2EscapeLong);
   if (rest > UINT32_MAX - 2) {
     overflow = true;
     return 0;

@@ -2,6 +2,7 @@
 
 #include <string>
 
+#include "codec/coverage/coverage.h"
 #include "codec/entropy/binarization.h"
 #include "codec/entropy/block_status.h"
 #include "codec/entropy/partition_coder.h"
@@ -20,7 +21,8 @@ StatusOr<std::vector<int32_t>> decode_vertex_layers(const uint8_t* data, size_t 
     return Status(
         StatusCode::kInvalidStream,
         "a transmitted decomposition needs at least 2 layers, not " + std::to_string(layers));
-  auto p = decode_partition(data, size, layers, vertices, observer);
+  auto p = decode_partition(data, size, layers, vertices,
+                            coverage::observer_for(observer, coverage::Block::kVertexLayer));
   if (!p.ok()) return p.status();
   return std::move(p->labels);
 }
@@ -45,7 +47,7 @@ StatusOr<std::vector<std::vector<int32_t>>> decode_simplification_modes(
   size_t at = 0;
   for (int32_t l = layers - 1; l >= 1; --l) {
     Decoder d(data + at, size - at);
-    d.set_observer(observer);
+    d.set_observer(coverage::observer_for(observer, coverage::Block::kSimplificationModes));
     Context ctx = Context::from_init(kInit61);
     d.name_context(ctx, "mode");
     bool overflow = false;

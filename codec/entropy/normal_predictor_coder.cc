@@ -2,6 +2,7 @@
 
 #include <string>
 
+#include "codec/coverage/coverage.h"
 #include "codec/entropy/binarization.h"
 #include "codec/entropy/block_status.h"
 
@@ -11,7 +12,7 @@ StatusOr<std::vector<int32_t>> decode_normal_predictors(const uint8_t* data, siz
                                                         size_t normals, BinObserver* observer) {
   std::vector<int32_t> out(normals);
   Decoder d(data, size);
-  d.set_observer(observer);
+  d.set_observer(coverage::observer_for(observer, coverage::Block::kNormalPredictors));
   Context ctx = Context::from_init(kInit61);
   d.name_context(ctx, "predictor");
   bool overflow = false;

@@ -2,6 +2,7 @@
 
 #include <string>
 
+#include "codec/coverage/coverage.h"
 #include "codec/entropy/binarization.h"
 #include "codec/entropy/block_status.h"
 
@@ -18,7 +19,7 @@ StatusOr<DecodedPartition> decode_partition(const uint8_t* data, size_t size, in
   DecodedPartition out;
   out.labels.reserve(vertices);
   Decoder d(data, size);
-  d.set_observer(observer);
+  d.set_observer(coverage::observer_for(observer, coverage::Block::kPartition));
   Context run_ctx = Context::from_init(kInit61);
   d.name_context(run_ctx, "runLength");
   const int nbits = id_bits(clusters);

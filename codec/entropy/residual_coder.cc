@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <string>
 
+#include "codec/coverage/coverage.h"
 #include "codec/entropy/binarization.h"
 #include "codec/entropy/block_status.h"
 
@@ -46,9 +47,9 @@ StatusOr<ResidualBlock> decode_residual_block(const uint8_t* data, size_t size, 
   const size_t n = static_cast<size_t>(nbr) * static_cast<size_t>(len) * 3;
   b.residual.assign(n, 0);
   Decoder d(data, size);
-  d.set_observer(observer);
+  d.set_observer(coverage::observer_for(observer, coverage::Block::kResidual));
   Contexts ctx;
-  if (observer) {
+  if (d.observer()) {
     d.name_context(ctx.cbp, "cbp");
     for (int i = 0; i < kCells; ++i) {
       d.name_context(ctx.sig[i], "sig", i);
@@ -60,18 +61,32 @@ StatusOr<ResidualBlock> decode_residual_block(const uint8_t* data, size_t size, 
     d.name_context(ctx.dim, "dim");
   }
   const int cell = cell_size(len);
+  if (cell == 1)
+    FAMC_COVER(kResidualShortCells);
+  else
+    FAMC_COVER(kResidualWideCells);
 
   // 1. Significance map; positions kept in coding order v, c, k.
   std::vector<uint32_t> significant;
   for (int v = 0; v < nbr; ++v) {
     for (int c = 0; c < 3; ++c) {
-      if (!d.decision(ctx.cbp)) continue;
+      if (!d.decision(ctx.cbp)) {
+        FAMC_COVER(kResidualZeroVector);
+        continue;
+      }
       for (int k = 0; k < len; ++k) {
         if (!d.decision(ctx.sig[k / cell])) continue;
         significant.push_back(static_cast<uint32_t>(b.index(v, k, c)));
-        if (k + 1 >= len) break;
-        if (d.decision(ctx.last[k / cell])) break;
+        if (k + 1 >= len) {
+          FAMC_COVER(kResidualToEnd);
+          break;
+        }
+        if (d.decision(ctx.last[k / cell])) {
+          FAMC_COVER(kResidualLastCoded);
+          break;
+        }
         if (k + 2 == len) {  // the final coefficient is inferred significant
+          FAMC_COVER(kResidualInferred);
           significant.push_back(static_cast<uint32_t>(b.index(v, k + 1, c)));
           break;
         }
@@ -86,6 +101,19 @@ StatusOr<ResidualBlock> decode_residual_block(const uint8_t* data, size_t size, 
   const int g2 = d.bypass();
   b.gol_par = 1 + (g0 | g1 << 1 | g2 << 2);
   b.cut_off = 1 + d.bypass();
+  if (coverage::enabled()) {
+    using coverage::DecodingPoint;
+    static constexpr DecodingPoint kGolPar[] = {
+        DecodingPoint::kResidualGolPar1, DecodingPoint::kResidualGolPar2,
+        DecodingPoint::kResidualGolPar3, DecodingPoint::kResidualGolPar4,
+        DecodingPoint::kResidualGolPar5, DecodingPoint::kResidualGolPar6,
+        DecodingPoint::kResidualGolPar7, DecodingPoint::kResidualGolPar8};
+    coverage::cover(kGolPar[b.gol_par - 1]);
+    if (b.cut_off == 1)
+      FAMC_COVER(kResidualCutOff1);
+    else
+      FAMC_COVER(kResidualCutOff2);
+  }
 
   // 3. Absolute levels.
   bool overflow = false;
@@ -99,6 +127,8 @@ StatusOr<ResidualBlock> decode_residual_block(const uint8_t* data, size_t size, 
       const uint32_t rest = decode_eg_bypass(d, b.gol_par, overflow);
       if (overflow || rest > static_cast<uint32_t>(INT32_MAX - kUnaryLength - 1))
         return Status(StatusCode::kInvalidStream, "a level's Exp-Golomb suffix is too long");
+      FAMC_COVER(kResidualEscape);
+      if (rest >= (1u << b.gol_par)) FAMC_COVER(kResidualEscapeLong);
       level = kUnaryLength + 1 + static_cast<int>(rest);
     }
     b.residual[significant[i]] = level;
@@ -106,7 +136,10 @@ StatusOr<ResidualBlock> decode_residual_block(const uint8_t* data, size_t size, 
   }
   // 4. Signs.
   for (uint32_t at : significant)
-    if (d.bypass()) b.residual[at] = -b.residual[at];
+    if (d.bypass()) {
+      FAMC_COVER(kResidualNegative);
+      b.residual[at] = -b.residual[at];
+    }
 
   // 5. Inter-vector prediction parameters.
   const size_t pairs = static_cast<size_t>(nbr) * 3;
@@ -118,6 +151,7 @@ StatusOr<ResidualBlock> decode_residual_block(const uint8_t* data, size_t size, 
     for (int c = 0; c < 3; ++c) {
       const size_t at = static_cast<size_t>(v) * 3 + static_cast<size_t>(c);
       if (d.decision(ctx.skip)) {
+        FAMC_COVER(kResidualSkip);
         b.skip[at] = 1;
         b.pred[at] = b.pred[at - 3];
         b.dim[at] = b.pred[at] ? b.dim[at - 3] : 0;
@@ -129,7 +163,14 @@ StatusOr<ResidualBlock> decode_residual_block(const uint8_t* data, size_t size, 
                                                       ": prediction from " + std::to_string(pred) +
                                                       " vectors back");
       b.pred[at] = static_cast<int32_t>(pred);
-      if (pred == 0) continue;
+      if (pred == 0) {
+        FAMC_COVER(kResidualNoPred);
+        continue;
+      }
+      if (pred == 1)
+        FAMC_COVER(kResidualPredPrevious);
+      else
+        FAMC_COVER(kResidualPredFar);
       const uint32_t q = decode_ueg2(d, ctx.dim, overflow);
       if (overflow || q > static_cast<uint32_t>((len + 4) >> kDimQuantBits))
         return Status(StatusCode::kInvalidStream, "vector " + std::to_string(v) +
@@ -137,14 +178,19 @@ StatusOr<ResidualBlock> decode_residual_block(const uint8_t* data, size_t size, 
                                                       std::to_string(q) + " is too large");
       const int dim_res = static_cast<int>(q) << kDimQuantBits;
       int dim = prev_dim[c];
+      if (dim_res == 0) FAMC_COVER(kResidualDimSame);
       if (dim_res != 0) {
         bool negative;
-        if (prev_dim[c] + dim_res >= len + 4)
+        if (prev_dim[c] + dim_res >= len + 4) {
+          FAMC_COVER(kResidualDimNegativeInferred);
           negative = true;
-        else if (prev_dim[c] - dim_res >= 0)
+        } else if (prev_dim[c] - dim_res >= 0) {
+          FAMC_COVER(kResidualDimSignCoded);
           negative = d.bypass() != 0;
-        else
+        } else {
+          FAMC_COVER(kResidualDimPositiveInferred);
           negative = false;
+        }
         dim = negative ? prev_dim[c] - dim_res : prev_dim[c] + dim_res;
       }
       b.dim[at] = dim;
@@ -161,6 +207,7 @@ StatusOr<ResidualBlock> decode_residual_block(const uint8_t* data, size_t size, 
       const size_t at = static_cast<size_t>(v) * 3 + static_cast<size_t>(c);
       if (!b.pred[at]) continue;
       const int from = v - b.pred[at];
+      if (b.dim[at] > len) FAMC_COVER(kResidualPredBeyondLen);
       const int kmax = std::min(len, b.dim[at]);
       for (int k = 0; k < kmax; ++k) b.values[b.index(v, k, c)] += b.values[b.index(from, k, c)];
     }

@@ -3,6 +3,7 @@
 #include <cstdlib>
 #include <string>
 
+#include "codec/coverage/coverage.h"
 #include "codec/entropy/binarization.h"
 #include "codec/entropy/block_status.h"
 
@@ -26,7 +27,7 @@ StatusOr<size_t> Vx3Decoder::decode_sig_map_and_signs(const uint8_t* data, size_
   significant_.clear();
   pred_.clear();
   Decoder d(data, avail);
-  d.set_observer(observer_);
+  d.set_observer(coverage::observer_for(observer_, coverage::Block::kVx3SigMap));
   Context ctx = Context::from_init(static_cast<int>(init));
   d.name_context(ctx, "vx3");
   for (size_t i = 0; i < n; ++i) {
@@ -37,7 +38,11 @@ StatusOr<size_t> Vx3Decoder::decode_sig_map_and_signs(const uint8_t* data, size_
     if ((i & 1023) == 0 && d.overrun()) break;
   }
   for (uint32_t i : significant_)
-    if (d.bypass()) r_[i] = -1;
+    if (d.bypass()) {
+      FAMC_COVER(kVx3Negative);
+      r_[i] = -1;
+    }
+  if (significant_.empty()) FAMC_COVER(kVx3AllZero);
   return finish_unsized(d, avail);
 }
 
@@ -47,7 +52,7 @@ StatusOr<size_t> Vx3Decoder::decode_abs_values(const uint8_t* data, size_t avail
   if (planes < 0 || planes > 31)
     return Status(StatusCode::kInvalidStream, std::to_string(planes) + " magnitude bit-planes");
   Decoder d(data, avail);
-  d.set_observer(observer_);
+  d.set_observer(coverage::observer_for(observer_, coverage::Block::kVx3Magnitudes));
   Context ctx = Context::from_init(static_cast<int>(init));
   d.name_context(ctx, "vx3");
   std::vector<uint32_t> mag(significant_.size(), 0);
@@ -59,6 +64,7 @@ StatusOr<size_t> Vx3Decoder::decode_abs_values(const uint8_t* data, size_t avail
   for (size_t i = 0; i < mag.size(); ++i) {
     if (mag[i] > static_cast<uint32_t>(INT32_MAX - 1))
       return Status(StatusCode::kInvalidStream, "a residual magnitude does not fit in 31 bits");
+    if (mag[i]) FAMC_COVER(kVx3Magnitudes);
     int32_t& r = r_[significant_[i]];
     r = r < 0 ? -static_cast<int32_t>(mag[i] + 1) : static_cast<int32_t>(mag[i] + 1);
   }
@@ -73,7 +79,7 @@ StatusOr<size_t> Vx3Decoder::decode_pred_bits(const uint8_t* data, size_t avail,
                                                   " vertices after residuals of " +
                                                   std::to_string(r_.size() / 3));
   Decoder d(data, avail);
-  d.set_observer(observer_);
+  d.set_observer(coverage::observer_for(observer_, coverage::Block::kVx3PredBits));
   Context ctx = Context::from_init(static_cast<int>(init));
   d.name_context(ctx, "vx3");
   pred_.assign(static_cast<size_t>(vertices), 0);

@@ -2,6 +2,7 @@
 
 #include <string>
 
+#include "codec/coverage/coverage.h"
 #include "codec/entropy/binarization.h"
 #include "codec/entropy/block_status.h"
 
@@ -12,7 +13,7 @@ StatusOr<DecodedWeights> decode_weights(const uint8_t* data, size_t size, int nb
                                         BinObserver* observer) {
   DecodedWeights out;
   Decoder d(data, size);
-  d.set_observer(observer);
+  d.set_observer(coverage::observer_for(observer, coverage::Block::kWeights));
   const size_t vertices = labels.size();
   out.filter.resize(vertices);
   Context ctx = Context::from_init(kInit61);

@@ -1,5 +1,7 @@
 #include "codec/ld/base_traversal.h"
 
+#include "codec/coverage/coverage.h"
+
 namespace famc::ld {
 
 std::vector<VertexContext> traverse_base_layer(const DecimationMesh& mesh) {
@@ -42,7 +44,9 @@ std::vector<VertexContext> traverse_base_layer(const DecimationMesh& mesh) {
     }
   }
   for (int32_t v = 0; v < nv; ++v) {
-    if (!vertex_taken[v]) order.push_back(v);
+    if (vertex_taken[v]) continue;
+    FAMC_COVER(kLdUnusedVertex);
+    order.push_back(v);
   }
 
   std::vector<VertexContext> contexts(order.size());

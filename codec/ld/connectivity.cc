@@ -4,6 +4,8 @@
 #include <cstdlib>
 #include <string>
 
+#include "codec/coverage/coverage.h"
+
 namespace famc::ld {
 namespace {
 
@@ -107,7 +109,12 @@ bool DecimationMesh::fan_ring(int32_t v, std::vector<int32_t>& ring) const {
   if (!order_fan(fan)) return false;
   for (const Wedge& w : fan) ring.push_back(w.left);
   // An open fan also ends with the far vertex of its last face.
-  if (!is_closed_fan(fan)) ring.push_back(fan.back().right);
+  if (is_closed_fan(fan)) {
+    FAMC_COVER(kLdRingClosed);
+  } else {
+    FAMC_COVER(kLdRingOpen);
+    ring.push_back(fan.back().right);
+  }
   return true;
 }
 
@@ -124,6 +131,7 @@ void DecimationMesh::sorted_ring(int32_t v, std::vector<int32_t>& ring) const {
 
 bool DecimationMesh::one_ring(int32_t v, std::vector<int32_t>& ring) const {
   if (fan_ring(v, ring)) return true;
+  FAMC_COVER(kLdRingFallback);
   sorted_ring(v, ring);
   return false;
 }
@@ -233,11 +241,18 @@ StatusOr<bool> DecimationMesh::simplify(int32_t v, int32_t mode) {
 
 StatusOr<bool> DecimationMesh::simplify(int32_t v, int32_t mode, const std::vector<int32_t>& ring) {
   if (ring.size() == 6) {
-    if (mode == kRegularOntoRing1) return regular(v, ring.size(), ring[1]);
-    if (mode == kRegularOntoRing0) return regular(v, ring.size(), ring[0]);
+    if (mode == kRegularOntoRing1 || mode == kRegularOntoRing0) {
+      FAMC_ASSIGN_OR_RETURN(const bool done,
+                            regular(v, ring.size(), ring[mode == kRegularOntoRing1 ? 1 : 0]));
+      if (done && mode == kRegularOntoRing1) FAMC_COVER(kLdRegular6);
+      if (done && mode == kRegularOntoRing0) FAMC_COVER(kLdRegular7);
+      return done;
+    }
   }
   if (mode < 0 || static_cast<size_t>(mode) >= ring.size()) return false;
-  return collapse(v, ring[mode]);
+  const bool done = collapse(v, ring[mode]);
+  if (done) FAMC_COVER(kLdCollapse);
+  return done;
 }
 
 bool DecimationMesh::degenerate(int32_t f) const {

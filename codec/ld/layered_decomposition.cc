@@ -4,6 +4,7 @@
 #include <string>
 #include <utility>
 
+#include "codec/coverage/coverage.h"
 #include "codec/ld/base_traversal.h"
 #include "codec/ld/connectivity.h"
 #include "codec/ld/simplification.h"
@@ -52,6 +53,7 @@ template <class Pass>
 StatusOr<LayeredDecomposition> build(const StaticMesh& mesh, int L, int32_t conn_size,
                                      Pass&& pass) {
   DecimationMesh dm(mesh.faces, conn_size);
+  if (static_cast<size_t>(conn_size) < mesh.num_vertices()) FAMC_COVER(kLdVertexPastFaces);
   LayeredDecomposition out;
   out.vertexLayer.assign(mesh.num_vertices(), -1);
   out.layers.resize(static_cast<size_t>(L));

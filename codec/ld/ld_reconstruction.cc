@@ -4,6 +4,8 @@
 #include <cmath>
 #include <string>
 
+#include "codec/coverage/coverage.h"
+
 namespace famc {
 
 namespace {
@@ -61,8 +63,8 @@ Basis local_basis(const Vec3d& m, const Vec3d& p0, const Vec3d& p1) {
 
 class Predictors {
  public:
-  Predictors(const LDSignal& rec, const std::vector<int32_t>& from, int32_t to)
-      : rec_(rec), from_(from), to_(to) {}
+  Predictors(const LDSignal& rec, const std::vector<int32_t>& from, int32_t to, unsigned* paths)
+      : rec_(rec), from_(from), to_(to), paths_(paths) {}
 
   // Mean of the 'from' vertices at frame f (0 when there are none).
   Vec3d mean(int f) const {
@@ -109,17 +111,29 @@ class Predictors {
   Vec3d rotated(const Vec3d& mf, const Basis& bf, int r) const {
     const Vec3d mr = mean(r);
     const Vec3d offset = sub(value(r), mr);
-    if (from_.size() < 3 || bf.canonical) return add(mf, offset);
+    if (from_.size() < 3 || bf.canonical) {
+      note(from_.size() < 3 ? kLDFewNeighbours : kLDDegenerateFrame);
+      return add(mf, offset);
+    }
     const size_t u0 = static_cast<size_t>(from_[0]), u1 = static_cast<size_t>(from_[1]);
     const Basis br = local_basis(mr, rec_.at(r, u0), rec_.at(r, u1));
-    if (br.canonical) return add(mf, offset);
+    if (br.canonical) {
+      note(kLDDegenerateFrame);
+      return add(mf, offset);
+    }
+    note(kLDRotated);
     const Vec3d local{dot(offset, br.x), dot(offset, br.y), dot(offset, br.z)};
     return add(mf, add(add(scale(bf.x, local[0]), scale(bf.y, local[1])), scale(bf.z, local[2])));
+  }
+
+  void note(unsigned path) const {
+    if (paths_) *paths_ |= path;
   }
 
   const LDSignal& rec_;
   const std::vector<int32_t>& from_;
   int32_t to_;
+  unsigned* paths_;
 };
 
 int mode_of(const syntax::LDFrame& f, LDAttribute a) {
@@ -140,11 +154,72 @@ const std::vector<LDAttributeResiduals>& residuals_of(const LDFrameContent& c, L
   return c.coord;
 }
 
+using coverage::DecodingPoint;
+
+// The frame structure and the attribute's mode (once per frame and attribute).
+void cover_frame(const syntax::LDSegment& ld, size_t j, LDAttribute a, int mode, bool lossless) {
+  const syntax::LDFrame& fr = ld.frame[j];
+  if (fr.frameType == 0 && j > 0) FAMC_COVER(kLdIntraLater);
+  if (fr.frameNumberOffsetDis < 0) FAMC_COVER(kLdDisplayBack);
+  const int refs = fr.frameType;  // 0, 1 or 2 references
+  const int offsets[2] = {fr.refFrameNumberOffsetDec0, fr.refFrameNumberOffsetDec1};
+  for (int r = 0; r < refs; ++r) {
+    if (offsets[r] == 1)
+      FAMC_COVER(kLdPrevious);
+    else
+      FAMC_COVER(kLdDistant);
+    if (fr.frameType == 2 && ld.frame[j - static_cast<size_t>(offsets[r])].frameType == 2)
+      FAMC_COVER(kLdBFromB);
+  }
+  if (fr.frameType == 2 && offsets[0] == offsets[1]) FAMC_COVER(kLdBSameRefs);
+  if (mode < 3) return;
+  static constexpr DecodingPoint kModes[3][2][2] = {
+      {{DecodingPoint::kLdCoordMode3Float, DecodingPoint::kLdCoordMode3Int},
+       {DecodingPoint::kLdCoordMode4Float, DecodingPoint::kLdCoordMode4Int}},
+      {{DecodingPoint::kLdNormalMode3Float, DecodingPoint::kLdNormalMode3Int},
+       {DecodingPoint::kLdNormalMode4Float, DecodingPoint::kLdNormalMode4Int}},
+      {{DecodingPoint::kLdColorMode3Float, DecodingPoint::kLdColorMode3Int},
+       {DecodingPoint::kLdColorMode4Float, DecodingPoint::kLdColorMode4Int}}};
+  coverage::cover(kModes[static_cast<int>(a)][mode - 3][lossless]);
+}
+
+// The predictor one vertex was decoded with, and how the non-linear one went.
+void cover_vertex(int predictor, int type, bool lossless, unsigned paths, bool no_neighbour,
+                  bool per_vertex, bool linear_bit) {
+  static constexpr DecodingPoint kApplied[2][3][3] = {
+      {{DecodingPoint::kLdFloatDeltaI, DecodingPoint::kLdFloatDeltaP,
+        DecodingPoint::kLdFloatDeltaB},
+       {DecodingPoint::kLdFloatLinearI, DecodingPoint::kLdFloatLinearP,
+        DecodingPoint::kLdFloatLinearB},
+       {DecodingPoint::kLdFloatNonLinearI, DecodingPoint::kLdFloatNonLinearP,
+        DecodingPoint::kLdFloatNonLinearB}},
+      {{DecodingPoint::kLdIntDeltaI, DecodingPoint::kLdIntDeltaP, DecodingPoint::kLdIntDeltaB},
+       {DecodingPoint::kLdIntLinearI, DecodingPoint::kLdIntLinearP, DecodingPoint::kLdIntLinearB},
+       {DecodingPoint::kLdIntNonLinearI, DecodingPoint::kLdIntNonLinearP,
+        DecodingPoint::kLdIntNonLinearB}}};
+  coverage::cover(kApplied[lossless][predictor][type]);
+  static constexpr DecodingPoint kPaths[2][3] = {
+      {DecodingPoint::kLdFloatRotated, DecodingPoint::kLdFloatFewNeighbours,
+       DecodingPoint::kLdFloatDegenerate},
+      {DecodingPoint::kLdIntRotated, DecodingPoint::kLdIntFewNeighbours,
+       DecodingPoint::kLdIntDegenerate}};
+  for (int b = 0; b < 3; ++b)
+    if (paths & (1u << b)) coverage::cover(kPaths[lossless][b]);
+  if (no_neighbour && predictor != 0) FAMC_COVER(kLdNoNeighbour);
+  if (per_vertex) {
+    if (linear_bit)
+      FAMC_COVER(kLdBitLinear);
+    else
+      FAMC_COVER(kLdBitOther);
+  }
+}
+
 }  // namespace
 
 Vec3d ld_predict(const LDSignal& rec, const std::vector<int32_t>& from, int32_t to, int predictor,
-                 int type, int f, int r0, int r1) {
-  return Predictors(rec, from, to).predict(static_cast<Predictor>(predictor), type, f, r0, r1);
+                 int type, int f, int r0, int r1, unsigned* paths) {
+  return Predictors(rec, from, to, paths)
+      .predict(static_cast<Predictor>(predictor), type, f, r0, r1);
 }
 
 int ld_vertex_predictor(int mode, bool linear_bit) {
@@ -223,6 +298,8 @@ StatusOr<LDSignal> reconstruct_ld_attribute(const syntax::LDSegment& ld,
     const int r1 = type == 2 ? display[j - fr.refFrameNumberOffsetDec1] : 0;
     const int mode = mode_of(fr, attribute);
     const auto& layers = residuals_of(contents[j], attribute);
+    const bool covering = coverage::enabled();
+    if (covering) cover_frame(ld, j, attribute, mode, lossless);
     for (size_t l = 0; l < layers.size() && l < decomposition.layers.size(); ++l) {
       const LDLayer& layer = decomposition.layers[l];
       const LDAttributeResiduals& res = layers[l];
@@ -239,7 +316,12 @@ StatusOr<LDSignal> reconstruct_ld_attribute(const syntax::LDSegment& ld,
       for (size_t i = 0; i < layer.vertices.size(); ++i) {
         const int p = ld_vertex_predictor(mode, per_vertex && res.pred_bits[i]);
         const int32_t to = layer.vertices[i];
-        const Vec3d pred = ld_predict(rec, layer.from[i], to, p, type, f, r0, r1);
+        unsigned paths = 0;
+        const Vec3d pred =
+            ld_predict(rec, layer.from[i], to, p, type, f, r0, r1, covering ? &paths : nullptr);
+        if (covering)
+          cover_vertex(p, type, lossless, paths, layer.from[i].empty(), per_vertex,
+                       per_vertex && res.pred_bits[i]);
         rec.at(f, static_cast<size_t>(to)) = ld_reconstruct(pred, &res.r[3 * i], step, lossless);
       }
     }

@@ -66,6 +66,14 @@ struct CheckDesc {
   const char* id;
 };
 
+// One syntax coverage point: the name SyntaxCoverage reports, what it means, and the element of
+// the table ("Struct.element") it belongs to.
+struct CoveragePointDesc {
+  const char* id;
+  const char* description;
+  const char* element;
+};
+
 // Inclusive integer range; a side that the table leaves open takes the type's limit.
 struct Bounds {
   int64_t lo;

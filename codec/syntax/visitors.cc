@@ -434,4 +434,34 @@ size_t SyntaxSizer::bits_for(const FieldDesc& d, uint64_t raw) {
   return d.bit_width;
 }
 
+// ---------------------------------------------------------------------------- coverage
+
+std::string SyntaxCoverage::prefix(const char* element) const {
+  std::string s;
+  for (const std::string& m : members_) {
+    s += m;
+    s += '.';
+  }
+  return s + element;
+}
+
+void SyntaxCoverage::value_points(const std::string& at, int64_t v, Bounds b) {
+  hit_(at + "=" + std::to_string(v));  // enumerated fields
+  if (!b.active) return;
+  if (v == b.lo) hit_(at + "=min");
+  if (v == b.hi) hit_(at + "=max");
+  if (v > b.lo && v < b.hi) hit_(at + ".between");
+}
+
+Status SyntaxCoverage::packed(const FieldDesc& d, uint64_t* parts) {
+  for (int i = 0; i < d.num_bits; ++i) {
+    const BitFieldDesc& bits = d.bits[i];
+    const uint64_t top = bits.width >= 63 ? INT64_MAX : (uint64_t{1} << bits.width) - 1;
+    const Bounds range{static_cast<int64_t>(bits.has_range ? bits.min : 0),
+                       static_cast<int64_t>(bits.has_range ? bits.max : top), bits.has_range};
+    value_points(prefix(bits.name), static_cast<int64_t>(parts[i]), range);
+  }
+  return Status();
+}
+
 }  // namespace famc::syntax_rt

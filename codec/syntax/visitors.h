@@ -2,7 +2,8 @@
 //   SyntaxReader  bytes -> structs (strict: ranges, fixed values, extents, checks),
 //                 optionally reporting every element to a TraceSink;
 //   SyntaxWriter  structs -> bytes, checking every rule before writing;
-//   SyntaxSizer   the encoded size of structs, optionally filling size fields.
+//   SyntaxSizer   the encoded size of structs, optionally filling size fields;
+//   SyntaxCoverage which syntax coverage points parsed structs reach (famc coverage).
 // Generated code calls the same members on each; `kReads` tells it which way data flows.
 #pragma once
 
@@ -115,6 +116,7 @@ class SyntaxReader : public VisitorBase {
  public:
   static constexpr bool kReads = true;
   static constexpr bool kMayFixSizes = false;
+  static constexpr bool kCovers = false;
   // Finds the length of a payload that carries none (a CABAC stream inside an LD buffer).
   // `path`: the element ("LD.coord.sigMapAndSigns"); `args`: the values the table lists in
   // the element's `args`.
@@ -251,6 +253,7 @@ class SyntaxWriter : public VisitorBase {
  public:
   static constexpr bool kReads = false;
   static constexpr bool kMayFixSizes = false;
+  static constexpr bool kCovers = false;
 
   explicit SyntaxWriter(std::vector<uint8_t>& out) : bw_(out) {
     violation_ = StatusCode::kInvalidArgument;
@@ -317,6 +320,7 @@ class SyntaxSizer : public VisitorBase {
  public:
   static constexpr bool kReads = false;
   static constexpr bool kMayFixSizes = true;
+  static constexpr bool kCovers = false;
 
   explicit SyntaxSizer(bool fix_sizes = false) : fix_(fix_sizes) {}
 
@@ -382,6 +386,84 @@ class SyntaxSizer : public VisitorBase {
   static size_t bits_for(const FieldDesc& d, uint64_t raw);
   bool fix_;
   size_t bits_ = 0;
+};
+
+// Walks structs that a reader filled and names the syntax coverage points they reach, in the
+// form the generator lists them (kSyntaxCoveragePoints): "<member path>.<element><suffix>",
+// where the member path is the chain of member names from the root, without indices, and the
+// suffix is "=V" (a value of an enumerated field), "=min", "=max", ".between" (strictly inside
+// the declared range), ".present" / ".absent" (an element's cond) or ".empty" / ".nonempty"
+// (a counted list). It reports candidates; the caller ignores the names that are not points.
+class SyntaxCoverage : public VisitorBase {
+ public:
+  static constexpr bool kReads = false;
+  static constexpr bool kMayFixSizes = false;
+  static constexpr bool kCovers = true;
+  using Hit = std::function<void(const std::string& point)>;
+
+  // `root`: the member path the visited struct sits at ("" for AnimationSegment).
+  SyntaxCoverage(Hit hit, std::string root = "") : hit_(std::move(hit)) {
+    if (!root.empty()) members_.push_back(std::move(root));
+  }
+
+  bool tracing() const { return false; }
+  bool fixes_sizes() const { return false; }
+  size_t bit_pos() const { return 0; }
+
+  // Generated code: the member path, and the outcome of each cond.
+  void enter_member(const char* name) { members_.emplace_back(name); }
+  void leave_member() { members_.pop_back(); }
+  void branch(const char* element, bool taken) {
+    hit_(prefix(element) + (taken ? ".present" : ".absent"));
+  }
+
+  template <class T>
+  Status scalar(const FieldDesc& d, T& value, Bounds b) {
+    if constexpr (!std::is_floating_point_v<T>) {
+      if (!d.has_fixed) value_points(prefix(d.name), static_cast<int64_t>(value), b);
+    }
+    return Status();
+  }
+  template <class T, size_t N>
+  Status array(const FieldDesc&, std::array<T, N>&, Bounds) {
+    return Status();
+  }
+  template <class T>
+  Status array(const FieldDesc& d, std::vector<T>&, int64_t count, Bounds) {
+    hit_(prefix(d.name) + (count > 0 ? ".nonempty" : ".empty"));
+    return Status();
+  }
+  Status packed(const FieldDesc& d, uint64_t* parts);
+  Status payload(const PayloadDesc&, Bytes&, int64_t) { return Status(); }
+  Status unsized(const PayloadDesc&, Bytes&, std::initializer_list<int64_t>) { return Status(); }
+  template <class T>
+  Status elements(const char* name, std::vector<T>& v, int64_t count, uint64_t) {
+    if (static_cast<int64_t>(v.size()) != count)
+      return error(StatusCode::kInvalidArgument, name, 0,
+                   "holds " + std::to_string(v.size()) + " elements, the syntax asks for " +
+                       std::to_string(count));
+    hit_(prefix(name) + (count > 0 ? ".nonempty" : ".empty"));
+    return Status();
+  }
+  template <class T>
+  Status begin_extent(const FieldDesc&, T&, size_t) {
+    return Status();
+  }
+  template <class T>
+  Status end_extent(const FieldDesc&, T&, size_t) {
+    return Status();
+  }
+  Status check_failed(const CheckDesc&, std::initializer_list<NamedValue>) const {
+    return Status();  // rules are the reader's business; a read struct kept them
+  }
+  void mark(std::string_view) {}
+
+ private:
+  std::string prefix(const char* element) const;
+  void value_points(const std::string& at, int64_t v, Bounds b);
+
+  Hit hit_;
+  std::vector<std::string> members_;
 };
 
 }  // namespace famc::syntax_rt

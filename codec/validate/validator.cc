@@ -9,6 +9,7 @@
 #include "codec/decoder/decoder.h"
 #include "codec/famc_stream.h"
 #include "codec/famc_trace.h"
+#include "codec/io/json_text.h"
 
 namespace famc {
 
@@ -16,19 +17,6 @@ namespace {
 
 bool contains(const std::string& s, const char* what) {
   return s.find(what) != std::string::npos;
-}
-
-std::string json_string(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    if (static_cast<unsigned char>(c) < 0x20) {
-      out += fmt::format("\\u{:04x}", c);
-      continue;
-    }
-    out += c;
-  }
-  return out + "\"";
 }
 
 }  // namespace

@@ -33,10 +33,17 @@ struct TableError : std::runtime_error {
 
 enum class Kind { kField, kPayload, kCabac, kMember, kCheck };
 
+// An enumerated value of a field: coverage has a point for each ("values" in the table).
+struct EnumValue {
+  int64_t value = 0;
+  std::string label;
+};
+
 struct Bits {
   std::string name, label, doc;
   int pos = 0, width = 0;
   std::optional<uint64_t> min, max;
+  std::vector<EnumValue> values;
 };
 
 struct TypeInfo {
@@ -60,6 +67,7 @@ struct Item {
   std::optional<uint64_t> fixed;
   std::string min, max;  // expressions ("" = open)
   std::string dflt, cond, format;
+  std::vector<EnumValue> values;
   bool extent = false;
   std::vector<Bits> bits;
   // payload
@@ -77,6 +85,8 @@ struct Param {
 
 struct Struct {
   std::string name, doc;
+  std::string path;  // a root's member path in coverage point names ("" when not given)
+  bool has_path = false;
   int line = 0;
   std::vector<Param> params;
   std::vector<Item> items;
@@ -288,11 +298,39 @@ class Loader {
     return name;
   }
 
+  // "0 1 2" or "0:I 1:P 2:B": every value inside [lo, hi], none twice.
+  std::vector<EnumValue> load_values(const pugi::xml_node& n, const std::string& what, int64_t lo,
+                                     int64_t hi) const {
+    std::vector<EnumValue> out;
+    std::stringstream ss(n.attribute("values").as_string());
+    std::string word;
+    while (ss >> word) {
+      EnumValue e;
+      const size_t colon = word.find(':');
+      auto v = parse_i64(word.substr(0, colon));
+      if (!v) throw TableError(line(n), what + ": values must be integers, not '" + word + "'");
+      if (*v < lo || *v > hi)
+        throw TableError(line(n), what + ": value " + std::to_string(*v) + " is outside [" +
+                                      std::to_string(lo) + ", " + std::to_string(hi) + "]");
+      for (const EnumValue& o : out)
+        if (o.value == *v)
+          throw TableError(line(n), what + ": value " + std::to_string(*v) + " is listed twice");
+      e.value = *v;
+      if (colon != std::string::npos) e.label = word.substr(colon + 1);
+      out.push_back(e);
+    }
+    if (n.attribute("values") && out.empty())
+      throw TableError(line(n), what + ": values lists nothing");
+    return out;
+  }
+
   Struct load_struct(const pugi::xml_node& n, const Table& t) {
-    allow(n, {"name", "doc"});
+    allow(n, {"name", "doc", "path"});
     Struct s;
     s.name = need_name(n);
     s.doc = n.attribute("doc").as_string();
+    s.has_path = static_cast<bool>(n.attribute("path"));
+    s.path = n.attribute("path").as_string();
     s.line = line(n);
     if (t.find(s.name)) throw TableError(s.line, "struct '" + s.name + "' is defined twice");
     std::set<std::string> names;
@@ -319,7 +357,7 @@ class Loader {
       it.cond = c.attribute("cond").as_string();
       if (tag == "field") {
         allow(c, {"name", "type", "count", "fixed", "min", "max", "default", "cond", "format",
-                  "extent", "doc"});
+                  "extent", "values", "doc"});
         it.kind = Kind::kField;
         it.name = need_name(c);
         auto ty = parse_type(c.attribute("type").as_string(), t.big_endian);
@@ -369,7 +407,7 @@ class Loader {
           if (b.type() != pugi::node_element) continue;
           if (std::string(b.name()) != "bits")
             throw TableError(line(b), std::string("unexpected <") + b.name() + "> in <field>");
-          allow(b, {"name", "pos", "width", "min", "max", "label", "doc"});
+          allow(b, {"name", "pos", "width", "min", "max", "label", "values", "doc"});
           Bits bits;
           bits.name = need_name(b);
           add_name(bits.name, line(b));
@@ -392,10 +430,24 @@ class Loader {
               (bits.min && bits.max && *bits.min > *bits.max))
             throw TableError(line(b), "bits '" + bits.name + "': min/max outside 0.." +
                                           std::to_string(top) + " or min above max");
+          bits.values = load_values(
+              b, "bits '" + bits.name + "'", static_cast<int64_t>(bits.min.value_or(0)),
+              static_cast<int64_t>(bits.max.value_or(std::min<uint64_t>(top, INT64_MAX))));
           for (const Bits& o : it.bits)
             if (bits.pos < o.pos + o.width && o.pos < bits.pos + bits.width)
               throw TableError(line(b), "bits '" + bits.name + "' overlap bits '" + o.name + "'");
           it.bits.push_back(bits);
+        }
+        if (c.attribute("values")) {
+          if (it.type.is_float || !it.count.empty() || it.fixed || !it.bits.empty())
+            throw TableError(it.line,
+                             "field '" + it.name + "': values are for a single integer field");
+          const auto lit_min = parse_i64(it.min), lit_max = parse_i64(it.max);
+          if ((!it.min.empty() && !lit_min) || (!it.max.empty() && !lit_max))
+            throw TableError(it.line,
+                             "field '" + it.name + "': values need literal min and max bounds");
+          it.values = load_values(c, "field '" + it.name + "'", lit_min.value_or(it.type.lo),
+                                  lit_max.value_or(it.type.hi));
         }
         if (!it.bits.empty()) {
           if (it.type.is_float || it.type.is_signed || it.type.bit_width == 0 ||
@@ -671,6 +723,188 @@ std::vector<std::string> split_args(const std::string& s) {
   return out;
 }
 
+// ------------------------------------------------------------------------ constant folding
+
+// Evaluates a table expression whose names are all bound to constants (the literal arguments
+// a member passes down); nullopt when it depends on anything else. Coverage uses it to leave
+// out the points a literal argument rules out (a residual unit never has inline layers).
+class ConstEval {
+ public:
+  ConstEval(const std::string& e, const std::map<std::string, int64_t>& bound)
+      : e_(e), bound_(bound) {}
+
+  std::optional<int64_t> run() {
+    auto v = ternary();
+    skip();
+    if (pos_ != e_.size()) return std::nullopt;
+    return v;
+  }
+
+ private:
+  void skip() {
+    while (pos_ < e_.size() && std::isspace(static_cast<unsigned char>(e_[pos_]))) ++pos_;
+  }
+  bool eat(const char* op) {
+    skip();
+    const size_t n = std::char_traits<char>::length(op);
+    if (e_.compare(pos_, n, op) != 0) return false;
+    // "<" must not take the first half of "<<" or "<=", nor "!" of "!=".
+    const std::string o = op;
+    if ((o == "<" || o == ">") && pos_ + 1 < e_.size() &&
+        (e_[pos_ + 1] == '=' || e_[pos_ + 1] == op[0]))
+      return false;
+    if (o == "!" && pos_ + 1 < e_.size() && e_[pos_ + 1] == '=') return false;
+    pos_ += n;
+    return true;
+  }
+  bool eat_word(const char* w) {
+    skip();
+    const size_t n = std::char_traits<char>::length(w);
+    if (e_.compare(pos_, n, w) != 0) return false;
+    if (pos_ + n < e_.size() &&
+        (std::isalnum(static_cast<unsigned char>(e_[pos_ + n])) || e_[pos_ + n] == '_'))
+      return false;
+    pos_ += n;
+    return true;
+  }
+  using V = std::optional<int64_t>;
+  static V both(V a, V b, int64_t (*f)(int64_t, int64_t)) {
+    if (!a || !b) return std::nullopt;
+    return f(*a, *b);
+  }
+  V ternary() {
+    V c = logic_or();
+    if (!eat("?")) return c;
+    V a = ternary();
+    if (!eat(":")) return std::nullopt;
+    V b = ternary();
+    if (!c) return std::nullopt;
+    return *c ? a : b;
+  }
+  V logic_or() {
+    V a = logic_and();
+    while (eat("||") || eat_word("or")) {
+      V b = logic_and();
+      if ((a && *a) || (b && *b))
+        a = 1;
+      else if (a && b)
+        a = 0;
+      else
+        a = std::nullopt;
+    }
+    return a;
+  }
+  V logic_and() {
+    V a = compare();
+    while (eat("&&") || eat_word("and")) {
+      V b = compare();
+      if ((a && !*a) || (b && !*b))
+        a = 0;
+      else if (a && b)
+        a = 1;
+      else
+        a = std::nullopt;
+    }
+    return a;
+  }
+  V compare() {
+    V a = sum();
+    for (;;) {
+      if (eat("=="))
+        a = both(a, sum(), [](int64_t x, int64_t y) -> int64_t { return x == y; });
+      else if (eat("!="))
+        a = both(a, sum(), [](int64_t x, int64_t y) -> int64_t { return x != y; });
+      else if (eat("<="))
+        a = both(a, sum(), [](int64_t x, int64_t y) -> int64_t { return x <= y; });
+      else if (eat(">="))
+        a = both(a, sum(), [](int64_t x, int64_t y) -> int64_t { return x >= y; });
+      else if (eat("<"))
+        a = both(a, sum(), [](int64_t x, int64_t y) -> int64_t { return x < y; });
+      else if (eat(">"))
+        a = both(a, sum(), [](int64_t x, int64_t y) -> int64_t { return x > y; });
+      else
+        return a;
+    }
+  }
+  V sum() {
+    V a = product();
+    for (;;) {
+      if (eat("+"))
+        a = both(a, product(), [](int64_t x, int64_t y) { return x + y; });
+      else if (eat("-"))
+        a = both(a, product(), [](int64_t x, int64_t y) { return x - y; });
+      else
+        return a;
+    }
+  }
+  V product() {
+    V a = unary();
+    for (;;) {
+      if (eat("*")) {
+        a = both(a, unary(), [](int64_t x, int64_t y) { return x * y; });
+      } else if (eat("/") || eat("%")) {
+        const bool div = e_[pos_ - 1] == '/';
+        V b = unary();
+        if (!a || !b || *b == 0)
+          a = std::nullopt;
+        else
+          a = div ? *a / *b : *a % *b;
+      } else {
+        return a;
+      }
+    }
+  }
+  V unary() {
+    if (eat("!") || eat_word("not")) {
+      V a = unary();
+      return a ? V(!*a) : std::nullopt;
+    }
+    if (eat("-")) {
+      V a = unary();
+      return a ? V(-*a) : std::nullopt;
+    }
+    return primary();
+  }
+  V primary() {
+    skip();
+    if (eat("(")) {
+      V a = ternary();
+      return eat(")") ? a : std::nullopt;
+    }
+    const bool is_min = eat_word("min");
+    if (is_min || eat_word("max")) {
+      if (!eat("(")) return std::nullopt;
+      V a = ternary();
+      if (!eat(",")) return std::nullopt;
+      V b = ternary();
+      if (!eat(")")) return std::nullopt;
+      if (is_min && ((a && *a <= 0 && !b) || (b && *b <= 0 && !a))) {
+        // min(x, 0) of a count is 0 whatever x is: counts are never negative.
+        return a ? a : b;
+      }
+      if (!a || !b) return std::nullopt;
+      return is_min ? std::min(*a, *b) : std::max(*a, *b);
+    }
+    size_t j = pos_;
+    while (j < e_.size() &&
+           (std::isalnum(static_cast<unsigned char>(e_[j])) || e_[j] == '_' || e_[j] == '.'))
+      ++j;
+    if (j == pos_) return std::nullopt;
+    const std::string word = e_.substr(pos_, j - pos_);
+    pos_ = j;
+    if (std::isdigit(static_cast<unsigned char>(word[0]))) {
+      auto v = parse_i64(word);
+      return v ? V(*v) : std::nullopt;
+    }
+    auto it = bound_.find(word);
+    return it == bound_.end() ? std::nullopt : V(it->second);
+  }
+
+  const std::string& e_;
+  const std::map<std::string, int64_t>& bound_;
+  size_t pos_ = 0;
+};
+
 // ------------------------------------------------------------------------ emitter
 
 struct Piece {
@@ -720,6 +954,140 @@ class Emitter {
     return p;
   }
 
+  // Coverage: the first item of `s` with item i's cond (the branch is named after it).
+  static size_t cond_leader(const Struct& s, size_t i) {
+    for (size_t k = 0; k < i; ++k)
+      if (s.items[k].kind != Kind::kCheck && s.items[k].cond == s.items[i].cond) return k;
+    return i;
+  }
+
+  struct PointText {
+    std::string id, description, element;
+  };
+
+  // The value points of one integer element: each enumerated value, or the declared bounds
+  // and the inside of the range.
+  static void value_points(const std::string& at, const std::string& element,
+                           const std::vector<EnumValue>& values, bool one_bit,
+                           const std::string& min, const std::string& max, int64_t type_lo,
+                           int64_t type_hi, std::vector<PointText>& out) {
+    if (!values.empty() || one_bit) {
+      std::vector<EnumValue> list = values;
+      if (list.empty())
+        for (int64_t v = min.empty() ? 0 : *parse_i64(min);
+             v <= (max.empty() ? 1 : *parse_i64(max)); ++v)
+          list.push_back({v, ""});
+      for (const EnumValue& e : list)
+        out.push_back(
+            {at + "=" + std::to_string(e.value),
+             at + " is " + std::to_string(e.value) + (e.label.empty() ? "" : " (" + e.label + ")"),
+             element});
+      return;
+    }
+    if (min.empty() && max.empty()) return;
+    if (!min.empty()) out.push_back({at + "=min", at + " at its min " + min, element});
+    if (!max.empty()) out.push_back({at + "=max", at + " at its max " + max, element});
+    const auto lo = min.empty() ? std::optional<int64_t>(type_lo) : parse_i64(min);
+    const auto hi = max.empty() ? std::optional<int64_t>(type_hi) : parse_i64(max);
+    if (lo && hi && *hi - *lo < 2) return;  // no value strictly inside
+    const std::string lo_text = min.empty() ? std::to_string(type_lo) : min;
+    const std::string hi_text = max.empty() ? std::to_string(type_hi) : max;
+    out.push_back(
+        {at + ".between", at + " strictly between " + lo_text + " and " + hi_text, element});
+  }
+
+  // Every syntax coverage point of struct `s` reached at member path `prefix`.
+  // `bound`: the parameters that the members on the way gave literal arguments.
+  void expand_points(const Struct& s, const std::string& prefix,
+                     const std::map<std::string, int64_t>& bound,
+                     std::vector<PointText>& out) const {
+    auto at = [&](const std::string& name) { return prefix.empty() ? name : prefix + "." + name; };
+    auto fold = [&](const std::string& e) { return ConstEval(e, bound).run(); };
+    for (size_t i = 0; i < s.items.size(); ++i) {
+      const Item& it = s.items[i];
+      if (it.kind == Kind::kCheck) continue;
+      const std::string element = s.name + "." + it.name;
+      const std::optional<int64_t> cond_value =
+          it.cond.empty() ? std::optional<int64_t>(1) : fold(it.cond);
+      if (cond_value && !*cond_value) continue;  // never present here
+      if (!cond_value && cond_leader(s, i) == i) {
+        std::string names = it.name;
+        for (size_t k = i + 1; k < s.items.size(); ++k)
+          if (s.items[k].kind != Kind::kCheck && s.items[k].cond == it.cond)
+            names += ", " + s.items[k].name;
+        const bool plain = it.cond.find(' ') == std::string::npos;
+        out.push_back(
+            {at(it.name) + ".present", at(names) + " present (" + it.cond + ")", element});
+        out.push_back({at(it.name) + ".absent",
+                       at(names) + " absent (not " + (plain ? it.cond : "(" + it.cond + ")") + ")",
+                       element});
+      }
+      if (it.kind == Kind::kField) {
+        if (!it.bits.empty()) {
+          for (const Bits& b : it.bits) {
+            const int64_t top = b.width >= 63 ? INT64_MAX : (int64_t{1} << b.width) - 1;
+            value_points(at(b.name), element + "." + b.name, b.values, b.width == 1,
+                         b.min ? std::to_string(*b.min) : "", b.max ? std::to_string(*b.max) : "",
+                         0, top, out);
+          }
+        } else if (it.count.empty()) {
+          if (!it.fixed && !it.type.is_float)
+            value_points(at(it.name), element, it.values, false, it.min, it.max, it.type.lo,
+                         it.type.hi, out);
+        } else if (!it.count_literal) {
+          out.push_back(
+              {at(it.name) + ".empty", at(it.name) + " empty (" + it.count + " = 0)", element});
+          out.push_back({at(it.name) + ".nonempty", at(it.name) + " not empty", element});
+        }
+      } else if (it.kind == Kind::kMember) {
+        const std::optional<int64_t> count =
+            it.count.empty() ? std::optional<int64_t>(1) : fold(it.count);
+        if (count && *count <= 0) continue;  // never any element here
+        if (!count) {
+          out.push_back(
+              {at(it.name) + ".empty", at(it.name) + " empty (" + it.count + " = 0)", element});
+          out.push_back({at(it.name) + ".nonempty", at(it.name) + " not empty", element});
+        }
+        const Struct& target = *t_.find(it.struct_type);
+        std::map<std::string, int64_t> args;
+        const std::vector<std::string> given = split_args(it.args);
+        for (size_t k = 0; k < given.size() && k < target.params.size(); ++k)
+          if (auto v = fold(given[k])) args[target.params[k].name] = *v;
+        expand_points(target, at(it.name), args, out);
+      }
+    }
+  }
+
+  // Structs no member refers to: where coverage starts, with the member path it names them by
+  // (the table's `path`; "" for the only root without one, else the struct's name).
+  std::vector<std::pair<const Struct*, std::string>> roots() const {
+    std::vector<const Struct*> found;
+    for (const Struct& s : t_.structs) {
+      bool used = false;
+      for (const Struct& o : t_.structs)
+        for (const Item& it : o.items)
+          used = used || (it.kind == Kind::kMember && it.struct_type == s.name);
+      if (!used) found.push_back(&s);
+    }
+    size_t unnamed = 0;
+    for (const Struct* s : found) unnamed += !s->has_path;
+    std::vector<std::pair<const Struct*, std::string>> out;
+    for (const Struct* s : found)
+      out.push_back({s, s->has_path ? s->path : unnamed == 1 ? "" : s->name});
+    return out;
+  }
+
+  std::vector<PointText> coverage_points() const {
+    std::vector<PointText> out;
+    for (const auto& [s, prefix] : roots()) expand_points(*s, prefix, {}, out);
+    std::set<std::string> ids;
+    for (const PointText& p : out)
+      if (!ids.insert(p.id).second)
+        throw TableError(
+            1, "two coverage points are named '" + p.id + "': give the roots distinct paths");
+    return out;
+  }
+
   void emit_header(std::string& o) const {
     o += "// Generated by famc-gen from the syntax table. Do not edit.\n#pragma once\n\n";
     o += "#include <array>\n#include <cstdint>\n#include <vector>\n\n";
@@ -764,6 +1132,15 @@ class Emitter {
                        s.name);
       o += fmt::format("inline constexpr uint64_t kMinBits_{} = {};\n\n", s.name, s.min_bits);
     }
+    o += "// Syntax coverage points (famc coverage), named as syntax_rt::SyntaxCoverage reports "
+         "them;\n"
+         "// the root structs and the member path their points start at.\n";
+    o += "extern const ::famc::syntax_rt::CoveragePointDesc kSyntaxCoveragePoints[];\n";
+    o += "extern const size_t kSyntaxCoveragePointCount;\n";
+    for (const auto& [st, prefix] : roots())
+      o += "inline constexpr const char kCoverageRoot_" + st->name + "[] = " + cpp_string(prefix) +
+           ";\n";
+    o += "\n";
     o += "// The table's semantic rules (<check>), each with its rule id.\n";
     o += "extern const ::famc::syntax_rt::CheckDesc kTableChecks[];\n";
     o += "extern const size_t kTableCheckCount;\n\n";
@@ -982,7 +1359,10 @@ class Emitter {
                     "));\n";
           }
           if (!enter.empty()) step += indent + enter + "\n";
+          step +=
+              indent + "if constexpr (V::kCovers) v.enter_member(" + cpp_string(it.name) + ");\n";
           step += indent + "FAMC_TRY(visit(v, " + elem + call_args + "));\n";
+          step += indent + "if constexpr (V::kCovers) v.leave_member();\n";
           if (!leave.empty()) step += indent + leave + "\n";
           if (it.count.empty()) {
             body += step;
@@ -1014,6 +1394,11 @@ class Emitter {
       }
       if (cond.empty()) {
         o += "  {\n" + body + "  }\n";
+      } else if (cond_leader(s, i) == i) {
+        // Coverage names each cond's two ways after the first element it guards.
+        const std::string branch = "    if constexpr (V::kCovers) v.branch(" + cpp_string(it.name);
+        o += "  if (" + cond + ") {\n" + branch + ", true);\n" + body + "  } else {\n" + branch +
+             ", false);\n    if (V::kReads || v.fixes_sizes()) {\n" + reset + "    }\n  }\n";
       } else {
         // Absent elements take their defaults when read, and when the sizer fixes a struct up
         // for writing, so that expressions over them see what a reader would.
@@ -1066,9 +1451,16 @@ class Emitter {
         }
     if (checks == 0) o += "    {\"\", \"\", \"\"},\n";
     o += "};\nconst size_t kTableCheckCount = " + std::to_string(checks) + ";\n\n";
+    const std::vector<PointText> points = coverage_points();
+    o += "const ::famc::syntax_rt::CoveragePointDesc kSyntaxCoveragePoints[] = {\n";
+    for (const PointText& p : points)
+      o += "    {" + cpp_string(p.id) + ", " + cpp_string(p.description) + ", " +
+           cpp_string(p.element) + "},\n";
+    if (points.empty()) o += "    {\"\", \"\", \"\"},\n";
+    o += "};\nconst size_t kSyntaxCoveragePointCount = " + std::to_string(points.size()) + ";\n\n";
     for (const Struct& s : t_.structs) emit_body(o, s);
-    o += "// Explicit instantiations: the three directions.\n";
-    for (const char* v : {"SyntaxReader", "SyntaxWriter", "SyntaxSizer"})
+    o += "// Explicit instantiations: the three directions, and coverage.\n";
+    for (const char* v : {"SyntaxReader", "SyntaxWriter", "SyntaxSizer", "SyntaxCoverage"})
       for (const Struct& s : t_.structs) {
         std::string p;
         for (size_t k = 0; k < s.params.size(); ++k) p += ", int64_t";

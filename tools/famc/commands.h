@@ -10,6 +10,10 @@
 #include "codec/mesh/static_mesh.h"
 #include "codec/status.h"
 
+namespace famc::conformance {
+struct CoverageRun;
+}
+
 namespace famc::cli {
 
 inline constexpr const char* kVersion = "0.1.0";
@@ -52,11 +56,17 @@ int cmd_bench(const Command&, int argc, char** argv);
 int cmd_synth(const Command&, int argc, char** argv);
 int cmd_convert(const Command&, int argc, char** argv);
 int cmd_rd(const Command&, int argc, char** argv);
+int cmd_coverage(const Command&, int argc, char** argv);
 
 // The static mesh of a command: --static-mesh, else NAME.static.wrl beside NAME.famc when it
-// exists (`required`: its absence is an error).
+// exists (`required`: its absence is an error). static_mesh_path gives its path ("" for none).
+std::string static_mesh_path(const Args& a, const std::string& stream);
 StatusOr<std::optional<StaticMesh>> find_static_mesh(const Args& a, const std::string& stream,
                                                      bool required);
+
+// Writes a coverage report (conformance/coverage_report.h), `format` md or json.
+Status write_coverage_report(const std::string& format, const std::string& path,
+                             const conformance::CoverageRun& run);
 
 // Shared by info and demo.
 std::string stream_summary(const std::string& name, const std::vector<uint8_t>& bytes, Status& st);

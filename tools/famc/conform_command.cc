@@ -8,6 +8,7 @@
 #include <utility>
 #include <vector>
 
+#include "conformance/coverage_report.h"
 #include "conformance/manifest.h"
 #include "conformance/report.h"
 #include "conformance/runner.h"
@@ -15,13 +16,24 @@
 
 namespace famc::cli {
 
+namespace {
+// "md" or "json" from a report file's extension; null for another.
+const char* coverage_format(const std::string& path) {
+  auto ends = [&](const char* ext) {
+    const std::string e = ext;
+    return path.size() > e.size() && path.compare(path.size() - e.size(), e.size(), e) == 0;
+  };
+  return ends(".md") ? "md" : ends(".json") ? "json" : nullptr;
+}
+}  // namespace
+
 int cmd_conform(const Command& c, int argc, char** argv) {
   namespace fc = famc::conformance;
   std::vector<std::string> positional;
   std::vector<std::pair<fc::ReportFormat, std::string>> reports;
   fc::RunOptions opt;
   bool generate = false, force = false, quiet = false;
-  std::string out_suite;
+  std::string out_suite, coverage_path;
   for (int i = 0; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&](int n) { return i + n < argc; };
@@ -57,6 +69,11 @@ int cmd_conform(const Command& c, int argc, char** argv) {
     } else if (a == "--case") {
       if (!value(1)) return usage_error(c, "--case takes a name");
       opt.only.push_back(argv[++i]);
+    } else if (a == "--coverage") {
+      if (!value(1)) return usage_error(c, "--coverage takes a FILE (.md or .json)");
+      coverage_path = argv[++i];
+      if (!coverage_format(coverage_path))
+        return usage_error(c, "--coverage takes a FILE ending in .md or .json");
     } else if (a == "--generate") {
       generate = true;
     } else if (a == "--force") {
@@ -108,6 +125,12 @@ int cmd_conform(const Command& c, int argc, char** argv) {
   for (const auto& [format, path] : reports) {
     Status st = fc::write_report(format, path, *suite, results, s, decoder);
     if (!st.ok()) rc = report(st, "conform");
+  }
+  if (!coverage_path.empty()) {
+    // The suite's own streams, as famc coverage SUITE.xml measures them.
+    const fc::CoverageRun run = fc::run_coverage(fc::coverage_streams(*suite), opt.jobs);
+    Status st = write_coverage_report(coverage_format(coverage_path), coverage_path, run);
+    if (!st.ok()) rc = report(st, "conform --coverage");
   }
   if (generate) {
     std::vector<std::string> log;

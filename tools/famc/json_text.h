@@ -1,35 +1,11 @@
-// JSON text for the command line's reports: numbers (JSON has no infinity or NaN: null) and
-// strings (quotes, backslashes and control characters escaped).
+// JSON text for the command line's reports: the library's (codec/io/json_text.h).
 #pragma once
 
-#include <cmath>
-#include <cstdio>
-#include <string>
+#include "codec/io/json_text.h"
 
 namespace famc::cli {
 
-inline std::string json_number(double v) {
-  if (!std::isfinite(v)) return "null";
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.9g", v);
-  return buf;
-}
-
-inline std::string json_string(const std::string& s) {
-  std::string out = "\"";
-  for (char ch : s) {
-    if (ch == '"' || ch == '\\') {
-      out += '\\';
-      out += ch;
-    } else if (static_cast<unsigned char>(ch) < 0x20) {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\u%04x", ch);
-      out += buf;
-    } else {
-      out += ch;
-    }
-  }
-  return out + "\"";
-}
+using ::famc::json_number;
+using ::famc::json_string;
 
 }  // namespace famc::cli

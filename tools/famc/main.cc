@@ -193,7 +193,8 @@ const Command kCommands[] = {
      "  --threads N      encoder and decoder threads (0: one per core)\n",
      cmd_rd},
     {"conform",
-     "SUITE.xml [--decoder-cmd TEMPLATE] [--report md|json|junit FILE] [-j N] [--generate]",
+     "SUITE.xml [--decoder-cmd TEMPLATE] [--report md|json|junit FILE] [-j N] [--coverage FILE] "
+     "[--generate]",
      "Run a conformance suite (conformance/README.md): SUCCESS, FAIL (with the first "
      "divergence), ERROR, NOT_SUPPORTED or TIMEOUT a case.",
      "  --decoder-cmd T   judge another decoder: a shell command with {stream} {mesh} {out}\n"
@@ -204,12 +205,27 @@ const Command kCommands[] = {
      "  --timeout S       seconds a case may take with --decoder-cmd (default: the suite's)\n"
      "  --case NAME       run only the cases whose name contains NAME (repeatable)\n"
      "  -q                print only the cases that are not SUCCESS\n"
+     "  --coverage FILE   also measure the suite's coverage (famc coverage): FILE.md or FILE.json\n"
      "  --generate        fill the suite's expectations from the decoder's output (stream md5s,\n"
      "                    NAME.decoded.txt and NAME.trace.tsv beside the suite's base, errors\n"
      "                    of invalid cases); -o OUT.xml writes the suite elsewhere, --force\n"
      "                    overwrites expectation files that differ\n"
      "Exit code 0 when no case is FAIL, ERROR or TIMEOUT.\n",
      cmd_conform},
+    {"coverage", "STREAM... | SUITE.xml [--static-mesh M] [--report md|json FILE] [--points]",
+     "Which syntax cases, decoding-process branches and CABAC contexts the streams reach: "
+     "reached/reachable per category, the first stream reaching each point, the points never "
+     "reached.",
+     "  STREAM...        streams, each decoded with NAME.static.wrl beside it (or --static-mesh);\n"
+     "                   without a mesh only the syntax is measured\n"
+     "  SUITE.xml        the streams of a conformance suite's decode and encode cases\n"
+     "  --report F FILE  write every point with its first stream, F is md or json (repeatable)\n"
+     "  --points         also print every point with the first stream reaching it\n"
+     "  --complete       exit 1 unless every reachable point is reached\n"
+     "  -j N             streams measured at once (default: one per hardware thread)\n"
+     "The points no conforming stream can reach are listed with the reason\n"
+     "(codec/coverage/unreachable.def) and left out of the reachable count.\n",
+     cmd_coverage},
     {"demo", "[-o DIR]",
      "Write a small stream with the generated writer (DIR/demo.famc, DIR/demo.trace.tsv), then "
      "info and trace it.",

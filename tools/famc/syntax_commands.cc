@@ -131,21 +131,29 @@ int cmd_info(const Command& c, int argc, char** argv) {
 
 // The static mesh a command uses: --static-mesh, else NAME.static.wrl beside NAME.famc
 // when it exists. `required` makes a missing default an error.
+std::string static_mesh_path(const Args& a, const std::string& stream) {
+  std::string path = a.option("--static-mesh");
+  if (!path.empty()) return path;
+  std::string base = stream;
+  if (base.size() > 5 && base.compare(base.size() - 5, 5, ".famc") == 0)
+    base.resize(base.size() - 5);
+  path = base + ".static.wrl";
+  struct stat st {};
+  return ::stat(path.c_str(), &st) == 0 ? path : std::string();
+}
+
 StatusOr<std::optional<StaticMesh>> find_static_mesh(const Args& a, const std::string& stream,
                                                      bool required) {
-  std::string path = a.option("--static-mesh");
+  const std::string path = static_mesh_path(a, stream);
   if (path.empty()) {
-    std::string base = stream;
-    if (base.size() > 5 && base.compare(base.size() - 5, 5, ".famc") == 0)
-      base.resize(base.size() - 5);
-    path = base + ".static.wrl";
-    struct stat st {};
-    if (::stat(path.c_str(), &st) != 0) {
-      if (required)
-        return Status(StatusCode::kIoError,
-                      path + ": no static mesh beside the stream (give --static-mesh)");
-      return std::optional<StaticMesh>();
+    if (required) {
+      std::string base = stream;
+      if (base.size() > 5 && base.compare(base.size() - 5, 5, ".famc") == 0)
+        base.resize(base.size() - 5);
+      return Status(StatusCode::kIoError,
+                    base + ".static.wrl: no static mesh beside the stream (give --static-mesh)");
     }
+    return std::optional<StaticMesh>();
   }
   auto mesh = read_static_mesh(path);
   if (!mesh.ok()) return mesh.status();
