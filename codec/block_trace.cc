@@ -120,8 +120,10 @@ Status trace_segment_blocks(const AnimationSegment& seg, const StaticMesh& mesh,
   const size_t vertices = mesh.num_vertices();
   std::vector<int32_t> labels;
   if (seg.isCoordAnimated) {
-    FAMC_TRY(residual_layer(b, "globalMotion", 0, seg.globalMotion, seg.globalMotion.layer.at(0),
-                            len, 1));
+    // A unit with nbits 0 or NLayers 0 carries no layer.
+    if (!seg.globalMotion.layer.empty())
+      FAMC_TRY(residual_layer(b, "globalMotion", 0, seg.globalMotion, seg.globalMotion.layer[0],
+                              len, 1));
     if (b.begin("partition", "partition.bytes")) {
       const auto& bytes = seg.partition.coded.bytes;
       auto p = cabac::decode_partition(bytes.data(), bytes.size(), seg.partition.numberOfClusters,
@@ -135,9 +137,10 @@ Status trace_segment_blocks(const AnimationSegment& seg, const StaticMesh& mesh,
       }
       tracer.values("labels", p->labels);
     }
-    FAMC_TRY(residual_layer(b, "affineTransforms", 0, seg.affineTransforms,
-                            seg.affineTransforms.layer.at(0), len,
-                            4 * seg.partition.numberOfClusters));
+    if (!seg.affineTransforms.layer.empty())
+      FAMC_TRY(residual_layer(b, "affineTransforms", 0, seg.affineTransforms,
+                              seg.affineTransforms.layer[0], len,
+                              4 * seg.partition.numberOfClusters));
     if (b.begin("weights", "weights.bytes") && !labels.empty()) {
       const auto& bytes = seg.weights.coded.bytes;
       auto w = cabac::decode_weights(bytes.data(), bytes.size(), seg.weights.nbits, labels,

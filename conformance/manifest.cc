@@ -127,8 +127,10 @@ class Parser {
   }
 
   Status parse_case(const pugi::xml_node& n, Case& c) {
-    FAMC_TRY(check_attributes(n, {"name", "type", "timeout"}));
+    FAMC_TRY(check_attributes(n, {"name", "type", "timeout", "purpose", "reference-decoder"}));
     c.name = n.attribute("name").value();
+    c.purpose = n.attribute("purpose").value();
+    c.reference_decoder = n.attribute("reference-decoder").value();
     c.line = line_of(n);
     if (c.name.empty()) return error(n, "<case> needs a name");
     const std::string type = n.attribute("type").as_string("decode");

@@ -67,6 +67,9 @@ struct Case {
   std::string input;
   std::vector<std::pair<std::string, std::string>> encoder_options;
   double timeout_seconds = 0;  // 0: the suite's
+  // Informative: what the case is in the suite for, and, when the reference decoder is known
+  // to mishandle a valid stream, how ("" when it decodes it as famc does).
+  std::string purpose, reference_decoder;
 };
 
 struct Suite {

@@ -6,3 +6,7 @@ target_sources(famc PRIVATE famc/synth_command.cc)
 target_sources(famc PRIVATE famc/convert_command.cc famc/rd_command.cc)
 target_link_libraries(famc PRIVATE famc_conformance)
 set_target_properties(famc PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+# The hand-built streams of the coverage suite (conformance/suites/make_famc_coverage_suite.py).
+add_executable(famc-coverage-streams coverage/make_coverage_streams.cc)
+target_link_libraries(famc-coverage-streams PRIVATE famc_conformance famc_codec)
+set_target_properties(famc-coverage-streams PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
