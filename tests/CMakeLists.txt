@@ -88,3 +88,12 @@ add_test(NAME install_package
                  "-DLINKER_FLAGS=${CMAKE_EXE_LINKER_FLAGS}"
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/install_test.cmake)
 set_tests_properties(install_package PROPERTIES TIMEOUT 300)
+
+# Coverage (issue #14): the points, their measurement, and the coverage suite (streams/coverage).
+famc_test(coverage_test SOURCES coverage_test.cc test_util.cc LIBS famc_conformance)
+add_test(NAME conformance_famc_coverage_suite
+         COMMAND famc conform ${PROJECT_SOURCE_DIR}/conformance/suites/famc-coverage.xml
+                 --report junit ${CMAKE_BINARY_DIR}/famc-coverage-junit.xml -q
+                 --coverage ${CMAKE_BINARY_DIR}/famc-coverage.md)
+add_test(NAME coverage_famc_coverage_suite_complete
+         COMMAND famc coverage ${PROJECT_SOURCE_DIR}/conformance/suites/famc-coverage.xml --complete)

@@ -182,3 +182,41 @@ TEST(Cli, EncodeRefusesBadOptionsAndLeavesNothingBehind) {
 
 }  // namespace
 }  // namespace famc
+
+namespace famc {
+namespace {
+
+TEST(CliCoverage, StreamsSuitesReportsAndExitCodes) {
+  const std::string dir = std::string(FAMC_SOURCE_DIR) + "/streams/coverage/";
+  const std::string suite = std::string(FAMC_SOURCE_DIR) + "/conformance/suites/famc-coverage.xml";
+  // One stream: its mesh found beside it; points never reached are listed; exit 0 ...
+  const CliRun one = famc("coverage " + dir + "ld-frames.famc");
+  EXPECT_EQ(one.exit_code, 0) << one.err;
+  EXPECT_NE(one.out.find("1 decoded with their static mesh"), std::string::npos) << one.out;
+  EXPECT_NE(one.out.find("never reached"), std::string::npos);
+  // ... unless --complete asks for every reachable point.
+  EXPECT_EQ(famc("coverage " + dir + "ld-frames.famc --complete").exit_code, 1);
+  // The suite reaches them all; the reports are written whole.
+  const std::string md = temp_dir() + "/coverage.md", json = temp_dir() + "/coverage.json";
+  const CliRun all = famc("coverage " + suite + " --complete --report md " + md +
+                          " --report json " + json + " --points");
+  EXPECT_EQ(all.exit_code, 0) << all.out << all.err;
+  EXPECT_NE(all.out.find("every reachable point reached"), std::string::npos);
+  EXPECT_NE(test::read_text(md).find("| syntax |"), std::string::npos);
+  EXPECT_NE(test::read_text(json).find("\"complete\": true"), std::string::npos);
+  // Usage errors.
+  EXPECT_EQ(famc("coverage").exit_code, 2);
+  EXPECT_EQ(famc("coverage " + suite + " --report xml x.xml").exit_code, 2);
+  const CliRun missing = famc("coverage " + dir + "no-such.famc");
+  EXPECT_EQ(missing.exit_code, 1);
+  EXPECT_NE(missing.err.find("no-such.famc"), std::string::npos) << missing.err;
+  // famc conform writes the same report beside a run.
+  const std::string beside = temp_dir() + "/conform-coverage.json";
+  const CliRun conform = famc("conform " + suite + " -q --coverage " + beside);
+  EXPECT_EQ(conform.exit_code, 0) << conform.err;
+  EXPECT_NE(test::read_text(beside).find("\"complete\": true"), std::string::npos);
+  EXPECT_EQ(famc("conform " + suite + " --coverage out.txt").exit_code, 2);
+}
+
+}  // namespace
+}  // namespace famc

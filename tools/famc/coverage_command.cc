@@ -83,7 +83,15 @@ int cmd_coverage(const Command& c, int argc, char** argv) {
     Status st = write_coverage_report(format, path, run);
     if (!st.ok()) rc = report(st, "coverage");
   }
-  if (strict && !fc::coverage_complete(run)) rc = rc ? rc : 1;
+  // A stream that could not be read or decoded to its end is an error, though the points it
+  // reached before count.
+  for (size_t s = 0; s < run.errors.size(); ++s)
+    if (!run.errors[s].empty()) {
+      std::fprintf(stderr, "famc: coverage: %s: %s\n", run.streams[s].name.c_str(),
+                   run.errors[s].c_str());
+      rc = 1;
+    }
+  if (strict && !fc::coverage_complete(run)) rc = 1;
   return rc;
 }
 

@@ -222,6 +222,8 @@ const Command kCommands[] = {
      "  --report F FILE  write every point with its first stream, F is md or json (repeatable)\n"
      "  --points         also print every point with the first stream reaching it\n"
      "  --complete       exit 1 unless every reachable point is reached\n"
+     "                   (a stream that cannot be read or decoded to its end is an error too;\n"
+     "                   the points it reached before still count)\n"
      "  -j N             streams measured at once (default: one per hardware thread)\n"
      "The points no conforming stream can reach are listed with the reason\n"
      "(codec/coverage/unreachable.def) and left out of the reachable count.\n",
