@@ -21,6 +21,7 @@
 #include <cstring>
 #include <limits>
 #include <new>
+#include <set>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -1244,6 +1245,72 @@ TEST(SyntaxFamcTable, EveryTruncationIsAnError) {
     EXPECT_FALSE(stream.ok());
     EXPECT_EQ(stream.status().code(), StatusCode::kTruncated);
   }
+}
+
+}  // namespace
+
+namespace {
+
+namespace rt = ::famc::syntax_rt;
+namespace ts = ::famc::testsyntax;
+
+// The coverage points of a read Box, as SyntaxCoverage names them, kept when the generator
+// lists them.
+std::set<std::string> BoxPoints(const ts::Box& b) {
+  std::set<std::string> listed, reached;
+  for (size_t i = 0; i < ts::kSyntaxCoveragePointCount; ++i)
+    listed.insert(ts::kSyntaxCoveragePoints[i].id);
+  rt::SyntaxCoverage v(
+      [&](const std::string& p) {
+        if (listed.count(p)) reached.insert(p);
+      },
+      ts::kCoverageRoot_Box);
+  EXPECT_TRUE(ts::visit(v, const_cast<ts::Box&>(b)).ok());
+  return reached;
+}
+
+TEST(SyntaxCoverage, NamesThePointsAReadStructReaches) {
+  ts::Box b;
+  ASSERT_TRUE(Read(FromHex(BoxHex()), b).ok());
+  const std::set<std::string> p = BoxPoints(b);
+  // Several roots without a path: each is named after itself.
+  EXPECT_STREQ(ts::kCoverageRoot_Box, "Box");
+  for (const char* id : {"Box.version.between",       // u(4) max 2, read 1
+                         "Box.rec.present",           // cond version >= 1
+                         "Box.outer.n.between",       // max 16, read 3
+                         "Box.outer.item.nonempty",   // count n
+                         "Box.outer.item.y=min",      // -100
+                         "Box.outer.item.y.between",  // 5, -1
+                         "Box.outer.last.y=max",      // 100
+                         "Box.rec.kind.between",      // bits max 5, read 2
+                         "Box.rec.hasExtra=1",        // a 1-bit field: enumerated
+                         "Box.rec.extra.present",     // cond hasExtra
+                         "Box.rec.spare=max",         // max 0
+                         "Box.rec.count.between",     // [1, 8], read 4
+                         "Box.rec.used.between",      // max count (an expression): 2 of 4
+                         "Box.rec.list.present", "Box.rec.list.nonempty"})
+    EXPECT_TRUE(p.count(id)) << id;
+  for (const char* id : {"Box.rec.absent", "Box.rec.hasExtra=0", "Box.rec.count=min",
+                         "Box.outer.item.empty", "Box.rec.used=max"})
+    EXPECT_FALSE(p.count(id)) << id;
+  // The other way round.
+  b.rec.used = b.rec.count;
+  b.rec.hasExtra = 0;
+  b.rec.list.resize(2u * b.rec.used);
+  const std::set<std::string> q = BoxPoints(b);
+  EXPECT_TRUE(q.count("Box.rec.used=max"));
+  EXPECT_TRUE(q.count("Box.rec.hasExtra=0"));
+  EXPECT_TRUE(q.count("Box.rec.extra.absent"));
+}
+
+TEST(SyntaxCoverage, ALiteralArgumentFoldsPointsAway) {
+  std::set<std::string> listed;
+  for (size_t i = 0; i < ts::kSyntaxCoveragePointCount; ++i)
+    listed.insert(ts::kSyntaxCoveragePoints[i].id);
+  // Samples passes Opt the literal 0: Opt.value is never present there.
+  EXPECT_FALSE(listed.count("Samples.opt.value.present"));
+  EXPECT_FALSE(listed.count("Samples.opt.value.absent"));
+  EXPECT_TRUE(listed.count("Samples.opt.nonempty"));
 }
 
 }  // namespace

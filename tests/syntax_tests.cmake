@@ -44,3 +44,4 @@ famc_gen_rejects(min_max_on_float 5 "field 'a': min/max are for integer fields")
 add_test(NAME famc_gen.accepts.bitlevel
   COMMAND $<TARGET_FILE:famc-gen> ${CMAKE_CURRENT_SOURCE_DIR}/syntax/bitlevel.xml
           ${_famc_gen_out}/bitlevel.h ${_famc_gen_out}/bitlevel.cc)
+famc_gen_rejects(values_outside_range 5 "field 'a': value 4 is outside \\[0, 3\\]")
