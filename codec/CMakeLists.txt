@@ -29,6 +29,7 @@ add_library(famc_codec
   ld/ld_reconstruction.cc
   famc_trace.cc
   validate/validator.cc
+  validate/rules.cc
   block_trace.cc
   encoder/residual_unit_encoder.cc
   encoder/segment_encoder.cc

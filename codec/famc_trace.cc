@@ -95,6 +95,7 @@ TraceResult trace_stream(const uint8_t* data, size_t size, const StaticMesh* mes
               }));
           frames_before += seg.numberOfFrames - 1;
         }
+        const std::map<std::string, size_t> elements = std::move(main.offsets);
         main.offsets.clear();
         const std::vector<size_t> offsets = std::move(buffer_offsets);
         buffer_offsets.clear();
@@ -109,7 +110,11 @@ TraceResult trace_stream(const uint8_t* data, size_t size, const StaticMesh* mes
           result.unparsed_ld_buffers += seg.LD.frame.size();
           return Status();
         }
-        auto decomposition = ld_segment_decomposition(seg.LD, *mesh, previous);
+        auto decomposition =
+            ld_segment_decomposition(seg.LD, *mesh, previous, [&](const std::string& element) {
+              auto it = elements.find(element);
+              return it != elements.end() ? it->second : segment_offset;
+            });
         if (!decomposition.ok()) return decomposition.status();
         previous = *decomposition;
         const std::vector<size_t> sizes = ld_layer_sizes(**decomposition);

@@ -4,12 +4,11 @@
 
 namespace famc::decoder {
 
-Status Diagnostics::violation(const std::string& element, size_t byte_offset,
+Status Diagnostics::violation(const char* id, const std::string& element, size_t byte_offset,
                               const std::string& rule) {
   if (!lenient_)
-    return Status(StatusCode::kInvalidStream,
-                  element + " at byte " + std::to_string(byte_offset) + ": " + rule);
-  list_.push_back({segment_, element, byte_offset, rule});
+    return rule_error(id, element + " at byte " + std::to_string(byte_offset) + ": " + rule);
+  list_.push_back({segment_, element, byte_offset, rule, id});
   return Status();
 }
 
@@ -20,7 +19,7 @@ Status Diagnostics::block_error(const BlockRef& ref, const Status& st) const {
 
 std::string describe(const Violation& v) {
   return "segment " + std::to_string(v.segment) + ": " + v.element + " at byte " +
-         std::to_string(v.byte_offset) + ": " + v.rule;
+         std::to_string(v.byte_offset) + ": " + v.rule + rule_tag(v.id.c_str());
 }
 
 size_t used_bytes_from_error(const Status& st) {

@@ -11,6 +11,7 @@
 
 #include "codec/status.h"
 #include "codec/syntax/famc_syntax.h"
+#include "codec/validate/rules.h"
 
 namespace famc::decoder {
 
@@ -18,7 +19,8 @@ struct Violation {
   size_t segment = 0;
   std::string element;  // e.g. "weights", "coordResiduals.layer[1]"
   size_t byte_offset = 0;
-  std::string rule;
+  std::string rule;  // what is wrong
+  std::string id;    // the rule's id (codec/validate/rules.h)
 };
 
 // A CABAC payload of the segment being decoded, with where it is in the stream.
@@ -33,8 +35,10 @@ class Diagnostics {
   Diagnostics(bool lenient, size_t segment) : lenient_(lenient), segment_(segment) {}
 
   bool lenient() const { return lenient_; }
-  // Strict: the kInvalidStream error. Lenient: records the violation and returns OK.
-  Status violation(const std::string& element, size_t byte_offset, const std::string& rule);
+  // Strict: the kInvalidStream error, tagged with the rule id. Lenient: records the violation
+  // and returns OK.
+  Status violation(const char* id, const std::string& element, size_t byte_offset,
+                   const std::string& rule);
   // An error of a block decoder, named after its element.
   Status block_error(const BlockRef& ref, const Status& st) const;
   // Decodes a block with `decode(data, size)`. In lenient mode a block that leaves bytes
@@ -66,7 +70,7 @@ StatusOr<T> Diagnostics::decode_block(
   if (r.ok()) return r;
   const size_t used = used_bytes_from_error(r.status());
   if (!lenient_ || used == 0 || used >= bytes.size()) return block_error(ref, r.status());
-  FAMC_TRY(violation(ref.element, ref.byte_offset,
+  FAMC_TRY(violation(rule::kCabacConsumption, ref.element, ref.byte_offset,
                      "the CABAC stream leaves " + std::to_string(bytes.size() - used) + " of its " +
                          std::to_string(bytes.size()) + " bytes unread"));
   StatusOr<T> again = decode(bytes.data(), used);

@@ -6,6 +6,7 @@
 
 #include "codec/decoder/normal_prediction.h"
 #include "codec/decoder/parallel.h"
+#include "codec/validate/rules.h"
 
 namespace famc::decoder {
 
@@ -95,7 +96,7 @@ StatusOr<std::vector<float>> ld_attribute_samples(const LDSignal& rec, int trans
       for (size_t i = 0; i < width; ++i) {
         const float x = out[k * width + i];
         if (!(std::fabs(x) < 2147483648.0f))
-          return Status(StatusCode::kInvalidStream, "lossless LD value out of range");
+          return rule_error(rule::kLdLosslessRange, "lossless LD value out of range");
         u.q[(i / 3 * F + k) * 3 + i % 3] = static_cast<int32_t>(x);
       }
     syntax::ScalableResiduals h;

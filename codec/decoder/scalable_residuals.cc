@@ -5,6 +5,7 @@
 #include "codec/decoder/integer_lifting.h"
 #include "codec/decoder/parallel.h"
 #include "codec/entropy/residual_coder.h"
+#include "codec/validate/rules.h"
 
 namespace famc::decoder {
 
@@ -29,12 +30,13 @@ Status decode_unit_layer(const UnitRef& unit, int l, UnitCoefficients& u, Diagno
   int first = 0, width = 0;
   band_of_layer(len, bands, l, first, width);
   const BlockRef& ref = unit.layers[static_cast<size_t>(l)];
-  if (width < 1)
-    return Status(StatusCode::kInvalidStream,
-                  unit.element + ".NMaxLayers at byte " + std::to_string(unit.header_offset) +
-                      ": " + std::to_string(bands) + " bands over " + std::to_string(len) +
-                      " coefficients leave band " + std::to_string(l) +
-                      " empty (NMaxLayers must not exceed the number of coded frames)");
+  if (width < 1)  // at the layer, as `famc trace` finds it when it decodes the block
+    return rule_error(rule::kResidualsEmptyBand,
+                      ref.element + " at byte " + std::to_string(ref.byte_offset) + ": " +
+                          unit.element + ".NMaxLayers (byte " + std::to_string(unit.header_offset) +
+                          "): " + std::to_string(bands) + " bands over " + std::to_string(len) +
+                          " coefficients leave band " + std::to_string(l) +
+                          " empty (NMaxLayers must not exceed the number of coded frames)");
   std::function<StatusOr<cabac::ResidualBlock>(const uint8_t*, size_t)> fn =
       [&](const uint8_t* data, size_t size) {
         return cabac::decode_residual_block(data, size, nbr, width);

@@ -18,6 +18,7 @@
 #include "codec/entropy/weights_coder.h"
 #include "codec/ld/ld_frame_buffer.h"
 #include "codec/ld/ld_reconstruction.h"
+#include "codec/validate/rules.h"
 
 namespace famc::decoder {
 
@@ -116,8 +117,8 @@ Status SegmentDecoder::check_floats(const ScalableResiduals& h, const std::strin
   if (h.nbits == 0) return Status();
   for (int c = 0; c < 3; ++c)
     if (!std::isfinite(h.max[c]) || !std::isfinite(h.min[c]))
-      return diag_.violation(element + ".max", offset_of(element + ".max"),
-                             "the quantisation range must be finite");
+      return diag_.violation(rule::kResidualsQuantisationRange, element + ".max",
+                             offset_of(element + ".max"), "the quantisation range must be finite");
   return Status();
 }
 
@@ -143,13 +144,13 @@ StatusOr<DecodedSegment> SegmentDecoder::run() {
   if (V == 0)
     return Status(StatusCode::kInvalidArgument, "the static mesh has no vertex to animate");
   if (seg_.isNormalAnimated && mesh_.num_normals() == 0)
-    return Status(StatusCode::kInvalidStream,
-                  "mask at byte " + std::to_string(offset_of("mask")) +
-                      ": the segment animates normals, but the static mesh has none");
+    return rule_error(rule::kMeshConsistency,
+                      "mask at byte " + std::to_string(offset_of("mask")) +
+                          ": the segment animates normals, but the static mesh has none");
   if (seg_.isColorAnimated && mesh_.num_colors() == 0)
-    return Status(StatusCode::kInvalidStream,
-                  "mask at byte " + std::to_string(offset_of("mask")) +
-                      ": the segment animates colours, but the static mesh has none");
+    return rule_error(rule::kMeshConsistency,
+                      "mask at byte " + std::to_string(offset_of("mask")) +
+                          ": the segment animates colours, but the static mesh has none");
 
   if (seg_.isCoordAnimated) FAMC_TRY(decode_skinning());
   if (seg_.isNormalAnimated) FAMC_TRY(decode_normal_predictors());
@@ -183,7 +184,8 @@ Status SegmentDecoder::decode_skinning() {
   centred0_ = centred(mesh_.coords, g0);
   FAMC_TRY(check_floats(seg_.globalMotion, "globalMotion"));
   if (seg_.globalMotion.NLayers > 1)
-    FAMC_TRY(diag_.violation("globalMotion.NLayers", offset_of("globalMotion.NLayers"),
+    FAMC_TRY(diag_.violation(rule::kGlobalMotionLayers, "globalMotion.NLayers",
+                             offset_of("globalMotion.NLayers"),
                              "only layer 0 of the global motion is in the stream, but NLayers is " +
                                  std::to_string(seg_.globalMotion.NLayers)));
   {
@@ -217,7 +219,8 @@ Status SegmentDecoder::decode_skinning() {
   FAMC_TRY(check_floats(seg_.affineTransforms, "affineTransforms"));
   if (seg_.affineTransforms.NLayers > 1)
     FAMC_TRY(
-        diag_.violation("affineTransforms.NLayers", offset_of("affineTransforms.NLayers"),
+        diag_.violation(rule::kAffineTransformsLayers, "affineTransforms.NLayers",
+                        offset_of("affineTransforms.NLayers"),
                         "only layer 0 of the affine transforms is in the stream, but NLayers is " +
                             std::to_string(seg_.affineTransforms.NLayers)));
   std::vector<float> points;
@@ -231,9 +234,8 @@ Status SegmentDecoder::decode_skinning() {
   }
   auto rest = cluster_rest(centred0_, partition.labels, K);
   if (!rest.ok())
-    return Status(
-        StatusCode::kInvalidStream,
-        "partition at byte " + std::to_string(pref.byte_offset) + ": " + rest.status().message());
+    return Status(rest.status().code(), "partition at byte " + std::to_string(pref.byte_offset) +
+                                            ": " + rest.status().message());
   model_ = SkinningModel(partition.labels, K, F);
   has_model_ = true;
   std::vector<float> matrices;
@@ -259,8 +261,8 @@ Status SegmentDecoder::decode_skinning() {
   FAMC_ASSIGN_OR_RETURN(cabac::DecodedWeights w, diag_.decode_block(wref, wfn));
   const float minw = seg_.weights.minw, maxw = seg_.weights.maxw;
   if (!std::isfinite(minw) || !std::isfinite(maxw))
-    FAMC_TRY(
-        diag_.violation("weights.minw", offset_of("weights.minw"), "minw and maxw must be finite"));
+    FAMC_TRY(diag_.violation(rule::kWeightsRangeFinite, "weights.minw", offset_of("weights.minw"),
+                             "minw and maxw must be finite"));
   const float range = maxw - minw;
   const float step = range != 0.0f ? static_cast<float>(1u << (nbits - 1)) / range : 1.0f;
   const uint32_t qmax = 1u << (nbits - 1);
@@ -273,7 +275,7 @@ Status SegmentDecoder::decode_skinning() {
       if (q > qmax && !reported) {
         // The encoder quantises weights in [minw, maxw] to [0, 2^(nbits-1)].
         FAMC_TRY(diag_.violation(
-            "weights", wref.byte_offset,
+            rule::kWeightsAboveMax, "weights", wref.byte_offset,
             "vertex " + std::to_string(v) + ": quantised weight " + std::to_string(q) +
                 " is above 2^(nbits-1) = " + std::to_string(qmax) + " (weight above maxw)"));
         reported = true;
@@ -316,14 +318,18 @@ Status SegmentDecoder::decode_normal_predictors() {
     int32_t& p = predictors_[n];
     if (p == 0) continue;
     const char* why = nullptr;
-    if (!has_model_)
+    const char* id = nullptr;
+    if (!has_model_) {
       why = "needs the skinning model, but the coordinates are not animated";
-    else if (n >= mesh_.num_vertices())
+      id = rule::kNormalsPredictorWithoutModel;
+    } else if (n >= mesh_.num_vertices()) {
       why = "uses the weights of vertex n, which does not exist";
+      id = rule::kNormalsPredictorVertex;
+    }
     if (!why) continue;
     if (!reported) {
       FAMC_TRY(diag_.violation(
-          seg_.maskPred == 3 ? "normalPredictors" : "maskPred",
+          id, seg_.maskPred == 3 ? "normalPredictors" : "maskPred",
           offset_of(seg_.maskPred == 3 ? "normalPredictors.cabac_size" : "maskPred"),
           "normal " + std::to_string(n) + ": predictor " + std::to_string(p) + " " + why +
               " (delta prediction used)"));
@@ -429,21 +435,20 @@ Status SegmentDecoder::decode_ld() {
   const size_t V = mesh_.num_vertices();
   // The LD codes every attribute over the decomposition's vertices (the reference asserts it).
   if (seg_.isNormalAnimated && mesh_.num_normals() != V)
-    return Status(StatusCode::kInvalidStream,
-                  "mask at byte " + std::to_string(offset_of("mask")) +
-                      ": an LD segment animates " + std::to_string(mesh_.num_normals()) +
-                      " normals over " + std::to_string(V) +
-                      " vertices; the layered decomposition needs one normal per vertex");
+    return rule_error(rule::kMeshLdOnePerVertex,
+                      "mask at byte " + std::to_string(offset_of("mask")) +
+                          ": an LD segment animates " + std::to_string(mesh_.num_normals()) +
+                          " normals over " + std::to_string(V) +
+                          " vertices; the layered decomposition needs one normal per vertex");
   if (seg_.isColorAnimated && mesh_.num_colors() != V)
-    return Status(StatusCode::kInvalidStream, "mask at byte " + std::to_string(offset_of("mask")) +
-                                                  ": an LD segment needs one colour per vertex");
+    return rule_error(rule::kMeshLdOnePerVertex, "mask at byte " +
+                                                     std::to_string(offset_of("mask")) +
+                                                     ": an LD segment needs one colour per vertex");
   SharedDecomposition previous =
       in_.ld_decomposition ? *in_.ld_decomposition : SharedDecomposition();
-  auto decomposition = ld_segment_decomposition(ld, mesh_, previous);
-  if (!decomposition.ok())
-    return Status(decomposition.status().code(), "LD.mask at byte " +
-                                                     std::to_string(offset_of("LD.mask")) + ": " +
-                                                     decomposition.status().message());
+  auto decomposition = ld_segment_decomposition(
+      ld, mesh_, previous, [this](const std::string& element) { return offset_of(element); });
+  if (!decomposition.ok()) return decomposition.status();
   if (in_.ld_decomposition) *in_.ld_decomposition = *decomposition;
   ld_ = *decomposition;
   if (symbols()) {
@@ -462,6 +467,18 @@ Status SegmentDecoder::decode_ld() {
     layers = std::min<uint32_t>(layers, static_cast<uint32_t>(opt_.spatial_layers));
   if (!in_.ld_buffer_offsets || in_.ld_buffer_offsets->size() != ld.frame.size())
     return Status(StatusCode::kInvalidArgument, "the LD frame buffers' offsets are needed");
+  int bad_frame = 0;
+  auto display = ld_display_order(ld, &bad_frame);
+  if (!display.ok()) {
+    // Frame j's fields come before its buffer: as many bytes as the table gives LDFrame.
+    syntax_rt::SyntaxSizer header;
+    syntax::LDFrame empty;
+    FAMC_TRY(syntax::visit(header, empty, 0));
+    const size_t at = (*in_.ld_buffer_offsets)[static_cast<size_t>(bad_frame)] - header.bytes();
+    return Status(display.status().code(), "LD.frame.frameNumberOffsetDis at byte " +
+                                               std::to_string(at) + ": " +
+                                               display.status().message());
+  }
   std::vector<LDFrameContent> contents;
   for (size_t j = 0; j < ld.frame.size(); ++j) {
     auto c = parse_ld_frame_buffer(
@@ -544,7 +561,12 @@ StatusOr<std::vector<float>> SegmentDecoder::ld_samples(
   FAMC_ASSIGN_OR_RETURN(LDSignal rec,
                         reconstruct_ld_attribute(seg_.LD, contents, *ld_, count, a, step, lossless,
                                                  opt_.temporal_layers));
-  return ld_attribute_samples(rec, seg_.transformType, *basis_, lift, threads_);
+  auto samples = ld_attribute_samples(rec, seg_.transformType, *basis_, lift, threads_);
+  if (!samples.ok())  // the values of the whole LD segment
+    return Status(samples.status().code(), "LD.mask at byte " +
+                                               std::to_string(offset_of("LD.mask")) + ": " +
+                                               samples.status().message());
+  return samples;
 }
 
 void SegmentDecoder::compensate_ld(const std::vector<float>& coords,

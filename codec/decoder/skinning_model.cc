@@ -3,6 +3,8 @@
 #include <cmath>
 #include <string>
 
+#include "codec/validate/rules.h"
+
 namespace famc::decoder {
 
 namespace {
@@ -18,9 +20,9 @@ StatusOr<std::vector<ClusterRest>> cluster_rest(const std::vector<Vec3f>& centre
   for (size_t k = 0; k < members.size(); ++k) {
     const std::vector<size_t>& m = members[k];
     if (m.empty())
-      return Status(StatusCode::kInvalidStream,
-                    "cluster " + std::to_string(k) + " of " + std::to_string(clusters) +
-                        " has no vertex: its control points are undefined");
+      return rule_error(rule::kPartitionEmptyCluster,
+                        "cluster " + std::to_string(k) + " of " + std::to_string(clusters) +
+                            " has no vertex: its control points are undefined");
     Vec3f c0 = {0.0f, 0.0f, 0.0f};
     for (size_t v : m)
       for (int c = 0; c < 3; ++c) c0[c] += centred0[v][c];

@@ -5,6 +5,7 @@
 #include "codec/entropy/binarization.h"
 #include "codec/entropy/block_status.h"
 #include "codec/entropy/partition_coder.h"
+#include "codec/validate/rules.h"
 
 namespace famc::cabac {
 
@@ -17,10 +18,11 @@ StatusOr<std::vector<int32_t>> decode_vertex_layers(const uint8_t* data, size_t 
                                                     int32_t layers, size_t vertices,
                                                     BinObserver* observer) {
   if (layers < 2)
-    return Status(
-        StatusCode::kInvalidStream,
+    return rule_error(
+        rule::kLdTransmittedLayers,
         "a transmitted decomposition needs at least 2 layers, not " + std::to_string(layers));
-  auto p = decode_partition(data, size, layers, vertices, observer);
+  auto p = decode_partition(data, size, layers, vertices, observer,
+                            {rule::kLdLayerId, rule::kLdLayerRun});
   if (!p.ok()) return p.status();
   return std::move(p->labels);
 }
@@ -53,22 +55,22 @@ StatusOr<std::vector<std::vector<int32_t>>> decode_simplification_modes(
     for (size_t i = 0; i < sizes[static_cast<size_t>(l)]; ++i) {
       const uint32_t m = decode_ueg2(d, ctx, overflow);
       if (overflow || d.overrun() || m > kMaxMode)
-        return Status(StatusCode::kInvalidStream, "layer " + std::to_string(l) + ", vertex " +
-                                                      std::to_string(i) + ": simplification mode " +
-                                                      std::to_string(m) +
-                                                      " is above 7 (or the stream ends)");
+        return rule_error(
+            overflow || d.overrun() ? rule::kCabacOverrun : rule::kLdSimplificationMode,
+            "layer " + std::to_string(l) + ", vertex " + std::to_string(i) +
+                ": simplification mode " + std::to_string(m) + " is above 7 (or the stream ends)");
       list.push_back(static_cast<int32_t>(m));
     }
     auto used = finish_unsized(d, size - at);
-    if (!used.ok())
+    if (!used.ok())  // the message keeps its rule tag
       return Status(StatusCode::kInvalidStream,
                     "layer " + std::to_string(l) + ": " + used.status().message());
     at += *used;
   }
   if (at != size)
-    return Status(StatusCode::kInvalidStream, "the simplification modes end after " +
-                                                  std::to_string(at) + " of the buffer's " +
-                                                  std::to_string(size) + " bytes");
+    return rule_error(rule::kCabacConsumption, "the simplification modes end after " +
+                                                   std::to_string(at) + " of the buffer's " +
+                                                   std::to_string(size) + " bytes");
   return modes;
 }
 

@@ -4,6 +4,7 @@
 
 #include "codec/entropy/binarization.h"
 #include "codec/entropy/block_status.h"
+#include "codec/validate/rules.h"
 
 namespace famc::cabac {
 
@@ -18,9 +19,9 @@ StatusOr<std::vector<int32_t>> decode_normal_predictors(const uint8_t* data, siz
   for (size_t n = 0; n < normals; ++n) {
     const uint32_t code = decode_ueg2(d, ctx, overflow);
     if (overflow || d.overrun() || code > 2)
-      return Status(StatusCode::kInvalidStream, "normal " + std::to_string(n) +
-                                                    ": predictor code " + std::to_string(code) +
-                                                    " is not 0, 1 or 2 (or the CABAC stream ends)");
+      return rule_error(overflow || d.overrun() ? rule::kCabacOverrun : rule::kNormalsPredictorCode,
+                        "normal " + std::to_string(n) + ": predictor code " + std::to_string(code) +
+                            " is not 0, 1 or 2 (or the CABAC stream ends)");
     out[n] = 2 - static_cast<int32_t>(code);
   }
   FAMC_TRY(finish_block(d, size));

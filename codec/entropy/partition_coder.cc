@@ -4,6 +4,7 @@
 
 #include "codec/entropy/binarization.h"
 #include "codec/entropy/block_status.h"
+#include "codec/validate/rules.h"
 
 namespace famc::cabac {
 
@@ -14,7 +15,8 @@ int id_bits(int32_t clusters) {
 }  // namespace
 
 StatusOr<DecodedPartition> decode_partition(const uint8_t* data, size_t size, int32_t clusters,
-                                            size_t vertices, BinObserver* observer) {
+                                            size_t vertices, BinObserver* observer,
+                                            RunRules rules) {
   DecodedPartition out;
   out.labels.reserve(vertices);
   Decoder d(data, size);
@@ -27,18 +29,16 @@ StatusOr<DecodedPartition> decode_partition(const uint8_t* data, size_t size, in
     const int32_t id = static_cast<int32_t>(d.bypass_bits(nbits));
     const uint32_t length = decode_ueg2(d, run_ctx, overflow) + 1;
     if (overflow || d.overrun())
-      return Status(StatusCode::kInvalidStream, "run " + std::to_string(out.runs.size()) +
-                                                    ": the CABAC stream ends inside the run");
+      return rule_error(rule::kCabacOverrun, "run " + std::to_string(out.runs.size()) +
+                                                 ": the CABAC stream ends inside the run");
     if (id >= clusters)
-      return Status(StatusCode::kInvalidStream, "run " + std::to_string(out.runs.size()) +
-                                                    ": cluster id " + std::to_string(id) +
-                                                    " is not below numberOfClusters " +
-                                                    std::to_string(clusters));
+      return rule_error(rules.id, "run " + std::to_string(out.runs.size()) + ": cluster id " +
+                                      std::to_string(id) + " is not below numberOfClusters " +
+                                      std::to_string(clusters));
     if (length > vertices - out.labels.size())
-      return Status(StatusCode::kInvalidStream, "run " + std::to_string(out.runs.size()) +
-                                                    " of length " + std::to_string(length) +
-                                                    " goes past the " + std::to_string(vertices) +
-                                                    " vertices");
+      return rule_error(rules.run, "run " + std::to_string(out.runs.size()) + " of length " +
+                                       std::to_string(length) + " goes past the " +
+                                       std::to_string(vertices) + " vertices");
     out.runs.push_back({id, length});
     out.labels.insert(out.labels.end(), length, id);
   }

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "codec/status.h"
+#include "codec/validate/rules.h"
 
 namespace famc::cabac {
 
@@ -20,9 +21,17 @@ struct DecodedPartition {
   std::vector<PartitionRun> runs;
 };
 
+// The rules a bad id and a run past the vertices break: the partition's, or those of the LD
+// vertex-to-layer ids, which use the same coding.
+struct RunRules {
+  const char* id = rule::kPartitionClusterId;
+  const char* run = rule::kPartitionRunLength;
+};
+
 class BinObserver;
 StatusOr<DecodedPartition> decode_partition(const uint8_t* data, size_t size, int32_t clusters,
-                                            size_t vertices, BinObserver* observer = nullptr);
+                                            size_t vertices, BinObserver* observer = nullptr,
+                                            RunRules rules = {});
 std::vector<uint8_t> encode_partition(const std::vector<int32_t>& labels, int32_t clusters);
 
 }  // namespace famc::cabac

@@ -5,6 +5,7 @@
 
 #include "codec/entropy/binarization.h"
 #include "codec/entropy/block_status.h"
+#include "codec/validate/rules.h"
 
 namespace famc::cabac {
 
@@ -37,9 +38,11 @@ int cell_size(int len) {
 
 StatusOr<ResidualBlock> decode_residual_block(const uint8_t* data, size_t size, int nbr, int len,
                                               BinObserver* observer) {
+  // The decoder checks the band width first (residuals.empty-band); `famc trace` meets an empty
+  // band here. nbr < 0 is not a stream's doing: counts come from the static mesh.
   if (nbr < 0 || len < 1)
-    return Status(StatusCode::kInvalidStream, "residual block of " + std::to_string(nbr) +
-                                                  " vectors of length " + std::to_string(len));
+    return rule_error(rule::kResidualsEmptyBand, "residual block of " + std::to_string(nbr) +
+                                                     " vectors of length " + std::to_string(len));
   ResidualBlock b;
   b.nbr = nbr;
   b.len = len;
@@ -98,7 +101,7 @@ StatusOr<ResidualBlock> decode_residual_block(const uint8_t* data, size_t size, 
     } else {
       const uint32_t rest = decode_eg_bypass(d, b.gol_par, overflow);
       if (overflow || rest > static_cast<uint32_t>(INT32_MAX - kUnaryLength - 1))
-        return Status(StatusCode::kInvalidStream, "a level's Exp-Golomb suffix is too long");
+        return rule_error(rule::kResidualLevelSuffix, "a level's Exp-Golomb suffix is too long");
       level = kUnaryLength + 1 + static_cast<int>(rest);
     }
     b.residual[significant[i]] = level;
@@ -125,16 +128,16 @@ StatusOr<ResidualBlock> decode_residual_block(const uint8_t* data, size_t size, 
       }
       const uint32_t pred = decode_ueg2(d, ctx.pred, overflow);
       if (overflow || pred > static_cast<uint32_t>(v))
-        return Status(StatusCode::kInvalidStream, "vector " + std::to_string(v) +
-                                                      ": prediction from " + std::to_string(pred) +
-                                                      " vectors back");
+        return rule_error(rule::kResidualPredictionDistance,
+                          "vector " + std::to_string(v) + ": prediction from " +
+                              std::to_string(pred) + " vectors back");
       b.pred[at] = static_cast<int32_t>(pred);
       if (pred == 0) continue;
       const uint32_t q = decode_ueg2(d, ctx.dim, overflow);
       if (overflow || q > static_cast<uint32_t>((len + 4) >> kDimQuantBits))
-        return Status(StatusCode::kInvalidStream, "vector " + std::to_string(v) +
-                                                      ": prediction dimension step " +
-                                                      std::to_string(q) + " is too large");
+        return rule_error(rule::kResidualDimensionStep, "vector " + std::to_string(v) +
+                                                            ": prediction dimension step " +
+                                                            std::to_string(q) + " is too large");
       const int dim_res = static_cast<int>(q) << kDimQuantBits;
       int dim = prev_dim[c];
       if (dim_res != 0) {

@@ -5,10 +5,14 @@
 
 #include "codec/entropy/binarization.h"
 #include "codec/entropy/block_status.h"
+#include "codec/validate/rules.h"
 
 namespace famc::cabac {
 
 namespace {
+// The arguments come from the table, which bounds the initialisation values (max 127) and the
+// bit-planes (max 31), and from the decomposition's layer sizes: not checks a stream can fail
+// (syntax.range has rejected it first).
 Status bad_init(int64_t init) {
   return Status(StatusCode::kInvalidStream,
                 "context initialisation value " + std::to_string(init) + " is not in [0, 127]");
@@ -58,7 +62,7 @@ StatusOr<size_t> Vx3Decoder::decode_abs_values(const uint8_t* data, size_t avail
     }
   for (size_t i = 0; i < mag.size(); ++i) {
     if (mag[i] > static_cast<uint32_t>(INT32_MAX - 1))
-      return Status(StatusCode::kInvalidStream, "a residual magnitude does not fit in 31 bits");
+      return rule_error(rule::kVx3Magnitude, "a residual magnitude does not fit in 31 bits");
     int32_t& r = r_[significant_[i]];
     r = r < 0 ? -static_cast<int32_t>(mag[i] + 1) : static_cast<int32_t>(mag[i] + 1);
   }
@@ -68,6 +72,7 @@ StatusOr<size_t> Vx3Decoder::decode_abs_values(const uint8_t* data, size_t avail
 StatusOr<size_t> Vx3Decoder::decode_pred_bits(const uint8_t* data, size_t avail, int64_t vertices,
                                               int64_t init) {
   if (init < 0 || init > 127) return bad_init(init);
+  // The table gives the predictor bits the residuals' nValues: not a check a stream can fail.
   if (vertices < 0 || static_cast<size_t>(vertices) * 3 != r_.size())
     return Status(StatusCode::kInvalidStream, "predictor bits for " + std::to_string(vertices) +
                                                   " vertices after residuals of " +

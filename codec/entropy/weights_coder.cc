@@ -4,6 +4,7 @@
 
 #include "codec/entropy/binarization.h"
 #include "codec/entropy/block_status.h"
+#include "codec/validate/rules.h"
 
 namespace famc::cabac {
 
@@ -27,21 +28,21 @@ StatusOr<DecodedWeights> decode_weights(const uint8_t* data, size_t size, int nb
   for (int32_t k = 0; k < clusters; ++k) {
     const uint32_t neighbours = decode_ueg2(d, ctx, overflow);
     if (overflow || d.overrun())
-      return Status(StatusCode::kInvalidStream, "cluster " + std::to_string(k) +
-                                                    ": the CABAC stream ends inside the adjacency");
+      return rule_error(rule::kCabacOverrun, "cluster " + std::to_string(k) +
+                                                 ": the CABAC stream ends inside the adjacency");
     if (neighbours >= static_cast<uint32_t>(clusters))
-      return Status(StatusCode::kInvalidStream, "cluster " + std::to_string(k) + " has " +
-                                                    std::to_string(neighbours) +
-                                                    " neighbours, more than the other " +
-                                                    std::to_string(clusters - 1) + " clusters");
+      return rule_error(rule::kWeightsNeighbourCount,
+                        "cluster " + std::to_string(k) + " has " + std::to_string(neighbours) +
+                            " neighbours, more than the other " + std::to_string(clusters - 1) +
+                            " clusters");
     auto& list = out.adjacency[static_cast<size_t>(k)];
     list.push_back(k);
     for (uint32_t n = 0; n < neighbours; ++n) {
       const int32_t id = static_cast<int32_t>(d.bypass_bits(id_bits));
       if (id >= clusters)
-        return Status(StatusCode::kInvalidStream,
-                      "cluster " + std::to_string(k) + ": neighbour id " + std::to_string(id) +
-                          " is not below numberOfClusters " + std::to_string(clusters));
+        return rule_error(rule::kWeightsNeighbourId,
+                          "cluster " + std::to_string(k) + ": neighbour id " + std::to_string(id) +
+                              " is not below numberOfClusters " + std::to_string(clusters));
       list.push_back(id);
     }
   }

@@ -7,6 +7,7 @@
 #include "codec/ld/base_traversal.h"
 #include "codec/ld/connectivity.h"
 #include "codec/ld/simplification.h"
+#include "codec/validate/rules.h"
 
 namespace famc {
 namespace {
@@ -14,6 +15,9 @@ namespace {
 using ld::DecimationMesh;
 using ld::VertexContext;
 
+// The checks of the arguments below are not checks a stream can fail: the table bounds the
+// layer count (1..16), the side-information decoders give one id per vertex below L and one mode
+// list per layer, each as long as its layer. What a stream can break is tagged with its rule.
 Status check_layer_count(int L) {
   if (L < 1 || L > kMaxDecomposedLayers) {
     return Status(StatusCode::kInvalidStream, "layered decomposition: numberOfDecomposedLayers " +
@@ -120,9 +124,9 @@ StatusOr<LayeredDecomposition> decompose_from_transmitted(
     }
     if (layer == 0) continue;
     if (static_cast<int64_t>(v) >= conn_size) {
-      return Status(StatusCode::kInvalidStream,
-                    "layered decomposition: vertex " + std::to_string(v) + " has layer id " +
-                        std::to_string(layer) + " but no face uses it or a higher vertex");
+      return rule_error(rule::kLdUnconnectedVertex,
+                        "layered decomposition: vertex " + std::to_string(v) + " has layer id " +
+                            std::to_string(layer) + " but no face uses it or a higher vertex");
     }
     ops[static_cast<size_t>(L - 1 - layer)].push_back({static_cast<int32_t>(v), -1});
   }

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "codec/entropy/vx3_coder.h"
+#include "codec/validate/rules.h"
 
 namespace famc {
 
@@ -25,6 +26,7 @@ class Vx3Measurer {
 
   StatusOr<size_t> measure(const std::string& path, const syntax_rt::PayloadDesc& d,
                            const uint8_t* data, size_t avail, const int64_t* args, size_t nargs) {
+    // "internal:": the table gives every Vx3 stream its two arguments, in order.
     if (nargs != 2)
       return Status(StatusCode::kInvalidStream, "internal: Vx3 stream without its arguments");
     if (tracer_) tracer_->begin(path, buffer_offset_ + static_cast<size_t>(data - buffer_));
@@ -75,6 +77,8 @@ StatusOr<LDFrameContent> parse_ld_frame_buffer(const syntax::LDFrame& frame, siz
                                                const std::vector<size_t>& layer_sizes,
                                                uint32_t encoded_layers, LDAnimated animated,
                                                syntax_rt::TraceSink* trace, BlockTracer* symbols) {
+  // Not a check a stream can fail: the table bounds numberOfEncodedLayers by
+  // numberOfDecomposedLayers, the decomposition's layer count.
   if (encoded_layers > layer_sizes.size())
     return Status(StatusCode::kInvalidStream,
                   "LD.numberOfEncodedLayers " + std::to_string(encoded_layers) + " exceeds the " +
@@ -93,10 +97,14 @@ StatusOr<LDFrameContent> parse_ld_frame_buffer(const syntax::LDFrame& frame, siz
     if (trace)
       trace->mark("  spatial layer " + std::to_string(l) + ": " + std::to_string(n) + " vertices");
     const size_t first = measurer.blocks().size();
-    FAMC_TRY(syntax::visit(reader, out.layers[l], static_cast<int64_t>(n), animated.coord,
-                           animated.normal, animated.color, has_pred_bits(frame.coordPredMode),
-                           has_pred_bits(frame.normalPredMode),
-                           has_pred_bits(frame.colorPredMode)));
+    Status st =
+        syntax::visit(reader, out.layers[l], static_cast<int64_t>(n), animated.coord,
+                      animated.normal, animated.color, has_pred_bits(frame.coordPredMode),
+                      has_pred_bits(frame.normalPredMode), has_pred_bits(frame.colorPredMode));
+    if (st.code() == StatusCode::kTruncated)  // the buffer ends, not the stream
+      return rule_error(rule::kLdBufferSize, st.message() + " (LD.frame.bufSize " +
+                                                 std::to_string(frame.buffer.size()) + ")");
+    FAMC_TRY(st);
     auto& blocks = measurer.blocks();
     size_t b = first;
     for (auto [on, list] :
@@ -107,10 +115,10 @@ StatusOr<LDFrameContent> parse_ld_frame_buffer(const syntax::LDFrame& frame, siz
   }
   reader.leave();
   if (reader.byte_pos() != frame.buffer.size())
-    return Status(StatusCode::kInvalidStream,
-                  "LD.frame.buffer at byte " + std::to_string(buffer_offset) +
-                      ": its Vx3 blocks end after " + std::to_string(reader.byte_pos()) +
-                      " of its " + std::to_string(frame.buffer.size()) + " bytes");
+    return rule_error(rule::kLdBufferSize,
+                      "LD.frame.buffer at byte " + std::to_string(buffer_offset) +
+                          ": its Vx3 blocks end after " + std::to_string(reader.byte_pos()) +
+                          " of its " + std::to_string(frame.buffer.size()) + " bytes");
   return out;
 }
 

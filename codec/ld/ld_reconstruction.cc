@@ -4,6 +4,8 @@
 #include <cmath>
 #include <string>
 
+#include "codec/validate/rules.h"
+
 namespace famc {
 
 namespace {
@@ -163,18 +165,20 @@ Vec3d ld_reconstruct(const Vec3d& pred, const int32_t q[3], double step, bool lo
   return x;
 }
 
-StatusOr<std::vector<int>> ld_display_order(const syntax::LDSegment& ld) {
+StatusOr<std::vector<int>> ld_display_order(const syntax::LDSegment& ld, int* bad_frame) {
   const int frames = static_cast<int>(ld.frame.size());
   std::vector<int> display(ld.frame.size());
   std::vector<bool> used(ld.frame.size(), false);
   int previous = 0;
   for (int j = 0; j < frames; ++j) {
     const int d = previous + ld.frame[static_cast<size_t>(j)].frameNumberOffsetDis;
-    if (d < 0 || d >= frames || used[static_cast<size_t>(d)])
-      return Status(StatusCode::kInvalidStream,
-                    "LD.frame[" + std::to_string(j) + "].frameNumberOffsetDis: display index " +
-                        std::to_string(d) + " is outside [0, " + std::to_string(frames) +
-                        ") or already decoded");
+    if (d < 0 || d >= frames || used[static_cast<size_t>(d)]) {
+      if (bad_frame) *bad_frame = j;
+      return rule_error(rule::kLdDisplayIndex, "LD.frame[" + std::to_string(j) +
+                                                   "].frameNumberOffsetDis: display index " +
+                                                   std::to_string(d) + " is outside [0, " +
+                                                   std::to_string(frames) + ") or already decoded");
+    }
     used[static_cast<size_t>(d)] = true;
     display[static_cast<size_t>(j)] = d;
     previous = d;
@@ -226,6 +230,8 @@ StatusOr<LDSignal> reconstruct_ld_attribute(const syntax::LDSegment& ld,
     for (size_t l = 0; l < layers.size() && l < decomposition.layers.size(); ++l) {
       const LDLayer& layer = decomposition.layers[l];
       const LDAttributeResiduals& res = layers[l];
+      // Not checks a stream can fail: the buffers were parsed with these layer sizes and
+      // with predictor bits where the mode has them.
       if (res.r.size() != 3 * layer.vertices.size())
         return Status(StatusCode::kInvalidStream,
                       "LD frame " + std::to_string(j) + ", layer " + std::to_string(l) + ": " +

@@ -56,7 +56,8 @@ double ld_round(double x);
 Vec3d ld_reconstruct(const Vec3d& pred, const int32_t q[3], double step, bool lossless);
 
 // Display index of every LD frame, checked: each within [0, frames) and each used once.
-StatusOr<std::vector<int>> ld_display_order(const syntax::LDSegment& ld);
+// `bad_frame`, if given, gets the frame (coding order) that breaks it.
+StatusOr<std::vector<int>> ld_display_order(const syntax::LDSegment& ld, int* bad_frame = nullptr);
 
 // Temporal level of every LD frame (coding order): 0 for I and P frames, and for a B frame
 // one more than the finer of its two references, so that the frames below a level depend

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <string>
 
+#include "codec/validate/rules.h"
+
 namespace famc::ld {
 
 std::vector<int32_t> select_patches(const DecimationMesh& mesh) {
@@ -94,6 +96,8 @@ StatusOr<std::vector<VertexContext>> replay_operations(DecimationMesh& mesh,
   std::vector<VertexContext> contexts;
   contexts.reserve(ops.size());
   for (const SimplificationOp& op : ops) {
+    // Not a check a stream can fail: each vertex is simplified once, in its own layer's pass,
+    // and decompose_from_transmitted has checked it is in the connectivity.
     if (op.vertex < 0 || op.vertex >= mesh.num_vertices() || mesh.vertex_removed(op.vertex)) {
       return Status(StatusCode::kInvalidStream,
                     "layered decomposition: vertex " + std::to_string(op.vertex) +
@@ -103,10 +107,10 @@ StatusOr<std::vector<VertexContext>> replay_operations(DecimationMesh& mesh,
     mesh.one_ring(op.vertex, context.from);
     FAMC_ASSIGN_OR_RETURN(const bool applied, mesh.simplify(op.vertex, op.mode, context.from));
     if (!applied) {
-      return Status(StatusCode::kInvalidStream,
-                    "layered decomposition: simplification mode " + std::to_string(op.mode) +
-                        " cannot be applied to vertex " + std::to_string(op.vertex) + " (valence " +
-                        std::to_string(context.from.size()) + ")");
+      return rule_error(rule::kLdSimplificationInapplicable,
+                        "layered decomposition: simplification mode " + std::to_string(op.mode) +
+                            " cannot be applied to vertex " + std::to_string(op.vertex) +
+                            " (valence " + std::to_string(context.from.size()) + ")");
     }
     contexts.push_back(std::move(context));
   }

@@ -9,6 +9,7 @@
 #include "codec/decoder/decoder.h"
 #include "codec/famc_stream.h"
 #include "codec/famc_trace.h"
+#include "codec/validate/rules.h"
 
 namespace famc {
 
@@ -43,35 +44,32 @@ StreamViolation classify_error(const Status& st) {
     v.element = m.substr(0, at);
     v.byte_offset = std::strtoull(m.c_str() + at + 9, nullptr, 10);
   }
-  const size_t rule = m.find("[rule ");
-  if (rule != std::string::npos) {
-    v.rule = m.substr(rule + 6, m.find(']', rule) - rule - 6);
-  } else if (st.code() == StatusCode::kTruncated) {
-    v.rule = "stream.truncated";
-  } else if (contains(m, "is out of range")) {
-    v.rule = "syntax.range";
-  } else if (contains(m, "startCode") && contains(m, " is not 0x")) {
-    v.rule = v.byte_offset > 0 ? "stream.trailing-bytes" : "syntax.start-code";
-  } else if (contains(m, " is not 0x")) {
-    v.rule = "syntax.fixed";
-  } else if (v.element == "animationSegmentSize" ||
-             contains(m, "the end that animationSegmentSize declares")) {
-    v.rule = "segment.size";
-  } else if (contains(m, "CABAC stream ends after") || contains(m, "Vx3 blocks end after") ||
-             contains(m, "simplification modes end after")) {
-    v.rule = "cabac.consumption";
-  } else if (contains(m, "needs more than its") || contains(m, "runs past")) {
-    v.rule = "cabac.overrun";
-  } else if (contains(m, "terminate bin")) {
-    v.rule = "cabac.terminate";
+  // The decoding process and the table's checks tag their errors; the generated reader's own
+  // rules (ranges, the start code, sizes) are told by their wording (codec/syntax/visitors.cc).
+  v.rule = tagged_rule(m);
+  if (!v.rule.empty()) return v;
+  if (st.code() == StatusCode::kTruncated) {
+    v.rule = rule::kStreamTruncated;
   } else if (st.code() == StatusCode::kUnsupported && contains(m, "above the limit of")) {
-    v.rule = "decode.limit";  // a cap of DecodeLimits, not a rule of the stream
-  } else if (contains(m, "static mesh")) {
-    v.rule = "mesh.consistency";
-  } else {
+    v.rule = rule::kDecodeLimit;  // a cap of DecodeLimits, not a rule of the stream
+  } else if (st.code() != StatusCode::kInvalidStream) {
+    // Not the stream's fault: the static mesh, a file, an option ("decode.invalid-argument").
     v.rule = std::string("decode.") + status_code_name(st.code());
     for (char& c : v.rule)
       if (c == ' ') c = '-';
+  } else if (contains(m, "is out of range")) {
+    v.rule = rule::kSyntaxRange;
+  } else if (v.element == "startCode" && contains(m, " is not 0x")) {
+    // Past the first segment, bytes that do not start a segment are trailing bytes.
+    v.rule = v.byte_offset > 0 ? rule::kStreamTrailingBytes : rule::kSyntaxStartCode;
+  } else if (v.element == "animationSegmentSize" ||
+             contains(m, "the end that animationSegmentSize declares") ||
+             contains(m, " bits each do not fit in the ")) {
+    v.rule = rule::kSegmentSize;  // elements past the declared end (a count too), or short of it
+  } else {
+    // The reader's structural checks that the table never lets a stream reach (alignment,
+    // Exp-Golomb fields, negative sizes): an untagged error is a bug of famc, not a rule.
+    v.rule = "unclassified";
   }
   return v;
 }
@@ -104,7 +102,7 @@ ValidationReport validate_stream(const uint8_t* data, size_t size, const StaticM
                               : seg.isColorAnimated && mesh->num_colors() == 0 ? "colours"
                                                                                : nullptr;
         if (missing)
-          r.violations.push_back({"mesh.consistency", "mask", mask.offset,
+          r.violations.push_back({rule::kMeshConsistency, "mask", mask.offset,
                                   "mask at byte " + std::to_string(mask.offset) +
                                       ": the segment animates " + missing +
                                       ", but the static mesh has none"});
@@ -135,7 +133,7 @@ ValidationReport validate_stream(const uint8_t* data, size_t size, const StaticM
   }
   for (const decoder::Violation& v : d->violations) {
     StreamViolation sv;
-    sv.rule = "decode.rule";
+    sv.rule = v.id;
     sv.element = v.element;
     sv.byte_offset = v.byte_offset;
     sv.message = decoder::describe(v);
