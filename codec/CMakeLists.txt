@@ -3,6 +3,7 @@ add_library(famc_codec
   famc_stream.cc
   trace_tsv.cc
   demo_stream.cc
+  invalid_streams.cc
   io/file_io.cc
   mesh/vrml_reader.cc mesh/mesh_io.cc mesh/animation_io.cc mesh/synthetic_animation.cc
   syntax/visitors.cc

@@ -8,7 +8,6 @@
 #pragma once
 
 #include <cstdint>
-#include <string>
 #include <vector>
 
 #include "codec/famc_stream.h"
@@ -19,16 +18,5 @@ namespace famc {
 StaticMesh make_demo_mesh();
 StatusOr<Stream> make_demo_stream();
 StatusOr<std::vector<uint8_t>> write_demo_stream();
-
-// Broken variants of the demo stream, each breaking one rule, for the validator's regression
-// suite: the stream, the static mesh to check it with, and the rule and element it breaks.
-struct InvalidDemoStream {
-  std::string name;
-  std::vector<uint8_t> bytes;
-  bool mesh_without_normals = false;  // check against the demo mesh with its normals removed
-  std::string rule, element;
-  size_t byte_offset = 0;
-};
-StatusOr<std::vector<InvalidDemoStream>> make_invalid_demo_streams();
 
 }  // namespace famc

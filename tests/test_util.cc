@@ -133,4 +133,24 @@ std::string stem(const std::string& path) {
   return dot == std::string::npos ? s : s.substr(0, dot);
 }
 
+std::vector<InvalidCase> invalid_cases(const std::string& dir) {
+  std::vector<InvalidCase> out;
+  std::istringstream in(read_text(dir + "expected.tsv"));
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream ls(line);
+    InvalidCase e;
+    std::string offset;
+    std::getline(ls, e.stream, '\t');
+    std::getline(ls, e.mesh, '\t');
+    std::getline(ls, e.rule, '\t');
+    std::getline(ls, e.element, '\t');
+    std::getline(ls, offset, '\t');
+    e.offset = std::stoul(offset);
+    out.push_back(e);
+  }
+  return out;
+}
+
 }  // namespace famc::test

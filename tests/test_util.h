@@ -34,4 +34,20 @@ std::map<std::string, CaseRow> conformance_cases();
 // "dance_t1_q10" for ".../dance_t1_q10.famc".
 std::string stem(const std::string& path);
 
+// The validator's regression suite, streams/syntax/invalid (made by `famc demo -o
+// streams/syntax`): one line of its expected.tsv each.
+struct InvalidCase {
+  std::string stream, mesh, rule, element;  // stream and mesh: paths in the suite's folder
+  size_t offset = 0;
+};
+std::vector<InvalidCase> invalid_cases(const std::string& dir);
+#ifdef FAMC_SOURCE_DIR
+inline std::string invalid_dir() {
+  return std::string(FAMC_SOURCE_DIR) + "/streams/syntax/invalid/";
+}
+inline std::vector<InvalidCase> invalid_cases() {
+  return invalid_cases(invalid_dir());
+}
+#endif
+
 }  // namespace famc::test

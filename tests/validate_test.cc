@@ -4,9 +4,8 @@
 
 #include <gtest/gtest.h>
 
-#include <sstream>
-
 #include "codec/demo_stream.h"
+#include "codec/invalid_streams.h"
 #include "codec/mesh/mesh_io.h"
 #include "codec/validate/validator.h"
 #include "tests/test_util.h"
@@ -14,37 +13,12 @@
 namespace famc {
 namespace {
 
-const std::string kInvalidDir = std::string(FAMC_SOURCE_DIR) + "/streams/syntax/invalid/";
-
-struct Expected {
-  std::string stream, mesh, rule, element;
-  size_t offset = 0;
-};
-
-std::vector<Expected> expected_invalid() {
-  std::vector<Expected> out;
-  std::istringstream in(test::read_text(kInvalidDir + "expected.tsv"));
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.empty() || line[0] == '#') continue;
-    std::istringstream ls(line);
-    Expected e;
-    std::string offset;
-    std::getline(ls, e.stream, '\t');
-    std::getline(ls, e.mesh, '\t');
-    std::getline(ls, e.rule, '\t');
-    std::getline(ls, e.element, '\t');
-    std::getline(ls, offset, '\t');
-    e.offset = std::stoul(offset);
-    out.push_back(e);
-  }
-  return out;
-}
+const std::string kInvalidDir = test::invalid_dir();
 
 TEST(Validate, EveryInvalidStreamBreaksItsRule) {
-  const auto cases = expected_invalid();
+  const auto cases = test::invalid_cases();
   ASSERT_GE(cases.size(), 8u) << "regenerate with: famc demo -o streams/syntax";
-  for (const Expected& e : cases) {
+  for (const test::InvalidCase& e : cases) {
     SCOPED_TRACE(e.stream);
     const auto bytes = test::read_bytes(kInvalidDir + e.stream);
     ASSERT_FALSE(bytes.empty());
@@ -59,14 +33,25 @@ TEST(Validate, EveryInvalidStreamBreaksItsRule) {
 }
 
 TEST(Validate, TheRegressionSuiteIsWhatTheCodeMakes) {
-  auto made = make_invalid_demo_streams();
+  auto made = make_invalid_streams();
   ASSERT_TRUE(made.ok()) << made.status().message();
-  const auto cases = expected_invalid();
-  ASSERT_EQ(made->size(), cases.size());
+  const auto cases = test::invalid_cases();
+  ASSERT_EQ(made->streams.size(), cases.size());
   for (size_t i = 0; i < cases.size(); ++i) {
-    EXPECT_EQ((*made)[i].name + ".famc", cases[i].stream);
-    EXPECT_EQ((*made)[i].bytes, test::read_bytes(kInvalidDir + cases[i].stream)) << cases[i].stream;
-    EXPECT_EQ((*made)[i].rule, cases[i].rule);
+    const InvalidStream& m = made->streams[i];
+    EXPECT_EQ(m.name + ".famc", cases[i].stream);
+    EXPECT_EQ(m.bytes, test::read_bytes(kInvalidDir + cases[i].stream)) << cases[i].stream;
+    EXPECT_EQ(m.mesh.empty() ? "../demo.static.wrl" : m.mesh, cases[i].mesh);
+    EXPECT_EQ(m.rule, cases[i].rule);
+    EXPECT_EQ(m.element, cases[i].element);
+    EXPECT_EQ(m.byte_offset, cases[i].offset);
+  }
+  for (const InvalidMesh& m : made->meshes) {
+    auto written = read_static_mesh(kInvalidDir + m.name);
+    ASSERT_TRUE(written.ok()) << written.status().message();
+    EXPECT_EQ(written->num_vertices(), m.mesh.num_vertices()) << m.name;
+    EXPECT_EQ(written->num_normals(), m.mesh.num_normals()) << m.name;
+    EXPECT_EQ(written->num_colors(), m.mesh.num_colors()) << m.name;
   }
 }
 

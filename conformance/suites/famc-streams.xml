@@ -64,4 +64,220 @@
     <mesh path="invalid/../demo.static.wrl"/>
     <error contains="partition.numberOfClusters at byte 73" offset="73"/>
   </case>
+  <!-- breaks syntax.range at mask.isOtherAttributeAnimated -->
+  <case name="invalid-other-attributes-animated" type="invalid">
+    <stream path="invalid/other-attributes-animated.famc" md5="4b8792b7678d78ab28185cbfa15527c0"/>
+    <mesh path="invalid/../demo.static.wrl"/>
+    <error contains="mask.isOtherAttributeAnimated at byte 9" offset="9"/>
+  </case>
+  <!-- breaks syntax.range at mask.isInterpolationNeeded -->
+  <case name="invalid-interpolation-needed" type="invalid">
+    <stream path="invalid/interpolation-needed.famc" md5="464cf7c942ff4101d3cab856046336f2"/>
+    <mesh path="invalid/../demo.static.wrl"/>
+    <error contains="mask.isInterpolationNeeded at byte 9" offset="9"/>
+  </case>
+  <!-- breaks LDFrame.2 at LD.frame.mask16 -->
+  <case name="invalid-b-reference-before-first-frame" type="invalid">
+    <stream path="invalid/b-reference-before-first-frame.famc" md5="efe8a031bc4a14b40a203c52283a825b"/>
+    <mesh path="invalid/../demo.static.wrl"/>
+    <error contains="LD.frame.mask16 at byte 787" offset="787"/>
+  </case>
+  <!-- breaks LDSegment.1 at LD.mask -->
+  <case name="invalid-reused-decomposition-without-one" type="invalid">
+    <stream path="invalid/reused-decomposition-without-one.famc" md5="01c126b55a1f0ef1840ea3730eaba628"/>
+    <mesh path="invalid/../demo.static.wrl"/>
+    <error contains="LD.mask at byte 686" offset="686"/>
+  </case>
+  <!-- breaks AnimationSegment.1 at normalResiduals.NLayers -->
+  <case name="invalid-normal-layers-above-coord-layers" type="invalid">
+    <stream path="invalid/normal-layers-above-coord-layers.famc" md5="8a9b53f1d69a93efd57a771ad2ce1613"/>
+    <mesh path="invalid/../demo.static.wrl"/>
+    <error contains="normalResiduals.NLayers at byte 268" offset="268"/>
+  </case>
+  <!-- breaks AnimationSegment.2 at colorResiduals.NLayers -->
+  <case name="invalid-colour-layers-above-coord-layers" type="invalid">
+    <stream path="invalid/colour-layers-above-coord-layers.famc" md5="12e19a560cbe74320880f250759d4c1e"/>
+    <mesh path="invalid/colours.static.wrl"/>
+    <error contains="colorResiduals.NLayers at byte 258" offset="258"/>
+  </case>
+  <!-- breaks cabac.overrun at weights -->
+  <case name="invalid-cabac-bytes-missing" type="invalid">
+    <stream path="invalid/cabac-bytes-missing.famc" md5="aba48727cfcee4a8243966d23d6f2b9b"/>
+    <mesh path="invalid/../demo.static.wrl"/>
+    <error contains="weights at byte 176" offset="176"/>
+  </case>
+  <!-- breaks cabac.terminate at normalPredictors -->
+  <case name="invalid-cabac-terminate-bin-0" type="invalid">
+    <stream path="invalid/cabac-terminate-bin-0.famc" md5="88155a096d743d368bc14e9c1e21f613"/>
+    <mesh path="invalid/../demo.static.wrl"/>
+    <error contains="normalPredictors at byte 209" offset="209"/>
+  </case>
+  <!-- breaks mesh.ld-one-per-vertex at mask -->
+  <case name="invalid-ld-normals-not-one-per-vertex" type="invalid">
+    <stream path="invalid/ld-normals-not-one-per-vertex.famc" md5="5067dee534409409e0d20b15edf470ee"/>
+    <mesh path="invalid/extra-normal.static.wrl"/>
+    <error contains="mask at byte 9" offset="9"/>
+  </case>
+  <!-- breaks residuals.empty-band at globalMotion.layer[0] -->
+  <case name="invalid-empty-band" type="invalid">
+    <stream path="invalid/empty-band.famc" md5="6fde35e222437c31eb9c8e69d3954b7c"/>
+    <mesh path="invalid/../demo.static.wrl"/>
+    <error contains="globalMotion.layer[0] at byte 62" offset="62"/>
+  </case>
+  <!-- breaks residuals.quantisation-range at coordResiduals.max -->
+  <case name="invalid-quantisation-range-not-finite" type="invalid">
+    <stream path="invalid/quantisation-range-not-finite.famc" md5="a7839698adda2bfa04a6099cabdc7f0b"/>
+    <mesh path="invalid/../demo.static.wrl"/>
+    <error contains="coordResiduals.max at byte 216" offset="216"/>
+  </case>
+  <!-- breaks residual.level-suffix at coordResiduals.layer[0] -->
+  <case name="invalid-level-escape-too-long" type="invalid">
+    <stream path="invalid/level-escape-too-long.famc" md5="a834a5c90051cc21c137cf7cf3421e46"/>
+    <mesh path="invalid/../demo.static.wrl"/>
+    <error contains="coordResiduals.layer[0] at byte 273" offset="273"/>
+  </case>
+  <!-- breaks residual.prediction-distance at coordResiduals.layer[0] -->
+  <case name="invalid-prediction-before-first-vector" type="invalid">
+    <stream path="invalid/prediction-before-first-vector.famc" md5="0ec363d0da655c7125458d52973177b7"/>
+    <mesh path="invalid/../demo.static.wrl"/>
+    <error contains="coordResiduals.layer[0] at byte 273" offset="273"/>
+  </case>
+  <!-- breaks residual.dimension-step at coordResiduals.layer[0] -->
+  <case name="invalid-prediction-dimension-step" type="invalid">
+    <stream path="invalid/prediction-dimension-step.famc" md5="e6cd52fb2b9906e9e928313dfd3cfa9f"/>
+    <mesh path="invalid/../demo.static.wrl"/>
+    <error contains="coordResiduals.layer[0] at byte 273" offset="273"/>
+  </case>
+  <!-- breaks global-motion.layers at globalMotion.NLayers -->
+  <case name="invalid-global-motion-layers" type="invalid">
+    <stream path="invalid/global-motion-layers.famc" md5="7ed868392be7941dd1f93e2598913eea"/>
+    <mesh path="invalid/../demo.static.wrl"/>
+    <error contains="globalMotion.NLayers at byte 57" offset="57"/>
+  </case>
+  <!-- breaks affine-transforms.layers at affineTransforms.NLayers -->
+  <case name="invalid-affine-transforms-layers" type="invalid">
+    <stream path="invalid/affine-transforms-layers.famc" md5="fc51ca7bd37f8965aea38dbeac51bb11"/>
+    <mesh path="invalid/../demo.static.wrl"/>
+    <error contains="affineTransforms.NLayers at byte 112" offset="112"/>
+  </case>
+  <!-- breaks partition.cluster-id at partition -->
+  <case name="invalid-partition-cluster-id" type="invalid">
+    <stream path="invalid/partition-cluster-id.famc" md5="14cb642b3c960a53e83da510bf3d6bd9"/>
+    <mesh path="invalid/../demo.static.wrl"/>
+    <error contains="partition at byte 81" offset="81"/>
+  </case>
+  <!-- breaks partition.run-length at partition -->
+  <case name="invalid-partition-past-vertices" type="invalid">
+    <stream path="invalid/partition-past-vertices.famc" md5="9031f4c43c1f250cd52ad3bf5e928634"/>
+    <mesh path="invalid/../demo.static.wrl"/>
+    <error contains="partition at byte 81" offset="81"/>
+  </case>
+  <!-- breaks partition.empty-cluster at partition -->
+  <case name="invalid-partition-empty-cluster" type="invalid">
+    <stream path="invalid/partition-empty-cluster.famc" md5="72336136cd8e2c40108889c441d5404b"/>
+    <mesh path="invalid/../demo.static.wrl"/>
+    <error contains="partition at byte 81" offset="81"/>
+  </case>
+  <!-- breaks weights.neighbour-count at weights -->
+  <case name="invalid-weights-neighbour-count" type="invalid">
+    <stream path="invalid/weights-neighbour-count.famc" md5="46b97f60903b654e359137ff89fa3ee0"/>
+    <mesh path="invalid/../demo.static.wrl"/>
+    <error contains="weights at byte 176" offset="176"/>
+  </case>
+  <!-- breaks weights.neighbour-id at weights -->
+  <case name="invalid-weights-neighbour-id" type="invalid">
+    <stream path="invalid/weights-neighbour-id.famc" md5="7bbbb11a79044d3b00a0c52f0f7ae6bb"/>
+    <mesh path="invalid/../demo.static.wrl"/>
+    <error contains="weights at byte 200" offset="200"/>
+  </case>
+  <!-- breaks weights.above-max at weights -->
+  <case name="invalid-weight-above-max" type="invalid">
+    <stream path="invalid/weight-above-max.famc" md5="376a9b5804ee99f87f0f5183143214e6"/>
+    <mesh path="invalid/../demo.static.wrl"/>
+    <error contains="weights at byte 176" offset="176"/>
+  </case>
+  <!-- breaks weights.range-finite at weights.minw -->
+  <case name="invalid-weight-range-not-finite" type="invalid">
+    <stream path="invalid/weight-range-not-finite.famc" md5="f4a6a472a007f32db4b5aaf6949616c3"/>
+    <mesh path="invalid/../demo.static.wrl"/>
+    <error contains="weights.minw at byte 164" offset="164"/>
+  </case>
+  <!-- breaks normals.predictor-code at normalPredictors -->
+  <case name="invalid-normal-predictor-code" type="invalid">
+    <stream path="invalid/normal-predictor-code.famc" md5="5e60fec4eb212304d57ed693c2b03966"/>
+    <mesh path="invalid/../demo.static.wrl"/>
+    <error contains="normalPredictors at byte 209" offset="209"/>
+  </case>
+  <!-- breaks normals.predictor-without-model at maskPred -->
+  <case name="invalid-skinned-normals-without-coordinates" type="invalid">
+    <stream path="invalid/skinned-normals-without-coordinates.famc" md5="8864de817345c2e09a34aa24e2bb2b45"/>
+    <mesh path="invalid/../demo.static.wrl"/>
+    <error contains="maskPred at byte 10" offset="10"/>
+  </case>
+  <!-- breaks normals.predictor-vertex at maskPred -->
+  <case name="invalid-skinned-normal-without-vertex" type="invalid">
+    <stream path="invalid/skinned-normal-without-vertex.famc" md5="5d746ca8dd32fa01010285712e298dc7"/>
+    <mesh path="invalid/extra-normal.static.wrl"/>
+    <error contains="maskPred at byte 10" offset="10"/>
+  </case>
+  <!-- breaks ld.transmitted-layers at LD.compressedPartitionBuffer -->
+  <case name="invalid-one-layer-transmitted-decomposition" type="invalid">
+    <stream path="invalid/one-layer-transmitted-decomposition.famc" md5="283729b6f136088009f29d0cc23d907c"/>
+    <mesh path="invalid/../demo.static.wrl"/>
+    <error contains="LD.compressedPartitionBuffer at byte 695" offset="695"/>
+  </case>
+  <!-- breaks ld.layer-id at LD.compressedPartitionBuffer -->
+  <case name="invalid-vertex-layer-id" type="invalid">
+    <stream path="invalid/vertex-layer-id.famc" md5="f236f3efd5c046db0ae664e8926eb536"/>
+    <mesh path="invalid/../demo.static.wrl"/>
+    <error contains="LD.compressedPartitionBuffer at byte 695" offset="695"/>
+  </case>
+  <!-- breaks ld.layer-run at LD.compressedPartitionBuffer -->
+  <case name="invalid-vertex-layers-past-vertices" type="invalid">
+    <stream path="invalid/vertex-layers-past-vertices.famc" md5="099f3636cd68e8abad3eaa41380f0769"/>
+    <mesh path="invalid/../demo.static.wrl"/>
+    <error contains="LD.compressedPartitionBuffer at byte 695" offset="695"/>
+  </case>
+  <!-- breaks ld.simplification-mode at LD.simplificationModeBuffer -->
+  <case name="invalid-simplification-mode-above-7" type="invalid">
+    <stream path="invalid/simplification-mode-above-7.famc" md5="743cfa912c4fe02f3a85b26a26ff899b"/>
+    <mesh path="invalid/../demo.static.wrl"/>
+    <error contains="LD.simplificationModeBuffer at byte 704" offset="704"/>
+  </case>
+  <!-- breaks ld.simplification-inapplicable at LD.mask -->
+  <case name="invalid-simplification-mode-inapplicable" type="invalid">
+    <stream path="invalid/simplification-mode-inapplicable.famc" md5="1b2d2d589f3cb1f2ff86f8673670313d"/>
+    <mesh path="invalid/../demo.static.wrl"/>
+    <error contains="LD.mask at byte 686" offset="686"/>
+  </case>
+  <!-- breaks ld.unconnected-vertex at LD.mask -->
+  <case name="invalid-unconnected-vertex-in-layer" type="invalid">
+    <stream path="invalid/unconnected-vertex-in-layer.famc" md5="e2b3ae3e30fc48e80d6b6c92719dc3ef"/>
+    <mesh path="invalid/unused-vertex.static.wrl"/>
+    <error contains="LD.mask at byte 208" offset="208"/>
+  </case>
+  <!-- breaks ld.buffer-size at LD.frame.buffer -->
+  <case name="invalid-ld-buffer-bytes-left" type="invalid">
+    <stream path="invalid/ld-buffer-bytes-left.famc" md5="b6a7eaf46c1a2c8bd0ab2d6d512af882"/>
+    <mesh path="invalid/../demo.static.wrl"/>
+    <error contains="LD.frame.buffer at byte 728" offset="728"/>
+  </case>
+  <!-- breaks ld.display-index at LD.frame.frameNumberOffsetDis -->
+  <case name="invalid-display-index-out-of-range" type="invalid">
+    <stream path="invalid/display-index-out-of-range.famc" md5="50819b5e699e7ecac525bc260be6ea70"/>
+    <mesh path="invalid/../demo.static.wrl"/>
+    <error contains="LD.frame.frameNumberOffsetDis at byte 752" offset="752"/>
+  </case>
+  <!-- breaks ld.lossless-range at LD.mask -->
+  <case name="invalid-lossless-value-out-of-range" type="invalid">
+    <stream path="invalid/lossless-value-out-of-range.famc" md5="2bfb5372fc40c42f3db75068c8395250"/>
+    <mesh path="invalid/../demo.static.wrl"/>
+    <error contains="LD.mask at byte 230" offset="230"/>
+  </case>
+  <!-- breaks vx3.magnitude at LD.coord.absValuesMinusOne -->
+  <case name="invalid-magnitude-above-31-bits" type="invalid">
+    <stream path="invalid/magnitude-above-31-bits.famc" md5="c3742c6747c25b2bd6d14b2b5cf80715"/>
+    <mesh path="invalid/../demo.static.wrl"/>
+    <error contains="LD.coord.absValuesMinusOne at byte 734" offset="734"/>
+  </case>
 </conformance-suite>

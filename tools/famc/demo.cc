@@ -12,6 +12,7 @@
 #include "codec/decoder/decoder.h"
 #include "codec/demo_stream.h"
 #include "codec/famc_trace.h"
+#include "codec/invalid_streams.h"
 #include "codec/io/file_io.h"
 #include "codec/mesh/mesh_io.h"
 #include "codec/validate/validator.h"
@@ -54,21 +55,20 @@ int cmd_demo(const Command& c, int argc, char** argv) {
   if (!st.ok()) return report(st, "demo");
 
   // The validator's regression cases: DIR/invalid/NAME.famc, and what each breaks.
-  auto invalid = make_invalid_demo_streams();
+  auto invalid = make_invalid_streams();
   if (!invalid.ok()) return report(invalid.status(), "demo");
   const std::string bad_dir = dir + "/invalid";
   if (::mkdir(bad_dir.c_str(), 0755) != 0 && errno != EEXIST)
     return report(Status(StatusCode::kIoError, bad_dir + ": " + std::strerror(errno)), "demo");
-  StaticMesh no_normals = make_demo_mesh();
-  no_normals.normals.clear();
-  st = write_static_mesh(bad_dir + "/no-normals.static.wrl", no_normals);
-  if (!st.ok()) return report(st, "demo");
+  for (const InvalidMesh& m : invalid->meshes) {
+    st = write_static_mesh(bad_dir + "/" + m.name, m.mesh);
+    if (!st.ok()) return report(st, "demo");
+  }
   std::string expected = "# stream\tstatic mesh\trule\telement\tbyte offset\n";
-  for (const InvalidDemoStream& b : *invalid) {
+  for (const InvalidStream& b : invalid->streams) {
     st = write_file_atomic(bad_dir + "/" + b.name + ".famc", b.bytes);
     if (!st.ok()) return report(st, "demo");
-    expected += b.name + ".famc\t" +
-                (b.mesh_without_normals ? "no-normals.static.wrl" : "../demo.static.wrl") + "\t" +
+    expected += b.name + ".famc\t" + (b.mesh.empty() ? "../demo.static.wrl" : b.mesh) + "\t" +
                 b.rule + "\t" + b.element + "\t" + std::to_string(b.byte_offset) + "\n";
   }
   st = write_file_atomic(bad_dir + "/expected.tsv", expected);
