@@ -33,6 +33,7 @@ add_dependencies(metrics_test famc)
 
 famc_test(decoder_scalability_test SOURCES decoder_scalability_test.cc test_util.cc)
 famc_test(validate_test SOURCES validate_test.cc test_util.cc)
+famc_test(validation_rules_test SOURCES validation_rules_test.cc test_util.cc)
 famc_test(robustness_test SOURCES robustness_test.cc test_util.cc)
 famc_test(cli_test SOURCES cli_test.cc test_util.cc)
 target_compile_definitions(cli_test PRIVATE FAMC_CLI="$<TARGET_FILE:famc>")
