@@ -144,15 +144,46 @@ std::vector<uint8_t> predicted_block(int nbr, int len, int32_t pred, int32_t dim
   return cabac::encode_residual_block(r);
 }
 
+// Where in the broken stream the expected violation is.
+using Locate = std::function<StatusOr<size_t>(const std::vector<uint8_t>&)>;
+
+Locate element_at(const std::string& name, int n = 0) {
+  return [=](const std::vector<uint8_t>& b) { return offset_of(b, name, n); };
+}
+Locate payload(const std::string& block) {
+  return [=](const std::vector<uint8_t>& b) { return payload_of(b, block); };
+}
+Locate after(const std::string& size_field) {
+  return [=](const std::vector<uint8_t>& b) { return payload_after(b, size_field); };
+}
+
+// A weights block of 16-bit weights over `vertices` vertices with that cluster adjacency; only
+// vertex 0 has explicit weights, `q`, if any are given.
+std::vector<uint8_t> weights_block(std::vector<std::vector<int32_t>> adjacency, size_t vertices,
+                                   std::vector<uint32_t> q = {}) {
+  cabac::DecodedWeights w;
+  w.adjacency = std::move(adjacency);
+  w.filter.assign(vertices, 0);
+  if (!q.empty()) w.filter[0] = 1;
+  w.q = std::move(q);
+  return cabac::encode_weights(w, 16);
+}
+
 class Suite {
  public:
   Status add(std::string name, StatusOr<std::vector<uint8_t>> bytes, const char* rule,
-             std::string element, StatusOr<size_t> at, std::string mesh = "") {
+             std::string element, const Locate& locate, std::string mesh = "") {
     if (!bytes.ok()) return bytes.status();
-    if (!at.ok()) return at.status();
+    FAMC_ASSIGN_OR_RETURN(const size_t at, locate(*bytes));
     out.streams.push_back(
-        {std::move(name), std::move(*bytes), std::move(mesh), rule, std::move(element), *at});
+        {std::move(name), std::move(*bytes), std::move(mesh), rule, std::move(element), at});
     return Status();
+  }
+  Status add(std::string name, StatusOr<std::vector<uint8_t>> bytes, const char* rule,
+             std::string element, size_t at, std::string mesh = "") {
+    return add(
+        std::move(name), std::move(bytes), rule, std::move(element),
+        [at](const std::vector<uint8_t>&) { return StatusOr<size_t>(at); }, std::move(mesh));
   }
   InvalidSuite out;
 };
@@ -207,9 +238,8 @@ StatusOr<InvalidSuite> make_invalid_streams() {
   {
     // The weights block of segment 0 with one byte more than its CABAC stream uses.
     auto b = demo_with(0, [](AnimationSegment& s) { s.weights.coded.bytes.push_back(0); });
-    if (!b.ok()) return b.status();
-    FAMC_TRY(suite.add("cabac-bytes-left", b, rule::kCabacConsumption, "weights",
-                       payload_of(*b, "weights")));
+    FAMC_TRY(
+        suite.add("cabac-bytes-left", b, rule::kCabacConsumption, "weights", payload("weights")));
   }
   {
     // A P frame whose reference lies before the first frame: the table's rule LDFrame.1.
@@ -257,14 +287,14 @@ StatusOr<InvalidSuite> make_invalid_streams() {
     std::vector<uint8_t> b(b3.begin(), b3.begin() + static_cast<ptrdiff_t>(second));
     b.insert(b.end(), b3.begin() + static_cast<ptrdiff_t>(third), b3.end());
     FAMC_TRY(suite.add("reused-decomposition-without-one", b, "LDSegment.1", "LD.mask",
-                       offset_of(b, "LD.mask")));
+                       element_at("LD.mask")));
   }
   {
     // coordResiduals.NLayers 1 under normalResiduals.NLayers 2 (the writer refuses it).
     FAMC_ASSIGN_OR_RETURN(size_t at, offset_of(good, "coordResiduals.NLayers"));
     const auto b = patched(at, 1);
     FAMC_TRY(suite.add("normal-layers-above-coord-layers", b, "AnimationSegment.1",
-                       "normalResiduals.NLayers", offset_of(b, "normalResiduals.NLayers")));
+                       "normalResiduals.NLayers", element_at("normalResiduals.NLayers")));
   }
   {
     // The same for colours, in a segment animating coordinates and colours.
@@ -278,7 +308,7 @@ StatusOr<InvalidSuite> make_invalid_streams() {
     FAMC_ASSIGN_OR_RETURN(size_t at, offset_of(b, "coordResiduals.NLayers"));
     b[at] = 1;
     FAMC_TRY(suite.add("colour-layers-above-coord-layers", b, "AnimationSegment.2",
-                       "colorResiduals.NLayers", offset_of(b, "colorResiduals.NLayers"),
+                       "colorResiduals.NLayers", element_at("colorResiduals.NLayers"),
                        "colours.static.wrl"));
   }
 
@@ -287,9 +317,8 @@ StatusOr<InvalidSuite> make_invalid_streams() {
     auto b = demo_with(0, [](AnimationSegment& s) {
       s.weights.coded.bytes.resize(s.weights.coded.bytes.size() - 2);
     });
-    if (!b.ok()) return b.status();
-    FAMC_TRY(suite.add("cabac-bytes-missing", b, rule::kCabacOverrun, "weights",
-                       payload_of(*b, "weights")));
+    FAMC_TRY(
+        suite.add("cabac-bytes-missing", b, rule::kCabacOverrun, "weights", payload("weights")));
   }
   {
     // The per-normal predictors end with a terminate bin of 0 (then one of 1, to flush).
@@ -302,9 +331,8 @@ StatusOr<InvalidSuite> make_invalid_streams() {
       e.terminate(1);
       s.normalPredictors.bytes = e.take();
     });
-    if (!b.ok()) return b.status();
     FAMC_TRY(suite.add("cabac-terminate-bin-0", b, rule::kCabacTerminate, "normalPredictors",
-                       payload_of(*b, "normalPredictors")));
+                       payload("normalPredictors")));
   }
 
   // ---- the static mesh
@@ -316,46 +344,41 @@ StatusOr<InvalidSuite> make_invalid_streams() {
     FAMC_ASSIGN_OR_RETURN(AnimationSegment seg,
                           demo::ld_segment(rng, with_extra_normal(mesh), spec));
     FAMC_TRY(suite.add("ld-normals-not-one-per-vertex", written(seg), rule::kMeshLdOnePerVertex,
-                       "mask", 9, "extra-normal.static.wrl"));
+                       "mask", element_at("mask"), "extra-normal.static.wrl"));
   }
 
   // ---- ScalableResiduals units and the residual coder (segment 0, F = 4)
   {
     auto b = demo_with(0, [](AnimationSegment& s) { s.globalMotion.NMaxLayers = 5; });
-    if (!b.ok()) return b.status();
     FAMC_TRY(suite.add("empty-band", b, rule::kResidualsEmptyBand, "globalMotion.layer[0]",
-                       payload_of(*b, "globalMotion.layer[0]")));
+                       payload("globalMotion.layer[0]")));
   }
   {
     auto b = demo_with(0, [](AnimationSegment& s) {
       s.coordResiduals.max[1] = std::numeric_limits<float>::infinity();
     });
-    if (!b.ok()) return b.status();
     FAMC_TRY(suite.add("quantisation-range-not-finite", b, rule::kResidualsQuantisationRange,
-                       "coordResiduals.max", offset_of(*b, "coordResiduals.max")));
+                       "coordResiduals.max", element_at("coordResiduals.max")));
   }
   {
     auto b = demo_with(
         0, [&](AnimationSegment& s) { s.residualLayer[0].coord.bytes = level_escape_block(V, 2); });
-    if (!b.ok()) return b.status();
     FAMC_TRY(suite.add("level-escape-too-long", b, rule::kResidualLevelSuffix,
-                       "coordResiduals.layer[0]", payload_of(*b, "coordResiduals.layer[0]")));
+                       "coordResiduals.layer[0]", payload("coordResiduals.layer[0]")));
   }
   {
     auto b = demo_with(0, [&](AnimationSegment& s) {
       s.residualLayer[0].coord.bytes = predicted_block(V, 2, 2, 1);  // vector 1, 2 back
     });
-    if (!b.ok()) return b.status();
     FAMC_TRY(suite.add("prediction-before-first-vector", b, rule::kResidualPredictionDistance,
-                       "coordResiduals.layer[0]", payload_of(*b, "coordResiduals.layer[0]")));
+                       "coordResiduals.layer[0]", payload("coordResiduals.layer[0]")));
   }
   {
     auto b = demo_with(0, [&](AnimationSegment& s) {
       s.residualLayer[0].coord.bytes = predicted_block(V, 2, 1, 9);  // a step of 2, above 1
     });
-    if (!b.ok()) return b.status();
     FAMC_TRY(suite.add("prediction-dimension-step", b, rule::kResidualDimensionStep,
-                       "coordResiduals.layer[0]", payload_of(*b, "coordResiduals.layer[0]")));
+                       "coordResiduals.layer[0]", payload("coordResiduals.layer[0]")));
   }
   {
     // Two bands, both "coded", but the stream holds layer 0 only.
@@ -365,9 +388,8 @@ StatusOr<InvalidSuite> make_invalid_streams() {
       s.globalMotion.NLayers = 2;
       s.globalMotion.layer[0].bytes = demo::residuals(rng, 1, kFrames / 2, 200);  // band 0
     });
-    if (!b.ok()) return b.status();
     FAMC_TRY(suite.add("global-motion-layers", b, rule::kGlobalMotionLayers, "globalMotion.NLayers",
-                       offset_of(*b, "globalMotion.NLayers")));
+                       element_at("globalMotion.NLayers")));
   }
   {
     auto b = demo_with(0, [](AnimationSegment& s) {
@@ -376,9 +398,8 @@ StatusOr<InvalidSuite> make_invalid_streams() {
       s.affineTransforms.NLayers = 2;
       s.affineTransforms.layer[0].bytes = demo::residuals(rng, 8, kFrames / 2, 40);
     });
-    if (!b.ok()) return b.status();
     FAMC_TRY(suite.add("affine-transforms-layers", b, rule::kAffineTransformsLayers,
-                       "affineTransforms.NLayers", offset_of(*b, "affineTransforms.NLayers")));
+                       "affineTransforms.NLayers", element_at("affineTransforms.NLayers")));
   }
 
   // ---- the skinning model; three clusters where two id bits are needed
@@ -402,9 +423,8 @@ StatusOr<InvalidSuite> make_invalid_streams() {
       l[0] = 3;
       s.partition.coded.bytes = cabac::encode_partition(l, 3);
     });
-    if (!b.ok()) return b.status();
     FAMC_TRY(suite.add("partition-cluster-id", b, rule::kPartitionClusterId, "partition",
-                       payload_of(*b, "partition")));
+                       payload("partition")));
   }
   {
     auto b = demo_with(0, [&](AnimationSegment& s) {
@@ -414,9 +434,8 @@ StatusOr<InvalidSuite> make_invalid_streams() {
       l.insert(l.end(), 3, l.back());
       s.partition.coded.bytes = cabac::encode_partition(l, 2);
     });
-    if (!b.ok()) return b.status();
     FAMC_TRY(suite.add("partition-past-vertices", b, rule::kPartitionRunLength, "partition",
-                       payload_of(*b, "partition")));
+                       payload("partition")));
   }
   {
     // Cluster 2 (the equator's band) has no vertex: its vertices go to cluster 0.
@@ -425,56 +444,40 @@ StatusOr<InvalidSuite> make_invalid_streams() {
       for (int32_t& x : l)
         if (x == 2) x = 0;
       s.partition.coded.bytes = cabac::encode_partition(l, 3);
-      cabac::DecodedWeights w;
-      w.adjacency = {{0, 2}, {1, 2}, {2, 0, 1}};
-      w.filter.assign(l.size(), 0);
-      s.weights.coded.bytes = cabac::encode_weights(w, s.weights.nbits);
+      s.weights.coded.bytes = weights_block({{0, 2}, {1, 2}, {2, 0, 1}}, l.size());
     });
-    if (!b.ok()) return b.status();
     FAMC_TRY(suite.add("partition-empty-cluster", b, rule::kPartitionEmptyCluster, "partition",
-                       payload_of(*b, "partition")));
+                       payload("partition")));
   }
   {
     auto b = demo_with(0, [&](AnimationSegment& s) {
-      cabac::DecodedWeights w;
-      w.adjacency = {{0, 1, 0}, {1, 0}};  // cluster 0: 2 neighbours of 2 clusters
-      w.filter.assign(mesh.num_vertices(), 0);
-      s.weights.coded.bytes = cabac::encode_weights(w, s.weights.nbits);
+      // Cluster 0: 2 neighbours of 2 clusters.
+      s.weights.coded.bytes = weights_block({{0, 1, 0}, {1, 0}}, mesh.num_vertices());
     });
-    if (!b.ok()) return b.status();
     FAMC_TRY(suite.add("weights-neighbour-count", b, rule::kWeightsNeighbourCount, "weights",
-                       payload_of(*b, "weights")));
+                       payload("weights")));
   }
   {
     auto b = three_clusters([&](AnimationSegment& s) {
-      cabac::DecodedWeights w;
-      w.adjacency = {{0, 3}, {1, 2}, {2, 0, 1}};  // id 3 of 3 clusters
-      w.filter.assign(mesh.num_vertices(), 0);
-      s.weights.coded.bytes = cabac::encode_weights(w, s.weights.nbits);
+      // Id 3 of 3 clusters.
+      s.weights.coded.bytes = weights_block({{0, 3}, {1, 2}, {2, 0, 1}}, mesh.num_vertices());
     });
-    if (!b.ok()) return b.status();
     FAMC_TRY(suite.add("weights-neighbour-id", b, rule::kWeightsNeighbourId, "weights",
-                       payload_of(*b, "weights")));
+                       payload("weights")));
   }
   {
     auto b = demo_with(0, [&](AnimationSegment& s) {
-      cabac::DecodedWeights w;
-      w.adjacency = {{0, 1}, {1, 0}};
-      w.filter.assign(mesh.num_vertices(), 0);
-      w.filter[0] = 1;
-      w.q = {40000, 0};  // above 2^15
-      s.weights.coded.bytes = cabac::encode_weights(w, s.weights.nbits);
+      // Vertex 0's weight on its own cluster above 2^15.
+      s.weights.coded.bytes = weights_block({{0, 1}, {1, 0}}, mesh.num_vertices(), {40000, 0});
     });
-    if (!b.ok()) return b.status();
-    FAMC_TRY(suite.add("weight-above-max", b, rule::kWeightsAboveMax, "weights",
-                       payload_of(*b, "weights")));
+    FAMC_TRY(
+        suite.add("weight-above-max", b, rule::kWeightsAboveMax, "weights", payload("weights")));
   }
   {
     auto b = demo_with(
         0, [](AnimationSegment& s) { s.weights.maxw = std::numeric_limits<float>::quiet_NaN(); });
-    if (!b.ok()) return b.status();
     FAMC_TRY(suite.add("weight-range-not-finite", b, rule::kWeightsRangeFinite, "weights.minw",
-                       offset_of(*b, "weights.minw")));
+                       element_at("weights.minw")));
   }
 
   // ---- normal prediction
@@ -484,9 +487,8 @@ StatusOr<InvalidSuite> make_invalid_streams() {
       p[5] = -1;  // code 3
       s.normalPredictors.bytes = cabac::encode_normal_predictors(p);
     });
-    if (!b.ok()) return b.status();
     FAMC_TRY(suite.add("normal-predictor-code", b, rule::kNormalsPredictorCode, "normalPredictors",
-                       payload_of(*b, "normalPredictors")));
+                       payload("normalPredictors")));
   }
   {
     // Only the normals are animated, with skinning (maskPred 1): there is no skinning model.
@@ -496,7 +498,7 @@ StatusOr<InvalidSuite> make_invalid_streams() {
     spec.mask_pred = 1;
     FAMC_ASSIGN_OR_RETURN(AnimationSegment seg, demo::residual_segment(rng, mesh, spec));
     FAMC_TRY(suite.add("skinned-normals-without-coordinates", written(seg),
-                       rule::kNormalsPredictorWithoutModel, "maskPred", 10));
+                       rule::kNormalsPredictorWithoutModel, "maskPred", element_at("maskPred")));
   }
   {
     // 19 normals on 18 vertices, skinned: normal 18 has no vertex to take the weights of.
@@ -506,7 +508,7 @@ StatusOr<InvalidSuite> make_invalid_streams() {
     FAMC_ASSIGN_OR_RETURN(AnimationSegment seg,
                           demo::residual_segment(rng, with_extra_normal(mesh), spec));
     FAMC_TRY(suite.add("skinned-normal-without-vertex", written(seg), rule::kNormalsPredictorVertex,
-                       "maskPred", 10, "extra-normal.static.wrl"));
+                       "maskPred", element_at("maskPred"), "extra-normal.static.wrl"));
   }
 
   // ---- the layered decomposition (segment 1 of the demo: two layers, transmitted)
@@ -520,10 +522,8 @@ StatusOr<InvalidSuite> make_invalid_streams() {
       ld.numberOfDecomposedLayers = 1;
       ld.numberOfEncodedLayers = 1;
     });
-    if (!b.ok()) return b.status();
     FAMC_TRY(suite.add("one-layer-transmitted-decomposition", b, rule::kLdTransmittedLayers,
-                       "LD.compressedPartitionBuffer",
-                       payload_after(*b, "LD.compressedPartitionBufferSize")));
+                       "LD.compressedPartitionBuffer", after("LD.compressedPartitionBufferSize")));
   }
   {
     auto b = ld_with([&](syntax::LDSegment& ld) {
@@ -532,9 +532,8 @@ StatusOr<InvalidSuite> make_invalid_streams() {
       ld.numberOfDecomposedLayers = 3;
       ld.compressedPartitionBuffer = cabac::encode_vertex_layers(ids, 3);
     });
-    if (!b.ok()) return b.status();
     FAMC_TRY(suite.add("vertex-layer-id", b, rule::kLdLayerId, "LD.compressedPartitionBuffer",
-                       payload_after(*b, "LD.compressedPartitionBufferSize")));
+                       after("LD.compressedPartitionBufferSize")));
   }
   {
     auto b = ld_with([&](syntax::LDSegment& ld) {
@@ -542,10 +541,8 @@ StatusOr<InvalidSuite> make_invalid_streams() {
       ids.insert(ids.end(), 2, ids.back());
       ld.compressedPartitionBuffer = cabac::encode_vertex_layers(ids, 2);
     });
-    if (!b.ok()) return b.status();
     FAMC_TRY(suite.add("vertex-layers-past-vertices", b, rule::kLdLayerRun,
-                       "LD.compressedPartitionBuffer",
-                       payload_after(*b, "LD.compressedPartitionBufferSize")));
+                       "LD.compressedPartitionBuffer", after("LD.compressedPartitionBufferSize")));
   }
   {
     auto b = ld_with([&](syntax::LDSegment& ld) {
@@ -553,10 +550,8 @@ StatusOr<InvalidSuite> make_invalid_streams() {
       modes[1][0] = 8;
       ld.simplificationModeBuffer = cabac::encode_simplification_modes(modes);
     });
-    if (!b.ok()) return b.status();
     FAMC_TRY(suite.add("simplification-mode-above-7", b, rule::kLdSimplificationMode,
-                       "LD.simplificationModeBuffer",
-                       payload_after(*b, "LD.simplificationModeBufferSize")));
+                       "LD.simplificationModeBuffer", after("LD.simplificationModeBufferSize")));
   }
   {
     // The first mode of layer 1, changed to the first one its vertex cannot take.
@@ -577,9 +572,8 @@ StatusOr<InvalidSuite> make_invalid_streams() {
     auto b = ld_with([&](syntax::LDSegment& ld) {
       ld.simplificationModeBuffer = cabac::encode_simplification_modes(modes);
     });
-    if (!b.ok()) return b.status();
     FAMC_TRY(suite.add("simplification-mode-inapplicable", b, rule::kLdSimplificationInapplicable,
-                       "LD.mask", offset_of(*b, "LD.mask")));
+                       "LD.mask", element_at("LD.mask")));
   }
   {
     // Over a mesh with a vertex no face uses, that vertex put in layer 1 (its mode: 0).
@@ -596,20 +590,18 @@ StatusOr<InvalidSuite> make_invalid_streams() {
     seg.LD.simplificationModeBuffer = cabac::encode_simplification_modes(t.modesPerLayer);
     FAMC_ASSIGN_OR_RETURN(std::vector<uint8_t> b, written(seg));
     FAMC_TRY(suite.add("unconnected-vertex-in-layer", b, rule::kLdUnconnectedVertex, "LD.mask",
-                       offset_of(b, "LD.mask"), "unused-vertex.static.wrl"));
+                       element_at("LD.mask"), "unused-vertex.static.wrl"));
   }
   {
     auto b = ld_with([](syntax::LDSegment& ld) { ld.frame[0].buffer.push_back(0); });
-    if (!b.ok()) return b.status();
     FAMC_TRY(suite.add("ld-buffer-bytes-left", b, rule::kLdBufferSize, "LD.frame.buffer",
-                       payload_after(*b, "LD.frame.bufSize")));
+                       after("LD.frame.bufSize")));
   }
   {
     auto b = ld_with([](syntax::LDSegment& ld) { ld.frame[1].frameNumberOffsetDis = 10; });
-    if (!b.ok()) return b.status();
     FAMC_TRY(suite.add("display-index-out-of-range", b, rule::kLdDisplayIndex,
                        "LD.frame.frameNumberOffsetDis",
-                       offset_of(*b, "LD.frame.frameNumberOffsetDis", 1)));
+                       element_at("LD.frame.frameNumberOffsetDis", 1)));
   }
   {
     // Lifting + LD: an I-frame value of 2^31 - 2 (as float, 2^31) for the lifting's int32.
@@ -626,7 +618,7 @@ StatusOr<InvalidSuite> make_invalid_streams() {
                          }));
     FAMC_ASSIGN_OR_RETURN(std::vector<uint8_t> b, written(seg));
     FAMC_TRY(suite.add("lossless-value-out-of-range", b, rule::kLdLosslessRange, "LD.mask",
-                       offset_of(b, "LD.mask")));
+                       element_at("LD.mask")));
   }
   {
     // Frame 0, layer 0: one significant residual whose 31 magnitude bit-planes are all 1.
