@@ -17,7 +17,7 @@ install(TARGETS famc_codec EXPORT famcTargets
 install(TARGETS famc RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/codec/ ${CMAKE_BINARY_DIR}/generated/codec/
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/famc/codec
-        FILES_MATCHING PATTERN "*.h")
+        FILES_MATCHING PATTERN "*.h" PATTERN "*.def")  # .def: X-macro lists headers include
 install(EXPORT famcTargets NAMESPACE famc:: DESTINATION ${FAMC_INSTALL_CMAKEDIR})
 
 configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/famcConfig.cmake.in
