@@ -3,6 +3,7 @@ add_library(famc_codec
   famc_stream.cc
   trace_tsv.cc
   demo_stream.cc
+  invalid_streams.cc
   io/file_io.cc
   mesh/vrml_reader.cc mesh/mesh_io.cc mesh/animation_io.cc mesh/synthetic_animation.cc
   syntax/visitors.cc
@@ -32,6 +33,7 @@ add_library(famc_codec
   coverage/stream_coverage.cc
   famc_trace.cc
   validate/validator.cc
+  validate/rules.cc
   block_trace.cc
   encoder/residual_unit_encoder.cc
   encoder/segment_encoder.cc

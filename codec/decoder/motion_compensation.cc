@@ -7,6 +7,7 @@
 #include "codec/coverage/coverage.h"
 #include "codec/decoder/normal_prediction.h"
 #include "codec/decoder/parallel.h"
+#include "codec/validate/rules.h"
 
 namespace famc::decoder {
 
@@ -96,7 +97,7 @@ StatusOr<std::vector<float>> ld_attribute_samples(const LDSignal& rec, int trans
       for (size_t i = 0; i < width; ++i) {
         const float x = out[k * width + i];
         if (!(std::fabs(x) < 2147483648.0f))
-          return Status(StatusCode::kInvalidStream, "lossless LD value out of range");
+          return rule_error(rule::kLdLosslessRange, "lossless LD value out of range");
         u.q[(i / 3 * F + k) * 3 + i % 3] = static_cast<int32_t>(x);
       }
     for (int c = 0; c < 3; ++c)
