@@ -12,6 +12,8 @@
 #include "codec/io/file_io.h"
 #include "codec/io/json_text.h"
 #include "codec/mesh/mesh_io.h"
+#include "codec/validate/rules.h"
+#include "codec/validate/validator.h"
 
 namespace famc::conformance {
 
@@ -251,6 +253,135 @@ std::string coverage_json(const CoverageRun& run) {
         run.first[p] < 0 ? "null" : json_string(stream_name(run, run.first[p])), run.count[p]);
   }
   return o + "\n  ]\n}\n";
+}
+
+std::vector<CoverageStream> invalid_streams(const Suite& suite) {
+  std::vector<CoverageStream> out;
+  for (const Case& c : suite.cases)
+    if (c.type == CaseType::kInvalid) out.push_back({c.name, c.stream, c.mesh});
+  return out;
+}
+
+namespace {
+
+const char* rule_kind_name(RuleKind k) {
+  switch (k) {
+    case RuleKind::kSyntax: return "syntax";
+    case RuleKind::kTable: return "table";
+    case RuleKind::kDecoding: return "decoding";
+    case RuleKind::kLimit: return "limit";
+  }
+  return "?";
+}
+
+}  // namespace
+
+RuleRun run_rule_coverage(const std::vector<CoverageStream>& streams) {
+  RuleRun run;
+  run.streams = streams;
+  const auto& rules = validation_rules();
+  run.first.assign(rules.size(), -1);
+  for (size_t s = 0; s < streams.size(); ++s) {
+    std::vector<std::string> ids;
+    auto bytes = read_file(streams[s].stream);
+    if (!bytes.ok()) {
+      ids.push_back("unreadable: " + bytes.status().message());
+      run.broken.push_back(ids);
+      continue;
+    }
+    StatusOr<StaticMesh> mesh = StaticMesh();
+    if (!streams[s].mesh.empty()) mesh = read_static_mesh(streams[s].mesh);
+    if (!mesh.ok()) {
+      ids.push_back("unreadable: " + mesh.status().message());
+      run.broken.push_back(ids);
+      continue;
+    }
+    const ValidationReport r =
+        validate_stream(bytes->data(), bytes->size(), streams[s].mesh.empty() ? nullptr : &*mesh);
+    for (const StreamViolation& v : r.violations) {
+      if (std::find(ids.begin(), ids.end(), v.rule) != ids.end()) continue;
+      ids.push_back(v.rule);
+      const RuleInfo* info = find_validation_rule(v.rule);
+      if (!info) {
+        run.unknown.push_back(v.rule + " (" + streams[s].name + ")");
+        continue;
+      }
+      const size_t i = static_cast<size_t>(info - rules.data());
+      if (run.first[i] < 0) run.first[i] = static_cast<int>(s);
+    }
+    run.broken.push_back(ids);
+  }
+  return run;
+}
+
+bool rule_coverage_complete(const RuleRun& run) {
+  const auto& rules = validation_rules();
+  for (size_t i = 0; i < rules.size(); ++i)
+    if (run.first[i] < 0 && rules[i].kind != RuleKind::kLimit) return false;
+  return run.unknown.empty();
+}
+
+std::string rule_coverage_text(const RuleRun& run) {
+  const auto& rules = validation_rules();
+  size_t broken = 0, rules_count = 0;
+  for (size_t i = 0; i < rules.size(); ++i) {
+    if (rules[i].kind == RuleKind::kLimit) continue;
+    ++rules_count;
+    broken += run.first[i] >= 0;
+  }
+  std::string o = fmt::format("rules of famc validate broken by {} stream(s): {} of {}\n",
+                              run.streams.size(), broken, rules_count);
+  for (size_t i = 0; i < rules.size(); ++i) {
+    const std::string by = run.first[i] >= 0 ? run.streams[static_cast<size_t>(run.first[i])].name
+                           : rules[i].kind == RuleKind::kLimit
+                               ? "(a cap of the decoder, not a rule)"
+                               : "NEVER BROKEN";
+    o += fmt::format("  {:<34} {:<9} {}\n", rules[i].id, rule_kind_name(rules[i].kind), by);
+  }
+  for (const std::string& u : run.unknown) o += "  reported, not in the registry: " + u + "\n";
+  for (size_t s = 0; s < run.streams.size(); ++s)
+    if (run.broken[s].empty()) o += "  conforms, breaks no rule: " + run.streams[s].name + "\n";
+  return o;
+}
+
+std::string rule_coverage_markdown(const RuleRun& run) {
+  const auto& rules = validation_rules();
+  std::string o =
+      "# Rules of famc validate\n\n| rule | kind | first stream | what |\n|---|---|---|---|\n";
+  for (size_t i = 0; i < rules.size(); ++i)
+    o += fmt::format("| `{}` | {} | {} | {} |\n", rules[i].id, rule_kind_name(rules[i].kind),
+                     run.first[i] >= 0 ? run.streams[static_cast<size_t>(run.first[i])].name
+                     : rules[i].kind == RuleKind::kLimit ? "(a cap)"
+                                                         : "**never**",
+                     rules[i].description);
+  for (const std::string& u : run.unknown) o += "\nReported, not in the registry: " + u + "\n";
+  return o;
+}
+
+std::string rule_coverage_json(const RuleRun& run) {
+  const auto& rules = validation_rules();
+  std::string o = fmt::format("{{\n  \"complete\": {},\n  \"rules\": [",
+                              rule_coverage_complete(run) ? "true" : "false");
+  for (size_t i = 0; i < rules.size(); ++i)
+    o += fmt::format(
+        "{}\n    {{\"id\": {}, \"kind\": {}, \"place\": {}, \"description\": {}, "
+        "\"first_stream\": {}}}",
+        i ? "," : "", json_string(rules[i].id), json_string(rule_kind_name(rules[i].kind)),
+        json_string(rules[i].place), json_string(rules[i].description),
+        run.first[i] < 0 ? "null"
+                         : json_string(run.streams[static_cast<size_t>(run.first[i])].name));
+  o += "\n  ],\n  \"streams\": [";
+  for (size_t s = 0; s < run.streams.size(); ++s) {
+    std::string ids;
+    for (size_t k = 0; k < run.broken[s].size(); ++k)
+      ids += (k ? ", " : "") + json_string(run.broken[s][k]);
+    o += fmt::format("{}\n    {{\"name\": {}, \"stream\": {}, \"rules\": [{}]}}", s ? "," : "",
+                     json_string(run.streams[s].name), json_string(run.streams[s].stream), ids);
+  }
+  o += "\n  ],\n  \"unknown\": [";
+  for (size_t k = 0; k < run.unknown.size(); ++k)
+    o += (k ? ", " : "") + json_string(run.unknown[k]);
+  return o + "]\n}\n";
 }
 
 }  // namespace famc::conformance

@@ -48,4 +48,21 @@ std::string coverage_text(const CoverageRun& run, bool points);
 std::string coverage_markdown(const CoverageRun& run);
 std::string coverage_json(const CoverageRun& run);
 
+// Which rule of famc validate (codec/validate/rules.h) each stream breaks: famc coverage
+// --rules over a suite's invalid cases, or over streams.
+std::vector<CoverageStream> invalid_streams(const Suite& suite);
+
+struct RuleRun {
+  std::vector<CoverageStream> streams;
+  std::vector<std::vector<std::string>> broken;  // per stream: the rule ids validate reports
+  std::vector<int> first;                        // per rule of validation_rules(): or -1
+  std::vector<std::string> unknown;              // ids reported that the registry lacks
+};
+RuleRun run_rule_coverage(const std::vector<CoverageStream>& streams);
+// Every rule broken by some stream, caps (RuleKind::kLimit) aside, and no unknown id.
+bool rule_coverage_complete(const RuleRun& run);
+std::string rule_coverage_text(const RuleRun& run);
+std::string rule_coverage_markdown(const RuleRun& run);
+std::string rule_coverage_json(const RuleRun& run);
+
 }  // namespace famc::conformance

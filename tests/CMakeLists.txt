@@ -98,3 +98,6 @@ add_test(NAME conformance_famc_coverage_suite
                  --coverage ${CMAKE_BINARY_DIR}/famc-coverage.md)
 add_test(NAME coverage_famc_coverage_suite_complete
          COMMAND famc coverage ${PROJECT_SOURCE_DIR}/conformance/suites/famc-coverage.xml --complete)
+add_test(NAME coverage_validate_rules_complete
+         COMMAND famc coverage --rules ${PROJECT_SOURCE_DIR}/conformance/suites/famc-streams.xml
+                 --complete)

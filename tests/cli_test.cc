@@ -218,5 +218,21 @@ TEST(CliCoverage, StreamsSuitesReportsAndExitCodes) {
   EXPECT_EQ(famc("conform " + suite + " --coverage out.txt").exit_code, 2);
 }
 
+TEST(CliCoverage, RulesListTheStreamBreakingEach) {
+  const std::string streams = std::string(FAMC_SOURCE_DIR) + "/conformance/suites/famc-streams.xml";
+  const std::string json = temp_dir() + "/rules.json";
+  const CliRun all = famc("coverage --rules " + streams + " --complete --report json " + json);
+  EXPECT_EQ(all.exit_code, 0) << all.out << all.err;
+  EXPECT_NE(all.out.find("partition.cluster-id"), std::string::npos);
+  EXPECT_EQ(all.out.find("NEVER BROKEN"), std::string::npos) << all.out;
+  EXPECT_NE(test::read_text(json).find("\"complete\": true"), std::string::npos);
+  // One invalid stream breaks one rule: the others are reported never broken.
+  const CliRun one = famc("coverage --rules " + std::string(FAMC_SOURCE_DIR) +
+                          "/streams/syntax/invalid/truncated.famc --static-mesh " +
+                          FAMC_SOURCE_DIR + "/streams/syntax/demo.static.wrl --complete");
+  EXPECT_EQ(one.exit_code, 1);
+  EXPECT_NE(one.out.find("NEVER BROKEN"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace famc

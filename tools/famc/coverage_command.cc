@@ -28,7 +28,7 @@ int cmd_coverage(const Command& c, int argc, char** argv) {
   std::vector<std::string> inputs;
   std::vector<std::pair<std::string, std::string>> reports;
   std::string mesh;
-  bool points = false, strict = false;
+  bool points = false, strict = false, rules = false;
   int jobs = 0;
   for (int i = 0; i < argc; ++i) {
     const std::string a = argv[i];
@@ -52,6 +52,8 @@ int cmd_coverage(const Command& c, int argc, char** argv) {
       points = true;
     } else if (a == "--complete") {
       strict = true;
+    } else if (a == "--rules") {
+      rules = true;
     } else if (a.size() > 1 && a[0] == '-') {
       return usage_error(c, "unknown option '" + a + "'");
     } else {
@@ -67,7 +69,7 @@ int cmd_coverage(const Command& c, int argc, char** argv) {
     if (!mesh.empty()) return usage_error(c, "--static-mesh is for streams, not a suite");
     auto s = fc::load_suite(inputs[0]);
     if (!s.ok()) return report(s.status(), "coverage");
-    streams = fc::coverage_streams(*s);
+    streams = rules ? fc::invalid_streams(*s) : fc::coverage_streams(*s);
   } else {
     for (const std::string& path : inputs) {
       Args a;
@@ -75,6 +77,19 @@ int cmd_coverage(const Command& c, int argc, char** argv) {
       const std::string mesh_path = static_mesh_path(a, path);
       streams.push_back({path, path, mesh_path});
     }
+  }
+  if (rules) {
+    // Which rule of famc validate each stream breaks.
+    const fc::RuleRun run = fc::run_rule_coverage(streams);
+    std::fputs(fc::rule_coverage_text(run).c_str(), stdout);
+    int rc = 0;
+    for (const auto& [format, path] : reports) {
+      Status st = write_file_atomic(
+          path, format == "md" ? fc::rule_coverage_markdown(run) : fc::rule_coverage_json(run));
+      if (!st.ok()) rc = report(st, "coverage");
+    }
+    if (strict && !fc::rule_coverage_complete(run)) rc = 1;
+    return rc;
   }
   const fc::CoverageRun run = fc::run_coverage(streams, jobs);
   std::fputs(fc::coverage_text(run, points).c_str(), stdout);

@@ -212,7 +212,8 @@ const Command kCommands[] = {
      "                    overwrites expectation files that differ\n"
      "Exit code 0 when no case is FAIL, ERROR or TIMEOUT.\n",
      cmd_conform},
-    {"coverage", "STREAM... | SUITE.xml [--static-mesh M] [--report md|json FILE] [--points]",
+    {"coverage",
+     "STREAM... | SUITE.xml [--static-mesh M] [--report md|json FILE] [--points] [--rules]",
      "Which syntax cases, decoding-process branches and CABAC contexts the streams reach: "
      "reached/reachable per category, the first stream reaching each point, the points never "
      "reached.",
@@ -225,6 +226,10 @@ const Command kCommands[] = {
      "                   (a stream that cannot be read or decoded to its end is an error too;\n"
      "                   the points it reached before still count)\n"
      "  -j N             streams measured at once (default: one per hardware thread)\n"
+     "  --rules          the rules of famc validate instead (codec/validate/rules.def): which\n"
+     "                   stream breaks each, over the streams or a suite's invalid cases\n"
+     "                   (conformance/suites/famc-streams.xml: streams/syntax/invalid);\n"
+     "                   --complete: exit 1 unless every rule is broken by one\n"
      "The points no conforming stream can reach are listed with the reason\n"
      "(codec/coverage/unreachable.def) and left out of the reachable count.\n",
      cmd_coverage},
