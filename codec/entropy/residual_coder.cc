@@ -139,10 +139,10 @@ StatusOr<ResidualBlock> decode_residual_block(const uint8_t* data, size_t size, 
   }
   // 4. Signs.
   for (uint32_t at : significant)
-    if (d.bypass()) {
-      FAMC_COVER(kResidualNegative);
-      b.residual[at] = -b.residual[at];
-    }
+    if (d.bypass()) b.residual[at] = -b.residual[at];
+  if (coverage::enabled())
+    for (uint32_t at : significant)
+      if (b.residual[at] < 0) FAMC_COVER(kResidualNegative);
 
   // 5. Inter-vector prediction parameters.
   const size_t pairs = static_cast<size_t>(nbr) * 3;

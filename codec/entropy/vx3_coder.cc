@@ -1,5 +1,6 @@
 #include "codec/entropy/vx3_coder.h"
 
+#include <algorithm>
 #include <cstdlib>
 #include <string>
 
@@ -42,11 +43,12 @@ StatusOr<size_t> Vx3Decoder::decode_sig_map_and_signs(const uint8_t* data, size_
     if ((i & 1023) == 0 && d.overrun()) break;
   }
   for (uint32_t i : significant_)
-    if (d.bypass()) {
-      FAMC_COVER(kVx3Negative);
-      r_[i] = -1;
-    }
-  if (significant_.empty()) FAMC_COVER(kVx3AllZero);
+    if (d.bypass()) r_[i] = -1;
+  if (coverage::enabled()) {  // after the loops: nothing on the decoding path when off
+    if (significant_.empty()) FAMC_COVER(kVx3AllZero);
+    for (uint32_t i : significant_)
+      if (r_[i] < 0) FAMC_COVER(kVx3Negative);
+  }
   return finish_unsized(d, avail);
 }
 
@@ -65,10 +67,11 @@ StatusOr<size_t> Vx3Decoder::decode_abs_values(const uint8_t* data, size_t avail
       mag[i] |= static_cast<uint32_t>(d.decision(ctx)) << bp;
       if ((i & 1023) == 0 && d.overrun()) break;
     }
+  if (coverage::enabled() && std::any_of(mag.begin(), mag.end(), [](uint32_t m) { return m; }))
+    FAMC_COVER(kVx3Magnitudes);
   for (size_t i = 0; i < mag.size(); ++i) {
     if (mag[i] > static_cast<uint32_t>(INT32_MAX - 1))
       return rule_error(rule::kVx3Magnitude, "a residual magnitude does not fit in 31 bits");
-    if (mag[i]) FAMC_COVER(kVx3Magnitudes);
     int32_t& r = r_[significant_[i]];
     r = r < 0 ? -static_cast<int32_t>(mag[i] + 1) : static_cast<int32_t>(mag[i] + 1);
   }

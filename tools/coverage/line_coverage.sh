@@ -4,8 +4,11 @@
 #   bash tools/coverage/line_coverage.sh            # build-coverage/, report in build-coverage/coverage/
 #
 # Builds famc with gcc --coverage (-O0) in build-coverage/, runs every suite with `famc conform`
-# (reference-software when ../shared/conformance is there, famc-streams, famc-encoded,
-# famc-coverage: valid and invalid streams, decoded, traced and rewritten), then reports with
+# and `famc coverage` (reference-software when ../shared/conformance is there, famc-streams,
+# famc-encoded, famc-coverage: valid and invalid streams, decoded, traced and rewritten, the
+# encoder cases encoded), decodes each of their streams every way famc decodes (validate,
+# trace --level bins, decode with the symbol dump, frame hashes and each scalability option;
+# the invalid ones with --lenient), then reports with
 # Debian's gcovr the line and branch coverage of codec/decoder, codec/ld, codec/entropy and
 # codec/syntax (with the code generated from syntax/famc.xml): a summary per folder on stdout,
 # coverage.txt, and coverage.html (per file, per line). Exception-only branches and branches
@@ -17,17 +20,47 @@ build=build-coverage
 out=$build/coverage
 command -v gcovr >/dev/null || { echo "gcovr is missing: apt-get install gcovr" >&2; exit 1; }
 
+# Atomic counters: the decoder runs its transforms on several threads.
 cmake -S . -B $build -G Ninja -DCMAKE_BUILD_TYPE=Debug -DFAMC_BUILD_TESTS=OFF \
-  -DCMAKE_CXX_FLAGS="--coverage -O0" -DCMAKE_EXE_LINKER_FLAGS="--coverage" >/dev/null
+  -DCMAKE_CXX_FLAGS="--coverage -O0 -fprofile-update=atomic" \
+  -DCMAKE_EXE_LINKER_FLAGS="--coverage" >/dev/null
 cmake --build $build -j2 --target famc
 find $build -name '*.gcda' -delete
 
 suites=(famc-streams famc-encoded famc-coverage)
 [ -d ../shared/conformance ] && suites=(reference-software "${suites[@]}")
 export FAMC_SHARED=${FAMC_SHARED:-$(cd .. && pwd)/shared}
+famc=./$build/famc
 for s in "${suites[@]}"; do
-  ./$build/famc conform conformance/suites/$s.xml -q -j 2
+  $famc conform conformance/suites/$s.xml -q -j 2
+  $famc coverage conformance/suites/$s.xml -j 2 >/dev/null
 done
+$famc coverage --rules conformance/suites/famc-streams.xml >/dev/null
+
+# Every stream of the suites decoded the ways a user decodes it: checked (famc validate decodes
+# leniently and decodes every CABAC block), traced down to the bins, decoded to text with the
+# frame hashes and the symbol dump, and with each scalability option.
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+valid=(streams/coverage/*.famc streams/encoded/*.famc streams/syntax/demo.famc)
+[ -d ../shared/conformance ] && valid+=(../shared/conformance/streams/*.famc)
+for f in "${valid[@]}"; do
+  $famc validate "$f" >/dev/null
+  $famc decode "$f" -o $tmp/out.txt --frame-hashes --symbols $tmp/symbols.tsv >/dev/null
+  for option in "--snr-layers 1" "--spatial-layers 1" "--temporal-layers 1"; do
+    $famc decode "$f" -o $tmp/out.txt $option >/dev/null 2>&1 || true
+  done
+done
+for f in streams/coverage/*.famc streams/encoded/*.famc; do
+  $famc trace "$f" --level bins -o $tmp/trace.tsv
+done
+while IFS=$'\t' read -r name mesh _; do
+  [[ $name == \#* ]] && continue
+  $famc validate streams/syntax/invalid/$name --static-mesh streams/syntax/invalid/$mesh \
+    >/dev/null || true
+  $famc decode streams/syntax/invalid/$name --static-mesh streams/syntax/invalid/$mesh \
+    -o $tmp/out.txt --lenient >/dev/null 2>&1 || true
+done < streams/syntax/invalid/expected.tsv
 
 mkdir -p $out
 filter=(--filter 'codec/(decoder|ld|entropy|syntax)/' --filter "$build/generated/codec/syntax/")
