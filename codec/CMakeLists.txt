@@ -1,7 +1,7 @@
 add_library(famc_codec
   status.cc
   famc_stream.cc
-  trace_tsv.cc
+  trace/trace_tsv.cc
   demo_stream.cc
   io/file_io.cc
   mesh/vrml_reader.cc mesh/mesh_io.cc mesh/animation_io.cc mesh/synthetic_animation.cc
@@ -27,9 +27,9 @@ add_library(famc_codec
   ld/ld_frame_buffer.cc
   ld/ld_segment_layers.cc
   ld/ld_reconstruction.cc
-  famc_trace.cc
+  trace/famc_trace.cc
   validate/validator.cc
-  block_trace.cc
+  trace/block_trace.cc
   encoder/residual_unit_encoder.cc
   encoder/segment_encoder.cc
   encoder/encoder.cc

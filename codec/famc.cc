@@ -1,7 +1,7 @@
 #include "codec/famc.h"
 
-#include "codec/famc_trace.h"
 #include "codec/io/file_io.h"
+#include "codec/trace/famc_trace.h"
 
 namespace famc {
 

@@ -23,7 +23,6 @@
 #include <string>
 #include <vector>
 
-#include "codec/block_trace.h"
 #include "codec/decoder/decoder.h"
 #include "codec/encoder/encoder.h"
 #include "codec/mesh/animation.h"
@@ -31,6 +30,7 @@
 #include "codec/mesh/mesh_io.h"
 #include "codec/mesh/static_mesh.h"
 #include "codec/status.h"
+#include "codec/trace/block_trace.h"
 
 namespace famc {
 

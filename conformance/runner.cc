@@ -28,11 +28,11 @@
 #include "codec/encoder/encoder.h"
 #include "codec/encoder/named_options.h"
 #include "codec/famc_stream.h"
-#include "codec/famc_trace.h"
 #include "codec/io/file_io.h"
 #include "codec/ld/ld_segment_layers.h"
 #include "codec/mesh/animation_io.h"
 #include "codec/mesh/mesh_io.h"
+#include "codec/trace/famc_trace.h"
 
 extern char** environ;
 

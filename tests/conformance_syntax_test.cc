@@ -8,9 +8,9 @@
 #include <sstream>
 
 #include "codec/famc_stream.h"
-#include "codec/famc_trace.h"
 #include "codec/mesh/mesh_io.h"
-#include "codec/trace_tsv.h"
+#include "codec/trace/famc_trace.h"
+#include "codec/trace/trace_tsv.h"
 #include "tests/symbols_util.h"
 #include "tests/test_util.h"
 

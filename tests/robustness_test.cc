@@ -14,8 +14,8 @@
 #include "codec/decoder/decoded_output.h"
 #include "codec/decoder/decoder.h"
 #include "codec/famc_stream.h"
-#include "codec/famc_trace.h"
 #include "codec/mesh/mesh_io.h"
+#include "codec/trace/famc_trace.h"
 #include "codec/validate/validator.h"
 #include "tests/test_util.h"
 

@@ -5,9 +5,9 @@
 
 #include "codec/demo_stream.h"
 #include "codec/famc_stream.h"
-#include "codec/famc_trace.h"
 #include "codec/mesh/mesh_io.h"
-#include "codec/trace_tsv.h"
+#include "codec/trace/famc_trace.h"
+#include "codec/trace/trace_tsv.h"
 #include "tests/test_util.h"
 
 namespace famc {

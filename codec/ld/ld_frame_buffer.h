@@ -6,10 +6,10 @@
 #include <cstdint>
 #include <vector>
 
-#include "codec/block_trace.h"
 #include "codec/status.h"
 #include "codec/syntax/famc_syntax.h"
 #include "codec/syntax/visitors.h"
+#include "codec/trace/block_trace.h"
 
 namespace famc {
 

@@ -8,7 +8,7 @@
 #include "codec/decoder/decoded_output.h"
 #include "codec/decoder/decoder.h"
 #include "codec/famc_stream.h"
-#include "codec/famc_trace.h"
+#include "codec/trace/famc_trace.h"
 
 namespace famc {
 

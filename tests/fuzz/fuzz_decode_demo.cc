@@ -5,7 +5,7 @@
 #include <cstdint>
 
 #include "codec/decoder/decoder.h"
-#include "codec/famc_trace.h"
+#include "codec/trace/famc_trace.h"
 #include "tests/fuzz/fuzz_util.h"
 
 #ifndef FAMC_FUZZ_MESH

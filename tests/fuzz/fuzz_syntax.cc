@@ -6,7 +6,7 @@
 #include <string>
 
 #include "codec/famc_stream.h"
-#include "codec/famc_trace.h"
+#include "codec/trace/famc_trace.h"
 #include "codec/validate/validator.h"
 
 namespace {

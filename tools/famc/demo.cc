@@ -11,9 +11,9 @@
 #include "codec/decoder/decoded_output.h"
 #include "codec/decoder/decoder.h"
 #include "codec/demo_stream.h"
-#include "codec/famc_trace.h"
 #include "codec/io/file_io.h"
 #include "codec/mesh/mesh_io.h"
+#include "codec/trace/famc_trace.h"
 #include "codec/validate/validator.h"
 #include "tools/famc/commands.h"
 

@@ -9,7 +9,7 @@
 
 #include "codec/famc_stream.h"
 #include "codec/io/file_io.h"
-#include "codec/trace_tsv.h"
+#include "codec/trace/trace_tsv.h"
 #include "tools/famc/commands.h"
 
 namespace famc::cli {

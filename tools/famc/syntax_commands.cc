@@ -8,10 +8,10 @@
 #include <optional>
 
 #include "codec/famc_stream.h"
-#include "codec/famc_trace.h"
 #include "codec/io/file_io.h"
 #include "codec/mesh/mesh_io.h"
-#include "codec/trace_tsv.h"
+#include "codec/trace/famc_trace.h"
+#include "codec/trace/trace_tsv.h"
 #include "tools/famc/commands.h"
 #include "tools/famc/limit_options.h"
 

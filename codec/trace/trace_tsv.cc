@@ -1,4 +1,4 @@
-#include "codec/trace_tsv.h"
+#include "codec/trace/trace_tsv.h"
 
 namespace famc {
 

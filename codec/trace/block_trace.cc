@@ -1,4 +1,4 @@
-#include "codec/block_trace.h"
+#include "codec/trace/block_trace.h"
 
 #include <fmt/format.h>
 

@@ -6,10 +6,10 @@
 #include <cstdint>
 #include <string>
 
-#include "codec/block_trace.h"
 #include "codec/decoder/limits.h"
 #include "codec/mesh/static_mesh.h"
 #include "codec/status.h"
+#include "codec/trace/block_trace.h"
 
 namespace famc {
 

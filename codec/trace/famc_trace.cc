@@ -1,11 +1,11 @@
-#include "codec/famc_trace.h"
+#include "codec/trace/famc_trace.h"
 
 #include <algorithm>
 
 #include "codec/famc_stream.h"
 #include "codec/ld/ld_frame_buffer.h"
 #include "codec/ld/ld_segment_layers.h"
-#include "codec/trace_tsv.h"
+#include "codec/trace/trace_tsv.h"
 
 namespace famc {
 
