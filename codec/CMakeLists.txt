@@ -3,10 +3,10 @@ add_library(famc_codec
   famc_stream.cc
   trace/trace_tsv.cc
   demo_stream.cc
-  io/file_io.cc
+  io/file_io.cc io/float_text.cc
   mesh/vrml_reader.cc mesh/mesh_io.cc mesh/animation_io.cc mesh/synthetic_animation.cc
   syntax/visitors.cc
-  decoder/float_text.cc decoder/md5.cc decoder/symbols.cc decoder/diagnostics.cc
+  decoder/md5.cc decoder/symbols.cc decoder/diagnostics.cc
   decoder/temporal_dct.cc decoder/integer_lifting.cc decoder/scalable_residuals.cc
   decoder/global_motion.cc decoder/skinning_model.cc decoder/vertex_traversal.cc
   decoder/normal_prediction.cc decoder/motion_compensation.cc decoder/segment_decoder.cc decoder/decoder.cc

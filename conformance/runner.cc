@@ -29,6 +29,7 @@
 #include "codec/encoder/named_options.h"
 #include "codec/famc_stream.h"
 #include "codec/io/file_io.h"
+#include "codec/io/float_text.h"
 #include "codec/ld/ld_segment_layers.h"
 #include "codec/mesh/animation_io.h"
 #include "codec/mesh/mesh_io.h"
@@ -53,14 +54,14 @@ std::string geometry_text(const Geometry& g) {
   std::string out =
       "frames " + std::to_string(g.frames) + " vertices " + std::to_string(g.vertices) + "\n";
   out.reserve(g.coords.size() * 12 + g.normal_values.size() * 12 + 64);
-  decoder::append_vectors_text(g.coords.data(), g.coords.size() / 3, out);
+  append_vectors_text(g.coords.data(), g.coords.size() / 3, out);
   if (g.has_normals) {
     out += "normals " + std::to_string(g.frames) + " count " + std::to_string(g.normals) + "\n";
-    decoder::append_vectors_text(g.normal_values.data(), g.normal_values.size() / 3, out);
+    append_vectors_text(g.normal_values.data(), g.normal_values.size() / 3, out);
   }
   if (g.has_colors) {
     out += "colors " + std::to_string(g.frames) + " count " + std::to_string(g.colors) + "\n";
-    decoder::append_vectors_text(g.color_values.data(), g.color_values.size() / 3, out);
+    append_vectors_text(g.color_values.data(), g.color_values.size() / 3, out);
   }
   return out;
 }

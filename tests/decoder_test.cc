@@ -20,7 +20,6 @@
 #include <sstream>
 
 #include "codec/decoder/decoded_output.h"
-#include "codec/decoder/float_text.h"
 #include "codec/decoder/integer_lifting.h"
 #include "codec/decoder/md5.h"
 #include "codec/decoder/temporal_dct.h"
@@ -29,6 +28,7 @@
 #include "codec/entropy/residual_coder.h"
 #include "codec/entropy/weights_coder.h"
 #include "codec/famc_stream.h"
+#include "codec/io/float_text.h"
 #include "codec/mesh/mesh_io.h"
 #include "tests/symbols_util.h"
 #include "tests/test_util.h"
@@ -44,9 +44,9 @@ using decoder::DecodeOptions;
 TEST(FloatText, MatchesPrintfG9) {
   std::mt19937 rng(11);
   auto check = [](float f) {
-    char ref[64], ours[decoder::kFloatTextMax];
+    char ref[64], ours[kFloatTextMax];
     const int n = std::snprintf(ref, sizeof ref, "%.9g", static_cast<double>(f));
-    const size_t m = decoder::format_float_g9(f, ours);
+    const size_t m = format_float_g9(f, ours);
     ASSERT_EQ(std::string(ref, static_cast<size_t>(n)), std::string(ours, m)) << "bits of " << ref;
   };
   for (int i = 0; i < 2000000; ++i) {

@@ -10,10 +10,10 @@
 #include <cstring>
 #include <future>
 
-#include "codec/decoder/float_text.h"
 #include "codec/decoder/md5.h"
 #include "codec/decoder/parallel.h"
 #include "codec/io/file_io.h"
+#include "codec/io/float_text.h"
 
 namespace famc::decoder {
 
@@ -30,25 +30,6 @@ Status write_all(FILE* f, const std::string& text, const std::string& path) {
 }
 
 }  // namespace
-
-size_t format_vectors_text(const float* values, size_t count, char* out) {
-  char* p = out;
-  for (size_t i = 0; i < count; ++i) {
-    p += format_float_g9(values[3 * i], p);
-    *p++ = ' ';
-    p += format_float_g9(values[3 * i + 1], p);
-    *p++ = ' ';
-    p += format_float_g9(values[3 * i + 2], p);
-    *p++ = '\n';
-  }
-  return static_cast<size_t>(p - out);
-}
-
-void append_vectors_text(const float* values, size_t count, std::string& out) {
-  const size_t start = out.size();
-  out.resize(start + vectors_text_capacity(count));
-  out.resize(start + format_vectors_text(values, count, out.data() + start));
-}
 
 // ---- canonical text ----
 

@@ -16,15 +16,6 @@
 
 namespace famc::decoder {
 
-// The canonical lines of `count` vectors ("x y z\n" each), written to `out`, which must hold
-// vectors_text_capacity(count) bytes; returns the length.
-inline constexpr size_t vectors_text_capacity(size_t count) {
-  return count * 3 * 25 + 8;
-}
-size_t format_vectors_text(const float* values, size_t count, char* out);
-// The same, appended to a string.
-void append_vectors_text(const float* values, size_t count, std::string& out);
-
 class CanonicalTextSink : public FrameSink {
  public:
   // Formats on up to `threads` threads (0 = one per hardware thread).

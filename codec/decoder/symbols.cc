@@ -1,7 +1,7 @@
 #include "codec/decoder/symbols.h"
 
-#include "codec/decoder/float_text.h"
 #include "codec/decoder/md5.h"
+#include "codec/io/float_text.h"
 
 namespace famc::decoder {
 

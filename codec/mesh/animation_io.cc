@@ -16,8 +16,8 @@
 #include <optional>
 #include <string_view>
 
-#include "codec/decoder/float_text.h"
 #include "codec/io/file_io.h"
+#include "codec/io/float_text.h"
 #include "codec/mesh/gltf_writer.h"
 #include "codec/mesh/mesh_io.h"
 #include "codec/mesh/text_numbers.h"
@@ -516,33 +516,18 @@ StatusOr<Animation> parse_text(const char* b, const char* e, const std::string& 
   return a;
 }
 
-void append_vectors(std::string& out, const float* v, size_t count) {
-  const size_t start = out.size();
-  out.resize(start + count * 3 * 25 + decoder::kFloatTextMax);  // 15 characters and a blank
-  char* p = out.data() + start;
-  for (size_t i = 0; i < count; ++i) {
-    p += decoder::format_float_g9(v[3 * i], p);
-    *p++ = ' ';
-    p += decoder::format_float_g9(v[3 * i + 1], p);
-    *p++ = ' ';
-    p += decoder::format_float_g9(v[3 * i + 2], p);
-    *p++ = '\n';
-  }
-  out.resize(static_cast<size_t>(p - out.data()));
-}
-
 std::string format_text(const Animation& a) {
   std::string out;
   out.reserve((a.coords.size() + a.normals.size() + a.colors.size()) * 14 + 128);
   out += fmt::format("frames {} vertices {}\n", a.frames, a.vertices());
-  append_vectors(out, a.coords.data(), a.coords.size() / 3);
+  append_vectors_text(a.coords.data(), a.coords.size() / 3, out);
   if (!a.normals.empty()) {
     out += fmt::format("normals {} count {}\n", a.frames, a.mesh.normals.size());
-    append_vectors(out, a.normals.data(), a.normals.size() / 3);
+    append_vectors_text(a.normals.data(), a.normals.size() / 3, out);
   }
   if (!a.colors.empty()) {
     out += fmt::format("colors {} count {}\n", a.frames, a.mesh.colors.size());
-    append_vectors(out, a.colors.data(), a.colors.size() / 3);
+    append_vectors_text(a.colors.data(), a.colors.size() / 3, out);
   }
   return out;
 }
@@ -620,12 +605,12 @@ StatusOr<Animation> parse_vrml(std::string_view text, const std::string& name,
 
 void append_interpolator(std::string& out, const char* indent, const char* def, const char* type,
                          const std::vector<float>& keys, const std::vector<float>& values) {
-  char buf[decoder::kFloatTextMax];
+  char buf[kFloatTextMax];
   out += fmt::format("{0}DEF {1} {2} {{\n{0}\tkey [\n", indent, def, type);
   for (float k : keys) {
     out += indent;
     out += "\t\t";
-    out.append(buf, decoder::format_float_g9(k, buf));
+    out.append(buf, format_float_g9(k, buf));
     out += '\n';
   }
   out += fmt::format("{0}\t]\n{0}\tkeyValue [\n", indent);
@@ -635,7 +620,7 @@ void append_interpolator(std::string& out, const char* indent, const char* def, 
     out += "\t\t";
     for (size_t k = 0; k < 3; ++k) {
       if (k > 0) out += ' ';
-      out.append(buf, decoder::format_float_g9(values[i + k], buf));
+      out.append(buf, format_float_g9(values[i + k], buf));
     }
     out += ",\n";
   }

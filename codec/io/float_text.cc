@@ -1,11 +1,11 @@
-#include "codec/decoder/float_text.h"
+#include "codec/io/float_text.h"
 
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
 
-namespace famc::decoder {
+namespace famc {
 
 namespace {
 
@@ -226,4 +226,23 @@ size_t format_float_g9(float value, char* out) {
   return static_cast<size_t>(p - out);
 }
 
-}  // namespace famc::decoder
+size_t format_vectors_text(const float* values, size_t count, char* out) {
+  char* p = out;
+  for (size_t i = 0; i < count; ++i) {
+    p += format_float_g9(values[3 * i], p);
+    *p++ = ' ';
+    p += format_float_g9(values[3 * i + 1], p);
+    *p++ = ' ';
+    p += format_float_g9(values[3 * i + 2], p);
+    *p++ = '\n';
+  }
+  return static_cast<size_t>(p - out);
+}
+
+void append_vectors_text(const float* values, size_t count, std::string& out) {
+  const size_t start = out.size();
+  out.resize(start + vectors_text_capacity(count));
+  out.resize(start + format_vectors_text(values, count, out.data() + start));
+}
+
+}  // namespace famc
