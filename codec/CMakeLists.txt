@@ -4,6 +4,7 @@ add_library(famc_codec
   trace/trace_tsv.cc
   demo_stream.cc
   io/file_io.cc io/float_text.cc
+  mesh/static_mesh.cc mesh/animation.cc
   mesh/vrml_reader.cc mesh/mesh_io.cc mesh/animation_io.cc mesh/synthetic_animation.cc
   syntax/visitors.cc
   decoder/md5.cc decoder/symbols.cc decoder/diagnostics.cc

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "codec/mesh/static_mesh.h"
+#include "codec/status.h"
 
 namespace famc {
 
@@ -27,5 +28,13 @@ struct Animation {
   }
   const float* frame_colors(size_t f) const { return colors.data() + f * mesh.colors.size() * 3; }
 };
+
+// Sizes consistent (F >= 1 keys, F x V coordinates, F x N normals and F x C colours or none),
+// keys non-decreasing in [0, 1], duration > 0, every value finite, the mesh valid
+// (kInvalidArgument otherwise).
+Status validate_animation(const Animation& a);
+
+// The keys of F evenly spaced frames: f / (F - 1), and {0} for F = 1.
+std::vector<float> uniform_keys(size_t frames);
 
 }  // namespace famc

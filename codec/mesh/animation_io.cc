@@ -889,13 +889,6 @@ const char* animation_format_name(AnimationFormat format) {
   return "?";
 }
 
-std::vector<float> uniform_keys(size_t frames) {
-  std::vector<float> keys(frames, 0.0f);
-  for (size_t f = 1; f < frames; ++f)
-    keys[f] = static_cast<float>(static_cast<double>(f) / static_cast<double>(frames - 1));
-  return keys;
-}
-
 StatusOr<AnimationFormat> animation_format_from_path(const std::string& path) {
   std::error_code ec;
   if (!path.empty() && (path.back() == '/' || std::filesystem::is_directory(path, ec)))
@@ -913,42 +906,6 @@ StatusOr<AnimationFormat> animation_format_from_path(const std::string& path) {
                 path +
                     ": unknown animation format (expected .wrl, .pc2, .mdd, .txt, a folder of mesh "
                     "files or a pattern such as frames/f%04d.off)");
-}
-
-Status validate_animation(const Animation& a) {
-  auto bad = [](const std::string& msg) { return Status(StatusCode::kInvalidArgument, msg); };
-  FAMC_TRY(validate_static_mesh(a.mesh));
-  const size_t frames = a.frames, v = a.vertices();
-  if (frames == 0) return bad("the animation has no frame");
-  if (v == 0) return bad("the animation has no vertex");
-  if (a.keys.size() != frames)
-    return bad(fmt::format("{} keys for {} frames", a.keys.size(), frames));
-  auto sized = [&](const std::vector<float>& values, size_t count, const char* what,
-                   bool optional) {
-    if (optional && values.empty()) return Status();
-    if (count == 0) return bad(fmt::format("animated {}, but the static mesh has none", what));
-    if (values.size() % (count * 3) != 0 || values.size() / (count * 3) != frames)
-      return bad(fmt::format("{} animated {} values, expected {} frames x {} x 3", values.size(),
-                             what, frames, count));
-    for (size_t i = 0; i < values.size(); ++i)
-      if (!std::isfinite(values[i]))
-        return bad(
-            fmt::format("frame {}: {} {} is not finite", i / (count * 3), what, i / 3 % count));
-    return Status();
-  };
-  FAMC_TRY(sized(a.coords, v, "vertices", false));
-  FAMC_TRY(sized(a.normals, a.mesh.normals.size(), "normals", true));
-  FAMC_TRY(sized(a.colors, a.mesh.colors.size(), "colours", true));
-  for (size_t f = 0; f < frames; ++f) {
-    if (!(a.keys[f] >= 0 && a.keys[f] <= 1))
-      return bad(fmt::format("key {} ({}) is outside [0, 1]", f, a.keys[f]));
-    if (f > 0 && a.keys[f] < a.keys[f - 1])
-      return bad(
-          fmt::format("key {} ({}) is below key {} ({})", f, a.keys[f], f - 1, a.keys[f - 1]));
-  }
-  if (!(std::isfinite(a.duration) && a.duration > 0))
-    return bad(fmt::format("duration {} is not > 0", a.duration));
-  return Status();
 }
 
 StatusOr<Animation> parse_animation(AnimationFormat format, const uint8_t* data, size_t size,

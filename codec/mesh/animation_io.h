@@ -29,6 +29,7 @@
 // Point caches hold coordinates only: writing animated normals or colours to them is an error
 // (clear Animation::normals / colors to drop them). Text is written with %.9g, so every float
 // reads back exactly. Read errors name the file and the line (text) or byte offset (binary).
+// validate_animation and uniform_keys are declared with Animation (animation.h).
 #pragma once
 
 #include <cstdint>
@@ -63,13 +64,5 @@ Status write_animation(const std::string& path, const Animation& a);
 StatusOr<Animation> parse_animation(AnimationFormat format, const uint8_t* data, size_t size,
                                     const std::string& name, const StaticMesh* static_mesh);
 StatusOr<std::vector<uint8_t>> encode_animation(AnimationFormat format, const Animation& a);
-
-// Sizes consistent (F >= 1 keys, F x V coordinates, F x N normals and F x C colours or none),
-// keys non-decreasing in [0, 1], duration > 0, every value finite, the mesh valid
-// (kInvalidArgument otherwise).
-Status validate_animation(const Animation& a);
-
-// The keys of F evenly spaced frames: f / (F - 1), and {0} for F = 1.
-std::vector<float> uniform_keys(size_t frames);
 
 }  // namespace famc

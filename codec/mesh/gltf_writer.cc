@@ -10,7 +10,6 @@
 #include <limits>
 
 #include "codec/io/file_io.h"
-#include "codec/mesh/animation_io.h"
 
 namespace famc {
 

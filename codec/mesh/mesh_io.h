@@ -9,6 +9,7 @@
 //         so coordinates, normals and colours are kept bit-exactly, in vertex and face order
 // Text formats are written with %.9g, which gives every float32 back exactly.
 // Read errors name the file and the line (text) or byte offset (binary) and the cause.
+// validate_static_mesh is declared with StaticMesh (static_mesh.h).
 #pragma once
 
 #include <cstdint>
@@ -36,8 +37,5 @@ Status write_static_mesh(const std::string& path, const StaticMesh& mesh);
 StatusOr<StaticMesh> parse_static_mesh(MeshFormat format, const uint8_t* data, size_t size,
                                        const std::string& name);
 StatusOr<std::vector<uint8_t>> encode_static_mesh(MeshFormat format, const StaticMesh& mesh);
-
-// Face indices within [0, vertices), every value finite (kInvalidArgument otherwise).
-Status validate_static_mesh(const StaticMesh& mesh);
 
 }  // namespace famc

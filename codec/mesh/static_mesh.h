@@ -4,10 +4,16 @@
 
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
+#include "codec/status.h"
+
 namespace famc {
+
+// Vertex indices are int32.
+inline constexpr int64_t kMaxVertices = std::numeric_limits<int32_t>::max();
 
 using Vec3f = std::array<float, 3>;
 using Face = std::array<int32_t, 3>;  // vertex indices, counter-clockwise
@@ -22,5 +28,8 @@ struct StaticMesh {
   size_t num_normals() const { return normals.size(); }
   size_t num_colors() const { return colors.size(); }
 };
+
+// Face indices within [0, vertices), every value finite (kInvalidArgument otherwise).
+Status validate_static_mesh(const StaticMesh& mesh);
 
 }  // namespace famc

@@ -7,7 +7,6 @@
 #include <map>
 #include <utility>
 
-#include "codec/mesh/animation_io.h"
 
 namespace famc {
 
