@@ -5,7 +5,11 @@ add_library(famc_codec
   demo_stream.cc
   io/file_io.cc io/float_text.cc
   mesh/static_mesh.cc mesh/animation.cc
-  mesh/vrml_reader.cc mesh/mesh_io.cc mesh/animation_io.cc mesh/synthetic_animation.cc
+  mesh/mesh_io.cc mesh/animation_io.cc mesh/synthetic_animation.cc
+  mesh/formats/format_util.cc mesh/formats/point_cache.cc
+  mesh/formats/vrml_reader.cc mesh/formats/vrml.cc mesh/formats/off.cc mesh/formats/obj.cc
+  mesh/formats/ply.cc mesh/formats/draco.cc mesh/formats/pc2.cc mesh/formats/mdd.cc
+  mesh/formats/canonical_text.cc mesh/formats/mesh_frames.cc
   syntax/visitors.cc
   decoder/md5.cc decoder/symbols.cc decoder/diagnostics.cc
   decoder/temporal_dct.cc decoder/integer_lifting.cc decoder/scalable_residuals.cc

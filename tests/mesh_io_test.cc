@@ -16,7 +16,7 @@
 #include <random>
 
 #include "codec/io/file_io.h"
-#include "codec/mesh/vrml_reader.h"
+#include "codec/mesh/formats/vrml_reader.h"
 #include "tests/test_util.h"
 
 namespace famc {

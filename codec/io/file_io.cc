@@ -4,17 +4,37 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <cctype>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
 
 namespace famc {
 
-namespace {
 Status io_error(const std::string& path, const char* what) {
   return Status(StatusCode::kIoError, path + ": " + what + ": " + std::strerror(errno));
 }
-}  // namespace
+
+bool is_regular_file(const std::string& path) {
+  struct stat st {};
+  return ::stat(path.c_str(), &st) == 0 && S_ISREG(st.st_mode);
+}
+
+std::string lower_extension(const std::string& path) {
+  const size_t dot = path.find_last_of("./");
+  std::string ext;
+  if (dot != std::string::npos && path[dot] == '.') ext = path.substr(dot + 1);
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return ext;
+}
+
+std::string strip_extension(const std::string& path) {
+  const size_t slash = path.find_last_of('/');
+  const size_t dot = path.find_last_of('.');
+  return dot != std::string::npos && (slash == std::string::npos || dot > slash)
+             ? path.substr(0, dot)
+             : path;
+}
 
 StatusOr<std::vector<uint8_t>> read_file(const std::string& path) {
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
@@ -74,6 +94,30 @@ Status write_file_atomic(const std::string& path, const uint8_t* data, size_t si
     return st;
   }
   return Status();
+}
+
+Status PendingFiles::add(const std::string& path, const uint8_t* data, size_t size) {
+  FAMC_ASSIGN_OR_RETURN(std::string tmp, write_temporary_beside(path, data, size));
+  files_.emplace_back(std::move(tmp), path);
+  return Status();
+}
+
+Status PendingFiles::commit() {
+  for (size_t i = 0; i < files_.size(); ++i) {
+    if (std::rename(files_[i].first.c_str(), files_[i].second.c_str()) == 0) continue;
+    Status st = io_error(files_[i].second, "cannot rename the temporary file onto it");
+    for (size_t j = 0; j < i; ++j) ::unlink(files_[j].second.c_str());
+    files_.erase(files_.begin(), files_.begin() + static_cast<std::ptrdiff_t>(i));
+    discard();
+    return st;
+  }
+  files_.clear();
+  return Status();
+}
+
+void PendingFiles::discard() {
+  for (const auto& f : files_) ::unlink(f.first.c_str());
+  files_.clear();
 }
 
 }  // namespace famc

@@ -1,9 +1,11 @@
-// Whole-file reading, and writing that never leaves a partial file behind.
+// Whole-file reading, and writing that never leaves a partial file behind (one file, or
+// several all together); the path helpers the readers and writers share.
 #pragma once
 
 #include <cstdint>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "codec/status.h"
@@ -25,5 +27,38 @@ inline Status write_file_atomic(const std::string& path, std::string_view text) 
 inline Status write_file_atomic(const std::string& path, const std::vector<uint8_t>& bytes) {
   return write_file_atomic(path, bytes.data(), bytes.size());
 }
+
+// Several files written all or nothing: each is a temporary file beside its destination until
+// commit() renames them all onto theirs; whatever is not committed is removed (by discard()
+// or the destructor).
+class PendingFiles {
+ public:
+  PendingFiles() = default;
+  PendingFiles(const PendingFiles&) = delete;
+  PendingFiles& operator=(const PendingFiles&) = delete;
+  ~PendingFiles() { discard(); }
+
+  Status add(const std::string& path, const uint8_t* data, size_t size);
+  Status add(const std::string& path, const std::vector<uint8_t>& bytes) {
+    return add(path, bytes.data(), bytes.size());
+  }
+  // When a rename fails, the files already renamed are removed again: all or nothing.
+  Status commit();
+  void discard();
+
+ private:
+  std::vector<std::pair<std::string, std::string>> files_;  // temporary, final
+};
+
+// kIoError "PATH: WHAT: strerror(errno)".
+Status io_error(const std::string& path, const char* what);
+
+// True for an existing regular file (symbolic links followed).
+bool is_regular_file(const std::string& path);
+
+// What follows the last '.' of the file name, in lower case; "" without one.
+std::string lower_extension(const std::string& path);
+// `path` without the extension of its file name ("a/b.txt" -> "a/b", "a.d/b" -> "a.d/b").
+std::string strip_extension(const std::string& path);
 
 }  // namespace famc

@@ -29,7 +29,8 @@
 // Point caches hold coordinates only: writing animated normals or colours to them is an error
 // (clear Animation::normals / colors to drop them). Text is written with %.9g, so every float
 // reads back exactly. Read errors name the file and the line (text) or byte offset (binary).
-// validate_animation and uniform_keys are declared with Animation (animation.h).
+// Each format has its reader and writer in codec/mesh/formats/; this is the dispatch above
+// them. validate_animation and uniform_keys are declared with Animation (animation.h).
 #pragma once
 
 #include <cstdint>

@@ -3,7 +3,6 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <cctype>
 #include <cmath>
 #include <cstring>
 #include <iterator>
@@ -19,14 +18,6 @@ constexpr int kFloat = 5126;        // componentType FLOAT
 constexpr int kUnsignedInt = 5125;  // componentType UNSIGNED_INT
 constexpr int kArrayBuffer = 34962;
 constexpr int kElementArrayBuffer = 34963;
-
-bool ends_with_nocase(const std::string& s, const char* tail) {
-  const size_t n = std::strlen(tail);
-  if (s.size() < n) return false;
-  for (size_t i = 0; i < n; ++i)
-    if (std::tolower(static_cast<unsigned char>(s[s.size() - n + i])) != tail[i]) return false;
-  return true;
-}
 
 std::string json_string(const std::string& s) {
   std::string out = "\"";
@@ -155,7 +146,8 @@ class Builder {
 }  // namespace
 
 bool is_gltf_path(const std::string& path) {
-  return ends_with_nocase(path, ".gltf") || ends_with_nocase(path, ".glb");
+  const std::string ext = lower_extension(path);
+  return ext == "gltf" || ext == "glb";
 }
 
 StatusOr<std::vector<uint8_t>> encode_gltf(const Animation& a, const GltfOptions& options) {
@@ -274,7 +266,7 @@ StatusOr<std::vector<uint8_t>> encode_gltf(const Animation& a, const GltfOptions
 
 Status write_gltf(const std::string& path, const Animation& a, GltfInterpolation interpolation) {
   GltfOptions o;
-  o.binary = ends_with_nocase(path, ".glb");
+  o.binary = lower_extension(path) == "glb";
   o.interpolation = interpolation;
   // The node takes the file's stem as its name.
   const size_t slash = path.find_last_of('/');

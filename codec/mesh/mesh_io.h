@@ -1,5 +1,6 @@
-// Reading and writing static meshes in the common interchange formats, chosen by extension:
-//   .wrl  VRML 2.0 IndexedFaceSet (read: codec/mesh/vrml_reader.h; written in the reference style)
+// Reading and writing static meshes in the common interchange formats, chosen by extension
+// (one reader and writer a format in codec/mesh/formats/):
+//   .wrl  VRML 2.0 IndexedFaceSet (read: formats/vrml_reader.h; written in the reference style)
 //   .off  OFF, NOFF, COFF, CNOFF (ASCII)
 //   .obj  Wavefront OBJ: v (optionally "v x y z r g b"), vn, f with v, v/vt, v//vn, v/vt/vn and
 //         negative indices; normals are kept only when there are as many vn as v

@@ -1,4 +1,4 @@
-#include "codec/mesh/vrml_reader.h"
+#include "codec/mesh/formats/vrml_reader.h"
 
 #include <fmt/format.h>
 
@@ -8,7 +8,8 @@
 #include <vector>
 
 #include "codec/io/file_io.h"
-#include "codec/mesh/text_numbers.h"
+#include "codec/mesh/formats/format_util.h"
+#include "codec/mesh/formats/text_numbers.h"
 
 namespace famc {
 
@@ -132,20 +133,10 @@ class Lexer {
   int bad_string_line_ = 0;
 };
 
-using mesh_text::parse_float;
-using mesh_text::parse_int;
-
-// An SFTime: strict like parse_float, in double precision.
-bool parse_double(std::string_view s, double& out) {
-  const char* b = s.data();
-  const char* e = b + s.size();
-  if (b != e && *b == '+') ++b;
-  if (b == e) return false;
-  const char c = (*b == '-' && b + 1 < e) ? b[1] : *b;
-  if (!((c >= '0' && c <= '9') || c == '.')) return false;
-  const auto r = std::from_chars(b, e, out);
-  return r.ec == std::errc() && r.ptr == e && std::isfinite(out);
-}
+using formats::parse_double;  // an SFTime
+using formats::parse_float;
+using formats::parse_int;
+using formats::quote;
 
 bool is_value_word(std::string_view w) {
   if (w.empty()) return false;
@@ -159,9 +150,7 @@ std::string describe(const Token& t) {
     case Tok::kString: return "a string";
     default: break;
   }
-  constexpr size_t kMax = 40;
-  if (t.text.size() > kMax) return fmt::format("'{}...'", t.text.substr(0, kMax));
-  return fmt::format("'{}'", t.text);
+  return quote(t.text);
 }
 
 class Parser {
@@ -286,7 +275,7 @@ class Parser {
   }
 
   Status error(int line, StatusCode code, const std::string& msg) const {
-    return Status(code, fmt::format("{}:{}: {}", name_, line, msg));
+    return formats::line_error(name_, line, code, msg);
   }
 
   Status unexpected(const Token& t, std::string_view expected) const {
