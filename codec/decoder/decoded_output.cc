@@ -19,10 +19,6 @@ namespace famc::decoder {
 
 namespace {
 
-Status io_error(const std::string& path, const char* what) {
-  return Status(StatusCode::kIoError, path + ": " + what + ": " + std::strerror(errno));
-}
-
 Status write_all(FILE* f, const std::string& text, const std::string& path) {
   if (!text.empty() && std::fwrite(text.data(), 1, text.size(), f) != text.size())
     return io_error(path, "cannot write");
@@ -202,31 +198,17 @@ Status MeshFramesSink::segment(const DecodedSegment& seg) {
       frame_.colors = mesh_.colors;
     FAMC_ASSIGN_OR_RETURN(std::vector<uint8_t> bytes, encode_static_mesh(format_, frame_));
     const std::string path = frame_path(seg.first_frame + static_cast<size_t>(f));
-    FAMC_ASSIGN_OR_RETURN(std::string tmp,
-                          write_temporary_beside(path, bytes.data(), bytes.size()));
-    written_.emplace_back(std::move(tmp), path);
+    FAMC_TRY(pending_.add(path, bytes));
   }
   return Status();
 }
 
 Status MeshFramesSink::finish() {
-  for (size_t i = 0; i < written_.size(); ++i) {
-    if (std::rename(written_[i].first.c_str(), written_[i].second.c_str()) != 0) {
-      Status st = io_error(written_[i].second, "cannot rename the temporary file onto it");
-      // Take back the frames already renamed: all or nothing.
-      for (size_t j = 0; j < i; ++j) ::unlink(written_[j].second.c_str());
-      for (size_t j = i; j < written_.size(); ++j) ::unlink(written_[j].first.c_str());
-      written_.clear();
-      return st;
-    }
-  }
-  written_.clear();
-  return Status();
+  return pending_.commit();
 }
 
 void MeshFramesSink::abort() {
-  for (const auto& w : written_) ::unlink(w.first.c_str());
-  written_.clear();
+  pending_.discard();
 }
 
 // ---- hashes ----

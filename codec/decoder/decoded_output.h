@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "codec/decoder/decoder.h"
+#include "codec/io/file_io.h"
 #include "codec/mesh/mesh_io.h"
 #include "codec/mesh/static_mesh.h"
 
@@ -60,7 +61,7 @@ class MeshFramesSink : public FrameSink {
   const StaticMesh& mesh_;
   MeshFormat format_ = MeshFormat::kPly;
   StaticMesh frame_;
-  std::vector<std::pair<std::string, std::string>> written_;  // temporary, final
+  PendingFiles pending_;  // the frames written so far, renamed onto theirs by finish()
 };
 
 // "frame F coords MD5 [normals MD5]" per frame; the MD5s are those of the reference dumps'
