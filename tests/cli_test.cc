@@ -180,5 +180,36 @@ TEST(Cli, EncodeRefusesBadOptionsAndLeavesNothingBehind) {
   EXPECT_FALSE(exists(dir + "/p.famc"));
 }
 
+// famc: PATH: ... (code), the file named once, whatever the command passes as context.
+TEST(Cli, ReadErrorsNameTheFileOnce) {
+  const std::string dir = temp_dir() + "/once";
+  ::mkdir(dir.c_str(), 0755);
+  ASSERT_EQ(famc("synth flag -o " + dir + "/flag.wrl --frames 4").exit_code, 0);
+  write(dir + "/short.txt", {'f', 'r', 'a', 'm', 'e', 's', ' ', '1', '\n'});
+  const std::string flag = dir + "/flag.wrl";
+  const struct {
+    std::string args, file;
+  } cases[] = {
+      {"metrics " + flag + " " + dir + "/none.txt", dir + "/none.txt"},
+      {"metrics " + dir + "/none.wrl " + flag, dir + "/none.wrl"},
+      {"metrics " + flag + " " + dir + "/short.txt", dir + "/short.txt"},
+      {"metrics " + flag + " " + dir + "/f%d%d.off", dir + "/f%d%d.off"},
+      {"metrics " + flag + " " + dir + "/none.famc", dir + "/none.famc"},
+      {"convert " + dir + "/short.txt " + dir + "/x.wrl --static-mesh " + flag, dir + "/short.txt"},
+      {"encode " + dir + "/none.wrl -o " + dir + "/x.famc", dir + "/none.wrl"},
+      {"synth flag -o " + dir + "/no/such/x.wrl", dir + "/no/such/x.wrl"},
+      {"decode " + dir + "/none.famc -o " + dir + "/x.txt", dir + "/none.famc"},
+      {"info " + dir + "/none.famc", dir + "/none.famc"},
+  };
+  for (const auto& c : cases) {
+    const CliRun r = famc(c.args);
+    EXPECT_EQ(r.exit_code, 1) << c.args << ": " << r.err;
+    const size_t at = r.err.find(c.file);
+    ASSERT_NE(at, std::string::npos) << c.args << ": " << r.err;
+    EXPECT_EQ(r.err.find(c.file, at + 1), std::string::npos) << c.args << ": " << r.err;
+    EXPECT_EQ(r.err.rfind("famc: ", 0), 0u) << r.err;
+  }
+}
+
 }  // namespace
 }  // namespace famc

@@ -36,7 +36,8 @@ bool parse_args(const Command& c, int argc, char** argv,
                 const std::vector<std::string>& value_options, Args& out, int& exit_code);
 void print_command_help(const Command& c, FILE* out);
 int usage_error(const Command& c, const std::string& what);
-// Prints "famc: CONTEXT: MESSAGE (code)" on stderr and returns exit code 1.
+// Prints "famc: CONTEXT: MESSAGE (code)" on stderr and returns exit code 1; "famc: MESSAGE
+// (code)" when the message already begins with "CONTEXT:" (a file's errors name the file).
 int report(const Status& st, const std::string& context);
 
 int cmd_info(const Command&, int argc, char** argv);

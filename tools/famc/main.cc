@@ -117,8 +117,9 @@ const Command kCommands[] = {
      "per-frame Hausdorff distance, bits per vertex per frame.",
      "  ORIGINAL, DECODED  animations read_animation reads (.wrl .pc2 .mdd .txt, mesh folders or\n"
      "                   patterns); DECODED may also be a .famc stream, decoded in process\n"
-     "  --static-mesh M  the static mesh of DECODED (the canonical .txt needs one: default\n"
-     "                   NAME.static.* beside it); ORIGINAL takes it when it has none beside it\n"
+     "  --static-mesh M  the static mesh of DECODED (default NAME.static.* beside it, else the\n"
+     "                   original's mesh, for a stream, a point cache or the canonical .txt);\n"
+     "                   ORIGINAL takes it when it has none beside it\n"
      "  --stream S       the stream, for bits per vertex per frame (8 bytes / (V F))\n"
      "  --json           the figures as JSON (keys max_abs_err, rmse, kg, hausdorff, bpvf, "
      "per_frame)\n"
@@ -239,8 +240,16 @@ int usage_error(const Command& c, const std::string& what) {
 }
 
 int report(const Status& st, const std::string& context) {
-  std::fprintf(stderr, "famc: %s: %s (%s)\n", context.c_str(), st.message().c_str(),
-               status_code_name(st.code()));
+  // The library's errors about a file begin with its name ("X.txt:12: ...", "X.txt: ..."):
+  // the context is left out then, so that the file is named once.
+  const std::string& m = st.message();
+  const bool named = !context.empty() && m.size() > context.size() &&
+                     m.compare(0, context.size(), context) == 0 && m[context.size()] == ':';
+  if (named)
+    std::fprintf(stderr, "famc: %s (%s)\n", m.c_str(), status_code_name(st.code()));
+  else
+    std::fprintf(stderr, "famc: %s: %s (%s)\n", context.c_str(), m.c_str(),
+                 status_code_name(st.code()));
   return 1;
 }
 

@@ -87,7 +87,7 @@ bool has_conversion(const std::string& s) {
 
 StatusOr<char> pattern_conversion(const std::string& pattern) {
   auto bad = [&](const char* why) {
-    return Status(StatusCode::kInvalidArgument, fmt::format("'{}': {}", pattern, why));
+    return Status(StatusCode::kInvalidArgument, fmt::format("{}: {}", pattern, why));
   };
   int conversions = 0;
   char type = 'd';
