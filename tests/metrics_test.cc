@@ -15,9 +15,11 @@
 #include <string>
 #include <vector>
 
+#include "codec/famc.h"
 #include "codec/io/file_io.h"
 #include "codec/mesh/animation_io.h"
 #include "codec/mesh/mesh_io.h"
+#include "codec/mesh/synthetic_animation.h"
 #include "tests/test_util.h"
 
 namespace famc {
@@ -283,6 +285,80 @@ std::string temp_dir() {
   return d ? d : "/tmp";
 }
 
+// A decoded point cache or text holds no connectivity: with no static mesh given or beside it,
+// it takes the original's, with its normal and colour counts; a mesh beside it still wins.
+TEST(Metrics, DecodedWithoutMeshTakesTheOriginals) {
+  const std::string dir = temp_dir();
+  StaticMesh m = square_with_centre();
+  m.normals.assign(5, Vec3f{0, 0, 1});
+  m.colors.assign(5, Vec3f{0.5f, 0.25f, 1});
+  Animation a = still(m, 3);
+  a.normals.assign(3 * 5 * 3, 0.0f);
+  for (size_t i = 2; i < a.normals.size(); i += 3) a.normals[i] = 1;
+  a.colors.assign(3 * 5 * 3, 0.5f);
+  Animation b = a;
+  move(b, 1, 4, 0, 0, 0.5f);
+  b.colors[10] = 0.75f;
+  const std::string original = dir + "/original.wrl";
+  ASSERT_TRUE(write_animation(original, a).ok());
+  ASSERT_TRUE(write_animation(dir + "/decoded.txt", b).ok());
+  auto orig = read_animation(original);
+  ASSERT_TRUE(orig.ok()) << orig.status().message();
+  auto d = metrics::read_decoded_animation(dir + "/decoded.txt", "", *orig, original);
+  ASSERT_TRUE(d.ok()) << d.status().message();
+  EXPECT_EQ(d->mesh.faces, m.faces);
+  EXPECT_EQ(d->colors, b.colors);
+  EXPECT_EQ(d->normals, b.normals);
+  auto e = metrics::coordinate_errors(*orig, *d);
+  ASSERT_TRUE(e.ok());
+  EXPECT_EQ(e->max_abs, 0.5);
+  auto h = metrics::hausdorff(*orig, *d);
+  ASSERT_TRUE(h.ok()) << h.status().message();
+  EXPECT_EQ(h->max, 0.5);
+
+  // A point cache, coordinates only.
+  Animation coords_only = b;
+  coords_only.normals.clear();
+  coords_only.colors.clear();
+  ASSERT_TRUE(write_animation(dir + "/decoded.pc2", coords_only).ok());
+  d = metrics::read_decoded_animation(dir + "/decoded.pc2", "", *orig, original);
+  ASSERT_TRUE(d.ok()) << d.status().message();
+  EXPECT_EQ(d->coords, b.coords);
+
+  // The wrong vertex count: the error names the decoded file once, and the original.
+  StaticMesh square;
+  square.coords = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}};
+  square.faces = {{0, 1, 2}, {0, 2, 3}};
+  const Animation other = still(square, 3);
+  ASSERT_TRUE(write_animation(dir + "/four.txt", other).ok());
+  d = metrics::read_decoded_animation(dir + "/four.txt", "", *orig, original);
+  ASSERT_FALSE(d.ok());
+  EXPECT_EQ(d.status().message(), dir + "/four.txt:1: 4 vertices, but " + original + " has 5")
+      << d.status().message();
+
+  // A static mesh beside the decoded file is its own.
+  ASSERT_TRUE(write_animation(dir + "/beside.txt", other).ok());
+  ASSERT_TRUE(write_static_mesh(dir + "/beside.static.off", other.mesh).ok());
+  d = metrics::read_decoded_animation(dir + "/beside.txt", "", *orig, original);
+  ASSERT_TRUE(d.ok()) << d.status().message();
+  EXPECT_EQ(d->vertices(), 4u);
+  EXPECT_FALSE(metrics::coordinate_errors(*orig, *d).ok());
+
+  // A stream, decoded against the original's mesh when none lies beside it.
+  auto flag = synthetic_animation("flag", SyntheticOptions());
+  ASSERT_TRUE(flag.ok());
+  EncodeSettings settings;
+  settings.max_error = 0.01;
+  auto stream = encode(*flag, settings);
+  ASSERT_TRUE(stream.ok()) << stream.status().message();
+  ASSERT_TRUE(write_file_atomic(dir + "/flag.famc", *stream).ok());
+  d = metrics::read_decoded_animation(dir + "/flag.famc", "", *flag, "flag");
+  ASSERT_TRUE(d.ok()) << d.status().message();
+  e = metrics::coordinate_errors(*flag, *d);
+  ASSERT_TRUE(e.ok());
+  EXPECT_LE(e->max_abs, 0.01 * (1 + 1e-6));
+}
+
 TEST(MetricsCli, SquareAsJsonAndText) {
   const std::string dir = temp_dir();
   const Animation a = still(square_with_centre(), 3);
@@ -307,8 +383,18 @@ TEST(MetricsCli, SquareAsJsonAndText) {
   ASSERT_EQ(text.exit_code, 0) << text.out;
   EXPECT_NE(text.out.find("kg "), std::string::npos);
   EXPECT_EQ(text.out.find("hausdorff"), std::string::npos);
-  // Without the decoded text's mesh, and with too few arguments.
-  EXPECT_EQ(famc_cli("metrics " + dir + "/original.wrl " + dir + "/decoded.txt", dir).exit_code, 1);
+  // Without the decoded text's mesh: the original lends its connectivity, for the same figures.
+  const CliRun lent =
+      famc_cli("metrics " + dir + "/original.wrl " + dir + "/decoded.txt --json", dir);
+  ASSERT_EQ(lent.exit_code, 0) << lent.out;
+  EXPECT_NE(lent.out.find("\"max_abs_err\": 0.5,"), std::string::npos) << lent.out;
+  EXPECT_NE(lent.out.find("\"hausdorff\": 0.5,"), std::string::npos) << lent.out;
+  EXPECT_NE(lent.out.find("\"kg\": "), std::string::npos) << lent.out;
+  // A read error names the file once; too few arguments.
+  const CliRun missing = famc_cli("metrics " + dir + "/original.wrl " + dir + "/none.txt", dir);
+  EXPECT_EQ(missing.exit_code, 1);
+  EXPECT_EQ(missing.out.rfind("famc: " + dir + "/none.txt: cannot open", 0), 0u) << missing.out;
+  EXPECT_EQ(missing.out.find("none.txt"), missing.out.rfind("none.txt")) << missing.out;
   EXPECT_EQ(famc_cli("metrics " + dir + "/original.wrl", dir).exit_code, 2);
 }
 

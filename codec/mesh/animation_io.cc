@@ -117,6 +117,11 @@ StatusOr<std::vector<uint8_t>> encode_animation(AnimationFormat format, const An
 }
 
 StatusOr<Animation> read_animation(const std::string& input, const std::string& static_mesh) {
+  return read_animation(input, static_mesh, nullptr, "");
+}
+
+StatusOr<Animation> read_animation(const std::string& input, const std::string& static_mesh,
+                                   const StaticMesh* fallback, const std::string& fallback_name) {
   FAMC_ASSIGN_OR_RETURN(const AnimationFormat format, animation_format_from_path(input));
   if (format == AnimationFormat::kMeshFolder || format == AnimationFormat::kMeshPattern) {
     FAMC_ASSIGN_OR_RETURN(const std::vector<std::string> files,
@@ -127,6 +132,10 @@ StatusOr<Animation> read_animation(const std::string& input, const std::string& 
   std::string mesh_name = static_mesh;
   if (mesh_name.empty() && format != AnimationFormat::kVrml) {
     mesh_name = static_mesh_beside(input);
+    if (mesh_name.empty() && fallback) {
+      FAMC_ASSIGN_OR_RETURN(const std::vector<uint8_t> bytes, read_file(input));
+      return parse_one(format, bytes.data(), bytes.size(), input, fallback, fallback_name);
+    }
     if (mesh_name.empty())
       return Status(StatusCode::kInvalidArgument,
                     fmt::format("{}: a {} holds no connectivity: give the static mesh, or put it "

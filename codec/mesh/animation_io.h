@@ -54,6 +54,11 @@ StatusOr<AnimationFormat> animation_format_from_path(const std::string& path);
 // `static_mesh` (a mesh file) gives the connectivity and the frame-0 attributes; it replaces
 // the IndexedFaceSet of a .wrl and the first frame of mesh frames.
 StatusOr<Animation> read_animation(const std::string& input, const std::string& static_mesh = "");
+// The same, except that a format without connectivity (point cache, text) with no `static_mesh`
+// given and none beside it takes `*fallback` (named `fallback_name` in errors) as its static
+// mesh, e.g. the original's when `input` is a decoded copy of it. A null `fallback` is none.
+StatusOr<Animation> read_animation(const std::string& input, const std::string& static_mesh,
+                                   const StaticMesh* fallback, const std::string& fallback_name);
 
 // Writes all of it or nothing (temporary files, renamed at the end). The static mesh of a point
 // cache or text is not written: write it with write_static_mesh. Also writes (never reads)

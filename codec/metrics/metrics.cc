@@ -7,7 +7,9 @@
 
 #include "codec/decoder/decoder.h"
 #include "codec/decoder/parallel.h"
+#include "codec/io/file_io.h"
 #include "codec/mesh/animation_io.h"
+#include "codec/mesh/mesh_io.h"
 
 namespace famc::metrics {
 
@@ -424,6 +426,21 @@ StatusOr<Animation> decode_animation(const uint8_t* data, size_t size, const Sta
   auto report = decoder::decode_stream(data, size, mesh, options, frames);
   if (!report.ok()) return report.status();
   return frames.take_animation(mesh);
+}
+
+StatusOr<Animation> read_decoded_animation(const std::string& path, const std::string& static_mesh,
+                                           const Animation& original,
+                                           const std::string& original_name, int threads) {
+  if (lower_extension(path) != "famc")
+    return read_animation(path, static_mesh, &original.mesh, original_name);
+  FAMC_ASSIGN_OR_RETURN(const std::vector<uint8_t> bytes, read_file(path));
+  std::string mesh_path = static_mesh;
+  if (mesh_path.empty() && is_regular_file(strip_extension(path) + ".static.wrl"))
+    mesh_path = strip_extension(path) + ".static.wrl";
+  if (mesh_path.empty())
+    return decode_animation(bytes.data(), bytes.size(), original.mesh, threads);
+  FAMC_ASSIGN_OR_RETURN(const StaticMesh mesh, read_static_mesh(mesh_path));
+  return decode_animation(bytes.data(), bytes.size(), mesh, threads);
 }
 
 }  // namespace famc::metrics

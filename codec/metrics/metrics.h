@@ -25,6 +25,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "codec/mesh/animation.h"
@@ -84,5 +85,15 @@ double bits_per_vertex_frame(size_t bytes, size_t vertices, size_t frames);
 // frames, uniform keys and a duration of F (the convention of animation_io.h).
 StatusOr<Animation> decode_animation(const uint8_t* data, size_t size, const StaticMesh& mesh,
                                      int threads = 0);
+
+// The decoded animation at `path`, to compare with `original` (read from `original_name`),
+// which lends it what a decoded file lacks. A .famc stream is decoded in process against
+// `static_mesh`, else NAME.static.wrl beside NAME.famc, else the original's mesh (the stream
+// carries none, and the connectivity is the same). Any other file is read as an animation
+// (animation_io.h); one without connectivity (a point cache or the canonical text) takes the
+// original's mesh when no static mesh is given and none lies beside it.
+StatusOr<Animation> read_decoded_animation(const std::string& path, const std::string& static_mesh,
+                                           const Animation& original,
+                                           const std::string& original_name, int threads = 0);
 
 }  // namespace famc::metrics

@@ -1,7 +1,5 @@
 // famc metrics: how far a decoded animation is from its original (codec/metrics/metrics.h).
 
-#include <sys/stat.h>
-
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -11,7 +9,6 @@
 
 #include "codec/io/file_io.h"
 #include "codec/mesh/animation_io.h"
-#include "codec/mesh/mesh_io.h"
 #include "codec/metrics/metrics.h"
 #include "tools/famc/commands.h"
 #include "tools/famc/json_text.h"
@@ -20,35 +17,10 @@ namespace famc::cli {
 
 namespace {
 
-bool ends_with(const std::string& s, const std::string& tail) {
-  return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
-}
-
-bool exists(const std::string& path) {
-  struct stat st {};
-  return ::stat(path.c_str(), &st) == 0;
-}
-
 std::string json_array(const std::vector<double>& values) {
   std::string out = "[";
   for (size_t i = 0; i < values.size(); ++i) out += (i ? ", " : "") + json_number(values[i]);
   return out + "]";
-}
-
-// DECODED as a stream is decoded in process, against --static-mesh, NAME.static.wrl beside it,
-// or else the original's mesh (the stream carries no mesh; the connectivity is the same).
-StatusOr<Animation> read_decoded(const std::string& path, const std::string& static_mesh,
-                                 const Animation& original, int threads) {
-  if (!ends_with(path, ".famc")) return read_animation(path, static_mesh);
-  FAMC_ASSIGN_OR_RETURN(std::vector<uint8_t> bytes, read_file(path));
-  std::string mesh_path = static_mesh;
-  if (mesh_path.empty() && exists(path.substr(0, path.size() - 5) + ".static.wrl"))
-    mesh_path = path.substr(0, path.size() - 5) + ".static.wrl";
-  StaticMesh mesh = original.mesh;
-  if (!mesh_path.empty()) {
-    FAMC_ASSIGN_OR_RETURN(mesh, read_static_mesh(mesh_path));
-  }
-  return metrics::decode_animation(bytes.data(), bytes.size(), mesh, threads);
 }
 
 }  // namespace
@@ -89,7 +61,10 @@ int cmd_metrics(const Command& c, int argc, char** argv) {
   auto original = read_animation(original_path);
   if (!original.ok() && !mesh_path.empty()) original = read_animation(original_path, mesh_path);
   if (!original.ok()) return report(original.status(), original_path);
-  auto decoded = read_decoded(decoded_path, mesh_path, *original, threads);
+  // DECODED takes from ORIGINAL what it lacks: the mesh of a stream or of a point cache or
+  // text with no static mesh given or beside it.
+  auto decoded =
+      metrics::read_decoded_animation(decoded_path, mesh_path, *original, original_path, threads);
   if (!decoded.ok()) return report(decoded.status(), decoded_path);
 
   auto errors = metrics::coordinate_errors(*original, *decoded);
@@ -101,7 +76,7 @@ int cmd_metrics(const Command& c, int argc, char** argv) {
     h = std::move(*r);
   }
   std::string stream = a.option("--stream");
-  if (stream.empty() && ends_with(decoded_path, ".famc")) stream = decoded_path;
+  if (stream.empty() && lower_extension(decoded_path) == "famc") stream = decoded_path;
   long long stream_bytes = -1;
   if (!stream.empty()) {
     auto bytes = read_file(stream);
