@@ -180,6 +180,28 @@ TEST(Cli, EncodeRefusesBadOptionsAndLeavesNothingBehind) {
   EXPECT_FALSE(exists(dir + "/p.famc"));
 }
 
+// Decoded animated colours reach the glTF file: the base COLOR_0 and one COLOR_0 morph target
+// a frame (the JSON itself is checked in gltf_test).
+TEST(Cli, DecodeToGltfKeepsAnimatedColours) {
+  const std::string dir = temp_dir() + "/gltf-colours";
+  ::mkdir(dir.c_str(), 0755);
+  ASSERT_EQ(famc("synth blob -o " + dir + "/c.wrl --frames 6 --colors").exit_code, 0);
+  const CliRun enc = famc("encode " + dir + "/c.wrl -o " + dir + "/c.famc --max-error 1%");
+  ASSERT_EQ(enc.exit_code, 0) << enc.err;
+  for (const char* out : {"/dec.gltf", "/conv.gltf"}) {
+    const CliRun r = std::string(out) == "/dec.gltf"
+                         ? famc("decode " + dir + "/c.famc -o " + dir + out)
+                         : famc("convert " + dir + "/c.wrl " + dir + out);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const std::string json = test::read_text(dir + out);
+    size_t count = 0;
+    for (size_t at = json.find("\"COLOR_0\""); at != std::string::npos;
+         at = json.find("\"COLOR_0\"", at + 1))
+      ++count;
+    EXPECT_EQ(count, 7u) << out;
+  }
+}
+
 // famc: PATH: ... (code), the file named once, whatever the command passes as context.
 TEST(Cli, ReadErrorsNameTheFileOnce) {
   const std::string dir = temp_dir() + "/once";

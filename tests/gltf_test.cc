@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -272,6 +273,15 @@ void check(const Animation& a, const Gltf& g, GltfInterpolation interpolation, s
   EXPECT_EQ(prim["attributes"].has("NORMAL"), normals);
   std::vector<float> base_normals;
   if (normals) base_normals = g.floats(prim["attributes"]["NORMAL"].index());
+  const bool colors = a.mesh.colors.size() == v;
+  EXPECT_EQ(prim["attributes"].has("COLOR_0"), colors);
+  std::vector<float> base_colors;
+  if (colors) {
+    base_colors = g.floats(prim["attributes"]["COLOR_0"].index());
+    ASSERT_EQ(base_colors.size(), v * 3);
+    for (size_t i = 0; i < v * 3; ++i)
+      EXPECT_EQ(base_colors[i], std::clamp(a.mesh.colors[i / 3][i % 3], 0.0f, 1.0f));
+  }
   for (size_t f = 0; f < frames; ++f) {
     const Json& t = prim["targets"][f];
     const std::vector<float> d = g.floats(t["POSITION"].index());
@@ -304,6 +314,23 @@ void check(const Animation& a, const Gltf& g, GltfInterpolation interpolation, s
         }
         EXPECT_NEAR(len, 1.0, 1e-5);
         EXPECT_GT(dot, 0);
+      }
+    }
+    // Animated colours: COLOR_0 deltas of the base COLOR_0's accessor type, giving the key's
+    // colour (clamped to [0, 1], as COLOR_0 floats must be) at weight 1.
+    EXPECT_EQ(t.has("COLOR_0"), colors && !a.colors.empty());
+    if (t.has("COLOR_0")) {
+      const Json& acc = j["accessors"][t["COLOR_0"].index()];
+      const Json& base_acc = j["accessors"][prim["attributes"]["COLOR_0"].index()];
+      EXPECT_EQ(acc["type"].text, base_acc["type"].text);
+      EXPECT_EQ(acc["componentType"].number, base_acc["componentType"].number);
+      EXPECT_EQ(acc["count"].index(), v);
+      const std::vector<float> dc = g.floats(t["COLOR_0"].index());
+      ASSERT_EQ(dc.size(), v * 3);
+      for (size_t i = 0; i < v * 3; ++i) {
+        const float key_color = std::clamp(a.frame_colors(f)[i], 0.0f, 1.0f);
+        // Exact unless the key is much darker than the base (as for coordinates, above).
+        EXPECT_NEAR(base_colors[i] + dc[i], key_color, 1e-7) << "frame " << f << " value " << i;
       }
     }
   }
@@ -378,6 +405,45 @@ TEST(Gltf, AwkwardValues) {
   size_t inexact = 0;
   check(a, parse(*file, false), GltfInterpolation::kLinear, inexact);
   EXPECT_LE(inexact, 4u);
+}
+
+// glTF 2.0 allows COLOR_n in morph targets (float VEC3/VEC4); animated colours are written so.
+TEST(Gltf, AnimatedColoursAreColorMorphTargets) {
+  SyntheticOptions so;
+  so.frames = 6;
+  so.normals = true;
+  so.colors = true;
+  auto a = synthetic_animation("blob", so);
+  ASSERT_TRUE(a.ok()) << a.status().message();
+  ASSERT_FALSE(a->colors.empty());
+  for (bool binary : {false, true}) {
+    GltfOptions o;
+    o.binary = binary;
+    auto file = encode_gltf(*a, o);
+    ASSERT_TRUE(file.ok()) << file.status().message();
+    const Gltf g = parse(*file, binary);
+    size_t inexact = 0;
+    check(*a, g, GltfInterpolation::kLinear, inexact);
+    EXPECT_LE(inexact * 10, a->coords.size()) << inexact;
+    // The colours do change between the keys.
+    const Json& targets = g.json["meshes"][0]["primitives"][0]["targets"];
+    size_t moving = 0;
+    for (size_t f = 0; f < a->frames; ++f)
+      for (float d : g.floats(targets[f]["COLOR_0"].index())) moving += d != 0;
+    EXPECT_GT(moving, a->vertices());
+  }
+  // Out-of-range key colours are clamped like the base's; constant colours write no targets.
+  Animation c = *a;
+  c.colors[0] = 1.5f;
+  c.colors[1] = -0.25f;
+  auto file = encode_gltf(c, GltfOptions());
+  ASSERT_TRUE(file.ok());
+  size_t inexact = 0;
+  check(c, parse(*file, false), GltfInterpolation::kLinear, inexact);
+  c.colors.clear();
+  file = encode_gltf(c, GltfOptions());
+  ASSERT_TRUE(file.ok());
+  check(c, parse(*file, false), GltfInterpolation::kLinear, inexact);
 }
 
 TEST(Gltf, WriteAnimationPicksTheContainer) {

@@ -153,21 +153,24 @@ bool is_gltf_path(const std::string& path) {
 StatusOr<std::vector<uint8_t>> encode_gltf(const Animation& a, const GltfOptions& options) {
   FAMC_TRY(validate_animation(a));
   const size_t v = a.vertices(), frames = a.frames;
+  // glTF attributes are per vertex: normals and colours only when there is one per vertex.
+  const bool normals = a.mesh.normals.size() == v;
+  const bool animated_normals = normals && !a.normals.empty();
+  const bool colors = a.mesh.colors.size() == v;
+  const bool animated_colors = colors && !a.colors.empty();
+
   // Accessor counts, offsets and the GLB length are 32-bit; the weights are F x F floats.
-  const double estimate = 4.0 * (double(frames) * double(frames) + double(frames) * double(v) * 6 +
-                                 double(v) * 9 + double(a.mesh.faces.size()) * 3);
+  const double per_target = 3.0 * (1 + animated_normals + animated_colors);
+  const double estimate =
+      4.0 * (double(frames) * double(frames) + double(frames) * double(v) * per_target +
+             double(v) * 9 + double(a.mesh.faces.size()) * 3);
   if (estimate > double(std::numeric_limits<uint32_t>::max()) - 1e6)
     return Status(
         StatusCode::kInvalidArgument,
         fmt::format("{} frames of {} vertices are too large for a glTF buffer (4 GiB)", frames, v));
 
-  // glTF attributes are per vertex: normals and colours only when there is one per vertex.
-  const bool normals = a.mesh.normals.size() == v;
-  const bool animated_normals = normals && !a.normals.empty();
-  const bool colors = a.mesh.colors.size() == v;
-
   Builder b;
-  std::vector<float> base(v * 3), base_normals;
+  std::vector<float> base(v * 3), base_normals, base_colors;
   std::memcpy(base.data(), a.mesh.coords.data(), v * 3 * sizeof(float));
   std::string attributes = fmt::format("\"POSITION\":{}", b.add_vec3(base, true, true));
   if (normals) {
@@ -177,11 +180,11 @@ StatusOr<std::vector<uint8_t>> encode_gltf(const Animation& a, const GltfOptions
     attributes += fmt::format(",\"NORMAL\":{}", b.add_vec3(base_normals, false, true));
   }
   if (colors) {
-    std::vector<float> c(v * 3);
-    std::memcpy(c.data(), a.mesh.colors.data(), v * 3 * sizeof(float));
+    base_colors.resize(v * 3);
+    std::memcpy(base_colors.data(), a.mesh.colors.data(), v * 3 * sizeof(float));
     // COLOR_0 floats must lie in [0, 1].
-    for (float& x : c) x = std::clamp(x, 0.0f, 1.0f);
-    attributes += fmt::format(",\"COLOR_0\":{}", b.add_vec3(c, false, true));
+    for (float& x : base_colors) x = std::clamp(x, 0.0f, 1.0f);
+    attributes += fmt::format(",\"COLOR_0\":{}", b.add_vec3(base_colors, false, true));
   }
   std::string indices;
   if (!a.mesh.faces.empty()) {
@@ -193,7 +196,7 @@ StatusOr<std::vector<uint8_t>> encode_gltf(const Animation& a, const GltfOptions
   }
 
   std::string targets, weights, names;
-  std::vector<float> delta(v * 3), normal(v * 3);
+  std::vector<float> delta(v * 3), normal(v * 3), color(v * 3);
   for (size_t f = 0; f < frames; ++f) {
     const float* key = a.frame_coords(f);
     for (size_t i = 0; i < v * 3; ++i) delta[i] = exact_delta(base[i], key[i]);
@@ -203,6 +206,12 @@ StatusOr<std::vector<uint8_t>> encode_gltf(const Animation& a, const GltfOptions
       for (size_t i = 0; i < v; ++i) unit(&normal[i * 3]);
       for (size_t i = 0; i < v * 3; ++i) normal[i] = exact_delta(base_normals[i], normal[i]);
       t += fmt::format(",\"NORMAL\":{}", b.add_vec3(normal, false, true));
+    }
+    if (animated_colors) {
+      const float* key_colors = a.frame_colors(f);
+      for (size_t i = 0; i < v * 3; ++i)
+        color[i] = exact_delta(base_colors[i], std::clamp(key_colors[i], 0.0f, 1.0f));
+      t += fmt::format(",\"COLOR_0\":{}", b.add_vec3(color, false, true));
     }
     targets += fmt::format("{}{{{}}}", f ? "," : "", t);
     weights += f ? ",0" : "0";

@@ -4,7 +4,11 @@
 // when the mesh has one normal per vertex, COLOR_0 when it has one colour per vertex, and the
 // faces as UNSIGNED_INT indices; a mesh without faces is written as POINTS). Each of the F
 // keys is one morph target holding POSITION deltas (key f - base) and, when the normals are
-// animated, NORMAL deltas. One animation drives the node's `weights`: keyframe f at time
+// animated, NORMAL deltas, and when the colours are, COLOR_0 deltas (float VEC3, as the base
+// COLOR_0). glTF 2.0 (2.0.1, 3.7.2.2 Morph Targets) allows COLOR_n in targets, with float
+// VEC3/VEC4 accessors, but makes their support optional for viewers ("client implementations
+// MAY optionally support morphed TEXCOORD_n and/or COLOR_n"): one that ignores them shows the
+// static mesh's colours. One animation drives the node's `weights`: keyframe f at time
 // key_f * duration seconds with weight 1 on target f and 0 on the others, so that the mesh
 // shows key f exactly at its time and, with LINEAR interpolation, blends two neighbouring
 // keys in between (as a VRML CoordinateInterpolator does). Repeated keys are pushed to the
@@ -13,8 +17,8 @@
 // The deltas are chosen so that base + delta == key in float (the sum a viewer makes at
 // weight 1) whenever such a float exists: it does unless a key's coordinate is much smaller
 // in magnitude than the base's (the nearest delta is written then). Normals are written unit
-// length (glTF requires it; a zero normal becomes +z); animated colours are not written
-// (the colour is the static mesh's).
+// length (glTF requires it; a zero normal becomes +z); colours, base and keys, are clamped to
+// [0, 1] (COLOR_0 floats must lie there).
 //
 // .gltf embeds the buffer as a base64 data: URI; .glb is the binary container.
 #pragma once

@@ -158,14 +158,9 @@ int cmd_decode(const Command& c, int argc, char** argv) {
     std::fprintf(stderr, "famc decode: %s: rule broken, decoding went on: %s\n", stream.c_str(),
                  decoder::describe(v).c_str());
   if (is_gltf_path(out)) {
-    // Uniform keys, one frame a second (the convention of animation_io.h).
-    Animation anim;
-    anim.mesh = m;
-    anim.frames = gltf_frames.layout.frames;
-    anim.coords = std::move(gltf_frames.coords);
-    anim.normals = std::move(gltf_frames.normals);
-    anim.keys = uniform_keys(anim.frames);
-    anim.duration = double(anim.frames);
+    // Uniform keys, one frame a second (the convention of animation_io.h); animated normals
+    // and colours go to the morph targets too.
+    const Animation anim = gltf_frames.take_animation(m);
     if (Status st = write_gltf(out, anim); !st.ok()) return report(st, "decode");
   }
   if (opt.symbols) {
