@@ -5,7 +5,6 @@
 #include <sys/stat.h>
 
 #include <algorithm>
-#include <cctype>
 #include <cerrno>
 #include <cstring>
 #include <future>
@@ -14,6 +13,7 @@
 #include "codec/decoder/parallel.h"
 #include "codec/io/file_io.h"
 #include "codec/io/float_text.h"
+#include "codec/mesh/formats/mesh_frames.h"
 
 namespace famc::decoder {
 
@@ -143,38 +143,16 @@ MeshFramesSink::~MeshFramesSink() {
 }
 
 std::string MeshFramesSink::check_pattern(const std::string& pattern) {
-  int conversions = 0;
-  for (size_t i = 0; i < pattern.size(); ++i) {
-    if (pattern[i] != '%') continue;
-    if (i + 1 < pattern.size() && pattern[i + 1] == '%') {
-      ++i;
-      continue;
-    }
-    size_t j = i + 1;
-    while (j < pattern.size() && (std::strchr("0-+ ", pattern[j]) ||
-                                  std::isdigit(static_cast<unsigned char>(pattern[j]))))
-      ++j;
-    if (j >= pattern.size() || (pattern[j] != 'd' && pattern[j] != 'i' && pattern[j] != 'u'))
-      return "'" + pattern + "': only %d-style conversions are allowed";
-    ++conversions;
-    i = j;
-  }
-  if (conversions != 1)
-    return "'" + pattern + "' must hold exactly one %d conversion for the frame index";
-  if (!mesh_format_from_path(pattern).ok())
-    return "'" + pattern + "': the extension must be .off, .obj, .ply, .drc or .wrl";
-  return "";
+  const auto type = formats::pattern_conversion(pattern);
+  return type.ok() ? "" : type.status().message();
 }
 
 std::string MeshFramesSink::frame_path(size_t frame) const {
-  char buf[4096];
-  const int n = std::snprintf(buf, sizeof buf, pattern_.c_str(), static_cast<int>(frame));
-  return std::string(buf, n < 0 ? 0 : std::min(static_cast<size_t>(n), sizeof buf - 1));
+  return formats::pattern_path(pattern_, type_, frame);
 }
 
 Status MeshFramesSink::begin(const StreamLayout&) {
-  const std::string why = check_pattern(pattern_);
-  if (!why.empty()) return Status(StatusCode::kInvalidArgument, why);
+  FAMC_ASSIGN_OR_RETURN(type_, formats::pattern_conversion(pattern_));
   FAMC_ASSIGN_OR_RETURN(format_, mesh_format_from_path(pattern_));
   frame_.faces = mesh_.faces;
   frame_.normals = mesh_.normals;

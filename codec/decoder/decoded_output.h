@@ -40,9 +40,10 @@ class CanonicalTextSink : public FrameSink {
   Status write_vectors(FILE* f, const float* values, size_t count);
 };
 
-// One mesh file a frame. `pattern` holds one printf integer conversion (e.g. "out/f%04d.ply")
-// that receives the global frame index; the format follows the extension (.off .obj .ply
-// .drc .wrl). Faces, and normals or colours when they are not animated, come from the mesh.
+// One mesh file a frame. `pattern` is a frame pattern as read_animation reads them (one %d,
+// %i or %u, e.g. "out/f%04d.ply": codec/mesh/formats/mesh_frames.h) that receives the global
+// frame index; the format follows the extension (.off .obj .ply .drc .wrl). Faces, and normals
+// or colours when they are not animated, come from the mesh.
 class MeshFramesSink : public FrameSink {
  public:
   MeshFramesSink(std::string pattern, const StaticMesh& mesh);
@@ -52,7 +53,7 @@ class MeshFramesSink : public FrameSink {
   Status finish() override;
   void abort() override;
 
-  // "" when `pattern` has exactly one integer conversion and a mesh extension, else why not.
+  // "" when `pattern` is a frame pattern, else why not.
   static std::string check_pattern(const std::string& pattern);
   std::string frame_path(size_t frame) const;
 
@@ -60,6 +61,7 @@ class MeshFramesSink : public FrameSink {
   std::string pattern_;
   const StaticMesh& mesh_;
   MeshFormat format_ = MeshFormat::kPly;
+  char type_ = 'd';  // the pattern's conversion
   StaticMesh frame_;
   PendingFiles pending_;  // the frames written so far, renamed onto theirs by finish()
 };

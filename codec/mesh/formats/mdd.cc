@@ -42,17 +42,10 @@ StatusOr<Animation> parse_mdd(const uint8_t* d, size_t size, const std::string& 
   static constexpr Field kFields[] = {{0, 4, "numFrames"}, {4, 4, "numPoints"}};
   FAMC_TRY(truncated_header(name, size, kFields, 2, 8));
   const int32_t frames = load<int32_t>(d, true);
-  if (frames <= 0)
-    return byte_error(name, 0, StatusCode::kInvalidStream,
-                      fmt::format("numFrames {} must be > 0", frames));
+  FAMC_TRY(check_positive(name, 0, frames, "numFrames"));
   const int32_t points = load<int32_t>(d + 4, true);
-  if (points <= 0)
-    return byte_error(name, 4, StatusCode::kInvalidStream,
-                      fmt::format("numPoints {} must be > 0", points));
-  if (static_cast<size_t>(points) != mesh.coords.size())
-    return byte_error(
-        name, 4, StatusCode::kInvalidStream,
-        fmt::format("numPoints {}, but {} has {} vertices", points, mesh_name, mesh.coords.size()));
+  FAMC_TRY(check_positive(name, 4, points, "numPoints"));
+  FAMC_TRY(check_points(name, 4, points, mesh, mesh_name));
   const size_t n = static_cast<size_t>(frames);
   if (n > (size - 8) / 4)
     return byte_error(name, size, StatusCode::kTruncated,

@@ -26,16 +26,6 @@ bool same_bits(const std::vector<Vec3f>& a, const std::vector<Vec3f>& b) {
          (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(Vec3f)) == 0);
 }
 
-std::string pattern_path(const std::string& pattern, char type, size_t index) {
-  // The pattern was checked by pattern_conversion: one integer conversion, short widths.
-  char buf[4096];
-  const int n = type == 'u'
-                    ? std::snprintf(buf, sizeof buf, pattern.c_str(), static_cast<unsigned>(index))
-                    : std::snprintf(buf, sizeof buf, pattern.c_str(), static_cast<int>(index));
-  if (n < 0) return "";
-  return std::string(buf, std::min(static_cast<size_t>(n), sizeof buf - 1));
-}
-
 // Normals or colours over the frames: animated when some frame's differ from the static mesh's.
 struct FrameAttribute {
   const char* what;
@@ -119,6 +109,16 @@ StatusOr<char> pattern_conversion(const std::string& pattern) {
   if (!mesh_format_from_path(pattern).ok())
     return bad("a frame pattern ends in .off, .obj, .ply, .drc or .wrl");
   return type;
+}
+
+std::string pattern_path(const std::string& pattern, char type, size_t index) {
+  // The pattern was checked by pattern_conversion: one integer conversion, short widths.
+  char buf[4096];
+  const int n = type == 'u'
+                    ? std::snprintf(buf, sizeof buf, pattern.c_str(), static_cast<unsigned>(index))
+                    : std::snprintf(buf, sizeof buf, pattern.c_str(), static_cast<int>(index));
+  if (n < 0) return "";
+  return std::string(buf, std::min(static_cast<size_t>(n), sizeof buf - 1));
 }
 
 StatusOr<std::vector<std::string>> folder_files(const std::string& dir) {

@@ -22,6 +22,8 @@ bool has_conversion(const std::string& s);
 // "-+ 0", width and precision of at most two digits), %% for a literal '%', and a mesh
 // extension; kInvalidArgument saying why not otherwise.
 StatusOr<char> pattern_conversion(const std::string& pattern);
+// The path of frame `index`: `pattern`, checked by pattern_conversion, which gave `type`.
+std::string pattern_path(const std::string& pattern, char type, size_t index);
 
 // The mesh files of a folder, or of a pattern, in frame order.
 StatusOr<std::vector<std::string>> folder_files(const std::string& dir);

@@ -32,18 +32,11 @@ StatusOr<Animation> parse_pc2(const uint8_t* d, size_t size, const std::string& 
     return byte_error(name, 12, StatusCode::kUnsupported,
                       fmt::format("PC2 version {} is not supported (1 is)", version));
   const int32_t points = load<int32_t>(d + 16, false);
-  if (points <= 0)
-    return byte_error(name, 16, StatusCode::kInvalidStream,
-                      fmt::format("numPoints {} must be > 0", points));
+  FAMC_TRY(check_positive(name, 16, points, "numPoints"));
   const float sample_rate = load<float>(d + 24, false);
   const int32_t samples = load<int32_t>(d + 28, false);
-  if (samples <= 0)
-    return byte_error(name, 28, StatusCode::kInvalidStream,
-                      fmt::format("numSamples {} must be > 0", samples));
-  if (static_cast<size_t>(points) != mesh.coords.size())
-    return byte_error(
-        name, 16, StatusCode::kInvalidStream,
-        fmt::format("numPoints {}, but {} has {} vertices", points, mesh_name, mesh.coords.size()));
+  FAMC_TRY(check_positive(name, 28, samples, "numSamples"));
+  FAMC_TRY(check_points(name, 16, points, mesh, mesh_name));
   Animation a;
   FAMC_ASSIGN_OR_RETURN(a.coords, load_frames(d, size, kPc2Header, static_cast<size_t>(samples),
                                               static_cast<size_t>(points), false, name, "sample"));

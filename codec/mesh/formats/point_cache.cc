@@ -44,6 +44,20 @@ Status truncated_header(const std::string& name, size_t size, const Field* field
   return Status();
 }
 
+Status check_positive(const std::string& name, size_t offset, int32_t value, const char* field) {
+  if (value > 0) return Status();
+  return byte_error(name, offset, StatusCode::kInvalidStream,
+                    fmt::format("{} {} must be > 0", field, value));
+}
+
+Status check_points(const std::string& name, size_t offset, int32_t points, const StaticMesh& mesh,
+                    const std::string& mesh_name) {
+  if (static_cast<size_t>(points) == mesh.coords.size()) return Status();
+  return byte_error(
+      name, offset, StatusCode::kInvalidStream,
+      fmt::format("numPoints {}, but {} has {} vertices", points, mesh_name, mesh.coords.size()));
+}
+
 StatusOr<std::vector<float>> load_frames(const uint8_t* data, size_t size, size_t at, size_t frames,
                                          size_t points, bool big_endian, const std::string& name,
                                          const char* what) {

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "codec/mesh/static_mesh.h"
 #include "codec/status.h"
 
 namespace famc::formats {
@@ -27,6 +28,12 @@ struct Field {
 // The header field that a file of `size` bytes ends inside (ok when it holds them all).
 Status truncated_header(const std::string& name, size_t size, const Field* fields, size_t count,
                         size_t header_size);
+
+// The header's count `field` at `offset`: kInvalidStream unless > 0.
+Status check_positive(const std::string& name, size_t offset, int32_t value, const char* field);
+// numPoints at `offset`: kInvalidStream unless `mesh` (named `mesh_name`) has as many vertices.
+Status check_points(const std::string& name, size_t offset, int32_t points, const StaticMesh& mesh,
+                    const std::string& mesh_name);
 
 // `frames` x `points` x 3 float32 from byte `at` to the end of the file, exactly; `what` names
 // a frame in errors ("sample", "frame").
