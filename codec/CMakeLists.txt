@@ -1,13 +1,18 @@
 add_library(famc_codec
   status.cc
   famc_stream.cc
-  trace_tsv.cc
+  trace/trace_tsv.cc
   demo_stream.cc
   invalid_streams.cc
-  io/file_io.cc
-  mesh/vrml_reader.cc mesh/mesh_io.cc mesh/animation_io.cc mesh/synthetic_animation.cc
+  io/file_io.cc io/float_text.cc
+  mesh/static_mesh.cc mesh/animation.cc
+  mesh/mesh_io.cc mesh/animation_io.cc mesh/synthetic_animation.cc
+  mesh/formats/format_util.cc mesh/formats/point_cache.cc
+  mesh/formats/vrml_reader.cc mesh/formats/vrml.cc mesh/formats/off.cc mesh/formats/obj.cc
+  mesh/formats/ply.cc mesh/formats/draco.cc mesh/formats/pc2.cc mesh/formats/mdd.cc
+  mesh/formats/canonical_text.cc mesh/formats/mesh_frames.cc
   syntax/visitors.cc
-  decoder/float_text.cc decoder/md5.cc decoder/symbols.cc decoder/diagnostics.cc
+  decoder/md5.cc decoder/symbols.cc decoder/diagnostics.cc
   decoder/temporal_dct.cc decoder/integer_lifting.cc decoder/scalable_residuals.cc
   decoder/global_motion.cc decoder/skinning_model.cc decoder/vertex_traversal.cc
   decoder/normal_prediction.cc decoder/motion_compensation.cc decoder/segment_decoder.cc decoder/decoder.cc
@@ -31,10 +36,10 @@ add_library(famc_codec
   coverage/coverage.cc
   coverage/syntax_coverage.cc
   coverage/stream_coverage.cc
-  famc_trace.cc
+  trace/famc_trace.cc
   validate/validator.cc
   validate/rules.cc
-  block_trace.cc
+  trace/block_trace.cc
   encoder/residual_unit_encoder.cc
   encoder/segment_encoder.cc
   encoder/encoder.cc

@@ -5,23 +5,19 @@
 #include <sys/stat.h>
 
 #include <algorithm>
-#include <cctype>
 #include <cerrno>
 #include <cstring>
 #include <future>
 
-#include "codec/decoder/float_text.h"
 #include "codec/decoder/md5.h"
 #include "codec/decoder/parallel.h"
 #include "codec/io/file_io.h"
+#include "codec/io/float_text.h"
+#include "codec/mesh/formats/mesh_frames.h"
 
 namespace famc::decoder {
 
 namespace {
-
-Status io_error(const std::string& path, const char* what) {
-  return Status(StatusCode::kIoError, path + ": " + what + ": " + std::strerror(errno));
-}
 
 Status write_all(FILE* f, const std::string& text, const std::string& path) {
   if (!text.empty() && std::fwrite(text.data(), 1, text.size(), f) != text.size())
@@ -30,25 +26,6 @@ Status write_all(FILE* f, const std::string& text, const std::string& path) {
 }
 
 }  // namespace
-
-size_t format_vectors_text(const float* values, size_t count, char* out) {
-  char* p = out;
-  for (size_t i = 0; i < count; ++i) {
-    p += format_float_g9(values[3 * i], p);
-    *p++ = ' ';
-    p += format_float_g9(values[3 * i + 1], p);
-    *p++ = ' ';
-    p += format_float_g9(values[3 * i + 2], p);
-    *p++ = '\n';
-  }
-  return static_cast<size_t>(p - out);
-}
-
-void append_vectors_text(const float* values, size_t count, std::string& out) {
-  const size_t start = out.size();
-  out.resize(start + vectors_text_capacity(count));
-  out.resize(start + format_vectors_text(values, count, out.data() + start));
-}
 
 // ---- canonical text ----
 
@@ -166,38 +143,16 @@ MeshFramesSink::~MeshFramesSink() {
 }
 
 std::string MeshFramesSink::check_pattern(const std::string& pattern) {
-  int conversions = 0;
-  for (size_t i = 0; i < pattern.size(); ++i) {
-    if (pattern[i] != '%') continue;
-    if (i + 1 < pattern.size() && pattern[i + 1] == '%') {
-      ++i;
-      continue;
-    }
-    size_t j = i + 1;
-    while (j < pattern.size() && (std::strchr("0-+ ", pattern[j]) ||
-                                  std::isdigit(static_cast<unsigned char>(pattern[j]))))
-      ++j;
-    if (j >= pattern.size() || (pattern[j] != 'd' && pattern[j] != 'i' && pattern[j] != 'u'))
-      return "'" + pattern + "': only %d-style conversions are allowed";
-    ++conversions;
-    i = j;
-  }
-  if (conversions != 1)
-    return "'" + pattern + "' must hold exactly one %d conversion for the frame index";
-  if (!mesh_format_from_path(pattern).ok())
-    return "'" + pattern + "': the extension must be .off, .obj, .ply, .drc or .wrl";
-  return "";
+  const auto type = formats::pattern_conversion(pattern);
+  return type.ok() ? "" : type.status().message();
 }
 
 std::string MeshFramesSink::frame_path(size_t frame) const {
-  char buf[4096];
-  const int n = std::snprintf(buf, sizeof buf, pattern_.c_str(), static_cast<int>(frame));
-  return std::string(buf, n < 0 ? 0 : std::min(static_cast<size_t>(n), sizeof buf - 1));
+  return formats::pattern_path(pattern_, type_, frame);
 }
 
 Status MeshFramesSink::begin(const StreamLayout&) {
-  const std::string why = check_pattern(pattern_);
-  if (!why.empty()) return Status(StatusCode::kInvalidArgument, why);
+  FAMC_ASSIGN_OR_RETURN(type_, formats::pattern_conversion(pattern_));
   FAMC_ASSIGN_OR_RETURN(format_, mesh_format_from_path(pattern_));
   frame_.faces = mesh_.faces;
   frame_.normals = mesh_.normals;
@@ -221,31 +176,17 @@ Status MeshFramesSink::segment(const DecodedSegment& seg) {
       frame_.colors = mesh_.colors;
     FAMC_ASSIGN_OR_RETURN(std::vector<uint8_t> bytes, encode_static_mesh(format_, frame_));
     const std::string path = frame_path(seg.first_frame + static_cast<size_t>(f));
-    FAMC_ASSIGN_OR_RETURN(std::string tmp,
-                          write_temporary_beside(path, bytes.data(), bytes.size()));
-    written_.emplace_back(std::move(tmp), path);
+    FAMC_TRY(pending_.add(path, bytes));
   }
   return Status();
 }
 
 Status MeshFramesSink::finish() {
-  for (size_t i = 0; i < written_.size(); ++i) {
-    if (std::rename(written_[i].first.c_str(), written_[i].second.c_str()) != 0) {
-      Status st = io_error(written_[i].second, "cannot rename the temporary file onto it");
-      // Take back the frames already renamed: all or nothing.
-      for (size_t j = 0; j < i; ++j) ::unlink(written_[j].second.c_str());
-      for (size_t j = i; j < written_.size(); ++j) ::unlink(written_[j].first.c_str());
-      written_.clear();
-      return st;
-    }
-  }
-  written_.clear();
-  return Status();
+  return pending_.commit();
 }
 
 void MeshFramesSink::abort() {
-  for (const auto& w : written_) ::unlink(w.first.c_str());
-  written_.clear();
+  pending_.discard();
 }
 
 // ---- hashes ----

@@ -11,19 +11,11 @@
 #include <vector>
 
 #include "codec/decoder/decoder.h"
+#include "codec/io/file_io.h"
 #include "codec/mesh/mesh_io.h"
 #include "codec/mesh/static_mesh.h"
 
 namespace famc::decoder {
-
-// The canonical lines of `count` vectors ("x y z\n" each), written to `out`, which must hold
-// vectors_text_capacity(count) bytes; returns the length.
-inline constexpr size_t vectors_text_capacity(size_t count) {
-  return count * 3 * 25 + 8;
-}
-size_t format_vectors_text(const float* values, size_t count, char* out);
-// The same, appended to a string.
-void append_vectors_text(const float* values, size_t count, std::string& out);
 
 class CanonicalTextSink : public FrameSink {
  public:
@@ -48,9 +40,10 @@ class CanonicalTextSink : public FrameSink {
   Status write_vectors(FILE* f, const float* values, size_t count);
 };
 
-// One mesh file a frame. `pattern` holds one printf integer conversion (e.g. "out/f%04d.ply")
-// that receives the global frame index; the format follows the extension (.off .obj .ply
-// .drc .wrl). Faces, and normals or colours when they are not animated, come from the mesh.
+// One mesh file a frame. `pattern` is a frame pattern as read_animation reads them (one %d,
+// %i or %u, e.g. "out/f%04d.ply": codec/mesh/formats/mesh_frames.h) that receives the global
+// frame index; the format follows the extension (.off .obj .ply .drc .wrl). Faces, and normals
+// or colours when they are not animated, come from the mesh.
 class MeshFramesSink : public FrameSink {
  public:
   MeshFramesSink(std::string pattern, const StaticMesh& mesh);
@@ -60,7 +53,7 @@ class MeshFramesSink : public FrameSink {
   Status finish() override;
   void abort() override;
 
-  // "" when `pattern` has exactly one integer conversion and a mesh extension, else why not.
+  // "" when `pattern` is a frame pattern, else why not.
   static std::string check_pattern(const std::string& pattern);
   std::string frame_path(size_t frame) const;
 
@@ -68,8 +61,9 @@ class MeshFramesSink : public FrameSink {
   std::string pattern_;
   const StaticMesh& mesh_;
   MeshFormat format_ = MeshFormat::kPly;
+  char type_ = 'd';  // the pattern's conversion
   StaticMesh frame_;
-  std::vector<std::pair<std::string, std::string>> written_;  // temporary, final
+  PendingFiles pending_;  // the frames written so far, renamed onto theirs by finish()
 };
 
 // "frame F coords MD5 [normals MD5]" per frame; the MD5s are those of the reference dumps'

@@ -29,6 +29,8 @@
 // Point caches hold coordinates only: writing animated normals or colours to them is an error
 // (clear Animation::normals / colors to drop them). Text is written with %.9g, so every float
 // reads back exactly. Read errors name the file and the line (text) or byte offset (binary).
+// Each format has its reader and writer in codec/mesh/formats/; this is the dispatch above
+// them. validate_animation and uniform_keys are declared with Animation (animation.h).
 #pragma once
 
 #include <cstdint>
@@ -52,6 +54,11 @@ StatusOr<AnimationFormat> animation_format_from_path(const std::string& path);
 // `static_mesh` (a mesh file) gives the connectivity and the frame-0 attributes; it replaces
 // the IndexedFaceSet of a .wrl and the first frame of mesh frames.
 StatusOr<Animation> read_animation(const std::string& input, const std::string& static_mesh = "");
+// The same, except that a format without connectivity (point cache, text) with no `static_mesh`
+// given and none beside it takes `*fallback` (named `fallback_name` in errors) as its static
+// mesh, e.g. the original's when `input` is a decoded copy of it. A null `fallback` is none.
+StatusOr<Animation> read_animation(const std::string& input, const std::string& static_mesh,
+                                   const StaticMesh* fallback, const std::string& fallback_name);
 
 // Writes all of it or nothing (temporary files, renamed at the end). The static mesh of a point
 // cache or text is not written: write it with write_static_mesh. Also writes (never reads)
@@ -63,13 +70,5 @@ Status write_animation(const std::string& path, const Animation& a);
 StatusOr<Animation> parse_animation(AnimationFormat format, const uint8_t* data, size_t size,
                                     const std::string& name, const StaticMesh* static_mesh);
 StatusOr<std::vector<uint8_t>> encode_animation(AnimationFormat format, const Animation& a);
-
-// Sizes consistent (F >= 1 keys, F x V coordinates, F x N normals and F x C colours or none),
-// keys non-decreasing in [0, 1], duration > 0, every value finite, the mesh valid
-// (kInvalidArgument otherwise).
-Status validate_animation(const Animation& a);
-
-// The keys of F evenly spaced frames: f / (F - 1), and {0} for F = 1.
-std::vector<float> uniform_keys(size_t frames);
 
 }  // namespace famc

@@ -1,5 +1,6 @@
-// Reading and writing static meshes in the common interchange formats, chosen by extension:
-//   .wrl  VRML 2.0 IndexedFaceSet (read: codec/mesh/vrml_reader.h; written in the reference style)
+// Reading and writing static meshes in the common interchange formats, chosen by extension
+// (one reader and writer a format in codec/mesh/formats/):
+//   .wrl  VRML 2.0 IndexedFaceSet (read: formats/vrml_reader.h; written in the reference style)
 //   .off  OFF, NOFF, COFF, CNOFF (ASCII)
 //   .obj  Wavefront OBJ: v (optionally "v x y z r g b"), vn, f with v, v/vt, v//vn, v/vt/vn and
 //         negative indices; normals are kept only when there are as many vn as v
@@ -9,6 +10,7 @@
 //         so coordinates, normals and colours are kept bit-exactly, in vertex and face order
 // Text formats are written with %.9g, which gives every float32 back exactly.
 // Read errors name the file and the line (text) or byte offset (binary) and the cause.
+// validate_static_mesh is declared with StaticMesh (static_mesh.h).
 #pragma once
 
 #include <cstdint>
@@ -36,8 +38,5 @@ Status write_static_mesh(const std::string& path, const StaticMesh& mesh);
 StatusOr<StaticMesh> parse_static_mesh(MeshFormat format, const uint8_t* data, size_t size,
                                        const std::string& name);
 StatusOr<std::vector<uint8_t>> encode_static_mesh(MeshFormat format, const StaticMesh& mesh);
-
-// Face indices within [0, vertices), every value finite (kInvalidArgument otherwise).
-Status validate_static_mesh(const StaticMesh& mesh);
 
 }  // namespace famc

@@ -7,8 +7,6 @@
 #include <map>
 #include <utility>
 
-#include "codec/mesh/animation_io.h"
-
 namespace famc {
 
 namespace {

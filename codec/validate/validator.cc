@@ -8,8 +8,8 @@
 #include "codec/decoder/decoded_output.h"
 #include "codec/decoder/decoder.h"
 #include "codec/famc_stream.h"
-#include "codec/famc_trace.h"
 #include "codec/io/json_text.h"
+#include "codec/trace/famc_trace.h"
 #include "codec/validate/rules.h"
 
 namespace famc {

@@ -9,7 +9,7 @@
 
 #include "codec/famc_stream.h"
 #include "codec/io/file_io.h"
-#include "codec/trace_tsv.h"
+#include "codec/trace/trace_tsv.h"
 #include "tools/famc/commands.h"
 
 namespace famc::cli {
@@ -58,7 +58,9 @@ const Command kCommands[] = {
      "  --static-mesh M   the static mesh (.wrl .off .obj .ply .drc); default NAME.static.wrl\n"
      "                    beside NAME.famc\n"
      "  -o OUT            OUT.txt: the canonical decoded text (../shared/conformance/README.md);\n"
-     "                    OUT.gltf or OUT.glb: glTF 2.0 morph targets and their animation;\n"
+     "                    OUT.gltf or OUT.glb: glTF 2.0 morph targets and their animation\n"
+     "                    (positions, animated normals and colours: COLOR_0 targets, which\n"
+     "                    glTF 2.0 allows but not every viewer plays);\n"
      "                    a pattern such as frames/f%04d.ply, or a folder (frame_%05d.EXT in it,\n"
      "                    EXT from --mesh-format, default ply): one mesh a frame. Nothing is\n"
      "                    left behind when decoding fails.\n"
@@ -117,8 +119,9 @@ const Command kCommands[] = {
      "per-frame Hausdorff distance, bits per vertex per frame.",
      "  ORIGINAL, DECODED  animations read_animation reads (.wrl .pc2 .mdd .txt, mesh folders or\n"
      "                   patterns); DECODED may also be a .famc stream, decoded in process\n"
-     "  --static-mesh M  the static mesh of DECODED (the canonical .txt needs one: default\n"
-     "                   NAME.static.* beside it); ORIGINAL takes it when it has none beside it\n"
+     "  --static-mesh M  the static mesh of DECODED (default NAME.static.* beside it, else the\n"
+     "                   original's mesh, for a stream, a point cache or the canonical .txt);\n"
+     "                   ORIGINAL takes it when it has none beside it\n"
      "  --stream S       the stream, for bits per vertex per frame (8 bytes / (V F))\n"
      "  --json           the figures as JSON (keys max_abs_err, rmse, kg, hausdorff, bpvf, "
      "per_frame)\n"
@@ -170,6 +173,8 @@ const Command kCommands[] = {
      "  IN, OUT          .wrl, .pc2, .mdd, .txt, a pattern such as frames/f%04d.ply (IN may also\n"
      "                   be a folder of mesh files); OUT may be NAME.gltf (buffer embedded as\n"
      "                   base64) or NAME.glb: morph targets, one per key, and a weights animation\n"
+     "                   (animated normals and colours too: COLOR_0 targets are valid glTF 2.0,\n"
+     "                   but their support is optional for viewers)\n"
      "  --static-mesh M  connectivity and frame 0 of IN (point caches and text need it; default\n"
      "                   STEM.static.{wrl,obj,off,ply,drc} beside IN)\n"
      "  --interpolation  glTF: linear (default: blends neighbouring keys, as VRML does) or step\n"
@@ -262,8 +267,16 @@ int usage_error(const Command& c, const std::string& what) {
 }
 
 int report(const Status& st, const std::string& context) {
-  std::fprintf(stderr, "famc: %s: %s (%s)\n", context.c_str(), st.message().c_str(),
-               status_code_name(st.code()));
+  // The library's errors about a file begin with its name ("X.txt:12: ...", "X.txt: ..."):
+  // the context is left out then, so that the file is named once.
+  const std::string& m = st.message();
+  const bool named = !context.empty() && m.size() > context.size() &&
+                     m.compare(0, context.size(), context) == 0 && m[context.size()] == ':';
+  if (named)
+    std::fprintf(stderr, "famc: %s (%s)\n", m.c_str(), status_code_name(st.code()));
+  else
+    std::fprintf(stderr, "famc: %s: %s (%s)\n", context.c_str(), m.c_str(),
+                 status_code_name(st.code()));
   return 1;
 }
 
