@@ -62,6 +62,16 @@ Basis local_basis(const Vec3d& m, const Vec3d& p0, const Vec3d& p1) {
   return b;
 }
 
+// The ways the non-linear predictor can go, for coverage.
+enum NonLinearPath : unsigned {
+  kLDRotated = 1,         // through both local frames
+  kLDFewNeighbours = 2,   // fewer than 3 'from' vertices: the linear offset
+  kLDDegenerateFrame = 4  // a canonical (degenerate) local frame: the linear offset
+};
+
+// kNote: the ways the non-linear predictor goes are noted in `paths` (coverage); without it
+// the predictor is as it was before coverage existed, instruction for instruction.
+template <bool kNote>
 class Predictors {
  public:
   Predictors(const LDSignal& rec, const std::vector<int32_t>& from, int32_t to, unsigned* paths)
@@ -128,7 +138,7 @@ class Predictors {
   }
 
   void note(unsigned path) const {
-    if (paths_) *paths_ |= path;
+    if constexpr (kNote) *paths_ |= path;
   }
 
   const LDSignal& rec_;
@@ -218,8 +228,8 @@ void cover_vertex(int predictor, int type, bool lossless, unsigned paths, bool n
 }  // namespace
 
 Vec3d ld_predict(const LDSignal& rec, const std::vector<int32_t>& from, int32_t to, int predictor,
-                 int type, int f, int r0, int r1, unsigned* paths) {
-  return Predictors(rec, from, to, paths)
+                 int type, int f, int r0, int r1) {
+  return Predictors<false>(rec, from, to, nullptr)
       .predict(static_cast<Predictor>(predictor), type, f, r0, r1);
 }
 
@@ -318,15 +328,21 @@ StatusOr<LDSignal> reconstruct_ld_attribute(const syntax::LDSegment& ld,
         return Status(StatusCode::kInvalidStream, "LD frame " + std::to_string(j) +
                                                       ": predictor bits missing for mode " +
                                                       std::to_string(mode));
-      for (size_t i = 0; i < layer.vertices.size(); ++i) {
+      // Recording coverage takes a loop of its own, so that the decoding loop stays as fast.
+      for (size_t i = 0; i < layer.vertices.size() && covering; ++i) {
         const int p = ld_vertex_predictor(mode, per_vertex && res.pred_bits[i]);
         const int32_t to = layer.vertices[i];
         unsigned paths = 0;
-        const Vec3d pred =
-            ld_predict(rec, layer.from[i], to, p, type, f, r0, r1, covering ? &paths : nullptr);
-        if (covering)
-          cover_vertex(p, type, lossless, paths, layer.from[i].empty(), per_vertex,
-                       per_vertex && res.pred_bits[i]);
+        const Vec3d pred = Predictors<true>(rec, layer.from[i], to, &paths)
+                               .predict(static_cast<Predictor>(p), type, f, r0, r1);
+        cover_vertex(p, type, lossless, paths, layer.from[i].empty(), per_vertex,
+                     per_vertex && res.pred_bits[i]);
+        rec.at(f, static_cast<size_t>(to)) = ld_reconstruct(pred, &res.r[3 * i], step, lossless);
+      }
+      for (size_t i = 0; i < layer.vertices.size() && !covering; ++i) {
+        const int p = ld_vertex_predictor(mode, per_vertex && res.pred_bits[i]);
+        const int32_t to = layer.vertices[i];
+        const Vec3d pred = ld_predict(rec, layer.from[i], to, p, type, f, r0, r1);
         rec.at(f, static_cast<size_t>(to)) = ld_reconstruct(pred, &res.r[3 * i], step, lossless);
       }
     }

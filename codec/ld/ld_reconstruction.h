@@ -42,14 +42,8 @@ StatusOr<LDSignal> reconstruct_ld_attribute(const syntax::LDSegment& ld,
 // (spec §4.3): predictor 0 delta, 1 linear, 2 non-linear (local frame); frame type 0 I,
 // 1 P (reference frame r0), 2 B (r0, r1). The encoder calls it too, so that its closed loop
 // gives exactly the decoder's values.
-// `paths`, when given, receives the ways the non-linear predictor went (LDNonLinearPath bits).
 Vec3d ld_predict(const LDSignal& rec, const std::vector<int32_t>& from, int32_t to, int predictor,
-                 int type, int f, int r0, int r1, unsigned* paths = nullptr);
-enum LDNonLinearPath : unsigned {
-  kLDRotated = 1,         // through both local frames
-  kLDFewNeighbours = 2,   // fewer than 3 'from' vertices: the linear offset
-  kLDDegenerateFrame = 4  // a canonical (degenerate) local frame: the linear offset
-};
+                 int type, int f, int r0, int r1);
 
 // The predictor of a vertex under prediction mode 0..4, given its transmitted bit for modes
 // 3 and 4 (1 = linear; 0 = non-linear for mode 3, delta for mode 4).
