@@ -4,6 +4,7 @@ add_library(famc_codec
   trace_tsv.cc
   demo_stream.cc
   io/file_io.cc
+  io/base64.cc
   mesh/vrml_reader.cc mesh/mesh_io.cc mesh/animation_io.cc mesh/synthetic_animation.cc
   syntax/visitors.cc
   decoder/float_text.cc decoder/md5.cc decoder/symbols.cc decoder/diagnostics.cc
@@ -41,6 +42,7 @@ add_library(famc_codec
 target_sources(famc_codec PRIVATE metrics/metrics.cc)
 target_sources(famc_codec PRIVATE mesh/gltf_writer.cc mesh/draco_frames.cc)
 target_sources(famc_codec PRIVATE famc.cc)
+target_sources(famc_codec PRIVATE inspect/segment_costs.cc)
 set_source_files_properties(famc.cc PROPERTIES COMPILE_DEFINITIONS FAMC_VERSION_STRING="${PROJECT_VERSION}")
 famc_generate_syntax(famc_codec TABLE ${PROJECT_SOURCE_DIR}/syntax/famc.xml NAME famc_syntax)
 target_include_directories(famc_codec PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)

@@ -41,14 +41,17 @@ Status parse_stream(const uint8_t* data, size_t size, const SegmentCallback& on_
     if (trace) trace->mark("---- animation segment " + std::to_string(index) + " ----");
     AnimationSegment seg;
     FAMC_TRY(syntax::visit(reader, seg, state.inheritedDecomposedLayers));
-    if (trace) trace->element(reader.byte_pos(), "end_of_segment", "", "(bytes parsed so far)");
+    if (trace)
+      trace->element_bits(reader.bit_pos(), reader.bit_pos(), "end_of_segment", "",
+                          "(bytes parsed so far)");
     state.advance(seg);
     FAMC_TRY(on_segment(seg, index, offset));
     ++index;
   }
   if (index == 0)
     return Status(StatusCode::kTruncated, "byte 0: the stream is empty (no animation segment)");
-  if (trace) trace->element(reader.byte_pos(), "end_of_stream", "", "(no more bytes)");
+  if (trace)
+    trace->element_bits(reader.bit_pos(), reader.bit_pos(), "end_of_stream", "", "(no more bytes)");
   return Status();
 }
 

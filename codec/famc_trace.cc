@@ -17,24 +17,33 @@ class CollectingTrace : public syntax_rt::TraceSink {
  public:
   void element(size_t offset, std::string_view name, std::string_view value,
                std::string_view comment) override {
-    TsvTrace one;
-    one.element(offset, name, value, comment);
-    for (size_t i = pending_marks_; i < entries_.size(); ++i) entries_[i].offset = offset;
-    pending_marks_ = entries_.size() + 1;
-    entries_.push_back({offset, one.take()});
+    add(offset, {TraceSpan::kBlock, 8 * offset, 8 * offset}, name, value, comment);
+  }
+  void element_bits(size_t begin_bit, size_t end_bit, std::string_view name, std::string_view value,
+                    std::string_view comment) override {
+    add(begin_bit / 8, {TraceSpan::kElement, begin_bit, end_bit}, name, value, comment);
   }
   void mark(std::string_view text) override {
     TsvTrace one;
     one.mark(text);
-    entries_.push_back({SIZE_MAX, one.take()});
+    entries_.push_back({SIZE_MAX, one.take(), {}});
   }
   struct Entry {
     size_t offset;
     std::string text;
+    TraceSpan span;
   };
   std::vector<Entry>& entries() { return entries_; }
 
  private:
+  void add(size_t offset, TraceSpan span, std::string_view name, std::string_view value,
+           std::string_view comment) {
+    TsvTrace one;
+    one.element(offset, name, value, comment);
+    for (size_t i = pending_marks_; i < entries_.size(); ++i) entries_[i].offset = offset;
+    pending_marks_ = entries_.size() + 1;
+    entries_.push_back({offset, one.take(), span});
+  }
   std::vector<Entry> entries_;
   size_t pending_marks_ = 0;
 };
@@ -48,6 +57,11 @@ class OffsetTee : public syntax_rt::TraceSink {
                std::string_view comment) override {
     offsets.emplace(std::string(name), offset);
     to_.element(offset, name, value, comment);
+  }
+  void element_bits(size_t begin_bit, size_t end_bit, std::string_view name, std::string_view value,
+                    std::string_view comment) override {
+    offsets.emplace(std::string(name), begin_bit / 8);
+    to_.element_bits(begin_bit, end_bit, name, value, comment);
   }
   void mark(std::string_view text) override { to_.mark(text); }
   std::map<std::string, size_t> offsets;
@@ -126,7 +140,8 @@ TraceResult trace_stream(const uint8_t* data, size_t size, const StaticMesh* mes
         return Status();
       },
       &main,
-      [&](const std::string& path, size_t at, size_t) {
+      [&](const std::string& path, size_t at, size_t bytes) {
+        result.payloads.push_back({path, at, bytes});
         if (path == "LD.frame.buffer")
           buffer_offsets.push_back(at);
         else
@@ -138,7 +153,11 @@ TraceResult trace_stream(const uint8_t* data, size_t size, const StaticMesh* mes
                    [](const CollectingTrace::Entry& a, const CollectingTrace::Entry& b) {
                      return a.offset < b.offset;
                    });
-  for (const auto& e : all) result.text += e.text;
+  result.spans.reserve(all.size());
+  for (const auto& e : all) {
+    result.text += e.text;
+    result.spans.push_back(e.span);
+  }
   return result;
 }
 

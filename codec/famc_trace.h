@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "codec/block_trace.h"
 #include "codec/decoder/limits.h"
@@ -13,10 +14,30 @@
 
 namespace famc {
 
+// Where one line of the trace lies in the stream.
+struct TraceSpan {
+  enum Kind : uint8_t {
+    kMark,     // a '#' line: no bits
+    kElement,  // a syntax element: its bits [begin_bit, end_bit) (equal for end_of_segment)
+    kBlock,    // below the syntax level: at the first byte of its CABAC block (begin = end)
+  };
+  Kind kind = kMark;
+  size_t begin_bit = 0, end_bit = 0;
+};
+
+// A payload that a size element declares (CABAC blocks, LD frame buffers): it starts where
+// its size element ends.
+struct TracePayload {
+  std::string path;  // "globalMotion.layer[0].bytes", "LD.frame.buffer"
+  size_t offset = 0, size = 0;
+};
+
 struct TraceResult {
-  std::string text;                // the trace, up to the error when there is one
-  Status status;                   // the first error
-  size_t unparsed_ld_buffers = 0;  // LD frame buffers left opaque (no static mesh)
+  std::string text;                    // the trace, up to the error when there is one
+  Status status;                       // the first error
+  size_t unparsed_ld_buffers = 0;      // LD frame buffers left opaque (no static mesh)
+  std::vector<TraceSpan> spans;        // one per line of `text`
+  std::vector<TracePayload> payloads;  // in stream order
 };
 
 // Levels above kSyntax decode every CABAC block and need the static mesh.

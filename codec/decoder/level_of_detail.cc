@@ -2,7 +2,23 @@
 
 #include <string>
 
+#include "codec/famc_stream.h"
+#include "codec/ld/ld_segment_layers.h"
+
 namespace famc::decoder {
+
+StatusOr<std::optional<LevelOfDetail>> stream_level_of_detail(const uint8_t* data, size_t size,
+                                                              const StaticMesh& mesh, int layers) {
+  FAMC_ASSIGN_OR_RETURN(Stream parsed, read_stream(data, size));
+  for (const AnimationSegment& seg : parsed.segments) {
+    if (seg.transformType < 2 || !seg.LD.newLayeredDecompositionNeeded) continue;
+    FAMC_ASSIGN_OR_RETURN(SharedDecomposition d, ld_segment_decomposition(seg.LD, mesh, nullptr));
+    if (layers >= static_cast<int>(d->layers.size())) break;
+    FAMC_ASSIGN_OR_RETURN(LevelOfDetail lod, level_of_detail(mesh, *d, layers));
+    return std::optional<LevelOfDetail>(std::move(lod));
+  }
+  return std::optional<LevelOfDetail>();
+}
 
 StatusOr<LevelOfDetail> level_of_detail(const StaticMesh& mesh, const LayeredDecomposition& d,
                                         int layers) {

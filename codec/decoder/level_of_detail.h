@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "codec/decoder/decoder.h"
@@ -21,6 +22,12 @@ struct LevelOfDetail {
 // `layers` in 1..L (L = the decomposition's layers).
 StatusOr<LevelOfDetail> level_of_detail(const StaticMesh& mesh, const LayeredDecomposition& d,
                                         int layers);
+
+// What `famc decode --spatial-layers N` outputs: the level of the first N layers of the
+// stream's first LD segment that defines a decomposition, or nullopt (the whole mesh) when N
+// covers all its layers or the stream has no LD segment.
+StatusOr<std::optional<LevelOfDetail>> stream_level_of_detail(const uint8_t* data, size_t size,
+                                                              const StaticMesh& mesh, int layers);
 
 // Forwards every segment to `next` with only the level's vertices (and per-vertex normals and
 // colours).

@@ -9,6 +9,7 @@
 #include <iterator>
 #include <limits>
 
+#include "codec/io/base64.h"
 #include "codec/io/file_io.h"
 #include "codec/mesh/animation_io.h"
 
@@ -48,30 +49,6 @@ std::string json_string(const std::string& s) {
 // declared min/max with the float data finds them equal.
 std::string json_float(float f) {
   return fmt::format("{}", static_cast<double>(f));
-}
-
-std::string base64(const std::vector<uint8_t>& d) {
-  static const char* kDigits = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-  std::string out;
-  out.reserve((d.size() + 2) / 3 * 4);
-  size_t i = 0;
-  for (; i + 2 < d.size(); i += 3) {
-    const uint32_t v = uint32_t(d[i]) << 16 | uint32_t(d[i + 1]) << 8 | d[i + 2];
-    for (int s = 18; s >= 0; s -= 6) out += kDigits[v >> s & 63];
-  }
-  if (i + 1 == d.size()) {
-    const uint32_t v = uint32_t(d[i]) << 16;
-    out += kDigits[v >> 18 & 63];
-    out += kDigits[v >> 12 & 63];
-    out += "==";
-  } else if (i + 2 == d.size()) {
-    const uint32_t v = uint32_t(d[i]) << 16 | uint32_t(d[i + 1]) << 8;
-    out += kDigits[v >> 18 & 63];
-    out += kDigits[v >> 12 & 63];
-    out += kDigits[v >> 6 & 63];
-    out += '=';
-  }
-  return out;
 }
 
 // The float delta d with base + d == key in float arithmetic, the nearest to key - base when

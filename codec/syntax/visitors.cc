@@ -292,7 +292,8 @@ Status SyntaxReader::unsized(const PayloadDesc& d, Bytes& bytes,
   bytes.assign(p, p + *n);
   br_.skip_bytes(*n);
   if (sink_ && *d.trace_name) {
-    sink_->element((base_bits_ + at) / 8, path_.join(d.trace_name), std::to_string(*n), "");
+    sink_->element_bits(base_bits_ + at, base_bits_ + br_.bit_pos(), path_.join(d.trace_name),
+                        std::to_string(*n), "");
   }
   return Status();
 }
@@ -333,7 +334,8 @@ Status SyntaxReader::pop_extent(const FieldDesc& d, uint64_t bytes, size_t start
 
 void SyntaxReader::trace_line(const FieldDesc& d, size_t at_bit, const std::string& value,
                               const std::string& comment) {
-  sink_->element((base_bits_ + at_bit) / 8, path_.join(d.name), value, comment);
+  sink_->element_bits(base_bits_ + at_bit, base_bits_ + br_.bit_pos(), path_.join(d.name), value,
+                      comment);
 }
 
 // ---------------------------------------------------------------------------- writer

@@ -28,6 +28,13 @@ class TraceSink {
   virtual ~TraceSink() = default;
   virtual void element(size_t byte_offset, std::string_view name, std::string_view value,
                        std::string_view comment) = 0;
+  // The same, with the element's bits [begin_bit, end_bit) in the stream (the reader and the
+  // stream parser call this one); sinks that want only the line take the default.
+  virtual void element_bits(size_t begin_bit, size_t end_bit, std::string_view name,
+                            std::string_view value, std::string_view comment) {
+    (void)end_bit;
+    element(begin_bit / 8, name, value, comment);
+  }
   virtual void mark(std::string_view text) = 0;
 };
 

@@ -13,7 +13,6 @@
 #include "codec/decoder/level_of_detail.h"
 #include "codec/famc_stream.h"
 #include "codec/io/file_io.h"
-#include "codec/ld/ld_segment_layers.h"
 #include "codec/mesh/animation_io.h"
 #include "codec/mesh/gltf_writer.h"
 #include "codec/mesh/mesh_io.h"
@@ -115,19 +114,10 @@ int cmd_decode(const Command& c, int argc, char** argv) {
   // own vertices and connectivity (from the stream's first layered decomposition).
   std::optional<decoder::LevelOfDetail> lod;
   if (opt.spatial_layers > 0) {
-    auto parsed = read_stream(bytes->data(), bytes->size());
-    if (!parsed.ok()) return report(parsed.status(), stream);
-    for (const AnimationSegment& seg : parsed->segments) {
-      if (seg.transformType < 2 || !seg.LD.newLayeredDecompositionNeeded) continue;
-      auto d = ld_segment_decomposition(seg.LD, **mesh, nullptr);
-      if (!d.ok()) return report(d.status(), stream);
-      if (opt.spatial_layers < static_cast<int>((*d)->layers.size())) {
-        auto l = decoder::level_of_detail(**mesh, **d, opt.spatial_layers);
-        if (!l.ok()) return report(l.status(), stream);
-        lod = std::move(*l);
-      }
-      break;
-    }
+    auto l =
+        decoder::stream_level_of_detail(bytes->data(), bytes->size(), **mesh, opt.spatial_layers);
+    if (!l.ok()) return report(l.status(), stream);
+    lod = std::move(*l);
   }
   const StaticMesh& m = lod ? lod->mesh : **mesh;
 
