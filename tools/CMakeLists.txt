@@ -6,3 +6,22 @@ target_sources(famc PRIVATE famc/synth_command.cc)
 target_sources(famc PRIVATE famc/convert_command.cc famc/rd_command.cc)
 target_link_libraries(famc PRIVATE famc_conformance)
 set_target_properties(famc PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+# famc inspect's page builder: tools/inspect/*.cc, and the page's own files (HTML skeleton,
+# CSS, scripts in the order they run) embedded at build time.
+include(FamcEmbed)
+set(FAMC_INSPECT_PAGE
+    inspect/page/inspect.html inspect/page/inspect.css
+    inspect/page/util.js inspect/page/summary.js inspect/page/syntax.js inspect/page/hex.js
+    inspect/page/ldframes.js inspect/page/validation.js inspect/page/viewer.js
+    inspect/page/selftest.js inspect/page/main.js)
+list(TRANSFORM FAMC_INSPECT_PAGE PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)
+famc_embed_files(OUTPUT ${CMAKE_BINARY_DIR}/generated/tools/inspect/page_assets.cc
+                 HEADER tools/inspect/page_assets.h NAMESPACE famc::inspect
+                 FILES ${FAMC_INSPECT_PAGE})
+add_library(famc_inspect STATIC inspect/report.cc inspect/report_stream.cc inspect/report_view.cc
+            ${CMAKE_BINARY_DIR}/generated/tools/inspect/page_assets.cc)
+find_package(ZLIB REQUIRED)
+target_link_libraries(famc_inspect PUBLIC famc_codec PRIVATE ZLIB::ZLIB)
+target_sources(famc PRIVATE famc/inspect_command.cc)
+target_link_libraries(famc PRIVATE famc_inspect)

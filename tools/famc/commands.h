@@ -52,6 +52,7 @@ int cmd_bench(const Command&, int argc, char** argv);
 int cmd_synth(const Command&, int argc, char** argv);
 int cmd_convert(const Command&, int argc, char** argv);
 int cmd_rd(const Command&, int argc, char** argv);
+int cmd_inspect(const Command&, int argc, char** argv);
 
 // The static mesh of a command: --static-mesh, else NAME.static.wrl beside NAME.famc when it
 // exists (`required`: its absence is an error).

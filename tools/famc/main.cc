@@ -192,6 +192,27 @@ const Command kCommands[] = {
      "                   conformance/cases.tsv are added as points\n"
      "  --threads N      encoder and decoder threads (0: one per core)\n",
      cmd_rd},
+    {"inspect",
+     "STREAM [--static-mesh M] [--original ANIM] [--level syntax|symbols] [--view-frames N] "
+     "-o REPORT.html",
+     "Write a stream analyser page: one self-contained HTML file (no network) with the summary, "
+     "the syntax tree beside a hex view, the LD frames, the validation findings and the "
+     "decoded animation in 3D.",
+     "  -o REPORT.html     the page (written whole or not at all); open it in a browser\n"
+     "  --static-mesh M    the static mesh; default NAME.static.wrl beside NAME.famc (without\n"
+     "                     one: no LD buffer contents, symbols or 3D view)\n"
+     "  --original ANIM    the animation the stream was encoded from (.wrl .pc2 .mdd .txt,\n"
+     "                     mesh frames; point caches take the static mesh): the per-vertex error\n"
+     "                     heat map, the per-frame max error and RMSE, the KG error\n"
+     "  --level L          syntax (default) or symbols: the CABAC blocks of the tree also expand\n"
+     "                     to what they decode to (famc trace --level symbols; needs the mesh)\n"
+     "  --view-frames N    keep at most N frames in the 3D view, evenly spaced (default all)\n"
+     "  --threads N        decoder threads (0: one per core)\n"
+     "  --max-frames N     refuse streams of more than N output frames (default 1048576)\n"
+     "  --max-memory MB    refuse segments that need more than MB MiB to decode (default 16384)\n"
+     "The page shows an invalid or truncated stream up to the failure, marked. three.js is\n"
+     "inlined from Debian's libjs-three (/usr/share/javascript/three, or $FAMC_THREE_DIR).\n",
+     cmd_inspect},
     {"conform",
      "SUITE.xml [--decoder-cmd TEMPLATE] [--report md|json|junit FILE] [-j N] [--generate]",
      "Run a conformance suite (conformance/README.md): SUCCESS, FAIL (with the first "
