@@ -88,3 +88,20 @@ add_test(NAME install_package
                  "-DLINKER_FLAGS=${CMAKE_EXE_LINKER_FLAGS}"
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/install_test.cmake)
 set_tests_properties(install_package PROPERTIES TIMEOUT 300)
+
+# famc inspect (issue 16): the library side and the command; then the page in headless
+# Chromium (tests/inspect/browser_test.py: skipped, exit 77, without chromium or libjs-three),
+# which writes a screenshot of each panel to build/inspect-screenshots/.
+find_package(ZLIB REQUIRED)
+famc_test(inspect_test SOURCES inspect_test.cc test_util.cc command_util.cc
+          LIBS famc_inspect ZLIB::ZLIB)
+target_compile_definitions(inspect_test PRIVATE FAMC_CLI="$<TARGET_FILE:famc>")
+add_dependencies(inspect_test famc)
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME inspect_browser
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/inspect/browser_test.py
+                   --famc $<TARGET_FILE:famc> --source ${PROJECT_SOURCE_DIR}
+                   --out ${CMAKE_BINARY_DIR}/inspect-screenshots)
+  set_tests_properties(inspect_browser PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
+endif()
