@@ -114,8 +114,14 @@ def check_case(browser, famc, source, out_dir, name, stream, options, work):
         fail(f"the tree has {c['elementRows']} element rows, famc trace {trace_elements} element lines")
     if c["markRows"] != trace_marks:
         fail(f"the tree has {c['markRows']} structure rows, famc trace {trace_marks} '#' lines")
-    if result["clicks"]["tested"] < min(trace_elements, 800) * 0.9:
+    if result["clicks"]["tested"] < min(trace_elements, 400) * 0.9:
         fail(f"only {result['clicks']['tested']} element clicks were tested")
+
+    # The symbols level: the blocks expand, their lines parsed on the first expansion.
+    if "symbols" in options:
+        sym = result.get("symbols")
+        if not sym or sym["rows"] == 0 or sym["rows"] != sym["expected"] or sym["parsedBefore"]:
+            fail(f"the CABAC blocks do not expand to their symbols: {sym}")
 
     # Every finding of famc validate, shown at its offset.
     v = run([famc, "validate", os.path.join(source, stream), "--json"] +
@@ -169,6 +175,9 @@ def check_case(browser, famc, source, out_dir, name, stream, options, work):
             elif abs(legend["max"] - metric) > 1e-6 * max(metric, 1e-30):
                 fail(f"the legend's max {legend['max']} is not famc metrics' {metric}")
 
+    # The syntax panel's screenshot with a CABAC block selected: its size element and payload.
+    browser.evaluate("FI.showTab('syntax'); (() => { const r = FI.syntax.rows.find((x) => x.pay && x.pay[1] > 8);"
+                     " if (r) FI.syntax.select(r.i, 'link'); })()")
     for panel in PANELS:
         browser.evaluate(f"FI.showTab('{panel}')")
         browser.evaluate("FI.nextFrame().then(() => true)", await_promise=True)

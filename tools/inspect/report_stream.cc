@@ -159,27 +159,32 @@ void write_trace(JsonWriter& j, const TraceResult& t) {
 }
 
 // The lines below the syntax level, grouped by the CABAC block they describe (the byte it
-// starts at): [[offset, [line, ...]], ...].
-std::string symbols_json(const TraceResult& t) {
-  JsonWriter j;
-  j.begin_object().field("ok", t.status.ok());
-  if (!t.status.ok()) j.field("error", t.status.message());
-  j.key("groups").begin_array();
+// starts at). The page gets an index of the groups, [[offset, lines], ...], with its data and
+// the lines, [[offset, [line, ...]], ...], in a script element it parses on the first
+// expansion: on large streams they are many times the syntax.
+void write_symbols(JsonWriter& j, const TraceResult& t, std::string& lines_json) {
   const std::vector<std::string_view> lines = lines_of(t.text);
-  int64_t open = -1;
+  std::vector<std::pair<size_t, std::vector<std::string_view>>> groups;
   for (size_t i = 0; i < lines.size() && i < t.spans.size(); ++i) {
     if (t.spans[i].kind != TraceSpan::kBlock) continue;
-    const int64_t at = static_cast<int64_t>(t.spans[i].begin_bit / 8);
-    if (at != open) {
-      if (open >= 0) j.end_array().end_array();
-      j.begin_array().value(at).begin_array();
-      open = at;
-    }
-    j.value(std::string(lines[i]));
+    const size_t at = t.spans[i].begin_bit / 8;
+    if (groups.empty() || groups.back().first != at) groups.push_back({at, {}});
+    groups.back().second.push_back(lines[i]);
   }
-  if (open >= 0) j.end_array().end_array();
+  JsonWriter l;
+  l.begin_array();
+  j.key("symbols").begin_object().field("ok", t.status.ok());
+  if (!t.status.ok()) j.field("error", t.status.message());
+  j.key("groups").begin_array();
+  for (const auto& [at, group] : groups) {
+    j.begin_array().value(uint64_t{at}).value(uint64_t{group.size()}).end_array();
+    l.begin_array().value(uint64_t{at}).begin_array();
+    for (std::string_view line : group) l.value(std::string(line));
+    l.end_array().end_array();
+  }
   j.end_array().end_object();
-  return j.take();
+  l.end_array();
+  lines_json = l.take();
 }
 
 }  // namespace
@@ -204,8 +209,9 @@ void write_stream_sections(JsonWriter& j, const ReportInput& in, StreamFacts& fa
 
   write_trace(j, trace_stream(bytes.data(), bytes.size(), in.mesh, TraceLevel::kSyntax, in.limits));
   if (in.symbols && in.mesh)
-    symbols = symbols_json(
-        trace_stream(bytes.data(), bytes.size(), in.mesh, TraceLevel::kSymbols, in.limits));
+    write_symbols(
+        j, trace_stream(bytes.data(), bytes.size(), in.mesh, TraceLevel::kSymbols, in.limits),
+        symbols);
   else if (in.symbols)
     stats.notes.push_back("no symbols: decoding the CABAC blocks needs the static mesh");
 

@@ -271,35 +271,52 @@ std::vector<float> original_at(const Animation& original, const Decoded& d) {
   return out;
 }
 
+// The heat map's values: per vertex of each frame shown its largest coordinate error, as
+// 8-bit fractions of `max`.
+struct Heat {
+  int blob = -1;
+  double max = 0;
+};
+
 // The error against the original: the figures of codec/metrics (over every frame decoded),
-// and per vertex of each frame shown its largest coordinate error, whose largest value over
-// the frames is max_abs. `diagonal`: the whole original's, so that relative figures of a
-// level of detail compare with the others.
-Status write_error(JsonWriter& j, Blobs& blobs, const Animation& original, const Decoded& d,
-                   const std::vector<size_t>& shown, double diagonal) {
+// and the heat map, whose largest value over the frames is max_abs; a decode derived from a
+// root (`shared`) uses the root's heat map, which holds the same values. `diagonal`: the whole
+// original's, so that relative figures of a level of detail compare with the others.
+StatusOr<Heat> write_error(JsonWriter& j, Blobs& blobs, const Animation& original, const Decoded& d,
+                           const std::vector<size_t>& shown, double diagonal, const Heat* shared) {
   const std::vector<float> a = original_at(original, d);
   FAMC_ASSIGN_OR_RETURN(
       metrics::CoordinateErrors e,
       metrics::coordinate_errors(a.data(), d.coords.data(), d.frames, d.vertices));
-  std::vector<uint8_t> heat;
-  heat.reserve(shown.size() * d.vertices);
-  for (size_t f : shown)
-    for (size_t v = 0; v < d.vertices; ++v) {
-      double err = 0;
-      for (size_t c = 0; c < 3; ++c) {
-        const size_t i = (f * d.vertices + v) * 3 + c;
-        err = std::max(err, std::fabs(double(a[i]) - double(d.coords[i])));
+  Heat heat;
+  if (shared) {
+    heat = *shared;
+  } else {
+    std::vector<uint8_t> values;
+    values.reserve(shown.size() * d.vertices);
+    for (size_t f : shown)
+      for (size_t v = 0; v < d.vertices; ++v) {
+        double err = 0;
+        for (size_t c = 0; c < 3; ++c) {
+          const size_t i = (f * d.vertices + v) * 3 + c;
+          err = std::max(err, std::fabs(double(a[i]) - double(d.coords[i])));
+        }
+        values.push_back(
+            static_cast<uint8_t>(e.max_abs > 0 ? std::round(255.0 * err / e.max_abs) : 0));
       }
-      heat.push_back(static_cast<uint8_t>(e.max_abs > 0 ? std::round(255.0 * err / e.max_abs) : 0));
-    }
-  j.key("error").begin_object().field("heat", blobs.add(heat)).field("heatMax", e.max_abs);
+    heat = {blobs.add(values), e.max_abs};
+  }
+  const size_t max_vertex =
+      d.lod ? static_cast<size_t>(d.lod->vertices[e.max_vertex]) : e.max_vertex;
+  j.key("error").begin_object().field("heat", heat.blob).field("heatMax", heat.max);
+  j.field("heatFromBase", shared != nullptr);
   j.field("max", e.max_abs).field("maxFrame", uint64_t{d.frame_index[e.max_frame]});
-  j.field("maxVertex", uint64_t{e.max_vertex}).field("rmse", e.rmse).field("kg", e.kg);
+  j.field("maxVertex", uint64_t{max_vertex}).field("rmse", e.rmse).field("kg", e.kg);
   j.field("diagonal", diagonal);
   j.key("frameIndex").values(d.frame_index);
   j.key("frameMax").values(e.frame_max_abs).key("frameRmse").values(e.frame_rmse);
   j.end_object();
-  return Status();
+  return heat;
 }
 
 std::string choice_label(const Choice& c, const Layers& n) {
@@ -413,6 +430,7 @@ Status write_view_section(JsonWriter& j, const ReportInput& in, const StreamFact
   size_t variants = 0;
   std::vector<size_t> root_shown;  // positions in the root of the frames it shows
   const Decoded* root = nullptr;
+  Heat root_heat;
   int root_id = -1;
   std::optional<Decoded> held;  // the root of the quality choice being written
   for (size_t k = 0; k < choices.size(); ++k) {
@@ -425,6 +443,7 @@ Status write_view_section(JsonWriter& j, const ReportInput& in, const StreamFact
       if (d.frame_index.size() < d.frames) continue;
     }
     const bool is_root = c.spatial < 0 && c.temporal < 0;
+    if (is_root) root_heat = Heat();
     const bool derived = !is_root && root && derives_from(d, *root);
     std::vector<size_t> shown, pick;  // positions in d; and in the root's frames shown
     if (derived) {
@@ -462,7 +481,12 @@ Status write_view_section(JsonWriter& j, const ReportInput& in, const StreamFact
       j.field("normals", attribute_blob(blobs, d.normals, d, shown, true));
       j.field("colors", attribute_blob(blobs, d.colors, d, shown, false));
     }
-    if (original && !d.static_mesh) FAMC_TRY(write_error(j, blobs, *original, d, shown, diagonal));
+    if (original && !d.static_mesh) {
+      auto heat = write_error(j, blobs, *original, d, shown, diagonal,
+                              derived && root_heat.blob >= 0 ? &root_heat : nullptr);
+      if (!heat.ok()) return heat.status();
+      if (is_root) root_heat = *heat;
+    }
     j.end_object();
     if (k == 0) stats.frames_shown = shown.size();
     if (is_root) {

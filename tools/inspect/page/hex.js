@@ -14,9 +14,10 @@ FI.hex = (function () {
 
   function hex2(v) { return (v < 16 ? '0' : '') + v.toString(16).toUpperCase(); }
 
+  // A byte's classes: the element it belongs to (alternating shades, z0/z1 for an element's
+  // own bytes, pz0/pz1 for its payload's), then the selection, findings and failure.
   function classOf(i) {
-    let c = 'b';
-    if (i % PER_ROW === 8) c += ' g8';
+    let c = '';
     const o = FI.syntax.owner(i);
     if (i >= parsedEnd) c += ' unp';
     else if (o >= 0) {
@@ -28,7 +29,53 @@ FI.hex = (function () {
     else if (pay && i >= pay[0] && i < pay[0] + pay[1]) c += ' pay';
     if (findBytes.has(i)) c += ' find';
     if (i === failAt) c += ' fail';
-    return c;
+    return c.trim();
+  }
+
+  // A row is its offset, then the bytes in hex and as characters, each as runs of bytes of the
+  // same classes: one element per run, not per byte, keeps the layout fast. A run carries its
+  // first byte (data-b) and its length (data-n); a click finds its byte from its x.
+  function rowHtml(row) {
+    const base = row * PER_ROW, end = Math.min(n, base + PER_ROW);
+    let hex = '', ascii = '', runStart = base, runClass = null, hexText = '', asciiText = '';
+    const flush = (upTo) => {
+      if (upTo <= runStart) return;
+      const attrs = ' data-b="' + runStart + '" data-n="' + (upTo - runStart) + '"' + (runClass ? ' class="' + runClass + '"' : '');
+      hex += '<span' + attrs + '>' + hexText + '</span>';
+      ascii += '<span' + attrs + '>' + asciiText + '</span>';
+      runStart = upTo;
+      hexText = asciiText = '';
+    };
+    for (let i = base; i < end; i++) {
+      const c = classOf(i);
+      if (c !== runClass) { flush(i); runClass = c; }
+      hexText += hex2(bytes[i]) + (i - base === 7 ? '  ' : ' ');
+      asciiText += bytes[i] >= 32 && bytes[i] < 127 ? FI.esc(String.fromCharCode(bytes[i])) : '.';
+    }
+    flush(end);
+    return '<div class="hx"><span class="o">' + base.toString(16).toUpperCase().padStart(8, '0') +
+      '</span><span class="h">' + hex + '</span><span class="a">' + ascii + '</span></div>';
+  }
+
+  let charWidth = 0;
+  function measureChar() {
+    const probe = FI.el('span', {class: 'hx', style: 'position:absolute;visibility:hidden'}, '0123456789'.repeat(4));
+    box.append(probe);
+    charWidth = probe.getBoundingClientRect().width / 40;
+    probe.remove();
+  }
+
+  // The byte under a click in a run: from the x of the click within the row's hex or
+  // character column (3 characters a byte, and one more after the eighth; or one).
+  function byteAt(ev) {
+    const run = ev.target.closest('span[data-b]');
+    if (!run) return -1;
+    const area = run.parentElement;
+    if (!charWidth) measureChar();
+    const col = Math.floor((ev.clientX - area.getBoundingClientRect().left) / (charWidth || 7));
+    const rowBase = Math.floor(Number(run.getAttribute('data-b')) / PER_ROW) * PER_ROW;
+    const k = area.classList.contains('h') ? (col < 24 ? Math.floor(col / 3) : Math.floor((col - 1) / 3)) : col;
+    return Math.min(Math.max(rowBase + k, rowBase), Math.min(n, rowBase + PER_ROW) - 1);
   }
 
   function render(force) {
@@ -40,20 +87,7 @@ FI.hex = (function () {
     last = b;
     rowsBox.style.transform = 'translateY(' + a * ROW + 'px)';
     let html = '';
-    for (let row = a; row < b; row++) {
-      const base = row * PER_ROW;
-      html += '<div class="hx"><span class="o">' + base.toString(16).toUpperCase().padStart(8, '0') + '</span>';
-      let ascii = '';
-      for (let k = 0; k < PER_ROW; k++) {
-        const i = base + k;
-        if (i >= n) { html += '<span class="b' + (k === 8 ? ' g8' : '') + '"> </span>'; continue; }
-        const cls = classOf(i);
-        html += '<span class="' + cls + '" data-i="' + i + '">' + hex2(bytes[i]) + '</span>';
-        const ch = bytes[i] >= 32 && bytes[i] < 127 ? FI.esc(String.fromCharCode(bytes[i])) : '.';
-        ascii += '<span' + (i >= sel[0] && i < sel[1] ? ' class="sel"' : '') + '>' + ch + '</span>';
-      }
-      html += '<span class="a">' + ascii + '</span></div>';
-    }
+    for (let row = a; row < b; row++) html += rowHtml(row);
     rowsBox.innerHTML = html;
   }
 
@@ -93,13 +127,10 @@ FI.hex = (function () {
       }
       box.addEventListener('scroll', () => render(false));
       box.addEventListener('click', (ev) => {
-        const t = ev.target.closest('.b[data-i]');
-        if (t) FI.hex.clickByte(Number(t.getAttribute('data-i')));
+        const i = byteAt(ev);
+        if (i >= 0) FI.hex.clickByte(i);
       });
-      box.addEventListener('mousemove', (ev) => {
-        const t = ev.target.closest('.b[data-i]');
-        status(t ? Number(t.getAttribute('data-i')) : -1);
-      });
+      box.addEventListener('mousemove', (ev) => status(byteAt(ev)));
       render(true);
     },
 
@@ -115,7 +146,7 @@ FI.hex = (function () {
       sel = [lo, hi];
       pay = payload;
       if (scroll && n > 0) FI.hex.scrollTo(lo);
-      render(true);
+      else render(true);
     },
 
     scrollTo(i) {
@@ -132,12 +163,30 @@ FI.hex = (function () {
     },
     refresh() { render(true); },
 
-    // For the self-test: the byte cells in the DOM, as {index: classes}.
+    // For the self-test: the bytes in the DOM, index -> classes (from the hex column's runs).
     renderedCells() {
       const out = new Map();
-      for (const c of rowsBox.querySelectorAll('.b[data-i]')) out.set(Number(c.getAttribute('data-i')), c.className);
+      for (const run of rowsBox.querySelectorAll('.h > span[data-b]')) {
+        const b0 = Number(run.getAttribute('data-b')), len = Number(run.getAttribute('data-n'));
+        for (let i = b0; i < b0 + len; i++) out.set(i, run.className);
+      }
       return out;
     },
-    cell(i) { return rowsBox.querySelector('.b[data-i="' + i + '"]'); },
+    // Clicks byte i where it is drawn, as a user would (for the self-test); false if not in sight.
+    clickAt(i) {
+      const run = [...rowsBox.querySelectorAll('.h > span[data-b]')].find((r) => {
+        const b0 = Number(r.getAttribute('data-b'));
+        return i >= b0 && i < b0 + Number(r.getAttribute('data-n'));
+      });
+      if (!run) return false;
+      if (!charWidth) measureChar();
+      const area = run.parentElement.getBoundingClientRect();
+      const k = i % PER_ROW;
+      const x = area.left + (3 * k + (k >= 8 ? 1 : 0) + 1) * charWidth;
+      const y = run.getBoundingClientRect().top + ROW / 2;
+      run.dispatchEvent(new MouseEvent('click', {bubbles: true, clientX: x, clientY: y}));
+      return true;
+    },
+    classesOf(i) { const c = FI.hex.renderedCells(); return c.has(i) ? c.get(i) : null; },
   };
 })();

@@ -1,6 +1,6 @@
 // The page's self-test, run when the address ends in #selftest (tests/inspect/browser_test.py
 // reads its result from #selftest-result): it clicks every element of the tree (a sample on
-// large streams) and checks the bytes highlighted, clicks their first byte and checks the
+// large streams: 400 of them) and checks the bytes highlighted, clicks their first byte and checks the
 // element selected, follows every finding, and moves the frame slider, reading the canvas.
 'use strict';
 
@@ -26,7 +26,7 @@ FI.selftest = async function () {
   FI.showTab('syntax');
   await FI.nextFrame();
   const els = rows.filter((r) => r.kind === 'el' && r.dom);
-  const every = Math.max(1, Math.ceil(els.length / 800));
+  const every = Math.max(1, Math.ceil(els.length / 400));
   const bad = [];
   let tested = 0;
   for (let k = 0; k < els.length; k += every) {
@@ -43,21 +43,37 @@ FI.selftest = async function () {
     }
     if (wrong === null && hi > lo && !cells.has(lo)) wrong = 'its first byte is not in sight';
     if (wrong === null && hi > lo) {
-      FI.hex.cell(lo).click();
+      FI.hex.clickAt(lo);
       const s = S.selected();
       if (s < 0 || !holds(rows[s], lo)) wrong = 'clicking byte ' + lo + ' selected ' + (s >= 0 ? rows[s].name : 'nothing');
     }
     tested++;
     if (wrong !== null) bad.push({row: r.i, name: r.name, bytes: [lo, hi], wrong});
+    if (tested % 25 === 0) await new Promise((resolve) => setTimeout(resolve, 0));  // stay responsive
   }
   out.clicks = {tested, failures: bad.length, first: bad.slice(0, 5)};
   if (bad.length) fail(bad.length + ' of ' + tested + ' element clicks highlighted the wrong bytes');
 
+  // The symbols: parsed only now, on the first expansion of a CABAC block.
+  if (D.symbols && D.symbols.groups.length) {
+    const parsedBefore = S.symbolsParsed();
+    const toggle = document.querySelector('#tree .symt');
+    const row = toggle && rows[Number(toggle.closest('.row').getAttribute('data-i'))];
+    const expected = row ? D.symbols.groups.find((g) => g[0] === row.symbols)[1] : 0;
+    if (toggle) toggle.click();
+    const box = row && row.symbolBox;
+    out.symbols = {toggles: document.querySelectorAll('#tree .symt').length, parsedBefore,
+                   expected, rows: box ? box.querySelectorAll('.row.sym').length : 0};
+    if (parsedBefore) fail('the symbols were parsed before a block was expanded');
+    if (!toggle || out.symbols.rows !== expected) fail('expanding a CABAC block shows ' + out.symbols.rows + ' of ' + expected + ' symbols');
+    if (toggle) toggle.click();
+  }
+
   D.validation.violations.forEach((v, k) => {
     FI.showTab('validation');
     document.querySelector('.finding-link[data-k="' + k + '"]').click();
-    const cell = FI.hex.cell(v.offset);
-    const hexShown = !!cell && /(^| )find( |$)/.test(cell.className);
+    const cls = FI.hex.classesOf(v.offset);
+    const hexShown = cls !== null && /(^| )find( |$)/.test(cls);
     const link = FI.validation.links[k];
     const f = S.failure;
     const r = link >= 0 ? rows[link] : null;

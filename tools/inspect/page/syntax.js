@@ -155,16 +155,18 @@ FI.syntax = (function () {
     FI.syntax.groups = groups;
   }
 
+  // The blocks' toggles come from the index in the data; their lines are parsed on the first
+  // expansion.
   function addSymbolToggles() {
-    if (!FI.data.stream.symbols) return;
-    const groups = symbolGroupsMap();
-    for (const [offset, lines] of groups) {
-      const owner = byteOwner[offset];
+    const index = FI.data.symbols;
+    if (!index) return;
+    for (const [offset, count] of index.groups) {
+      const owner = offset < byteOwner.length ? byteOwner[offset] : -1;
       if (owner < 0) continue;
       const r = rows[owner];
-      if (!r.dom || r.symbols) continue;
+      if (!r.dom || r.symbols !== undefined) continue;
       r.symbols = offset;
-      const t = FI.el('span', {class: 'symt', text: '▸ ' + lines.length + ' symbols'});
+      const t = FI.el('span', {class: 'symt', text: '▸ ' + count + ' symbols'});
       t.addEventListener('click', (ev) => {
         ev.stopPropagation();
         toggleSymbols(r, t);
@@ -180,9 +182,7 @@ FI.syntax = (function () {
     symbolGroups = new Map();
     const el = document.getElementById('famc-symbols');
     if (!el) return symbolGroups;
-    const s = JSON.parse(el.textContent);
-    for (const [offset, lines] of s.groups) symbolGroups.set(offset, lines);
-    FI.syntax.symbolsError = s.ok ? '' : s.error;
+    for (const [offset, lines] of JSON.parse(el.textContent)) symbolGroups.set(offset, lines);
     return symbolGroups;
   }
 
@@ -290,7 +290,6 @@ FI.syntax = (function () {
     bytes: null,
     groups: [],
     failure: null,  // {offset, message, rule, element} when parsing stopped early
-    symbolsError: '',
 
     // The bytes an element's bits touch: [first, end).
     byteRange(r) {
@@ -320,7 +319,7 @@ FI.syntax = (function () {
       document.getElementById('tree-info').textContent =
         FI.int(nEl) + ' elements, ' + FI.int(rows.length - nEl) + ' structure lines' +
         (trace.unparsedLdBuffers ? ' · ' + trace.unparsedLdBuffers + ' LD frame buffers left opaque (no static mesh)' : '') +
-        (FI.data.stream.symbols ? ' · CABAC blocks expand to their symbols' : '');
+        (FI.data.symbols ? ' · CABAC blocks expand to their symbols' + (FI.data.symbols.ok ? '' : ' (up to: ' + FI.data.symbols.error + ')') : '');
       document.getElementById('tree-expand').addEventListener('click', () => {
         for (const n of tree.querySelectorAll('.node')) { n.classList.remove('closed'); n.head.querySelector('.tw').textContent = '▾'; }
       });
@@ -439,6 +438,7 @@ FI.syntax = (function () {
       return -1;
     },
 
+    symbolsParsed() { return symbolGroups !== null; },
     elementRowCount() { return document.querySelectorAll('#tree .row.el').length; },
     markRowCount() { return document.querySelectorAll('#tree .row.mark, #tree .row.segment').length; },
   };

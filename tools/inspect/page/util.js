@@ -46,6 +46,8 @@ FI.num = (x, digits = 4) => {
   if (x === 0) return '0';
   return Number(x).toPrecision(digits).replace(/(\.\d*?)0+(e|$)/, '$1$2').replace(/\.(e|$)/, '$1');
 };
+// Short, for axis ticks: 3 digits, exponents below 0.001.
+FI.short = (x) => (x !== 0 && Math.abs(x) < 1e-3 ? Number(x).toExponential(2) : FI.num(x, 3));
 FI.bytes = (n) => FI.int(n) + (n === 1 ? ' byte' : ' bytes');
 
 // The binary arrays: base64 in script elements, decoded once, on first use; those marked

@@ -116,8 +116,10 @@ FI.viewer = (function () {
     }
     const col = geometry.attributes.color.array;
     if (colorMode === 'heat' && p.heat) {
+      // A derived decode's heat map is its root's (the same values), picked like its frames.
       const e = p.v.error, scale = e.heatMax / 255 / (e.max || 1);
-      for (let i = 0; i < n; i++) FI.heatColor(p.heat[k * n + i] * scale, col, 3 * i);
+      const fromBase = e.heatFromBase, hb = fromBase ? s * p.srcVerts : k * n;
+      for (let i = 0; i < n; i++) FI.heatColor(p.heat[hb + (fromBase && vmap ? vmap[i] : i)] * scale, col, 3 * i);
       geometry.attributes.color.needsUpdate = true;
     } else if (colorMode === 'colors' && p.colors) {
       for (let i = 0; i < n; i++) {
@@ -257,7 +259,7 @@ FI.viewer = (function () {
     ui.legend.style.display = e ? '' : 'none';
     if (!e) return;
     const diag = e.diagonal || 1;
-    const show = (x) => (relative ? FI.num(100 * x / diag, 4) + '%' : FI.num(x, 6));
+    const show = (x) => (relative ? FI.short(100 * x / diag) + '%' : FI.short(x));
     ui.legendTicks.replaceChildren(FI.el('span', {text: show(0)}), FI.el('span', {text: show(e.max / 2)}),
       FI.el('span', {text: show(e.max)}));
     ui.legendCap.textContent = 'max |error| = ' + FI.num(e.max, 6) + ' (' + FI.num(100 * e.max / diag, 4) + '% of the diagonal ' +
@@ -281,7 +283,7 @@ FI.viewer = (function () {
     let svg = '<svg width="' + W + '" height="' + H + '" role="img" aria-label="error per frame">';
     svg += '<line class="axis" x1="' + L + '" y1="' + (H - B) + '" x2="' + (W - 6) + '" y2="' + (H - B) + '"/>';
     svg += '<line class="axis" x1="' + L + '" y1="' + T + '" x2="' + L + '" y2="' + (H - B) + '"/>';
-    svg += '<text x="' + (L - 4) + '" y="' + (T + 8) + '" text-anchor="end">' + FI.num(ymax, 3) + '</text>';
+    svg += '<text x="' + (L - 4) + '" y="' + (T + 8) + '" text-anchor="end">' + FI.short(ymax) + '</text>';
     svg += '<text x="' + (L - 4) + '" y="' + (H - B) + '" text-anchor="end">0</text>';
     svg += '<text x="' + L + '" y="' + (H - 4) + '">frame ' + x0 + '</text><text x="' + (W - 6) + '" y="' + (H - 4) + '" text-anchor="end">' + x1 + '</text>';
     svg += '<polyline fill="none" stroke="#e03131" stroke-width="1.5" points="' + line(e.frameMax) + '"/>';
