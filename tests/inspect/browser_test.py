@@ -191,7 +191,7 @@ def check_case(browser, famc, source, out_dir, name, stream, options, work):
                       "viewer": viewer, "bytes": len(html)}
 
 
-def measure(browser, famc, stream, extra, work, runs=3):
+def measure(browser, famc, stream, extra, work, runs=5):
     report = os.path.join(work, "measure.html")
     t0 = time.time()
     r = run([famc, "inspect", stream, "-o", report] + extra)
@@ -210,13 +210,15 @@ def measure(browser, famc, stream, extra, work, runs=3):
         wall = time.time() - start
         ready = browser.evaluate("FI.readyAt")
         figures.append((ready / 1000, wall))
-        timing = browser.evaluate("JSON.stringify({t: FI.timings, nav: performance.getEntriesByType('navigation')[0].toJSON()})")
-        print("  timings", timing)
+        print("  steps (ms since navigation start):",
+              json.dumps({k: round(v) for k, v in browser.evaluate("FI.timings").items()}))
     problems = browser.problems()
     print(f"{stream}: report {size:,} bytes, written in {made:.2f} s")
     for ready, wall in figures:
         print(f"  ready {ready:.2f} s after navigation start (performance.now), {wall:.2f} s wall")
-    print(f"  best ready {min(f[0] for f in figures):.2f} s" + (f"; problems: {problems}" if problems else ""))
+    ready = sorted(f[0] for f in figures)
+    print(f"  ready: best {ready[0]:.2f} s, median {ready[len(ready) // 2]:.2f} s, worst {ready[-1]:.2f} s" +
+          (f"; problems: {problems}" if problems else ""))
 
 
 def main():

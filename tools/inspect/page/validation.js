@@ -47,7 +47,7 @@ FI.validation = (function () {
       if (f) {
         card.append(FI.el('h3', {text: 'Where the trace stopped'}),
           FI.el('div', null, FI.el('a', {text: 'byte ' + f.offset, onclick: () => { FI.showTab('syntax'); FI.syntax.selectFailure(); }}),
-            ': ' + f.message + ' [' + f.rule + ']'),
+            ': ' + f.message + (f.message.includes(f.rule) ? '' : ' [' + f.rule + ']')),
           FI.el('div', {class: 'muted', text: 'The tree, the hex view and the 3D view show the stream up to there.'}));
       }
       if (D.view && D.view.decodeError) {
