@@ -64,9 +64,12 @@ int cmd_inspect(const Command& c, int argc, char** argv) {
   if (!bytes.ok()) return report(bytes.status(), "inspect");
   auto mesh = find_static_mesh(a, stream, level == "symbols");
   if (!mesh.ok()) return report(mesh.status(), "inspect");
+  // The mesh find_static_mesh read: given, or NAME.static.wrl beside NAME.famc.
   std::string mesh_name = a.option("--static-mesh");
-  if (mesh_name.empty() && mesh->has_value())
-    mesh_name = stream.substr(0, stream.size() - (stream.size() > 5 ? 5 : 0)) + ".static.wrl";
+  if (mesh_name.empty() && mesh->has_value()) {
+    const bool famc = stream.size() > 5 && stream.compare(stream.size() - 5, 5, ".famc") == 0;
+    mesh_name = stream.substr(0, stream.size() - (famc ? 5 : 0)) + ".static.wrl";
+  }
 
   // The original reads alone when it can (a .wrl has its own mesh), else with the static mesh.
   std::optional<Animation> original;

@@ -195,9 +195,8 @@ const Command kCommands[] = {
     {"inspect",
      "STREAM [--static-mesh M] [--original ANIM] [--level syntax|symbols] [--view-frames N] "
      "-o REPORT.html",
-     "Write a stream analyser page: one self-contained HTML file (no network) with the summary, "
-     "the syntax tree beside a hex view, the LD frames, the validation findings and the "
-     "decoded animation in 3D.",
+     "Write a stream analyser: one self-contained HTML page (summary, syntax tree and hex view, "
+     "LD frames, validation findings, the decoded animation in 3D).",
      "  -o REPORT.html     the page (written whole or not at all); open it in a browser\n"
      "  --static-mesh M    the static mesh; default NAME.static.wrl beside NAME.famc (without\n"
      "                     one: no LD buffer contents, symbols or 3D view)\n"
@@ -208,8 +207,9 @@ const Command kCommands[] = {
      "                     to what they decode to (famc trace --level symbols; needs the mesh)\n"
      "  --view-frames N    keep at most N frames in the 3D view, evenly spaced (default all)\n"
      "  --threads N        decoder threads (0: one per core)\n"
-     "  --max-frames N     refuse streams of more than N output frames (default 1048576)\n"
-     "  --max-memory MB    refuse segments that need more than MB MiB to decode (default 16384)\n"
+     "  --max-frames N     decode no stream of more than N output frames (default 1048576)\n"
+     "  --max-memory MB    decode no segment that needs more than MB MiB (default 16384); a\n"
+     "                     limit reached is shown in the page as a finding\n"
      "The page shows an invalid or truncated stream up to the failure, marked. three.js is\n"
      "inlined from Debian's libjs-three (/usr/share/javascript/three, or $FAMC_THREE_DIR).\n",
      cmd_inspect},
