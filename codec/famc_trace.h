@@ -19,7 +19,8 @@ struct TraceSpan {
   enum Kind : uint8_t {
     kMark,     // a '#' line: no bits
     kElement,  // a syntax element: its bits [begin_bit, end_bit) (equal for end_of_segment)
-    kBlock,    // below the syntax level: at the first byte of its CABAC block (begin = end)
+    kBlock,    // below the syntax level: at the byte its line names (begin = end): its CABAC
+               // block's first byte, or at the bins level the byte of the bin
   };
   Kind kind = kMark;
   size_t begin_bit = 0, end_bit = 0;
