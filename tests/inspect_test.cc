@@ -233,6 +233,26 @@ TEST(LevelOfDetail, OfTheStreamsFirstDecomposition) {
   EXPECT_FALSE(none->has_value());
 }
 
+// demo.famc animates its normals in the DCT segment only: the LD segment's frames take the
+// level's own normals, one per vertex of the level.
+TEST(LevelOfDetail, NormalsOfASegmentThatDoesNotAnimateThem) {
+  const std::string path = kSource + "/streams/syntax/demo.famc";
+  const std::vector<uint8_t> bytes = test::read_bytes(path);
+  const StaticMesh mesh = mesh_beside(path);
+  auto lod = decoder::stream_level_of_detail(bytes.data(), bytes.size(), mesh, 1);
+  ASSERT_TRUE(lod.ok() && lod->has_value());
+  decoder::AnimationCollector frames;
+  frames.mesh = &(*lod)->mesh;
+  decoder::LevelOfDetailSink sink(**lod, frames);
+  decoder::DecodeOptions opt;
+  opt.spatial_layers = 1;
+  ASSERT_TRUE(decoder::decode_stream(bytes.data(), bytes.size(), mesh, opt, sink).ok());
+  const size_t n = (*lod)->vertices.size();
+  EXPECT_EQ(frames.layout.vertices, n);
+  EXPECT_EQ(frames.coords.size(), 8 * n * 3);
+  EXPECT_EQ(frames.normals.size(), frames.coords.size());
+}
+
 TEST(Base64, KnownVectors) {
   auto b = [](const std::string& s) {
     return base64(reinterpret_cast<const uint8_t*>(s.data()), s.size());

@@ -55,11 +55,15 @@ StatusOr<LevelOfDetail> level_of_detail(const StaticMesh& mesh, const LayeredDec
   return lod;
 }
 
+// Normals and colours that are not one per vertex have no place in the level (its mesh has
+// none of them): they are dropped.
 Status LevelOfDetailSink::begin(const StreamLayout& layout) {
   StreamLayout l = layout;
   l.vertices = lod_.vertices.size();
-  if (layout.normals == layout.vertices) l.normals = l.vertices;
-  if (layout.colors == layout.vertices) l.colors = l.vertices;
+  l.normals = layout.normals == layout.vertices ? l.vertices : 0;
+  l.colors = layout.colors == layout.vertices ? l.vertices : 0;
+  l.normals_animated = layout.normals_animated && l.normals > 0;
+  l.colors_animated = layout.colors_animated && l.colors > 0;
   return next_.begin(l);
 }
 
@@ -77,8 +81,11 @@ Status LevelOfDetailSink::segment(const DecodedSegment& seg) {
   };
   pick(seg.coords, seg.vertices, out.coords);
   out.vertices = n;
-  if (pick(seg.normal_values, seg.normals, out.normal_values)) out.normals = n;
-  if (pick(seg.color_values, seg.colors, out.color_values)) out.colors = n;
+  // Also in a segment that does not animate them: the next sink fills them from the level.
+  out.normals = seg.normals == seg.vertices ? n : 0;
+  out.colors = seg.colors == seg.vertices ? n : 0;
+  out.normals_animated = pick(seg.normal_values, seg.normals, out.normal_values);
+  out.colors_animated = pick(seg.color_values, seg.colors, out.color_values);
   return next_.segment(out);
 }
 
