@@ -2,7 +2,23 @@
 
 #include <string>
 
+#include "codec/famc_stream.h"
+#include "codec/ld/ld_segment_layers.h"
+
 namespace famc::decoder {
+
+StatusOr<std::optional<LevelOfDetail>> stream_level_of_detail(const uint8_t* data, size_t size,
+                                                              const StaticMesh& mesh, int layers) {
+  FAMC_ASSIGN_OR_RETURN(Stream parsed, read_stream(data, size));
+  for (const AnimationSegment& seg : parsed.segments) {
+    if (seg.transformType < 2 || !seg.LD.newLayeredDecompositionNeeded) continue;
+    FAMC_ASSIGN_OR_RETURN(SharedDecomposition d, ld_segment_decomposition(seg.LD, mesh, nullptr));
+    if (layers >= static_cast<int>(d->layers.size())) break;
+    FAMC_ASSIGN_OR_RETURN(LevelOfDetail lod, level_of_detail(mesh, *d, layers));
+    return std::optional<LevelOfDetail>(std::move(lod));
+  }
+  return std::optional<LevelOfDetail>();
+}
 
 StatusOr<LevelOfDetail> level_of_detail(const StaticMesh& mesh, const LayeredDecomposition& d,
                                         int layers) {
@@ -39,11 +55,15 @@ StatusOr<LevelOfDetail> level_of_detail(const StaticMesh& mesh, const LayeredDec
   return lod;
 }
 
+// Normals and colours that are not one per vertex have no place in the level (its mesh has
+// none of them): they are dropped.
 Status LevelOfDetailSink::begin(const StreamLayout& layout) {
   StreamLayout l = layout;
   l.vertices = lod_.vertices.size();
-  if (layout.normals == layout.vertices) l.normals = l.vertices;
-  if (layout.colors == layout.vertices) l.colors = l.vertices;
+  l.normals = layout.normals == layout.vertices ? l.vertices : 0;
+  l.colors = layout.colors == layout.vertices ? l.vertices : 0;
+  l.normals_animated = layout.normals_animated && l.normals > 0;
+  l.colors_animated = layout.colors_animated && l.colors > 0;
   return next_.begin(l);
 }
 
@@ -61,8 +81,11 @@ Status LevelOfDetailSink::segment(const DecodedSegment& seg) {
   };
   pick(seg.coords, seg.vertices, out.coords);
   out.vertices = n;
-  if (pick(seg.normal_values, seg.normals, out.normal_values)) out.normals = n;
-  if (pick(seg.color_values, seg.colors, out.color_values)) out.colors = n;
+  // Also in a segment that does not animate them: the next sink fills them from the level.
+  out.normals = seg.normals == seg.vertices ? n : 0;
+  out.colors = seg.colors == seg.vertices ? n : 0;
+  out.normals_animated = pick(seg.normal_values, seg.normals, out.normal_values);
+  out.colors_animated = pick(seg.color_values, seg.colors, out.color_values);
   return next_.segment(out);
 }
 
