@@ -657,22 +657,22 @@ StatusOr<std::vector<MadeStream>> make_coverage_streams() {
                    "LD with one layer",
                    std::move(s), sphere));
   }
-  {  // LD, DCT, then LD reusing the first segment's decomposition.
+  {  // DCT, LD, DCT, then LD reusing the decomposition of the LD segment before.
     Stream s;
     SharedDecomposition d;
-    for (int part = 0; part < 3; ++part) {
+    for (int part = 0; part < 4; ++part) {
       AnimationSegment seg;
-      seg.transformType = part == 1 ? 1 : 2;
+      seg.transformType = part % 2 ? 2 : 1;
       set_frames(seg, 4, 160u * static_cast<uint32_t>(part));
       Motion m;
       FAMC_TRY(set_motion(seg, rng, sphere, 4, m));
-      if (part == 1) {
+      if (part % 2 == 0) {
         UnitSpec coord;
         set_residuals(seg, rng, sphere, 4, &coord, nullptr, nullptr);
       } else {
         LDSpec ld;
-        ld.reuse = part == 2;
-        ld.transmitted = part == 0;
+        ld.reuse = part == 3;
+        ld.transmitted = part == 1;
         ld.normal = ld.color = false;
         ld.frames = {{0, 0, 0, 0, {1, 0, 0}, -1},
                      {1, 1, 1, 0, {2, 0, 0}, -1},
@@ -683,8 +683,8 @@ StatusOr<std::vector<MadeStream>> make_coverage_streams() {
       s.segments.push_back(std::move(seg));
     }
     FAMC_TRY(b.add("reuse-across-dct",
-                   "an LD segment with a transmitted decomposition, a DCT segment, then an LD "
-                   "segment reusing the decomposition across it",
+                   "a DCT segment, an LD segment with a transmitted decomposition, a DCT segment, "
+                   "then an LD segment reusing the decomposition across it",
                    std::move(s), sphere));
   }
   {  // A mesh with a boundary, a non-manifold edge, an unused vertex and one past the faces.

@@ -17,11 +17,11 @@
 
 #include "codec/decoder/level_of_detail.h"
 #include "codec/famc_stream.h"
-#include "codec/trace/famc_trace.h"
 #include "codec/inspect/segment_costs.h"
 #include "codec/io/base64.h"
 #include "codec/mesh/animation_io.h"
 #include "codec/mesh/mesh_io.h"
+#include "codec/trace/famc_trace.h"
 #include "tests/command_util.h"
 #include "tests/test_util.h"
 #include "tools/inspect/report.h"

@@ -178,24 +178,24 @@
     <trace path="one-frame.trace.tsv"/>
     <roundtrip/>
   </case>
-  <case name="reuse-across-dct" type="decode" purpose="an LD segment with a transmitted decomposition, a DCT segment, then an LD segment reusing the decomposition across it (hand-built: conformance/coverage_streams.cc)">
-    <stream path="reuse-across-dct.famc" md5="80dddac0b8cc361c6d079c897d97cd8a"/>
+  <case name="reuse-across-dct" type="decode" purpose="a DCT segment, an LD segment with a transmitted decomposition, a DCT segment, then an LD segment reusing the decomposition across it (hand-built: conformance/coverage_streams.cc)">
+    <stream path="reuse-across-dct.famc" md5="4ed2d859c0922ca7076258c0dc297da2"/>
     <mesh path="reuse-across-dct.static.wrl"/>
-    <decoded path="reuse-across-dct.decoded.txt" md5="bce07421abc6942f0d4d8b29b0361148" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
+    <decoded path="reuse-across-dct.decoded.txt" md5="750906ddadd956d321189e7128c1a97f" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
     <trace path="reuse-across-dct.trace.tsv"/>
     <roundtrip/>
   </case>
   <case name="open-mesh" type="decode" purpose="LD and DCT on an open mesh with a non-manifold edge (a 1-ring that is no fan), a vertex no face uses and one past the last face index (hand-built: conformance/coverage_streams.cc)" reference-decoder="the DCT and lifting colour path computes the colours and never stores them (famc-bitstream.md 2.7): the reference outputs uninitialised colours">
-    <stream path="open-mesh.famc" md5="8ad697b56f84e4b27f3ba1106dfa9cbb"/>
+    <stream path="open-mesh.famc" md5="6e6a4cb74ab4ea1f281c3fe7d31de92f"/>
     <mesh path="open-mesh.static.wrl"/>
-    <decoded path="open-mesh.decoded.txt" md5="767affc0f107f813f6244469ade2c5a3" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
+    <decoded path="open-mesh.decoded.txt" md5="3cee830e71318c4f1daaeeb9843cc7e8" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
     <trace path="open-mesh.trace.tsv"/>
     <roundtrip/>
   </case>
   <case name="fewer-normals" type="decode" purpose="DCT with 13 normals over 18 vertices, per-normal predictors (hand-built: conformance/coverage_streams.cc)">
-    <stream path="fewer-normals.famc" md5="511b34925aef21216b735e62ca1993df"/>
+    <stream path="fewer-normals.famc" md5="10f2a1ad0faf1fcdea1899edd28494af"/>
     <mesh path="fewer-normals.static.wrl"/>
-    <decoded path="fewer-normals.decoded.txt" md5="5437a5152e3c226b96a8b003630f06f6" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
+    <decoded path="fewer-normals.decoded.txt" md5="47e08b965f57e8252b16c407336295b5" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
     <trace path="fewer-normals.trace.tsv"/>
     <roundtrip/>
   </case>

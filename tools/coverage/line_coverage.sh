@@ -26,6 +26,13 @@ cmake -S . -B $build -G Ninja -DCMAKE_BUILD_TYPE=Debug -DFAMC_BUILD_TESTS=OFF \
   -DCMAKE_EXE_LINKER_FLAGS="--coverage" >/dev/null
 cmake --build $build -j2 --target famc
 find $build -name '*.gcda' -delete
+# Notes files of sources that are gone (moved or deleted since an earlier run) would be reported
+# as unexecuted files: the object path names its source (`__` for `..`).
+while IFS= read -r gcno; do
+  rel=${gcno#$build/}
+  src=$(echo "$rel" | sed -E 's|CMakeFiles/[^/]+\.dir/||; s|\.gcno$||; s|(^\|/)__/|\1../|g')
+  [ -e "$build/$src" ] || [ -e "$src" ] || rm -f "$gcno"
+done < <(find $build -name '*.gcno')
 
 suites=(famc-streams famc-encoded famc-coverage)
 [ -d ../shared/conformance ] && suites=(reference-software "${suites[@]}")

@@ -3,9 +3,9 @@
 
 #include <string_view>
 
-#include "codec/trace/famc_trace.h"
 #include "codec/inspect/segment_costs.h"
 #include "codec/metrics/metrics.h"
+#include "codec/trace/famc_trace.h"
 #include "codec/validate/validator.h"
 #include "tools/inspect/report_parts.h"
 
