@@ -157,6 +157,34 @@ TEST(SyntheticAnimation, IsDeterministicAndSurvivesVrmlText) {
   }
 }
 
+TEST(SyntheticAnimation, VerticesScaleTheGrid) {
+  for (const SyntheticShape& s : synthetic_shapes()) {
+    SCOPED_TRACE(s.name);
+    SyntheticOptions o;
+    o.frames = 3;
+    o.vertices = 3000;
+    auto a = synthetic_animation(s.name, o);
+    ASSERT_TRUE(a.ok()) << a.status().message();
+    EXPECT_TRUE(validate_static_mesh(a->mesh).ok()) << validate_static_mesh(a->mesh).message();
+    EXPECT_NEAR(double(a->vertices()), 3000.0, 150.0);
+    EXPECT_EQ(boundary_edge_count(a->mesh.faces) == 0, s.closed);
+    std::set<int32_t> used;
+    for (const Face& f : a->mesh.faces) used.insert(f.begin(), f.end());
+    EXPECT_EQ(used.size(), a->vertices());
+    // The same motion, sampled finer: the bounding box hardly changes.
+    const Animation small = make(s.name, 3, false, false);
+    const double d0 = std::fabs(double(small.mesh.coords.back()[0] - small.mesh.coords[0][0]));
+    const double d1 = std::fabs(double(a->mesh.coords.back()[0] - a->mesh.coords[0][0]));
+    EXPECT_NEAR(d0, d1, 0.35 * std::max(d0, 1.0));
+  }
+  SyntheticOptions o;
+  o.vertices = 10;  // fewer than the default grid
+  EXPECT_FALSE(synthetic_animation("tube", o).ok());
+  o.vertices = kMaxSyntheticVertices;
+  o.frames = 1000;  // too many values
+  EXPECT_FALSE(synthetic_animation("tube", o).ok());
+}
+
 TEST(SyntheticAnimation, RejectsUnknownShapesAndTooFewFrames) {
   SyntheticOptions o;
   auto bad = synthetic_animation("cube", o);

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <functional>
 #include <map>
+#include <string>
 #include <utility>
 
 #include "codec/mesh/animation_io.h"
@@ -59,10 +60,10 @@ void ring_faces(std::vector<Face>& faces, int32_t first, int rings, int segs, bo
   }
 }
 
-// A closed UV sphere (poles and 6 rings of 10) that wobbles, squashes, turns and drifts.
-Shape blob() {
+// A closed UV sphere (poles and 6 rings of 10 by default) that wobbles, squashes, turns and
+// drifts.
+Shape blob(int rings, int segs) {
   Shape s;
-  const int rings = 6, segs = 10;
   s.rest.push_back({0, 1, 0});
   for (int i = 1; i <= rings; ++i) {
     const double theta = kPi * i / (rings + 1);
@@ -94,10 +95,10 @@ Shape blob() {
   return s;
 }
 
-// An open 9 x 6 sheet held along x = 0, a travelling wave growing towards its free edge.
-Shape flag() {
+// An open 9 x 6 sheet (by default) held along x = 0, a travelling wave growing towards its
+// free edge.
+Shape flag(int nx, int ny) {
   Shape s;
-  const int nx = 9, ny = 6;
   for (int j = 0; j < ny; ++j)
     for (int i = 0; i < nx; ++i) s.rest.push_back({2.0 * i / (nx - 1), 1.2 * j / (ny - 1), 0});
   for (int j = 0; j + 1 < ny; ++j)
@@ -115,11 +116,11 @@ Shape flag() {
   return s;
 }
 
-// A closed (capped) tube along x over three bones, bending at x = 1 and x = 2 with smooth
-// skinning weights: the case the motion model's clusters and animation weights are for.
-Shape tube() {
+// A closed (capped) tube along x over three bones (10 rings of 6 by default), bending at
+// x = 1 and x = 2 with smooth skinning weights: the case the motion model's clusters and
+// animation weights are for.
+Shape tube(int rings, int segs) {
   Shape s;
-  const int rings = 10, segs = 6;
   const double length = 3, radius = 0.25;
   for (int i = 0; i < rings; ++i) {
     const double x = length * i / (rings - 1);
@@ -166,10 +167,10 @@ Shape tube() {
   return s;
 }
 
-// An open cylinder (8 rings of 8 around y) twisting about its axis and bulging, rising.
-Shape twist() {
+// An open cylinder (8 rings of 8 around y by default) twisting about its axis and bulging,
+// rising.
+Shape twist(int rings, int segs) {
   Shape s;
-  const int rings = 8, segs = 8;
   for (int i = 0; i < rings; ++i) {
     const double y = -1 + 2.0 * i / (rings - 1);
     for (int j = 0; j < segs; ++j) {
@@ -232,20 +233,44 @@ const std::vector<SyntheticShape>& synthetic_shapes() {
 }
 
 StatusOr<Animation> synthetic_animation(const std::string& name, const SyntheticOptions& options) {
-  Shape shape;
-  if (name == "blob")
-    shape = blob();
-  else if (name == "flag")
-    shape = flag();
-  else if (name == "tube")
-    shape = tube();
-  else if (name == "twist")
-    shape = twist();
-  else
+  // Each shape is a grid of a x b vertices (plus `extra`), scaled up alike in both directions
+  // to come near options.vertices.
+  struct Grid {
+    const char* name;
+    int a, b, extra;
+    Shape (*make)(int, int);
+  };
+  static const Grid kGrids[] = {{"blob", 6, 10, 2, blob},
+                                {"flag", 9, 6, 0, flag},
+                                {"tube", 10, 6, 2, tube},
+                                {"twist", 8, 8, 0, twist}};
+  const Grid* grid = nullptr;
+  for (const Grid& g : kGrids)
+    if (name == g.name) grid = &g;
+  if (!grid)
     return Status(StatusCode::kInvalidArgument,
                   "'" + name + "' is not a synthetic shape (blob, flag, tube, twist)");
   if (options.frames < 2)
     return Status(StatusCode::kInvalidArgument, "a synthetic animation has 2 frames or more");
+  int rows = grid->a, cols = grid->b;
+  const size_t smallest = static_cast<size_t>(rows * cols + grid->extra);
+  if (options.vertices > 0) {
+    if (options.vertices < smallest || options.vertices > kMaxSyntheticVertices)
+      return Status(StatusCode::kInvalidArgument,
+                    name + " has " + std::to_string(smallest) + " to " +
+                        std::to_string(kMaxSyntheticVertices) + " vertices, not " +
+                        std::to_string(options.vertices));
+    const double scale = std::sqrt(double(options.vertices - static_cast<size_t>(grid->extra)) /
+                                   double(rows * cols));
+    rows = std::max(rows, static_cast<int>(std::lround(rows * scale)));
+    cols = std::max(cols, static_cast<int>(std::lround(cols * scale)));
+  }
+  const double values = double(rows * cols + grid->extra) * double(options.frames) * 3;
+  if (values > double(kMaxSyntheticValues))
+    return Status(StatusCode::kInvalidArgument, "a synthetic animation holds at most " +
+                                                    std::to_string(kMaxSyntheticValues / 3) +
+                                                    " vertex-frames");
+  const Shape shape = grid->make(rows, cols);
   const size_t F = options.frames, V = shape.rest.size();
   Animation a;
   a.frames = F;

@@ -1,9 +1,10 @@
-// Synthetic animated meshes for the encoder's regression suite (streams/encoded) and its
-// tests: small (under a hundred vertices), deterministic (the connectivity is built from
-// integers, the motion is a closed-form function of the frame index, computed in double and
-// rounded to float once) and covering what the encoder must handle: closed and open surfaces,
-// global motion, skinning-like bending, twisting, and optionally animated normals (one per
-// vertex, from the deforming surface) and animated colours (one per vertex).
+// Synthetic animated meshes for the encoder's regression suite (streams/encoded), its tests
+// and its speed benchmarks: small (under a hundred vertices) unless a size is asked for,
+// deterministic (the connectivity is built from integers, the motion is a closed-form
+// function of the frame index, computed in double and rounded to float once) and covering
+// what the encoder must handle: closed and open surfaces, global motion, skinning-like
+// bending, twisting, and optionally animated normals (one per vertex, from the deforming
+// surface) and animated colours (one per vertex).
 #pragma once
 
 #include <cstddef>
@@ -24,8 +25,16 @@ struct SyntheticShape {
 // blob, flag, tube, twist.
 const std::vector<SyntheticShape>& synthetic_shapes();
 
+// The largest --vertices, and the most coordinate values (vertex-frames x 3) an animation
+// may hold (1 GiB of floats).
+inline constexpr size_t kMaxSyntheticVertices = 4000000;
+inline constexpr size_t kMaxSyntheticValues = size_t{1} << 28;
+
 struct SyntheticOptions {
   size_t frames = 12;    // F >= 2 keys
+  // About this many vertices: the shape's grid refined alike in both directions (0: the
+  // small default of synthetic_shapes()).
+  size_t vertices = 0;
   bool normals = false;  // animated vertex normals (area-weighted face normals, unit length)
   bool colors = false;   // animated vertex colours in [0, 1]
 };

@@ -153,13 +153,16 @@ const Command kCommands[] = {
      "  --json FILE      also write the rows as JSON\n"
      "  --threads N      encoder and decoder threads (0: one per core)\n",
      cmd_bench},
-    {"synth", "NAME -o OUT.wrl [--frames F] [--normals] [--colors] | --list",
-     "Write a small synthetic animation (blob, flag, tube, twist) for famc encode.",
+    {"synth", "NAME -o OUT.wrl [--frames F] [--vertices N] [--normals] [--colors] | --list",
+     "Write a synthetic animation (blob, flag, tube, twist) for famc encode: small, or of a "
+     "size asked for (speed benchmarks).",
      "  NAME        blob (closed sphere, wobbling), flag (open sheet, waving), tube (closed,\n"
      "              three skinned bones bending), twist (open cylinder, twisting)\n"
      "  -o OUT      the animation: .wrl (VRML interpolators), or any format famc encode reads\n"
      "              (.pc2 .mdd .txt: with the static mesh beside it, STEM.static.wrl)\n"
      "  --frames F  keys (default 12)\n"
+     "  --vertices N  about N vertices: the shape's grid refined alike in both directions\n"
+     "              (default: the small shape of --list)\n"
      "  --normals   animated normals, one per vertex, from the deforming surface\n"
      "  --colors    animated colours, one per vertex\n"
      "  --list      list the shapes\n",

@@ -30,7 +30,8 @@ int cmd_synth(const Command& c, int argc, char** argv) {
   }
   Args a;
   int rc = 0;
-  if (!parse_args(c, static_cast<int>(rest.size()), rest.data(), {"-o", "--frames"}, a, rc))
+  if (!parse_args(c, static_cast<int>(rest.size()), rest.data(), {"-o", "--frames", "--vertices"},
+                  a, rc))
     return rc;
   if (list) {
     for (const SyntheticShape& s : synthetic_shapes())
@@ -45,6 +46,13 @@ int cmd_synth(const Command& c, int argc, char** argv) {
     const long n = std::strtol(f.c_str(), &end, 10);
     if (*end || n < 2 || n > 100000) return usage_error(c, "--frames takes a count 2..100000");
     o.frames = static_cast<size_t>(n);
+  }
+  if (const std::string v = a.option("--vertices"); !v.empty()) {
+    char* end = nullptr;
+    const long long n = std::strtoll(v.c_str(), &end, 10);
+    if (*end || n < 1 || static_cast<unsigned long long>(n) > kMaxSyntheticVertices)
+      return usage_error(c, "--vertices takes a count 1.." + std::to_string(kMaxSyntheticVertices));
+    o.vertices = static_cast<size_t>(n);
   }
   auto anim = synthetic_animation(a.positional[0], o);
   if (!anim.ok()) return usage_error(c, anim.status().message());
