@@ -34,6 +34,7 @@ add_library(famc_codec
   encoder/segment_encoder.cc
   encoder/encoder.cc
   encoder/ld_encoder.cc
+  encoder/ld_frame_prediction.cc
   encoder/ld_motion_fit.cc
   encoder/motion_segmentation.cc
   encoder/animation_weights.cc

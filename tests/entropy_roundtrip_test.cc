@@ -8,6 +8,7 @@
 #include <random>
 
 #include "codec/entropy/binarization.h"
+#include "codec/entropy/cabac_encoder.h"
 #include "codec/entropy/ld_side_info_coder.h"
 #include "codec/entropy/normal_predictor_coder.h"
 #include "codec/entropy/partition_coder.h"
@@ -238,6 +239,64 @@ TEST_P(Seeded, Vx3BlocksBackToBack) {
     }
   }
   EXPECT_EQ(at, buffer.size());
+}
+
+// The size counter is exact: the bytes and final states of an Encoder fed the same bins,
+// whatever the mix of decisions (skewed or not), bypass bins and terminate(0) bins.
+TEST_P(Seeded, SizeCounterMatchesTheEncoder) {
+  for (int trial = 0; trial < 20; ++trial) {
+    Encoder e;
+    SizeCounter n;
+    Context ce = Context::from_init(static_cast<int>(below(128))), cn = ce;
+    const size_t bins = below(trial < 5 ? 20 : 5000);
+    const uint32_t p1 = below(101);
+    for (size_t i = 0; i < bins; ++i) {
+      const uint32_t kind = below(100);
+      const int bin = below(100) < p1 ? 1 : 0;
+      if (kind < 85) {
+        e.decision(ce, bin);
+        n.decision(cn, bin);
+      } else if (kind < 98) {
+        e.bypass(bin);
+        n.bypass(bin);
+      } else {
+        e.terminate(0);
+        n.terminate(0);
+      }
+    }
+    e.terminate(1);
+    n.terminate(1);
+    EXPECT_EQ(n.bytes(), e.bytes().size()) << "trial " << trial << ", " << bins << " bins";
+    EXPECT_EQ(cn, ce);
+  }
+}
+
+TEST_P(Seeded, Vx3SizesMatchTheStreams) {
+  for (int trial = 0; trial < 10; ++trial) {
+    std::vector<int32_t> r(3 * below(700), 0);
+    const uint32_t density = below(101);
+    for (auto& x : r)
+      if (below(100) < density) {
+        const int32_t m = 1 + static_cast<int32_t>(std::min<uint32_t>(magnitude(), 1u << 20));
+        x = below(2) ? -m : m;
+      }
+    std::vector<uint8_t> pred(r.size() / 3);
+    for (auto& x : pred) x = below(4) != 0;
+    const bool has_pred = below(2) != 0, fewest = below(2) != 0;
+    const int sig = static_cast<int>(below(128)), abs = static_cast<int>(below(128)),
+              bits = static_cast<int>(below(128));
+    const Vx3Streams s = encode_vx3(r, sig, abs, has_pred ? &pred : nullptr, bits, fewest);
+    const Vx3Sizes z = vx3_sizes(r, sig, abs, has_pred ? &pred : nullptr, bits, fewest);
+    EXPECT_EQ(z.sig_map_and_signs, s.sig_map_and_signs.size());
+    EXPECT_EQ(z.abs_values, s.abs_values.size());
+    EXPECT_EQ(z.pred_bits, s.pred_bits.size());
+    EXPECT_EQ(z.number_of_abs_values_bit_planes, s.number_of_abs_values_bit_planes);
+    EXPECT_EQ(z.sig_final_init, s.sig_final_init);
+    EXPECT_EQ(z.abs_final_init, s.abs_final_init);
+    if (has_pred) {
+      EXPECT_EQ(z.pred_final_init, s.pred_final_init);
+    }
+  }
 }
 
 TEST_P(Seeded, TransmittedDecomposition) {

@@ -13,11 +13,13 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <random>
 #include <string>
 
 #include "codec/decoder/decoder.h"
 #include "codec/entropy/vx3_coder.h"
 #include "codec/famc_stream.h"
+#include "codec/ld/layered_decomposition.h"
 #include "codec/ld/ld_frame_buffer.h"
 #include "codec/mesh/mesh_io.h"
 #include "codec/syntax/visitors.h"
@@ -321,6 +323,53 @@ TEST(LdFrameOrder, MatchesTheReferenceStreams) {
 // The reference encoder starts every Vx3 stream from the final context state of the previous
 // stream of the same kind, across layers, attributes and frames: re-encoding the decoded
 // residuals of a three-layer reference stream reproduces its bytes and each next init value.
+// The encoder's per-frame predictor gives ld_predict's values bit for bit, for every frame
+// type and predictor, over smooth values, random ones, and values that make the local frames
+// degenerate (coincident points, zeros, points on the axes: canonical bases).
+TEST(LdFramePrediction, MatchesTheDecodersPredictor) {
+  const StaticMesh mesh = icosphere(2);
+  const size_t V = mesh.num_vertices();
+  auto d = decompose_from_connectivity(mesh, 3);
+  ASSERT_TRUE(d.ok()) << d.status().message();
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (int kind = 0; kind < 3; ++kind) {
+    SCOPED_TRACE("values " + std::to_string(kind));
+    LDSignal rec;
+    rec.frames = 4;
+    rec.vertices = V;
+    rec.values = smooth_signal(mesh, 4, 0.3, 1, false);
+    for (size_t i = 0; i < rec.values.size(); ++i) {
+      Vec3d& x = rec.values[i];
+      if (kind == 1) x = {u(rng), u(rng), u(rng)};
+      // Degenerate neighbourhoods: a third of the values collapse to a few points.
+      if (kind == 2 && i % 3 == 0) x = {0, 0, 0};
+      if (kind == 2 && i % 3 == 1) x = {static_cast<double>(i % 2), 0, 0};
+    }
+    const encoder::LDFrameRef refs[] = {{3, 0, 0, 0}, {3, 1, 1, 0}, {3, 2, 0, 2}};
+    for (const encoder::LDFrameRef& fr : refs) {
+      for (unsigned wanted = 1; wanted < 8; ++wanted) {
+        encoder::LDFramePredictor p;
+        p.prepare(rec, *d, d->layers.size(), fr, wanted);
+        const Vec3d* cur = &rec.values[static_cast<size_t>(fr.display) * V];
+        size_t k = 0;
+        for (const LDLayer& layer : d->layers)
+          for (size_t i = 0; i < layer.vertices.size(); ++i, ++k) {
+            Vec3d got[3];
+            p.predict(k, wanted, cur, got);
+            for (int predictor = 0; predictor < 3; ++predictor) {
+              if (!(wanted & (1u << predictor))) continue;
+              const Vec3d want = ld_predict(rec, layer.from[i], layer.vertices[i], predictor,
+                                            fr.type, fr.display, fr.r0, fr.r1);
+              EXPECT_EQ(got[predictor], want)
+                  << "type " << fr.type << " predictor " << predictor << " vertex " << k;
+            }
+          }
+      }
+    }
+  }
+}
+
 TEST(LdEncoder, InitValuesChainLikeTheReference) {
   if (test::shared_dir().empty()) GTEST_SKIP() << "no shared material";
   const std::string base = test::shared_dir() + "/conformance/streams/dance_t2_L3_p2";

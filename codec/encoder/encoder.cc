@@ -470,6 +470,8 @@ StatusOr<EncodeResult> encode_pass(const Animation& a, const EncodeOptions& o, d
           searched ? encode_within(se, t, o.max_error, q, state, ld) : se.encode(t, q, state, ld);
       if (!s.ok()) return modes.size() == 1 ? s.status() : Status();
       if (s->bytes < trial.bytes) trial = {s->bytes, m, choice};
+      // A quick trial only compares: the winner is coded in full after it (never larger).
+      if (s->sized_only) return Status();
       if (!best.ok() || s->bytes < best->bytes) {
         best = std::move(s);
         best_clusters = se.clusters();
@@ -553,6 +555,9 @@ StatusOr<EncodeResult> encode_pass(const Animation& a, const EncodeOptions& o, d
     // The mode that won on the first segment serves the rest (trying every mode on every
     // segment costs five encodes for little).
     modes = {best->seg.transformType};
+    if (best->sized_only)
+      return Status(StatusCode::kInvalidArgument,
+                    "encoder: a segment sized for comparison only was chosen");
     FAMC_TRY(write_segment(best->seg, state, r.stream));
     state.advance(best->seg);
     if (best->seg.transformType >= 2) ld = best->ld;

@@ -7,8 +7,10 @@
 #include <cstdint>
 #include <cstdlib>
 #include <memory>
+#include <optional>
 #include <string>
 
+#include "codec/decoder/parallel.h"
 #include "codec/entropy/binarization.h"
 #include "codec/entropy/ld_side_info_coder.h"
 #include "codec/entropy/vx3_coder.h"
@@ -106,6 +108,14 @@ bool has_pred_bits(int mode) {
   return mode == 3 || mode == 4;
 }
 
+// The predictors a prediction mode uses (LDPredictor bits): modes 3 and 4 choose per vertex
+// between the linear one and the non-linear or delta one.
+unsigned predictors_of(int mode) {
+  static const unsigned kUsed[kModes] = {kLDDelta, kLDLinear, kLDNonLinear,
+                                         kLDLinear | kLDNonLinear, kLDLinear | kLDDelta};
+  return kUsed[mode];
+}
+
 // One attribute's coding of one frame under one prediction mode.
 struct Candidate {
   std::vector<std::vector<int32_t>> r;     // per coded layer, 3 per vertex in layer order
@@ -125,63 +135,65 @@ class AttributeCoder {
     rec_.values.assign(static_cast<size_t>(frames) * vertices, Vec3d{0, 0, 0});
   }
 
-  // Codes frame `fr.display` with `mode`; leaves `rec_` holding that trial, which commit()
-  // replaces by the chosen one.
-  StatusOr<Candidate> code(int mode, const LDFrameRef& fr) {
-    const size_t V = rec_.vertices, base = static_cast<size_t>(fr.display) * V;
+  // The next frame of the coding order: what its predictions take from its references, for
+  // the predictors in `wanted` (LDPredictor bits).
+  void prepare(const LDFrameRef& fr, unsigned wanted) {
+    fr_ = fr;
+    predictor_.prepare(rec_, d_, coded_layers_, fr, wanted);
+  }
+
+  // The prepared frame coded with `mode`, into `c` (whose buffers are reused).
+  Status code(int mode, Candidate& c) const {
+    const size_t V = rec_.vertices, base = static_cast<size_t>(fr_.display) * V;
     // Before the decoder reaches a frame all its values are 0, and a vertex can appear in its
-    // own 'from' list (degenerate faces): start every trial from that state.
-    std::fill_n(rec_.values.begin() + static_cast<ptrdiff_t>(base), V, Vec3d{0, 0, 0});
-    Candidate c;
+    // own 'from' list (degenerate faces): every trial starts from that state.
+    c.frame.assign(V, Vec3d{0, 0, 0});
     c.r.resize(coded_layers_);
     c.bits.resize(coded_layers_);
+    const bool choose = has_pred_bits(mode);
+    const unsigned wanted = predictors_of(mode);
+    // Modes 3 and 4: per vertex, the linear predictor or this one, whichever leaves the
+    // smaller residual (linear on a tie).
+    const int other = ld_vertex_predictor(mode, false);
+    size_t k = 0;
     for (size_t l = 0; l < coded_layers_; ++l) {
       const LDLayer& layer = d_.layers[l];
       const size_t n = layer.vertices.size();
       c.r[l].resize(3 * n);
-      if (has_pred_bits(mode)) c.bits[l].resize(n);
-      for (size_t i = 0; i < n; ++i) {
-        const int32_t to = layer.vertices[i];
-        const Vec3d& x = signal_[base + static_cast<size_t>(to)];
+      c.bits[l].resize(choose ? n : 0);
+      for (size_t i = 0; i < n; ++i, ++k) {
+        const size_t to = static_cast<size_t>(layer.vertices[i]);
+        const Vec3d& x = signal_[base + to];
         int32_t* q = &c.r[l][3 * i];
-        Vec3d pred;
-        if (has_pred_bits(mode)) {
-          // Per vertex, the predictor whose residual is smaller (linear on a tie).
-          const Vec3d p1 = predict(layer, i, 1, fr);
-          const Vec3d p0 = predict(layer, i, ld_vertex_predictor(mode, false), fr);
+        Vec3d p[3];
+        predictor_.predict(k, wanted, c.frame.data(), p);
+        const Vec3d* pred = &p[mode];
+        if (choose) {
           std::array<int32_t, 3> q1{}, q0{};
-          FAMC_TRY(quantise(x, p1, q1.data()));
-          FAMC_TRY(quantise(x, p0, q0.data()));
+          FAMC_TRY(quantise(x, p[1], q1.data()));
+          FAMC_TRY(quantise(x, p[other], q0.data()));
           const bool linear = cost(q1) <= cost(q0);
           c.bits[l][i] = linear ? 1 : 0;
-          pred = linear ? p1 : p0;
+          pred = linear ? &p[1] : &p[other];
           std::copy(linear ? q1.begin() : q0.begin(), linear ? q1.end() : q0.end(), q);
         } else {
-          pred = predict(layer, i, mode, fr);
-          FAMC_TRY(quantise(x, pred, q));
+          FAMC_TRY(quantise(x, *pred, q));
         }
-        rec_.at(fr.display, static_cast<size_t>(to)) = ld_reconstruct(pred, q, step_, lossless_);
+        c.frame[to] = ld_reconstruct(*pred, q, step_, lossless_);
       }
     }
-    c.frame.assign(rec_.values.begin() + static_cast<ptrdiff_t>(base),
-                   rec_.values.begin() + static_cast<ptrdiff_t>(base + V));
-    return c;
+    return Status();
   }
 
-  void commit(const Candidate& c, int display) {
-    std::copy(
-        c.frame.begin(), c.frame.end(),
-        rec_.values.begin() + static_cast<ptrdiff_t>(static_cast<size_t>(display) * rec_.vertices));
+  void commit(const Candidate& c) {
+    std::copy(c.frame.begin(), c.frame.end(),
+              rec_.values.begin() +
+                  static_cast<ptrdiff_t>(static_cast<size_t>(fr_.display) * rec_.vertices));
   }
 
   LDSignal& reconstruction() { return rec_; }
 
  private:
-  Vec3d predict(const LDLayer& layer, size_t i, int predictor, const LDFrameRef& fr) const {
-    return ld_predict(rec_, layer.from[i], layer.vertices[i], predictor, fr.type, fr.display, fr.r0,
-                      fr.r1);
-  }
-
   Status quantise(const Vec3d& x, const Vec3d& pred, int32_t q[3]) const {
     for (size_t c = 0; c < 3; ++c) {
       const double v =
@@ -204,6 +216,8 @@ class AttributeCoder {
   const LayeredDecomposition& d_;
   size_t coded_layers_;
   LDSignal rec_;
+  LDFrameRef fr_;
+  LDFramePredictor predictor_;
 };
 
 // The context initialisation values the next stream of each kind starts from: like the
@@ -215,8 +229,9 @@ struct InitChains {
 
 // The context initialisation value whose probability is closest to that of the first bins
 // of a stream (the context adapts after that): what the next stream should start from.
+constexpr size_t kMatchedBins = 48;
 int init_for(const std::vector<uint8_t>& bins) {
-  const size_t n = std::min<size_t>(bins.size(), 48);
+  const size_t n = std::min(bins.size(), kMatchedBins);
   if (n == 0) return kFirstInit;
   double ones = 0.5;
   for (size_t i = 0; i < n; ++i) ones += bins[i];
@@ -230,71 +245,110 @@ int init_for(const std::vector<uint8_t>& bins) {
   return mps ? state + 64 : 63 - state;
 }
 
-// Writes one frame buffer: for each coded layer, a Vx3 block per animated attribute. With
+// The initialisation values of one Vx3 block's streams.
+struct BlockInits {
+  int sig = kFirstInit, abs = kFirstInit, bits = kFirstInit;
+};
+
+// The values matched to the block's first bins of each stream (init_for).
+BlockInits matched_inits(const std::vector<int32_t>& r, const std::vector<uint8_t>* pred_bits,
+                         const InitChains& chains) {
+  std::vector<uint8_t> sig_bins, abs_bins;
+  uint32_t top = 0;
+  for (int32_t x : r) {
+    if (sig_bins.size() < kMatchedBins) sig_bins.push_back(x != 0);
+    top = std::max(top, static_cast<uint32_t>(std::abs(x)));
+  }
+  for (int bp = top > 1 ? cabac::binary_bits(top - 1) - 1 : -1;
+       bp >= 0 && abs_bins.size() < kMatchedBins; --bp)
+    for (int32_t x : r)
+      if (x) {
+        abs_bins.push_back(
+            static_cast<uint8_t>(((static_cast<uint32_t>(std::abs(x)) - 1) >> bp) & 1));
+        if (abs_bins.size() == kMatchedBins) break;
+      }
+  return {init_for(sig_bins), init_for(abs_bins), pred_bits ? init_for(*pred_bits) : chains.bits};
+}
+
+// One frame buffer: for each coded layer, a Vx3 block per animated attribute. With
 // `best_inits`, each stream starts from the initialisation value (the chained one, or one
 // matched to the stream's first bins) that makes it smallest: the values are transmitted.
-Status write_frame_buffer(const std::array<const Candidate*, 3>& cand,
-                          const std::array<int, 3>& mode, const std::vector<size_t>& layer_sizes,
-                          InitChains& chains, std::vector<uint8_t>& buffer,
-                          bool best_inits = false) {
-  buffer.clear();
-  syntax_rt::SyntaxWriter writer(buffer);
+// The chains advance as the streams are coded. The buffer is coded into `buffer` unless
+// `sized_only`, which gives one of the right size (zeros) for what only needs the sizes; the
+// bytes are returned either way.
+StatusOr<size_t> write_frame_buffer(const std::array<const Candidate*, 3>& cand,
+                                    const std::array<int, 3>& mode,
+                                    const std::vector<size_t>& layer_sizes, InitChains& chains,
+                                    std::vector<uint8_t>* buffer, bool best_inits,
+                                    bool sized_only) {
+  if (buffer) buffer->clear();
+  std::vector<uint8_t> unused;
+  syntax_rt::SyntaxWriter writer(buffer ? *buffer : unused);
+  syntax_rt::SyntaxSizer sizer;
   for (size_t l = 0; l < layer_sizes.size(); ++l) {
     syntax::LDLayerBuffer layer;
     syntax::Vx3Block* blocks[3] = {&layer.coord, &layer.normal, &layer.color};
     for (size_t a = 0; a < 3; ++a) {
       if (!cand[a]) continue;
       const bool bits = has_pred_bits(mode[a]);
+      const std::vector<int32_t>& r = cand[a]->r[l];
       const std::vector<uint8_t>* pred_bits = bits ? &cand[a]->bits[l] : nullptr;
-      int sig = chains.sig, abs = chains.abs, pb = chains.bits;
+      BlockInits init{chains.sig, chains.abs, chains.bits};
+      cabac::Vx3Sizes sizes = cabac::vx3_sizes(r, init.sig, init.abs, pred_bits, init.bits, true);
       if (best_inits) {
         // The three streams depend each on its own value only: pick them independently.
-        const std::vector<int32_t>& r = cand[a]->r[l];
-        std::vector<uint8_t> sig_bins, abs_bins;
-        uint32_t top = 0;
-        for (int32_t x : r) {
-          sig_bins.push_back(x != 0);
-          top = std::max(top, static_cast<uint32_t>(std::abs(x)));
+        const BlockInits matched = matched_inits(r, pred_bits, chains);
+        const cabac::Vx3Sizes s1 =
+            cabac::vx3_sizes(r, matched.sig, matched.abs, pred_bits, matched.bits, true);
+        if (s1.sig_map_and_signs < sizes.sig_map_and_signs) {
+          init.sig = matched.sig;
+          sizes.sig_map_and_signs = s1.sig_map_and_signs;
+          sizes.sig_final_init = s1.sig_final_init;
         }
-        for (int bp = top > 1 ? cabac::binary_bits(top - 1) - 1 : -1;
-             bp >= 0 && abs_bins.size() < 48; --bp)
-          for (int32_t x : r)
-            if (x)
-              abs_bins.push_back(
-                  static_cast<uint8_t>(((static_cast<uint32_t>(std::abs(x)) - 1) >> bp) & 1));
-        const int sig2 = init_for(sig_bins), abs2 = init_for(abs_bins),
-                  pb2 = pred_bits ? init_for(*pred_bits) : pb;
-        const cabac::Vx3Streams s0 = cabac::encode_vx3(r, sig, abs, pred_bits, pb, true);
-        const cabac::Vx3Streams s1 = cabac::encode_vx3(r, sig2, abs2, pred_bits, pb2, true);
-        if (s1.sig_map_and_signs.size() < s0.sig_map_and_signs.size()) sig = sig2;
-        if (s1.abs_values.size() < s0.abs_values.size()) abs = abs2;
-        if (bits && s1.pred_bits.size() < s0.pred_bits.size()) pb = pb2;
+        if (s1.abs_values < sizes.abs_values) {
+          init.abs = matched.abs;
+          sizes.abs_values = s1.abs_values;
+          sizes.abs_final_init = s1.abs_final_init;
+        }
+        if (bits && s1.pred_bits < sizes.pred_bits) {
+          init.bits = matched.bits;
+          sizes.pred_bits = s1.pred_bits;
+          sizes.pred_final_init = s1.pred_final_init;
+        }
       }
-      const cabac::Vx3Streams s =
-          cabac::encode_vx3(cand[a]->r[l], sig, abs, pred_bits, pb, /*fewest_planes=*/true);
       syntax::Vx3Block& b = *blocks[a];
-      b.sigMapInitProb = static_cast<uint8_t>(sig);
-      b.sigMapAndSigns = s.sig_map_and_signs;
-      b.absInitProb = static_cast<uint8_t>(abs);
-      b.numberOfAbsValuesBitPlanes = static_cast<uint8_t>(s.number_of_abs_values_bit_planes);
-      b.absValuesMinusOne = s.abs_values;
-      chains.sig = s.sig_final_init;
-      chains.abs = s.abs_final_init;
-      if (bits) {
-        b.bitsInitProb = static_cast<uint8_t>(pb);
-        b.predBits = s.pred_bits;
-        chains.bits = s.pred_final_init;
+      b.sigMapInitProb = static_cast<uint8_t>(init.sig);
+      b.absInitProb = static_cast<uint8_t>(init.abs);
+      b.numberOfAbsValuesBitPlanes = static_cast<uint8_t>(sizes.number_of_abs_values_bit_planes);
+      if (bits) b.bitsInitProb = static_cast<uint8_t>(init.bits);
+      if (sized_only) {
+        b.sigMapAndSigns.assign(sizes.sig_map_and_signs, 0);
+        b.absValuesMinusOne.assign(sizes.abs_values, 0);
+        if (bits) b.predBits.assign(sizes.pred_bits, 0);
+      } else {
+        cabac::Vx3Streams s = cabac::encode_vx3(r, init.sig, init.abs, pred_bits, init.bits, true);
+        b.sigMapAndSigns = std::move(s.sig_map_and_signs);
+        b.absValuesMinusOne = std::move(s.abs_values);
+        if (bits) b.predBits = std::move(s.pred_bits);
       }
+      chains.sig = sizes.sig_final_init;
+      chains.abs = sizes.abs_final_init;
+      if (bits) chains.bits = sizes.pred_final_init;
     }
-    FAMC_TRY(syntax::visit(writer, layer, static_cast<int64_t>(layer_sizes[l]), cand[0] != nullptr,
-                           cand[1] != nullptr, cand[2] != nullptr, has_pred_bits(mode[0]),
-                           has_pred_bits(mode[1]), has_pred_bits(mode[2])));
+    const int64_t n = static_cast<int64_t>(layer_sizes[l]);
+    const bool has[3] = {cand[0] != nullptr, cand[1] != nullptr, cand[2] != nullptr};
+    const bool pb[3] = {has_pred_bits(mode[0]), has_pred_bits(mode[1]), has_pred_bits(mode[2])};
+    if (buffer)
+      FAMC_TRY(syntax::visit(writer, layer, n, has[0], has[1], has[2], pb[0], pb[1], pb[2]));
+    else
+      FAMC_TRY(syntax::visit(sizer, layer, n, has[0], has[1], has[2], pb[0], pb[1], pb[2]));
   }
-  return Status();
+  return buffer ? buffer->size() : sizer.bytes();
 }
 
 // The frames of a segment coded with prediction mode `pred` throughout, or with -1 the mode
-// of each frame and attribute that gives the fewest bytes for that frame.
+// of each frame and attribute that gives the fewest bytes for that frame. `sized_only`: the
+// frame buffers are zeros of the right sizes (for comparing codings).
 struct CodedFrames {
   std::vector<syntax::LDFrame> frames;
   std::array<LDSignal, 3> rec;
@@ -305,7 +359,7 @@ StatusOr<CodedFrames> code_frames(std::vector<syntax::LDFrame> headers,
                                   const LDAttributeInput in[3], bool lossless,
                                   const LayeredDecomposition& d,
                                   const std::vector<size_t>& layer_sizes, int frames, size_t V,
-                                  int pred) {
+                                  int pred, bool sized_only) {
   std::array<std::unique_ptr<AttributeCoder>, 3> coder;
   for (size_t a = 0; a < 3; ++a)
     if (in[a].values)
@@ -315,25 +369,27 @@ StatusOr<CodedFrames> code_frames(std::vector<syntax::LDFrame> headers,
   CodedFrames out;
   InitChains chains;
   const std::vector<LDFrameRef> refs = ld_frame_refs(headers);
+  // Every candidate mode of every attribute, each from the same decoder state (the buffers
+  // serve every frame).
+  std::array<std::vector<Candidate>, 3> cand;
+  const int first_mode = pred >= 0 ? pred : 0, end_mode = pred >= 0 ? pred + 1 : kModes;
+  for (size_t a = 0; a < 3; ++a)
+    if (coder[a]) cand[a].resize(kModes);
   for (size_t j = 0; j < headers.size(); ++j) {
     syntax::LDFrame& h = headers[j];
-    const LDFrameRef& fr = refs[j];
-
-    // Every candidate mode of every attribute, each from the same decoder state.
-    std::array<std::vector<Candidate>, 3> cand;
     std::array<int, 3> mode{0, 0, 0};
     for (size_t a = 0; a < 3; ++a) {
       if (!coder[a]) continue;
       mode[a] = pred >= 0 ? pred : 1;
-      for (int m = pred >= 0 ? pred : 0; m < (pred >= 0 ? pred + 1 : kModes); ++m) {
-        FAMC_ASSIGN_OR_RETURN(Candidate c, coder[a]->code(m, fr));
-        cand[a].push_back(std::move(c));
-      }
+      coder[a]->prepare(refs[j],
+                        pred >= 0 ? predictors_of(pred) : kLDDelta | kLDLinear | kLDNonLinear);
+      for (int m = first_mode; m < end_mode; ++m)
+        FAMC_TRY(coder[a]->code(m, cand[a][static_cast<size_t>(m)]));
     }
     auto chosen = [&](const std::array<int, 3>& m) {
       std::array<const Candidate*, 3> c{nullptr, nullptr, nullptr};
       for (size_t a = 0; a < 3; ++a)
-        if (coder[a]) c[a] = &cand[a][pred >= 0 ? 0 : static_cast<size_t>(m[a])];
+        if (coder[a]) c[a] = &cand[a][static_cast<size_t>(m[a])];
       return c;
     };
     if (pred < 0) {
@@ -347,25 +403,26 @@ StatusOr<CodedFrames> code_frames(std::vector<syntax::LDFrame> headers,
           std::array<int, 3> trial = mode;
           trial[a] = m;
           InitChains ch = chains;
-          std::vector<uint8_t> buffer;
-          FAMC_TRY(write_frame_buffer(chosen(trial), trial, layer_sizes, ch, buffer));
-          if (buffer.size() < best_bytes) {
-            best_bytes = buffer.size();
+          FAMC_ASSIGN_OR_RETURN(size_t bytes, write_frame_buffer(chosen(trial), trial, layer_sizes,
+                                                                 ch, nullptr, false, true));
+          if (bytes < best_bytes) {
+            best_bytes = bytes;
             best = m;
           }
         }
         mode[a] = best;
       }
     }
-    FAMC_TRY(write_frame_buffer(chosen(mode), mode, layer_sizes, chains, h.buffer, true));
-    h.bufSize = static_cast<uint32_t>(h.buffer.size());
-    out.bytes += h.buffer.size();
+    FAMC_ASSIGN_OR_RETURN(size_t bytes, write_frame_buffer(chosen(mode), mode, layer_sizes, chains,
+                                                           &h.buffer, true, sized_only));
+    h.bufSize = static_cast<uint32_t>(bytes);
+    out.bytes += bytes;
     h.coordPredMode = static_cast<uint8_t>(mode[0]);
     h.normalPredMode = static_cast<uint8_t>(mode[1]);
     h.colorPredMode = static_cast<uint8_t>(mode[2]);
     const auto c = chosen(mode);
     for (size_t a = 0; a < 3; ++a)
-      if (coder[a]) coder[a]->commit(*c[a], fr.display);
+      if (coder[a]) coder[a]->commit(*c[a]);
   }
   out.frames = std::move(headers);
   for (size_t a = 0; a < 3; ++a)
@@ -489,14 +546,29 @@ StatusOr<LDEncoded> encode_ld_segment(const StaticMesh& mesh, int frames,
   // frames predict from. Coding the segment with each fixed mode as well, and keeping the
   // smallest, makes the automatic choice never worse than any of them (at about twice the
   // cost of the greedy pass alone).
-  CodedFrames best;
-  best.bytes = SIZE_MAX;
-  const int last = o.pred >= 0 ? o.pred + 1 : o.fixed_mode_passes ? kModes : 0;
-  for (int pred = o.pred; pred < last; ++pred) {
-    FAMC_ASSIGN_OR_RETURN(CodedFrames c,
-                          code_frames(headers, in, o.lossless, d, layer_sizes, frames, V, pred));
-    if (c.bytes < best.bytes) best = std::move(c);
+  // The passes are independent: on several threads when there are, the smallest (the
+  // earliest of equals) kept whatever ran where.
+  std::vector<int> passes{o.pred};
+  if (o.pred < 0 && o.fixed_mode_passes)
+    for (int m = 0; m < kModes; ++m) passes.push_back(m);
+  // Each thread keeps the best of its (consecutive) passes only, or the first failure.
+  std::vector<std::optional<StatusOr<CodedFrames>>> kept(passes.size());
+  decoder::parallel_for(passes.size(), std::max(1, o.threads), 1, [&](size_t p0, size_t p1) {
+    std::optional<StatusOr<CodedFrames>>& k = kept[p0];
+    for (size_t p = p0; p < p1; ++p) {
+      StatusOr<CodedFrames> c =
+          code_frames(headers, in, o.lossless, d, layer_sizes, frames, V, passes[p], o.sized_only);
+      if (!c.ok() || !k || c->bytes < (*k)->bytes) k = std::move(c);
+      if (!(*k).ok()) break;
+    }
+  });
+  StatusOr<CodedFrames>* won = nullptr;
+  for (std::optional<StatusOr<CodedFrames>>& k : kept) {
+    if (!k) continue;
+    if (!k->ok()) return k->status();
+    if (!won || (*k)->bytes < (*won)->bytes) won = &*k;
   }
+  CodedFrames best = std::move(**won);
   ld.frame = std::move(best.frames);
   LDSignal* rec[3] = {&out.coord, &out.normal, &out.color};
   for (size_t a = 0; a < 3; ++a)

@@ -9,6 +9,7 @@
 
 #include <vector>
 
+#include "codec/encoder/ld_frame_prediction.h"
 #include "codec/ld/ld_reconstruction.h"
 #include "codec/ld/ld_segment_layers.h"
 #include "codec/mesh/static_mesh.h"
@@ -40,6 +41,12 @@ struct LDEncodeOptions {
   bool fixed_mode_passes = true;
   // transformType 3: the signal is integer-valued and coded without loss, x = round(pred) + r.
   bool lossless = false;
+  // The frame buffers only sized, not coded (zeros of the right sizes): the segment's bytes
+  // and reconstruction are exact, for comparing configurations, but it must not be written.
+  bool sized_only = false;
+  // Threads for the fixed-mode passes (independent codings of the segment); the result does
+  // not depend on it.
+  int threads = 1;
   // Write newLayeredDecompositionNeeded = 0: keep the previous segment's decomposition (its
   // layer count then replaces `layers`, and nothing is transmitted).
   bool reuse_previous = false;
@@ -87,10 +94,7 @@ StatusOr<LDEncoded> encode_ld_segment(const StaticMesh& mesh, int frames,
                                       const LDAttributeInput in[3], const LDEncodeOptions& o,
                                       LDPlan plan);
 
-// A frame of the coding order, with its type and references as display indices.
-struct LDFrameRef {
-  int display = 0, type = 0, r0 = 0, r1 = 0;
-};
+// The frames of the coding order, with their types and references as display indices.
 std::vector<LDFrameRef> ld_frame_refs(const std::vector<syntax::LDFrame>& headers);
 
 // The frame order of spec §4.5 in coding order, as LDFrame headers (prediction modes and

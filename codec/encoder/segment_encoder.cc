@@ -518,6 +518,8 @@ StatusOr<EncodedSegment> SegmentEncoder::encode_ld(int transform, const CoordQua
   lo.pred = opt_.ld_pred;
   lo.close_tail = true;
   lo.fixed_mode_passes = !q.ld_quick;
+  lo.sized_only = q.ld_quick;
+  lo.threads = threads;
   lo.lossless = transform == 3;
   lo.reuse_previous =
       previous_ld != nullptr && static_cast<int>(previous_ld->layers.size()) == lo.layers;
@@ -578,6 +580,7 @@ StatusOr<EncodedSegment> SegmentEncoder::encode_ld(int transform, const CoordQua
   FAMC_ASSIGN_OR_RETURN(LDEncoded ld, encode_ld_segment(mesh, frames_, in, lo, std::move(plan)));
   s.LD = std::move(ld.ld);
   out.ld = ld.decomposition;
+  out.sized_only = lo.sized_only;
 
   // The reconstruction, as the decoder's LD path computes it.
   const decoder::MotionContext m{model, &centred0_, &motion_, nullptr};

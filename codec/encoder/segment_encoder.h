@@ -39,8 +39,9 @@ struct CoordQuantisation {
   // control points' levels this fraction of the LD step apart (unless the options set
   // q_affine); 0 keeps the motion model's position fit.
   double ld_affine_step_fraction = 0;
-  // LD: only the predictor choice per frame, not the fixed-mode passes (LDEncodeOptions), for
-  // comparing configurations.
+  // LD: only the predictor choice per frame, not the fixed-mode passes (LDEncodeOptions), and
+  // the frame buffers sized, not coded: for comparing configurations (the segment's bytes and
+  // reconstruction are exact, its stream is not: EncodedSegment::sized_only).
   bool ld_quick = false;
 };
 
@@ -50,7 +51,8 @@ struct EncodedSegment {
   double max_error = 0;                        // largest |coords - input|
   double quantum = 0, deadzone = 0;            // the coordinate quantisation's
   size_t bytes = 0;
-  SharedDecomposition ld;  // LD modes: the decomposition the decoder will keep
+  SharedDecomposition ld;   // LD modes: the decomposition the decoder will keep
+  bool sized_only = false;  // the LD frame buffers are placeholders: never write the segment
 };
 
 class SegmentEncoder {

@@ -113,4 +113,50 @@ class Encoder {
   std::vector<uint8_t> out_;
 };
 
+// What an Encoder fed the same bins would produce, sized without producing it: every
+// renormalisation doubling and every bypass bin puts out exactly one bit (at once or as an
+// outstanding bit), the final flush nine more and the first bit is dropped, so the size
+// follows from the range alone. Several times cheaper than coding, for choosing between
+// codings of the same data; exact (the tests hold it to Encoder).
+class SizeCounter {
+ public:
+  void decision(Context& c, int bin) {
+    const uint32_t lps = kRangeTabLps[c.state][(range_ >> 6) & 3];
+    range_ -= lps;
+    if (bin != c.mps) {
+      range_ = lps;
+      if (c.state == 0) c.mps = static_cast<uint8_t>(1 - c.mps);
+      c.state = kTransIdxLps[c.state];
+    } else {
+      c.state = kTransIdxMps[c.state];
+    }
+    if (range_ < 256) {
+      // range_ >= 2: the doublings that bring it to 256..511.
+      const int shift = __builtin_clz(range_) - 23;
+      range_ <<= shift;
+      bits_ += static_cast<size_t>(shift);
+    }
+  }
+  void bypass(int /*bin*/) { ++bits_; }
+  void terminate(int bin) {
+    range_ -= 2;
+    if (bin) {
+      // Range 2 renormalises in 7 doublings; the flush adds 3 bits; the first bit is dropped.
+      bits_ += 7 + 3 - 1;
+      finished_ = true;
+    } else if (range_ < 256) {
+      range_ <<= 1;
+      ++bits_;
+    }
+  }
+  bool finished() const { return finished_; }
+  // Bytes of the stream once terminated (the flush pads to a byte).
+  size_t bytes() const { return (bits_ + 7) / 8; }
+
+ private:
+  uint32_t range_ = 510;
+  size_t bits_ = 0;
+  bool finished_ = false;
+};
+
 }  // namespace famc::cabac

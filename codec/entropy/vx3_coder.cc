@@ -2,9 +2,11 @@
 
 #include <cstdlib>
 #include <string>
+#include <vector>
 
 #include "codec/entropy/binarization.h"
 #include "codec/entropy/block_status.h"
+#include "codec/entropy/cabac_encoder.h"
 
 namespace famc::cabac {
 
@@ -84,48 +86,83 @@ StatusOr<size_t> Vx3Decoder::decode_pred_bits(const uint8_t* data, size_t avail,
   return finish_unsized(d, avail);
 }
 
-Vx3Streams encode_vx3(const std::vector<int32_t>& residuals, int sig_init, int abs_init,
-                      const std::vector<uint8_t>* pred_bits, int pred_init, bool fewest_planes) {
-  Vx3Streams out;
-  std::vector<uint32_t> significant;
+namespace {
+
+// The three streams of a Vx3 block on any engine with Encoder's interface (Encoder codes,
+// SizeCounter sizes); returns the bit-planes coded and leaves each stream's final context
+// state in the `*_final` arguments.
+template <class Engine>
+int code_vx3(const std::vector<int32_t>& residuals, int sig_init, int abs_init,
+             const std::vector<uint8_t>* pred_bits, int pred_init, bool fewest_planes, Engine& sig,
+             Engine& abs, Engine& pred, int finals[3]) {
+  // |r| - 1 of the significant values, in coding order.
+  std::vector<uint32_t> magnitudes;
   uint32_t max_abs = 0;
   {
-    Encoder e;
     Context ctx = Context::from_init(sig_init);
-    for (size_t i = 0; i < residuals.size(); ++i) {
-      e.decision(ctx, residuals[i] != 0);
-      if (residuals[i]) {
-        significant.push_back(static_cast<uint32_t>(i));
-        const uint32_t a = static_cast<uint32_t>(std::abs(residuals[i]));
+    for (int32_t r : residuals) {
+      sig.decision(ctx, r != 0);
+      if (r) {
+        const uint32_t a = static_cast<uint32_t>(std::abs(r));
+        magnitudes.push_back(a - 1);
         if (a > max_abs) max_abs = a;
       }
     }
-    for (uint32_t i : significant) e.bypass(residuals[i] < 0);
-    e.terminate(1);
-    out.sig_map_and_signs = e.take();
-    out.sig_final_init = ctx.init_value();
+    for (int32_t r : residuals)
+      if (r) sig.bypass(r < 0);
+    sig.terminate(1);
+    finals[0] = ctx.init_value();
   }
-  out.number_of_abs_values_bit_planes =
+  const int planes =
       fewest_planes ? (max_abs > 1 ? binary_bits(max_abs - 1) : 0) : binary_bits(max_abs);
   {
-    Encoder e;
     Context ctx = Context::from_init(abs_init);
-    for (int bp = out.number_of_abs_values_bit_planes - 1; bp >= 0; --bp)
-      for (uint32_t i : significant)
-        e.decision(
-            ctx, static_cast<int>(((static_cast<uint32_t>(std::abs(residuals[i])) - 1) >> bp) & 1));
-    e.terminate(1);
-    out.abs_values = e.take();
-    out.abs_final_init = ctx.init_value();
+    for (int bp = planes - 1; bp >= 0; --bp)
+      for (uint32_t m : magnitudes) abs.decision(ctx, static_cast<int>((m >> bp) & 1));
+    abs.terminate(1);
+    finals[1] = ctx.init_value();
   }
+  finals[2] = 0;
   if (pred_bits) {
-    Encoder e;
     Context ctx = Context::from_init(pred_init);
-    for (uint8_t b : *pred_bits) e.decision(ctx, b);
-    e.terminate(1);
-    out.pred_bits = e.take();
-    out.pred_final_init = ctx.init_value();
+    for (uint8_t b : *pred_bits) pred.decision(ctx, b);
+    pred.terminate(1);
+    finals[2] = ctx.init_value();
   }
+  return planes;
+}
+
+}  // namespace
+
+Vx3Streams encode_vx3(const std::vector<int32_t>& residuals, int sig_init, int abs_init,
+                      const std::vector<uint8_t>* pred_bits, int pred_init, bool fewest_planes) {
+  Vx3Streams out;
+  Encoder sig, abs, pred;
+  int finals[3];
+  out.number_of_abs_values_bit_planes = code_vx3(residuals, sig_init, abs_init, pred_bits,
+                                                 pred_init, fewest_planes, sig, abs, pred, finals);
+  out.sig_map_and_signs = sig.take();
+  out.abs_values = abs.take();
+  if (pred_bits) out.pred_bits = pred.take();
+  out.sig_final_init = finals[0];
+  out.abs_final_init = finals[1];
+  out.pred_final_init = finals[2];
+  return out;
+}
+
+Vx3Sizes vx3_sizes(const std::vector<int32_t>& residuals, int sig_init, int abs_init,
+                   const std::vector<uint8_t>* pred_bits, int pred_init, bool fewest_planes) {
+  Vx3Sizes out;
+  SizeCounter sig, abs, pred;
+  int finals[3];
+  out.number_of_abs_values_bit_planes = code_vx3(residuals, sig_init, abs_init, pred_bits,
+                                                 pred_init, fewest_planes, sig, abs, pred, finals);
+  out.sig_map_and_signs = sig.bytes();
+  out.abs_values = abs.bytes();
+  out.pred_bits = pred_bits ? pred.bytes() : 0;
+  out.sig_final_init = finals[0];
+  out.abs_final_init = finals[1];
+  out.pred_final_init = finals[2];
   return out;
 }
 

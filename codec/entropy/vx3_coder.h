@@ -51,4 +51,16 @@ Vx3Streams encode_vx3(const std::vector<int32_t>& residuals, int sig_init, int a
                       const std::vector<uint8_t>* pred_bits, int pred_init,
                       bool fewest_planes = false);
 
+// The sizes encode_vx3 would give (bytes of each stream, 0 for predictor bits not coded),
+// its bit-planes and final context states, without coding: for encoders choosing between
+// codings.
+struct Vx3Sizes {
+  size_t sig_map_and_signs = 0, abs_values = 0, pred_bits = 0;
+  int number_of_abs_values_bit_planes = 0;
+  int sig_final_init = 0, abs_final_init = 0, pred_final_init = 0;
+};
+Vx3Sizes vx3_sizes(const std::vector<int32_t>& residuals, int sig_init, int abs_init,
+                   const std::vector<uint8_t>* pred_bits, int pred_init,
+                   bool fewest_planes = false);
+
 }  // namespace famc::cabac
