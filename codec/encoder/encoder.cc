@@ -2,12 +2,14 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <functional>
 #include <future>
 #include <memory>
 #include <sstream>
 #include <system_error>
+#include <thread>
 
 #include "codec/decoder/parallel.h"
 #include "codec/encoder/segment_encoder.h"
@@ -269,6 +271,25 @@ struct LDChoice {
   }
 };
 
+// fn(0) .. fn(n - 1) on up to `threads` threads (the calling one included), each taking the
+// next index as it becomes free; in sequence when no thread can be had.
+void for_each_parallel(size_t n, int threads, const std::function<void(size_t)>& fn) {
+  std::atomic<size_t> next{0};
+  auto work = [&] {
+    for (size_t i = next++; i < n; i = next++) fn(i);
+  };
+  std::vector<std::thread> pool;
+  for (int k = 1; k < threads && static_cast<size_t>(k) < n; ++k) {
+    try {
+      pool.emplace_back(work);
+    } catch (const std::system_error&) {
+      break;
+    }
+  }
+  work();
+  for (std::thread& t : pool) t.join();
+}
+
 // One whole encode at a fixed coordinate quantisation (quantum 0: the q_coord rule) or, with
 // max_error, at the largest spacing that keeps each segment within it.
 StatusOr<EncodeResult> encode_pass(const Animation& a, const EncodeOptions& o, double quantum) {
@@ -457,11 +478,9 @@ StatusOr<EncodeResult> encode_pass(const Animation& a, const EncodeOptions& o, d
       size_t model = SIZE_MAX;
       LDChoice choice;
     };
-    auto attempt = [&](int t, size_t m, const LDChoice& choice, Trial& trial,
-                       bool quick = false) -> Status {
+    auto attempt = [&](int t, size_t m, const LDChoice& choice, Trial& trial) -> Status {
       CoordQuantisation q;
       q.quantum = quantum;
-      q.ld_quick = quick;
       q.ld_layers = choice.layers;
       q.ld_b = choice.b;
       q.ld_affine_step_fraction = choice.affine_step_fraction;
@@ -470,14 +489,40 @@ StatusOr<EncodeResult> encode_pass(const Animation& a, const EncodeOptions& o, d
           searched ? encode_within(se, t, o.max_error, q, state, ld) : se.encode(t, q, state, ld);
       if (!s.ok()) return modes.size() == 1 ? s.status() : Status();
       if (s->bytes < trial.bytes) trial = {s->bytes, m, choice};
-      // A quick trial only compares: the winner is coded in full after it (never larger).
-      if (s->sized_only) return Status();
       if (!best.ok() || s->bytes < best->bytes) {
         best = std::move(s);
         best_clusters = se.clusters();
         best_coarse = models[m].coarse;
         best_many = models[m].options != nullptr;
         if (t >= 2) best_ld = choice;
+      }
+      return Status();
+    };
+    // Quick trials (the LD configurations compared), side by side on the threads.
+    struct Candidate {
+      size_t model = 0;
+      LDChoice choice;
+    };
+    auto compare = [&](int t, const std::vector<Candidate>& cands, Trial& trial) -> Status {
+      std::vector<StatusOr<size_t>> bytes(cands.size(), Status());
+      for_each_parallel(cands.size(), decoder::thread_count(o.threads), [&](size_t k) {
+        CoordQuantisation q;
+        q.quantum = quantum;
+        q.ld_quick = true;
+        q.ld_layers = cands[k].choice.layers;
+        q.ld_b = cands[k].choice.b;
+        q.ld_affine_step_fraction = cands[k].choice.affine_step_fraction;
+        const SegmentEncoder& se = *models[cands[k].model].enc;
+        StatusOr<EncodedSegment> s =
+            searched ? encode_within(se, t, o.max_error, q, state, ld) : se.encode(t, q, state, ld);
+        bytes[k] = s.ok() ? StatusOr<size_t>(s->bytes) : StatusOr<size_t>(s.status());
+      });
+      for (size_t k = 0; k < cands.size(); ++k) {
+        if (!bytes[k].ok()) {
+          if (modes.size() == 1) return bytes[k].status();
+          continue;
+        }
+        if (*bytes[k] < trial.bytes) trial = {*bytes[k], cands[k].model, cands[k].choice};
       }
       return Status();
     };
@@ -518,29 +563,37 @@ StatusOr<EncodeResult> encode_pass(const Animation& a, const EncodeOptions& o, d
       });
       std::vector<double> fits{middle.affine_step_fraction};
       if (t == 2 && first_choice) fits = {0, kCoarseRefit};
-      // The trials compare without the fixed-mode passes (half the time); the winner is coded
-      // with them at the end (never larger).
-      const bool quick = true;
+      // The trials compare without the fixed-mode passes, their frame buffers only sized; the
+      // winner is coded with them at the end (never larger). Each stage's trials are
+      // independent: they run side by side, their results taken in order.
+      std::vector<Candidate> stage;
       for (size_t m = 0; m < models.size(); ++m)
         for (double fit : fits) {
           if (models[m].coarse && m > 0) continue;
           middle.affine_step_fraction = fit;
-          FAMC_TRY(attempt(t, m, middle, trial, quick));
+          stage.push_back({m, middle});
         }
-      if (trial.model == SIZE_MAX) continue;
-      const size_t m = trial.model;
-      const double fit = trial.choice.affine_step_fraction;
-      for (LDChoice c : ld_choices) {
-        c.affine_step_fraction = fit;
-        if (!(c.layers == middle.layers && c.b == middle.b))
-          FAMC_TRY(attempt(t, m, c, trial, quick));
+      if (stage.size() == 1 && !first_choice) {
+        // Nothing to compare: straight to the coding.
+        FAMC_TRY(attempt(t, stage[0].model, stage[0].choice, trial));
+      } else {
+        FAMC_TRY(compare(t, stage, trial));
+        if (trial.model == SIZE_MAX) continue;
+        const size_t m = trial.model;
+        const double fit = trial.choice.affine_step_fraction;
+        stage.clear();
+        for (LDChoice c : ld_choices) {
+          c.affine_step_fraction = fit;
+          if (!(c.layers == middle.layers && c.b == middle.b)) stage.push_back({m, c});
+        }
+        FAMC_TRY(compare(t, stage, trial));
+        if (t == 2 && first_choice) {
+          LDChoice fine = trial.choice;
+          fine.affine_step_fraction = kFineRefit;
+          FAMC_TRY(compare(t, {{m, fine}}, trial));
+        }
+        FAMC_TRY(attempt(t, trial.model, trial.choice, trial));
       }
-      if (t == 2 && first_choice) {
-        LDChoice fine = trial.choice;
-        fine.affine_step_fraction = kFineRefit;
-        FAMC_TRY(attempt(t, m, fine, trial, quick));
-      }
-      FAMC_TRY(attempt(t, trial.model, trial.choice, trial));
       if (t == 2) {
         ld_model = trial.model;
         ld_choice = trial.choice;

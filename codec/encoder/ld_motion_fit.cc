@@ -2,6 +2,7 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
+#include <memory>
 #include <string>
 
 namespace famc::encoder {
@@ -36,9 +37,43 @@ StatusOr<std::vector<AffineFit>> fit_affines_for_ld(const std::vector<Vec3f>& x0
                         fit_cluster_affines(x0c, y, frames, labels, clusters));
 
   const Eigen::Index n = static_cast<Eigen::Index>(4 * K);
+  // Each coded vertex's row, the same in every frame: its entries merged by cluster.
+  struct Row {
+    size_t v = 0, first = 0, count = 0;
+    const std::vector<int32_t>* from = nullptr;
+  };
+  std::vector<Row> rows;
+  std::vector<RowEntry> entries;
+  for (size_t l = 0; l < coded_layers; ++l) {
+    const LDLayer& layer = d.layers[l];
+    for (size_t i = 0; i < layer.vertices.size(); ++i) {
+      Row r;
+      r.v = static_cast<size_t>(layer.vertices[i]);
+      r.from = &layer.from[i];
+      r.first = entries.size();
+      auto add = [&](size_t u, double coef) {
+        const int32_t k = labels[u];
+        auto it = std::find_if(entries.begin() + static_cast<ptrdiff_t>(r.first), entries.end(),
+                               [&](const RowEntry& a) { return a.k == k; });
+        if (it == entries.end()) it = entries.insert(entries.end(), RowEntry{k, {0, 0, 0, 0}});
+        for (int c = 0; c < 3; ++c) it->phi[c] += coef * double(x0c[u][static_cast<size_t>(c)]);
+        it->phi[3] += coef;
+      };
+      add(r.v, 1.0);
+      if (!r.from->empty()) {
+        const double w = 1.0 / static_cast<double>(r.from->size());
+        for (int32_t u : *r.from) add(static_cast<size_t>(u), -w);
+      }
+      r.count = entries.size() - r.first;
+      rows.push_back(r);
+    }
+  }
+  // Without reweighting the normal matrix is the same in every frame: factored once.
+  std::unique_ptr<Eigen::LLT<Eigen::MatrixXd>> unweighted;
+  Eigen::VectorXd unweighted_mu;
+
   std::vector<double> e(F * V * 3, 0.0);  // each fitted frame's residual y - model
   std::vector<double> z(V * 3);           // y less what the predictor takes from references
-  std::vector<RowEntry> row;
   for (const LDFrameRef& fr : order) {
     if (fr.display < 0 || static_cast<size_t>(fr.display) >= F) return invalid("bad frame order");
     const size_t f = static_cast<size_t>(fr.display);
@@ -55,84 +90,83 @@ StatusOr<std::vector<AffineFit>> fit_affines_for_ld(const std::vector<Vec3f>& x0
     }
 
     for (int iteration = 0; iteration < iterations; ++iteration) {
-      Eigen::MatrixXd N = Eigen::MatrixXd::Zero(n, n);
+      const bool cached = iteration == 0 && unweighted != nullptr;
+      Eigen::MatrixXd N;
+      if (!cached) N = Eigen::MatrixXd::Zero(n, n);
       Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(n, 3);
-      size_t row_index = 0;
-      for (size_t l = 0; l < coded_layers; ++l) {
-        const LDLayer& layer = d.layers[l];
-        for (size_t i = 0; i < layer.vertices.size(); ++i) {
-          const auto v = static_cast<size_t>(layer.vertices[i]);
-          const std::vector<int32_t>& from = layer.from[i];
-          row.clear();
-          double target[3] = {z[3 * v], z[3 * v + 1], z[3 * v + 2]};
-          auto add = [&](size_t u, double coef) {
-            const int32_t k = labels[u];
-            auto it =
-                std::find_if(row.begin(), row.end(), [&](const RowEntry& r) { return r.k == k; });
-            if (it == row.end()) it = row.insert(row.end(), RowEntry{k, {0, 0, 0, 0}});
-            for (int c = 0; c < 3; ++c) it->phi[c] += coef * double(x0c[u][static_cast<size_t>(c)]);
-            it->phi[3] += coef;
-          };
-          add(v, 1.0);
-          if (!from.empty()) {
-            const double w = 1.0 / static_cast<double>(from.size());
-            for (int32_t u : from) {
-              add(static_cast<size_t>(u), -w);
-              for (size_t c = 0; c < 3; ++c) target[c] -= w * z[3 * static_cast<size_t>(u) + c];
+      for (const Row& r : rows) {
+        const RowEntry* row = &entries[r.first];
+        const size_t v = r.v;
+        double target[3] = {z[3 * v], z[3 * v + 1], z[3 * v + 2]};
+        if (!r.from->empty()) {
+          const double w = 1.0 / static_cast<double>(r.from->size());
+          for (int32_t u : *r.from)
+            for (size_t c = 0; c < 3; ++c) target[c] -= w * z[3 * static_cast<size_t>(u) + c];
+        }
+        double rw = 1.0;
+        if (iteration > 0) {
+          // Iteratively reweighted: |d| approximates the coded magnitude's cost better than d^2.
+          double dd = 0;
+          for (size_t c = 0; c < 3; ++c) {
+            double pred = 0;
+            for (size_t ai = 0; ai < r.count; ++ai) {
+              const RowEntry& a = row[ai];
+              const double* m = fits[f * K + static_cast<size_t>(a.k)].m;
+              pred += m[4 * c] * a.phi[0] + m[4 * c + 1] * a.phi[1] + m[4 * c + 2] * a.phi[2] +
+                      m[4 * c + 3] * a.phi[3];
             }
+            dd += (target[c] - pred) * (target[c] - pred);
           }
-          double rw = 1.0;
-          if (iteration > 0) {
-            // Iteratively reweighted: |d| approximates the coded magnitude's cost better than d^2.
-            double dd = 0;
-            for (size_t c = 0; c < 3; ++c) {
-              double pred = 0;
-              for (const RowEntry& a : row) {
-                const double* m = fits[f * K + static_cast<size_t>(a.k)].m;
-                pred += m[4 * c] * a.phi[0] + m[4 * c + 1] * a.phi[1] + m[4 * c + 2] * a.phi[2] +
-                        m[4 * c + 3] * a.phi[3];
-              }
-              dd += (target[c] - pred) * (target[c] - pred);
-            }
-            rw = 1.0 / std::max(std::sqrt(dd), robust_scale);
-          }
-          ++row_index;
-          for (const RowEntry& a : row) {
-            const Eigen::Index ia = 4 * a.k;
+          rw = 1.0 / std::max(std::sqrt(dd), robust_scale);
+        }
+        for (size_t ai = 0; ai < r.count; ++ai) {
+          const RowEntry& a = row[ai];
+          const Eigen::Index ia = 4 * a.k;
+          for (int p = 0; p < 4; ++p)
+            for (size_t c = 0; c < 3; ++c)
+              rhs(ia + p, static_cast<Eigen::Index>(c)) += rw * a.phi[p] * target[c];
+          if (cached) continue;
+          for (size_t bi = 0; bi < r.count; ++bi) {
+            const RowEntry& b = row[bi];
+            const Eigen::Index ib = 4 * b.k;
             for (int p = 0; p < 4; ++p)
-              for (size_t c = 0; c < 3; ++c)
-                rhs(ia + p, static_cast<Eigen::Index>(c)) += rw * a.phi[p] * target[c];
-            for (const RowEntry& b : row) {
-              const Eigen::Index ib = 4 * b.k;
-              for (int p = 0; p < 4; ++p)
-                for (int q = 0; q < 4; ++q) N(ia + p, ib + q) += rw * a.phi[p] * b.phi[q];
-            }
+              for (int q = 0; q < 4; ++q) N(ia + p, ib + q) += rw * a.phi[p] * b.phi[q];
           }
         }
       }
       // The neighbour means cancel a translation common to the clusters (and a cluster's whole
       // transform where no coded vertex sees it): a tiny pull towards the position fit decides
       // those directions and leaves the others as they are.
-      const double mean_diag = std::max(N.diagonal().mean(), 1e-30);
-      Eigen::MatrixXd prior(n, 3);
-      for (size_t k = 0; k < K; ++k)
-        for (Eigen::Index c = 0; c < 3; ++c)
-          for (Eigen::Index p = 0; p < 4; ++p)
-            prior(static_cast<Eigen::Index>(4 * k) + p, c) = fits[f * K + k].m[4 * c + p];
-      for (Eigen::Index i = 0; i < n; ++i) {
-        const double mu = 1e-7 * N(i, i) + 1e-10 * mean_diag;
-        N(i, i) += mu;
-        rhs.row(i) += mu * prior.row(i);
+      Eigen::VectorXd mu(n);
+      if (cached) {
+        mu = unweighted_mu;
+      } else {
+        const double mean_diag = std::max(N.diagonal().mean(), 1e-30);
+        for (Eigen::Index i = 0; i < n; ++i) {
+          mu(i) = 1e-7 * N(i, i) + 1e-10 * mean_diag;
+          N(i, i) += mu(i);
+        }
       }
+      for (size_t k = 0; k < K; ++k)
+        for (Eigen::Index p = 0; p < 4; ++p) {
+          const Eigen::Index i = static_cast<Eigen::Index>(4 * k) + p;
+          for (Eigen::Index c = 0; c < 3; ++c) rhs(i, c) += mu(i) * fits[f * K + k].m[4 * c + p];
+        }
       // Positive definite with the pull: Cholesky (blocked, several times faster than LDLT at
       // 64 clusters).
-      const Eigen::LLT<Eigen::MatrixXd> solver(N);
-      const Eigen::MatrixXd theta = solver.solve(rhs);
-      if (solver.info() == Eigen::Success && theta.allFinite())  // else the position fit stays
+      std::unique_ptr<Eigen::LLT<Eigen::MatrixXd>> solver;
+      if (!cached) solver = std::make_unique<Eigen::LLT<Eigen::MatrixXd>>(N);
+      const Eigen::LLT<Eigen::MatrixXd>& llt = cached ? *unweighted : *solver;
+      const Eigen::MatrixXd theta = llt.solve(rhs);
+      if (llt.info() == Eigen::Success && theta.allFinite())  // else the position fit stays
         for (size_t k = 0; k < K; ++k)
           for (Eigen::Index c = 0; c < 3; ++c)
             for (Eigen::Index p = 0; p < 4; ++p)
               fits[f * K + k].m[4 * c + p] = theta(static_cast<Eigen::Index>(4 * k) + p, c);
+      if (iteration == 0 && !cached) {
+        unweighted = std::move(solver);
+        unweighted_mu = mu;
+      }
     }
 
     double* ef = &e[f * V * 3];
