@@ -172,21 +172,23 @@ Status SegmentEncoder::design_motion_model(std::vector<int32_t> labels) {
   traversal_ = decoder::vertex_traversal(mesh.faces, labels_);
 
   residual_ = motion_residual(model_);
-  // The model's prediction of every vertex and frame, for the rate control's DCT trials.
-  prediction_.resize(static_cast<size_t>(F) * V);
-  for (int f = 1; f <= F; ++f)
-    for (size_t v = 0; v < V; ++v)
-      prediction_[static_cast<size_t>(f - 1) * V + v] = model_.predict(centred0_[v], v, f);
+  if (opt_.transform <= 1) {  // DCT or lifting may be coded (-1: any mode)
+    // The model's prediction of every vertex and frame, for the rate control's DCT trials.
+    prediction_.resize(static_cast<size_t>(F) * V);
+    for (int f = 1; f <= F; ++f)
+      for (size_t v = 0; v < V; ++v)
+        prediction_[static_cast<size_t>(f - 1) * V + v] = model_.predict(centred0_[v], v, f);
 
-  // The coordinate unit's vectors follow the traversal; their spectrum serves every trial.
-  coord_values_.resize(residual_.size());
-  for (size_t k = 0; k < static_cast<size_t>(F); ++k)
-    for (size_t pos = 0; pos < V; ++pos) {
-      const size_t v = static_cast<size_t>(traversal_[pos]);
-      for (size_t c = 0; c < 3; ++c)
-        coord_values_[(k * V + pos) * 3 + c] = residual_[(k * V + v) * 3 + c];
-    }
-  coord_spectrum_ = forward_dct(*basis_, coord_values_, V * 3);
+    // The coordinate unit's vectors follow the traversal; their spectrum serves every trial.
+    coord_values_.resize(residual_.size());
+    for (size_t k = 0; k < static_cast<size_t>(F); ++k)
+      for (size_t pos = 0; pos < V; ++pos) {
+        const size_t v = static_cast<size_t>(traversal_[pos]);
+        for (size_t c = 0; c < 3; ++c)
+          coord_values_[(k * V + pos) * 3 + c] = residual_[(k * V + v) * 3 + c];
+      }
+    coord_spectrum_ = forward_dct(*basis_, coord_values_, V * 3);
+  }
 
   // Normal predictors: fixed, or per normal the one that predicts best.
   if (s.isNormalAnimated) {
@@ -529,7 +531,9 @@ StatusOr<EncodedSegment> SegmentEncoder::encode_ld(int transform, const CoordQua
       q.quantum > 0 ? q.quantum : diagonal_ / std::ldexp(1.0, std::clamp(opt_.q_coord, 0, 40));
   const decoder::SkinningModel* model = &model_;
   decoder::SkinningModel refitted;
+  // The coordinates' signal is the model's residual unless refitted or transformed.
   std::vector<double> signals[3];
+  const std::vector<double>* signal[3] = {&residual_, nullptr, nullptr};
   if (transform == 2 && !explicit_weights_ && q.ld_affine_step_fraction > 0) {
     FAMC_ASSIGN_OR_RETURN(std::vector<AffineFit> fits,
                           fit_affines_for_ld(centred0_, targets_.data(), frames_, labels_,
@@ -541,23 +545,31 @@ StatusOr<EncodedSegment> SegmentEncoder::encode_ld(int transform, const CoordQua
     refitted.finish();
     model = &refitted;
     signals[0] = motion_residual(refitted);
-  } else {
-    signals[0] = residual_;
+    signal[0] = &signals[0];
   }
-  if (s.isNormalAnimated) normal_residuals(signals[1]);
-  if (s.isColorAnimated) color_residuals(signals[2]);
+  if (s.isNormalAnimated) {
+    normal_residuals(signals[1]);
+    signal[1] = &signals[1];
+  }
+  if (s.isColorAnimated) {
+    color_residuals(signals[2]);
+    signal[2] = &signals[2];
+  }
   const int nbits[3] = {opt_.q_coord, opt_.q_normal, opt_.q_color};
   syntax::LiftLDQuant* lift[3] = {&s.liftLD.coord, &s.liftLD.normal, &s.liftLD.color};
   for (int a = 0; a < 3; ++a) {
-    if (signals[a].empty()) continue;
+    if (!signal[a]) continue;
     if (transform == 4) {
-      signals[a] = forward_dct(*basis_, signals[a], V * 3);
+      signals[a] = forward_dct(*basis_, *signal[a], V * 3);
+      signal[a] = &signals[a];
     } else if (transform == 3) {
       // Quantised and lifted first; the LD codes the integers without loss.
       UnitQuantiser uq;
       uq.nbits = std::clamp(nbits[a], 1, 30);
       if (a == 0 && q.quantum > 0) uq.quantum[0] = uq.quantum[1] = uq.quantum[2] = q.quantum;
-      const QuantisedUnit u = quantise_lifting_unit(signals[a], int(V), frames_, uq);
+      const QuantisedUnit u = quantise_lifting_unit(*signal[a], int(V), frames_, uq);
+      signals[a].resize(F * V * 3);
+      signal[a] = &signals[a];
       lift[a]->nBits = u.header.nbits;
       lift[a]->max = u.header.max;
       lift[a]->min = u.header.min;
@@ -571,10 +583,10 @@ StatusOr<EncodedSegment> SegmentEncoder::encode_ld(int transform, const CoordQua
   const double steps[3] = {coord_step, 1.0 / std::ldexp(1.0, std::clamp(opt_.q_normal, 0, 40)),
                            1.0 / std::ldexp(1.0, std::clamp(opt_.q_color, 0, 40))};
   for (int a = 0; a < 3; ++a) {
-    if (signals[a].empty()) continue;
+    if (!signal[a]) continue;
+    const std::vector<double>& x = *signal[a];
     values[a].resize(F * V);
-    for (size_t i = 0; i < F * V; ++i)
-      values[a][i] = {signals[a][3 * i], signals[a][3 * i + 1], signals[a][3 * i + 2]};
+    for (size_t i = 0; i < F * V; ++i) values[a][i] = {x[3 * i], x[3 * i + 1], x[3 * i + 2]};
     in[a].values = &values[a];
     in[a].step = steps[a] > 0 ? steps[a] : 1.0;
   }
