@@ -499,6 +499,7 @@ StatusOr<EncodeResult> encode_pass(const Animation& a, const EncodeOptions& o, d
       return Status();
     };
     // Quick trials (the LD configurations compared), side by side on the threads.
+    // (None to compare: nothing runs.)
     struct Candidate {
       size_t model = 0;
       LDChoice choice;
@@ -579,14 +580,21 @@ StatusOr<EncodeResult> encode_pass(const Animation& a, const EncodeOptions& o, d
       } else {
         FAMC_TRY(compare(t, stage, trial));
         if (trial.model == SIZE_MAX) continue;
+        // The layers first, then the B frames with them (on the test animations the best of
+        // all six combinations every time, in three trials instead of five).
         const size_t m = trial.model;
         const double fit = trial.choice.affine_step_fraction;
-        stage.clear();
-        for (LDChoice c : ld_choices) {
-          c.affine_step_fraction = fit;
-          if (!(c.layers == middle.layers && c.b == middle.b)) stage.push_back({m, c});
+        for (bool layers : {true, false}) {
+          const LDChoice from = trial.choice;
+          stage.clear();
+          for (LDChoice c : ld_choices) {
+            c.affine_step_fraction = fit;
+            if (layers ? c.b == from.b && c.layers != from.layers
+                       : c.layers == from.layers && c.b != from.b)
+              stage.push_back({m, c});
+          }
+          FAMC_TRY(compare(t, stage, trial));
         }
-        FAMC_TRY(compare(t, stage, trial));
         if (t == 2 && first_choice) {
           LDChoice fine = trial.choice;
           fine.affine_step_fraction = kFineRefit;

@@ -491,6 +491,23 @@ StatusOr<EncodedSegment> SegmentEncoder::encode_residual_units(int transform,
   return out;
 }
 
+StatusOr<SegmentEncoder::LDFits> SegmentEncoder::ld_fits(const LDFitKey& key,
+                                                         const LDPlan& plan) const {
+  {
+    const std::lock_guard<std::mutex> lock(ld_fits_mutex_);
+    auto it = ld_fits_.find(key);
+    if (it != ld_fits_.end()) return it->second;
+  }
+  // Computed outside the lock (two threads asking at once both compute the same fits).
+  FAMC_ASSIGN_OR_RETURN(std::vector<AffineFit> fits,
+                        fit_affines_for_ld(centred0_, targets_.data(), frames_, labels_, clusters_,
+                                           *plan.decomposition, plan.coded_layers,
+                                           ld_frame_refs(plan.headers), key.step));
+  auto shared = std::make_shared<const std::vector<AffineFit>>(std::move(fits));
+  const std::lock_guard<std::mutex> lock(ld_fits_mutex_);
+  return ld_fits_.emplace(key, std::move(shared)).first->second;
+}
+
 StatusOr<EncodedSegment> SegmentEncoder::encode_ld(int transform, const CoordQuantisation& q,
                                                    const SharedDecomposition& previous_ld,
                                                    EncodedSegment out) const {
@@ -527,6 +544,16 @@ StatusOr<EncodedSegment> SegmentEncoder::encode_ld(int transform, const CoordQua
   lo.reuse_previous =
       previous_ld != nullptr && static_cast<int>(previous_ld->layers.size()) == lo.layers;
   FAMC_ASSIGN_OR_RETURN(LDPlan plan, plan_ld_segment(mesh, frames_, lo, previous_ld));
+  // A quick trial may code a window of the frames only (CoordQuantisation::ld_window).
+  const bool window = q.ld_quick && transform == 2 && q.ld_window >= 2 && q.ld_window < frames_;
+  const int coded = window ? q.ld_window : frames_;
+  const size_t CF = static_cast<size_t>(coded);
+  std::vector<syntax::LDFrame> all_headers;
+  if (window) {
+    all_headers = plan.headers;
+    FAMC_ASSIGN_OR_RETURN(plan.headers,
+                          ld_frame_order(coded, lo.periodic_i, lo.b_frames, lo.close_tail));
+  }
   const double coord_step =
       q.quantum > 0 ? q.quantum : diagonal_ / std::ldexp(1.0, std::clamp(opt_.q_coord, 0, 40));
   const decoder::SkinningModel* model = &model_;
@@ -535,12 +562,15 @@ StatusOr<EncodedSegment> SegmentEncoder::encode_ld(int transform, const CoordQua
   std::vector<double> signals[3];
   const std::vector<double>* signal[3] = {&residual_, nullptr, nullptr};
   if (transform == 2 && !explicit_weights_ && q.ld_affine_step_fraction > 0) {
-    FAMC_ASSIGN_OR_RETURN(std::vector<AffineFit> fits,
-                          fit_affines_for_ld(centred0_, targets_.data(), frames_, labels_,
-                                             clusters_, *plan.decomposition, plan.coded_layers,
-                                             ld_frame_refs(plan.headers), 0.5 * coord_step));
+    const LDFitKey key{lo.layers,         static_cast<int>(plan.coded_layers),
+                       lo.b_frames,       lo.periodic_i,
+                       lo.reuse_previous, lo.transmit,
+                       0.5 * coord_step};
+    LDPlan whole = plan;
+    if (window) whole.headers = all_headers;
+    FAMC_ASSIGN_OR_RETURN(LDFits fits, ld_fits(key, whole));
     refitted = decoder::SkinningModel(labels_, clusters_, frames_);
-    set_affine_transforms(fits, s.affineTransforms, refitted,
+    set_affine_transforms(*fits, s.affineTransforms, refitted,
                           q.ld_affine_step_fraction * coord_step);
     refitted.finish();
     model = &refitted;
@@ -585,28 +615,40 @@ StatusOr<EncodedSegment> SegmentEncoder::encode_ld(int transform, const CoordQua
   for (int a = 0; a < 3; ++a) {
     if (!signal[a]) continue;
     const std::vector<double>& x = *signal[a];
-    values[a].resize(F * V);
-    for (size_t i = 0; i < F * V; ++i) values[a][i] = {x[3 * i], x[3 * i + 1], x[3 * i + 2]};
+    values[a].resize(CF * V);
+    for (size_t i = 0; i < CF * V; ++i) values[a][i] = {x[3 * i], x[3 * i + 1], x[3 * i + 2]};
     in[a].values = &values[a];
     in[a].step = steps[a] > 0 ? steps[a] : 1.0;
   }
-  FAMC_ASSIGN_OR_RETURN(LDEncoded ld, encode_ld_segment(mesh, frames_, in, lo, std::move(plan)));
+  FAMC_ASSIGN_OR_RETURN(LDEncoded ld, encode_ld_segment(mesh, coded, in, lo, std::move(plan)));
   s.LD = std::move(ld.ld);
   out.ld = ld.decomposition;
   out.sized_only = lo.sized_only;
+  if (window) {
+    // The whole segment's frame headers; the window's buffers (the I frame's as it is, the
+    // others' scaled to the frames not coded) stand in the first one's place.
+    const size_t first = s.LD.frame[0].buffer.size();
+    size_t others = 0;
+    for (size_t j = 1; j < s.LD.frame.size(); ++j) others += s.LD.frame[j].buffer.size();
+    const double scale = double(frames_ - 1) / double(coded - 1);
+    s.LD.frame = std::move(all_headers);
+    s.LD.frame[0].buffer.assign(first + static_cast<size_t>(std::llround(double(others) * scale)),
+                                0);
+    s.LD.frame[0].bufSize = static_cast<uint32_t>(s.LD.frame[0].buffer.size());
+  }
 
   // The reconstruction, as the decoder's LD path computes it.
   const decoder::MotionContext m{model, &centred0_, &motion_, nullptr};
   FAMC_ASSIGN_OR_RETURN(
       std::vector<float> cs,
       decoder::ld_attribute_samples(ld.coord, transform, *basis_, s.liftLD.coord, threads));
-  decoder::compensate_ld_coords(cs, m, frames_, out.coords);
+  decoder::compensate_ld_coords(cs, m, coded, out.coords);
   if (s.isNormalAnimated) {
     FAMC_ASSIGN_OR_RETURN(
         std::vector<float> ns,
         decoder::ld_attribute_samples(ld.normal, transform, *basis_, s.liftLD.normal, threads));
     decoder::compensate_normals(
-        mesh.normals, normal_predictors_, model, frames_,
+        mesh.normals, normal_predictors_, model, coded,
         [&](size_t at, float p) { return ns[at] + p; }, out.normals);
   }
   if (s.isColorAnimated) {

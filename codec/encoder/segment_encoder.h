@@ -7,12 +7,16 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <map>
 #include <memory>
+#include <mutex>
+#include <tuple>
 #include <vector>
 
 #include "codec/decoder/skinning_model.h"
 #include "codec/decoder/temporal_dct.h"
 #include "codec/encoder/encoder.h"
+#include "codec/encoder/ld_encoder.h"
 #include "codec/encoder/motion_segmentation.h"
 #include "codec/encoder/residual_unit_encoder.h"
 #include "codec/famc_stream.h"
@@ -43,6 +47,11 @@ struct CoordQuantisation {
   // the frame buffers sized, not coded: for comparing configurations (the segment's bytes and
   // reconstruction are exact, its stream is not: EncodedSegment::sized_only).
   bool ld_quick = false;
+  // Quick mode-2 trials of a longer segment: only the LD frames of the first `ld_window`
+  // frames coded (an exact prefix of the whole coding when ld_window - 1 is a multiple of the
+  // anchor spacing), the others' bytes extrapolated from them; the motion model and its side
+  // information are the whole segment's. The reconstruction covers the window. 0: all frames.
+  int ld_window = 0;
 };
 
 struct EncodedSegment {
@@ -108,6 +117,20 @@ class SegmentEncoder {
   // coord_error of the DCT unit `u`'s reconstruction, without building it.
   double dct_error(const QuantisedUnit& u) const;
 
+  // fit_affines_for_ld of one LD configuration, for the trials and the coding that share it.
+  struct LDFitKey {
+    int layers, coded_layers, b_frames, periodic_i;
+    bool reuse, transmit;
+    double step;
+    bool operator<(const LDFitKey& o) const {
+      return std::tie(layers, coded_layers, b_frames, periodic_i, reuse, transmit, step) <
+             std::tie(o.layers, o.coded_layers, o.b_frames, o.periodic_i, o.reuse, o.transmit,
+                      o.step);
+    }
+  };
+  using LDFits = std::shared_ptr<const std::vector<AffineFit>>;
+  StatusOr<LDFits> ld_fits(const LDFitKey& key, const LDPlan& plan) const;
+
   const Animation& anim_;
   const EncodeOptions& opt_;
   size_t first_;
@@ -129,6 +152,8 @@ class SegmentEncoder {
   std::vector<Vec3f> prediction_;       // model_.predict of each frame and vertex, F x V
   std::vector<double> coord_values_;    // the same in traversal order (the unit's vectors)
   std::vector<double> coord_spectrum_;  // its temporal DCT, coefficient-major
+  mutable std::mutex ld_fits_mutex_;    // trials run on several threads
+  mutable std::map<LDFitKey, LDFits> ld_fits_;
 };
 
 }  // namespace famc::encoder
