@@ -314,7 +314,7 @@ TEST(MetricsCli, SquareAsJsonAndText) {
 
 TEST(MetricsCli, BenchWithoutSharedMaterialIsSkipped) {
   const std::string dir = temp_dir();
-  for (const char* sub : {"rd", "speed"}) {
+  for (const char* sub : {"rd", "speed", "decode"}) {
     const CliRun r = famc_cli(std::string("bench ") + sub + " --shared " + dir + "/none", dir);
     EXPECT_EQ(r.exit_code, 0) << r.out;
     EXPECT_NE(r.out.find("skipped"), std::string::npos) << r.out;

@@ -2,11 +2,9 @@
 //   rd     the compression table of issue #6: for each reference case, our stream at the
 //          reference's max error, decoded by our decoder and measured (codec/metrics), with
 //          its target ratio; exit 1 when a target is missed, so that it works as a check.
-//   speed  encoder speed on the bench animation (../shared/bench), against the reference
-//          encoder's published timing.
-// Without the shared material both print "skipped" and exit 0.
-
-#include <sys/stat.h>
+//   speed  encoder speed against the reference encoder's published timings (bench_speed.cc).
+//   decode decoder speed end to end against the reference decoder's (bench_decode.cc).
+// Without the shared material each prints "skipped" and exits 0.
 
 #include <algorithm>
 #include <chrono>
@@ -23,6 +21,7 @@
 #include "codec/mesh/animation_io.h"
 #include "codec/mesh/mesh_io.h"
 #include "codec/metrics/metrics.h"
+#include "tools/famc/bench_util.h"
 #include "tools/famc/commands.h"
 #include "tools/famc/json_text.h"
 
@@ -30,31 +29,15 @@ namespace famc::cli {
 
 namespace {
 
-bool exists(const std::string& path) {
-  struct stat st {};
-  return ::stat(path.c_str(), &st) == 0;
-}
+using bench::Common;
+using bench::exists;
+using bench::mode_name;
+using bench::si;
 
-const char* mode_name(int transform) {
-  static const char* const names[] = {"lift", "dct", "ld", "lift+ld", "dct+ld"};
-  return transform >= 0 && transform < 5 ? names[transform] : "auto";
-}
-
-// The reference encoder's timings, one run each on the machine that made ../shared
-// (../shared/data/README.md, ../shared/bench/README.md): published, not measured here.
+// The reference encoder's published timing (bench_util.h), 0 when there is none.
 double published_seconds(const std::string& model, int transform) {
-  struct Timing {
-    const char* model;
-    int transform;
-    double seconds;
-  };
-  static const Timing kTimings[] = {
-      {"chicken", 1, 262}, {"chicken", 0, 366}, {"chicken", 2, 3.6}, {"horse", 1, 97},
-      {"horse", 0, 133},   {"horse", 2, 1.6},   {"bigarm", 1, 68.8}, {"bigarm", 2, 2.3},
-  };
-  for (const Timing& t : kTimings)
-    if (model == t.model && transform == t.transform) return t.seconds;
-  return 0;
+  const bench::EncoderTiming* t = bench::encoder_timing(model, transform);
+  return t ? t->seconds : 0;
 }
 
 using TsvRow = std::map<std::string, std::string>;
@@ -101,25 +84,6 @@ StatusOr<double> number(const TsvRow& row, const std::string& column, const std:
     return Status(StatusCode::kInvalidArgument,
                   where + ": " + column + " '" + it->second + "' is not a number");
   return v;
-}
-
-// "12.3k", "4.56M": vertex-frames per second.
-std::string si(double v) {
-  char buf[32];
-  if (v >= 1e6)
-    std::snprintf(buf, sizeof buf, "%.3gM", v / 1e6);
-  else if (v >= 1e3)
-    std::snprintf(buf, sizeof buf, "%.3gk", v / 1e3);
-  else
-    std::snprintf(buf, sizeof buf, "%.3g", v);
-  return buf;
-}
-
-// --shared, else $FAMC_SHARED, else ../shared from the current directory.
-std::string shared_dir(const Args& a) {
-  if (!a.option("--shared").empty()) return a.option("--shared");
-  if (const char* env = std::getenv("FAMC_SHARED"); env && *env) return env;
-  return "../shared";
 }
 
 // One encoding of an input, decoded by our decoder and measured against the input.
@@ -238,49 +202,11 @@ std::string rd_row_json(const RdRow& r) {
   return o + "}";
 }
 
-Status write_json(const std::string& path, const std::string& command, const std::string& shared,
-                  const std::vector<std::string>& rows, size_t failed) {
-  std::string out = "{\n  \"command\": " + json_string(command) +
-                    ",\n  \"shared\": " + json_string(shared) + ",\n  \"rows\": [\n";
-  for (size_t i = 0; i < rows.size(); ++i) out += rows[i] + (i + 1 < rows.size() ? ",\n" : "\n");
-  out += "  ],\n  \"failed\": " + std::to_string(failed) + "\n}\n";
-  return write_file_atomic(path, out);
-}
-
-struct Common {
-  std::string shared, filter, json;
-  int threads = 0;
-};
-
-bool parse_common(const Command& c, int argc, char** argv, const std::vector<std::string>& extra,
-                  Args& a, Common& out, int& rc) {
-  std::vector<std::string> options = {"--shared", "--case", "--json", "--threads"};
-  options.insert(options.end(), extra.begin(), extra.end());
-  if (!parse_args(c, argc, argv, options, a, rc)) return false;
-  if (!a.positional.empty()) {
-    rc = usage_error(c, "unexpected argument '" + a.positional[0] + "'");
-    return false;
-  }
-  out.shared = shared_dir(a);
-  out.filter = a.option("--case");
-  out.json = a.option("--json");
-  if (const std::string v = a.option("--threads"); !v.empty()) {
-    char* end = nullptr;
-    const long n = std::strtol(v.c_str(), &end, 10);
-    if (*end || n < 0 || n > 256) {
-      rc = usage_error(c, "--threads takes a count 0..256");
-      return false;
-    }
-    out.threads = static_cast<int>(n);
-  }
-  return true;
-}
-
 int bench_rd(const Command& c, int argc, char** argv) {
   Args a;
   Common common;
   int rc = 0;
-  if (!parse_common(c, argc, argv, {}, a, common, rc)) return rc;
+  if (!bench::parse_common(c, argc, argv, {}, a, common, rc)) return rc;
   const std::string& shared = common.shared;
   const std::string data_tsv = shared + "/data/reference/cases.tsv";
   const std::string conformance_tsv = shared + "/conformance/cases.tsv";
@@ -496,113 +422,7 @@ int bench_rd(const Command& c, int argc, char** argv) {
   std::printf("%zu of %zu targets met%s\n", run - failed, run,
               failed ? "" : (run ? "" : " (no case selected)"));
   if (!common.json.empty()) {
-    if (Status st = write_json(common.json, "rd", shared, json_rows, failed); !st.ok())
-      return report(st, common.json);
-  }
-  return failed ? 1 : 0;
-}
-
-int bench_speed(const Command& c, int argc, char** argv) {
-  Args a;
-  Common common;
-  int rc = 0;
-  if (!parse_common(c, argc, argv, {"--max-error"}, a, common, rc)) return rc;
-  double max_error = 0;
-  if (const std::string v = a.option("--max-error"); !v.empty()) {
-    char* end = nullptr;
-    max_error = std::strtod(v.c_str(), &end);
-    if (*end || !(max_error > 0)) return usage_error(c, "--max-error is a positive number");
-  }
-  const std::string dir = common.shared + "/bench";
-  const std::string source = dir + "/bigarm_t1.famc";
-  if (!exists(source)) {
-    std::printf("famc bench speed: skipped: no %s (give --shared DIR or set FAMC_SHARED)\n",
-                source.c_str());
-    return 0;
-  }
-  // The bench animation, as the reference DCT stream decodes (the original is not shipped).
-  auto mesh = read_static_mesh(dir + "/bigarm.static.wrl");
-  if (!mesh.ok()) return report(mesh.status(), dir + "/bigarm.static.wrl");
-  auto bytes = read_file(source);
-  if (!bytes.ok()) return report(bytes.status(), source);
-  auto input = metrics::decode_animation(bytes->data(), bytes->size(), *mesh, common.threads);
-  if (!input.ok()) return report(input.status(), source);
-
-  // Per mode two runs. "ref-args": the reference's encoder arguments for these streams
-  // (../shared/bench/README.md), one cluster as the reference: the same job as the published
-  // timing. "max-err": our motion model (clusters chosen) under rate control, at the first run's
-  // max error (or --max-error E).
-  struct SpeedCase {
-    const char* name;
-    int transform;
-    const char* ref_args;
-  };
-  static const SpeedCase kCases[] = {
-      {"bigarm_t1", 1, "64 1 0 1.0 12 10 8 8 8 0 1 1 -1 3 1 1 1 1"},
-      {"bigarm_t2_L3", 2, "64 2 0 1.0 12 10 8 8 8 0 3 3 -1 3 2 1 1 1"},
-  };
-  std::printf("%zu vertices, %zu frames (%s vertex-frames)\n", input->vertices(), input->frames,
-              si(double(input->vertices()) * double(input->frames)).c_str());
-  std::printf("%-14s %-8s %-5s %9s %9s %6s %11s %5s %8s %7s %9s %8s\n", "case", "setup", "mode",
-              "ref_bytes", "bytes", "ratio", "maxerr", "K", "enc_s", "vf/s", "ref_enc_s",
-              "speedup");
-  std::vector<std::string> json_rows;
-  size_t failed = 0;
-  for (const SpeedCase& sc : kCases) {
-    if (!common.filter.empty() && std::string(sc.name).find(common.filter) == std::string::npos)
-      continue;
-    const auto ref = read_file(dir + "/" + sc.name + ".famc");
-    const size_t ref_bytes = ref.ok() ? ref->size() : 0;
-    const double published = published_seconds("bigarm", sc.transform);
-    double reached = 0;  // the first run's max error
-    for (const char* setup : {"ref-args", "max-err"}) {
-      encoder::EncodeOptions o;
-      if (Status st = encoder::apply_reference_args(sc.ref_args, o); !st.ok())
-        return report(st, sc.name);
-      if (setup[0] == 'm') {
-        // The encoder's own choices, as `famc encode --transform T --max-error E` makes them
-        // (the reference's numbers would force 12-bit control points and weights on every
-        // vertex).
-        const int transform = o.transform;
-        o = encoder::EncodeOptions();
-        o.transform = transform;
-        o.max_error = max_error > 0 ? max_error : reached;
-        if (!(o.max_error > 0)) continue;  // the first run failed or is lossless
-      }
-      o.threads = common.threads;
-      auto m = encode_and_measure(*input, o);
-      std::string row = "    {\"case\": " + json_string(sc.name) +
-                        ", \"setup\": " + json_string(setup) +
-                        ", \"mode\": " + json_string(mode_name(sc.transform)) +
-                        ", \"max_error_allowed\": " + json_number(o.max_error) +
-                        ", \"ref_bytes\": " + std::to_string(ref_bytes) +
-                        ", \"ref_published_encode_seconds\": " + json_number(published);
-      if (!m.ok()) {
-        ++failed;
-        std::printf("%-14s %-8s %-5s FAIL: %s\n", sc.name, setup, mode_name(sc.transform),
-                    m.status().message().c_str());
-        json_rows.push_back(row + ", \"error\": " + json_string(m.status().message()) + "}");
-        continue;
-      }
-      if (setup[0] == 'r') reached = m->max_abs;
-      char speedup[32] = "-";
-      if (m->seconds > 0) std::snprintf(speedup, sizeof speedup, "%.1fx", published / m->seconds);
-      std::printf("%-14s %-8s %-5s %9zu %9zu %6.3f %11.6g %5d %8.2f %7s %9.1f %8s\n", sc.name,
-                  setup, mode_name(sc.transform), ref_bytes, m->bytes,
-                  ref_bytes ? double(m->bytes) / double(ref_bytes) : 0.0, m->max_abs, m->clusters,
-                  m->seconds, si(m->vertex_frames_per_second).c_str(), published, speedup);
-      std::fflush(stdout);
-      json_rows.push_back(
-          row + ", \"bytes\": " + std::to_string(m->bytes) +
-          ", \"max_abs_err\": " + json_number(m->max_abs) + ", \"kg\": " + json_number(m->kg) +
-          ", \"clusters\": " + std::to_string(m->clusters) +
-          ", \"encode_seconds\": " + json_number(m->seconds) +
-          ", \"vertex_frames_per_second\": " + json_number(m->vertex_frames_per_second) +
-          ", \"speedup_vs_published\": " + json_number(published / m->seconds) + "}");
-    }
-  }
-  if (!common.json.empty()) {
-    if (Status st = write_json(common.json, "speed", common.shared, json_rows, failed); !st.ok())
+    if (Status st = bench::write_json(common.json, "rd", shared, json_rows, failed); !st.ok())
       return report(st, common.json);
   }
   return failed ? 1 : 0;
@@ -614,13 +434,14 @@ int cmd_bench(const Command& c, int argc, char** argv) {
   if (argc >= 1) {
     const std::string sub = argv[0];
     if (sub == "rd") return bench_rd(c, argc - 1, argv + 1);
-    if (sub == "speed") return bench_speed(c, argc - 1, argv + 1);
+    if (sub == "speed") return bench::bench_speed(c, argc - 1, argv + 1);
+    if (sub == "decode") return bench::bench_decode(c, argc - 1, argv + 1);
     if (sub == "-h" || sub == "--help") {
       print_command_help(c, stdout);
       return 0;
     }
   }
-  return usage_error(c, "give a subcommand: rd or speed");
+  return usage_error(c, "give a subcommand: rd, speed or decode");
 }
 
 }  // namespace famc::cli

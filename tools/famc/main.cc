@@ -132,9 +132,10 @@ const Command kCommands[] = {
      "centroid (Karni & Gotsman 2004); hausdorff: per frame, the larger one-sided max over the\n"
      "vertices of the distance to the other surface's triangles (the max over frames is shown).\n",
      cmd_metrics},
-    {"bench", "rd|speed [--shared DIR] [--case SUBSTR] [--json FILE] [--threads N]",
-     "Benchmark the encoder against the reference encoder's streams: rd, the compression table "
-     "with its targets (exit 1 when one is missed); speed, the bench animation's encoding speed.",
+    {"bench",
+     "rd|speed|decode [--shared DIR] [--case SUBSTR] [--runs N] [--json FILE] [--threads N]",
+     "Benchmark against the reference software: rd, the compression table with its targets "
+     "(exit 1 when one is missed); speed, the encoder's speed; decode, the decoder's.",
      "  rd               chicken, horse (../shared/data), dance, dog, handstand, eagle\n"
      "                   (../shared/conformance) in DCT, lifting and LD at the reference's max\n"
      "                   error, and chicken and horse with --transform auto; each stream decoded\n"
@@ -142,16 +143,23 @@ const Command kCommands[] = {
      "                   lifting on chicken, horse), <= 0.85 (on the others), <= 0.9 (LD); auto\n"
      "                   <= 0.5 x the smallest reference stream within the DCT reference's\n"
      "                   error; the max error never above the reference's\n"
-     "  speed            encode ../shared/bench's bigarm (decoded from bigarm_t1.famc) in DCT and\n"
-     "                   LD: with the reference's arguments (one cluster, the job of its "
-     "published\n"
-     "                   timing), then with clusters chosen at that max error (or --max-error E);\n"
-     "                   bytes, vertex-frames/s, speedup against the published timing\n"
+     "  speed            the encoder (in process) against the reference encoder's published\n"
+     "                   timings: LD with its search (at the reference stream's error, or the\n"
+     "                   error the reference's arguments reach) >= 1x and with --ref-args >= 5x\n"
+     "                   on bigarm (decoded from bigarm_t1.famc), chicken, horse and a synthetic\n"
+     "                   tube of 10k vertices x 175 frames (against samba's timing); DCT and\n"
+     "                   lifting >= 20x; --transform auto <= 1.5x the slowest single mode; the\n"
+     "                   time per vertex-frame at 3k, 10k, 50k vertices (tube, 64 frames)\n"
+     "  decode           `famc decode STREAM -o X.txt` (this binary, whole process) on the bench\n"
+     "                   streams and chicken's DCT and LD reference streams against the\n"
+     "                   reference decoder (>= 15x); -o X.glb and --frame-hashes against the\n"
+     "                   text (>= 1x); the peak memory against this decoder's before issue 15\n"
      "  --shared DIR     the shared material (default $FAMC_SHARED, else ../shared); when it is\n"
      "                   missing the bench prints 'skipped' and exits 0\n"
-     "  --case SUBSTR    only the cases whose name holds SUBSTR (chicken_t1_q10, horse_auto, ...)\n"
+     "  --case SUBSTR    only the rows whose name holds SUBSTR (chicken_t1_q10, horse_ld, ...)\n"
+     "  --runs N         speed, decode: time every row N times, print min / median / max\n"
      "  --json FILE      also write the rows as JSON\n"
-     "  --threads N      encoder and decoder threads (0: one per core)\n",
+     "  --threads N      encoder and decoder threads of rd and speed (0: one per core)\n",
      cmd_bench},
     {"synth", "NAME -o OUT.wrl [--frames F] [--vertices N] [--normals] [--colors] | --list",
      "Write a synthetic animation (blob, flag, tube, twist) for famc encode: small, or of a "
