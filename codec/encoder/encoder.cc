@@ -510,6 +510,7 @@ StatusOr<EncodeResult> encode_pass(const Animation& a, const EncodeOptions& o, d
         CoordQuantisation q;
         q.quantum = quantum;
         q.ld_quick = true;
+        q.ld_threads = cands.size() > 1 ? 1 : 0;
         q.ld_layers = cands[k].choice.layers;
         q.ld_b = cands[k].choice.b;
         q.ld_affine_step_fraction = cands[k].choice.affine_step_fraction;

@@ -7,7 +7,6 @@
 #include <cstdint>
 #include <cstdlib>
 #include <memory>
-#include <optional>
 #include <string>
 
 #include "codec/decoder/parallel.h"
@@ -352,14 +351,15 @@ StatusOr<size_t> write_frame_buffer(const std::array<const Candidate*, 3>& cand,
 struct CodedFrames {
   std::vector<syntax::LDFrame> frames;
   std::array<LDSignal, 3> rec;
-  size_t bytes = 0;  // of the frame buffers
+  size_t bytes = 0;                     // of the frame buffers
+  std::array<size_t, kModes> chosen{};  // frames x attributes coded with each mode
 };
 
 StatusOr<CodedFrames> code_frames(std::vector<syntax::LDFrame> headers,
                                   const LDAttributeInput in[3], bool lossless,
                                   const LayeredDecomposition& d,
                                   const std::vector<size_t>& layer_sizes, int frames, size_t V,
-                                  int pred, bool sized_only) {
+                                  int pred, bool sized_only, int threads) {
   std::array<std::unique_ptr<AttributeCoder>, 3> coder;
   for (size_t a = 0; a < 3; ++a)
     if (in[a].values)
@@ -370,11 +370,17 @@ StatusOr<CodedFrames> code_frames(std::vector<syntax::LDFrame> headers,
   InitChains chains;
   const std::vector<LDFrameRef> refs = ld_frame_refs(headers);
   // Every candidate mode of every attribute, each from the same decoder state (the buffers
-  // serve every frame).
+  // serve every frame). They are independent: coded, and sized, side by side on `threads`.
   std::array<std::vector<Candidate>, 3> cand;
-  const int first_mode = pred >= 0 ? pred : 0, end_mode = pred >= 0 ? pred + 1 : kModes;
-  for (size_t a = 0; a < 3; ++a)
-    if (coder[a]) cand[a].resize(kModes);
+  std::vector<std::pair<size_t, int>> tasks;  // (attribute, mode)
+  for (size_t a = 0; a < 3; ++a) {
+    if (!coder[a]) continue;
+    cand[a].resize(kModes);
+    for (int m = pred >= 0 ? pred : 0; m < (pred >= 0 ? pred + 1 : kModes); ++m)
+      tasks.emplace_back(a, m);
+  }
+  std::vector<Status> coded(tasks.size());
+  std::vector<StatusOr<size_t>> sizes(kModes, Status());
   for (size_t j = 0; j < headers.size(); ++j) {
     syntax::LDFrame& h = headers[j];
     std::array<int, 3> mode{0, 0, 0};
@@ -383,9 +389,14 @@ StatusOr<CodedFrames> code_frames(std::vector<syntax::LDFrame> headers,
       mode[a] = pred >= 0 ? pred : 1;
       coder[a]->prepare(refs[j],
                         pred >= 0 ? predictors_of(pred) : kLDDelta | kLDLinear | kLDNonLinear);
-      for (int m = first_mode; m < end_mode; ++m)
-        FAMC_TRY(coder[a]->code(m, cand[a][static_cast<size_t>(m)]));
     }
+    decoder::parallel_for(tasks.size(), threads, 1, [&](size_t t0, size_t t1) {
+      for (size_t t = t0; t < t1; ++t) {
+        const auto [a, m] = tasks[t];
+        coded[t] = coder[a]->code(m, cand[a][static_cast<size_t>(m)]);
+      }
+    });
+    for (const Status& st : coded) FAMC_TRY(st);
     auto chosen = [&](const std::array<int, 3>& m) {
       std::array<const Candidate*, 3> c{nullptr, nullptr, nullptr};
       for (size_t a = 0; a < 3; ++a)
@@ -397,14 +408,19 @@ StatusOr<CodedFrames> code_frames(std::vector<syntax::LDFrame> headers,
       // fixed (the attributes share the context chains, so their choices interact a little).
       for (size_t a = 0; a < 3; ++a) {
         if (!coder[a]) continue;
+        decoder::parallel_for(kModes, threads, 1, [&](size_t m0, size_t m1) {
+          for (size_t m = m0; m < m1; ++m) {
+            std::array<int, 3> trial = mode;
+            trial[a] = static_cast<int>(m);
+            InitChains ch = chains;
+            sizes[m] =
+                write_frame_buffer(chosen(trial), trial, layer_sizes, ch, nullptr, false, true);
+          }
+        });
         size_t best_bytes = SIZE_MAX;
         int best = mode[a];
         for (int m = 0; m < kModes; ++m) {
-          std::array<int, 3> trial = mode;
-          trial[a] = m;
-          InitChains ch = chains;
-          FAMC_ASSIGN_OR_RETURN(size_t bytes, write_frame_buffer(chosen(trial), trial, layer_sizes,
-                                                                 ch, nullptr, false, true));
+          FAMC_ASSIGN_OR_RETURN(size_t bytes, sizes[static_cast<size_t>(m)]);
           if (bytes < best_bytes) {
             best_bytes = bytes;
             best = m;
@@ -420,6 +436,8 @@ StatusOr<CodedFrames> code_frames(std::vector<syntax::LDFrame> headers,
     h.coordPredMode = static_cast<uint8_t>(mode[0]);
     h.normalPredMode = static_cast<uint8_t>(mode[1]);
     h.colorPredMode = static_cast<uint8_t>(mode[2]);
+    for (size_t a = 0; a < 3; ++a)
+      if (coder[a]) ++out.chosen[static_cast<size_t>(mode[a])];
     const auto c = chosen(mode);
     for (size_t a = 0; a < 3; ++a)
       if (coder[a]) coder[a]->commit(*c[a]);
@@ -543,30 +561,33 @@ StatusOr<LDEncoded> encode_ld_segment(const StaticMesh& mesh, int frames,
   layer_sizes.resize(plan.coded_layers);
 
   // The choice frame by frame is greedy: in the lossy loop a mode also changes what later
-  // frames predict from. Coding the segment with each fixed mode as well, and keeping the
-  // smallest, makes the automatic choice never worse than any of them (at about twice the
-  // cost of the greedy pass alone).
-  // The passes are independent: on several threads when there are, the smallest (the
-  // earliest of equals) kept whatever ran where.
-  std::vector<int> passes{o.pred};
-  if (o.pred < 0 && o.fixed_mode_passes)
-    for (int m = 0; m < kModes; ++m) passes.push_back(m);
-  // Each thread keeps the best of its (consecutive) passes only, or the first failure.
-  std::vector<std::optional<StatusOr<CodedFrames>>> kept(passes.size());
-  decoder::parallel_for(passes.size(), std::max(1, o.threads), 1, [&](size_t p0, size_t p1) {
-    std::optional<StatusOr<CodedFrames>>& k = kept[p0];
-    for (size_t p = p0; p < p1; ++p) {
-      StatusOr<CodedFrames> c =
-          code_frames(headers, in, o.lossless, d, layer_sizes, frames, V, passes[p], o.sized_only);
-      if (!c.ok() || !k || c->bytes < (*k)->bytes) k = std::move(c);
-      if (!(*k).ok()) break;
-    }
+  // frames predict from. Coding the segment with fixed modes as well, and keeping the
+  // smallest, makes the automatic choice never worse than they are: with delta prediction
+  // throughout (the one that wins on the test animations, by up to 3.5%) and with the mode the
+  // choice per frame took most (over half the frames). The others never won there.
+  std::vector<int> fixed;
+  StatusOr<CodedFrames> greedy = code_frames(headers, in, o.lossless, d, layer_sizes, frames, V,
+                                             o.pred, o.sized_only, std::max(1, o.threads));
+  if (!greedy.ok()) return greedy.status();
+  if (o.pred < 0 && o.fixed_mode_passes) {
+    fixed.push_back(0);
+    size_t total = 0;
+    for (size_t n : greedy->chosen) total += n;
+    for (int m = 1; m < kModes; ++m)
+      if (2 * greedy->chosen[static_cast<size_t>(m)] > total) fixed.push_back(m);
+  }
+  // The fixed-mode passes are independent: side by side, the smallest (the earliest of
+  // equals) kept whatever ran where.
+  std::vector<StatusOr<CodedFrames>> passes(fixed.size(), Status());
+  decoder::parallel_for(fixed.size(), std::max(1, o.threads), 1, [&](size_t p0, size_t p1) {
+    for (size_t p = p0; p < p1; ++p)
+      passes[p] = code_frames(headers, in, o.lossless, d, layer_sizes, frames, V, fixed[p],
+                              o.sized_only, 1);
   });
-  StatusOr<CodedFrames>* won = nullptr;
-  for (std::optional<StatusOr<CodedFrames>>& k : kept) {
-    if (!k) continue;
-    if (!k->ok()) return k->status();
-    if (!won || (*k)->bytes < (*won)->bytes) won = &*k;
+  StatusOr<CodedFrames>* won = &greedy;
+  for (StatusOr<CodedFrames>& p : passes) {
+    if (!p.ok()) return p.status();
+    if (p->bytes < (*won)->bytes) won = &p;
   }
   CodedFrames best = std::move(**won);
   ld.frame = std::move(best.frames);

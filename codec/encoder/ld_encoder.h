@@ -36,16 +36,16 @@ struct LDEncodeOptions {
   // fewest coded bytes (and, in modes 3 and 4, per vertex for the smaller residual), unless
   // one fixed mode codes the whole segment in fewer bytes, which is then used.
   int pred = -1;
-  // With pred -1: also code the segment with each fixed mode and keep the smallest (about
-  // twice the time of the choice per frame alone, which is all that runs when false).
+  // With pred -1: also code the segment with fixed modes (delta, and the mode chosen for most
+  // frames) and keep the smallest; only the choice per frame runs when false.
   bool fixed_mode_passes = true;
   // transformType 3: the signal is integer-valued and coded without loss, x = round(pred) + r.
   bool lossless = false;
   // The frame buffers only sized, not coded (zeros of the right sizes): the segment's bytes
   // and reconstruction are exact, for comparing configurations, but it must not be written.
   bool sized_only = false;
-  // Threads for the fixed-mode passes (independent codings of the segment); the result does
-  // not depend on it.
+  // Threads for the trial codings of each frame and for the fixed-mode passes; the result
+  // does not depend on it.
   int threads = 1;
   // Write newLayeredDecompositionNeeded = 0: keep the previous segment's decomposition (its
   // layer count then replaces `layers`, and nothing is transmitted).

@@ -22,11 +22,8 @@ double dot(const Vec3d& a, const Vec3d& b) {
 Vec3d cross(const Vec3d& a, const Vec3d& b) {
   return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
 }
-double norm(const Vec3d& a) {
-  return std::sqrt(dot(a, a));
-}
 void normalize(Vec3d& a) {
-  const double n = norm(a);
+  const double n = std::sqrt(dot(a, a));
   if (n != 0) a = scale(a, 1.0 / n);
 }
 
@@ -44,7 +41,9 @@ Basis local_basis(const Vec3d& m, const Vec3d& p0, const Vec3d& p1) {
   Vec3d y = cross(z, x);
   normalize(y);
   Basis b;
-  if (norm(z) == 0 || norm(x) == 0 || norm(y) == 0) return b;
+  // norm(a) == 0 exactly when dot(a, a) == 0 (sqrt maps only zero to zero, NaN to NaN):
+  // the decoder's test without its square roots.
+  if (dot(z, z) == 0 || dot(x, x) == 0 || dot(y, y) == 0) return b;
   b.x = x;
   b.y = y;
   b.z = z;
@@ -67,18 +66,22 @@ Vec3d mean_of(const std::vector<int32_t>& from, At at) {
 void LDFramePredictor::prepare(const LDSignal& rec, const LayeredDecomposition& d,
                                size_t coded_layers, const LDFrameRef& fr, unsigned wanted) {
   type_ = fr.type;
-  vertices_.clear();
+  size_t count = 0;
+  for (size_t l = 0; l < coded_layers; ++l) count += d.layers[l].vertices.size();
+  vertices_.resize(count);
+  size_t k = 0;
   const int refs[2] = {fr.r0, fr.r1};
   const bool means = wanted & (kLDLinear | kLDNonLinear), bases = wanted & kLDNonLinear;
   for (size_t l = 0; l < coded_layers; ++l) {
     const LDLayer& layer = d.layers[l];
     for (size_t i = 0; i < layer.vertices.size(); ++i) {
-      Vertex v;
+      Vertex& v = vertices_[k++];
       v.from = &layer.from[i];
       const std::vector<int32_t>& from = *v.from;
-      for (int k = 0; k < fr.type && k < 2; ++k) {
-        const int r = refs[k];
-        Reference& ref = v.ref[k];
+      for (int j = 0; j < fr.type && j < 2; ++j) {
+        const int r = refs[j];
+        Reference& ref = v.ref[j];
+        ref.rotated = false;
         ref.value = rec.at(r, static_cast<size_t>(layer.vertices[i]));
         if (!means) continue;
         ref.mean = mean_of(from, [&](size_t u) -> const Vec3d& { return rec.at(r, u); });
@@ -101,7 +104,6 @@ void LDFramePredictor::prepare(const LDSignal& rec, const LayeredDecomposition& 
       } else {
         v.delta = {0, 0, 0};
       }
-      vertices_.push_back(v);
     }
   }
 }

@@ -514,8 +514,7 @@ StatusOr<EncodedSegment> SegmentEncoder::encode_ld(int transform, const CoordQua
   syntax::AnimationSegment& s = out.seg;
   const StaticMesh& mesh = anim_.mesh;
   const size_t V = mesh.num_vertices(), F = static_cast<size_t>(frames_);
-  // Quick trials run side by side (encoder.cc): one thread each.
-  const int threads = q.ld_quick ? 1 : decoder::thread_count(opt_.threads);
+  const int threads = q.ld_threads > 0 ? q.ld_threads : decoder::thread_count(opt_.threads);
   if (s.isNormalAnimated && mesh.num_normals() != V)
     return Status(StatusCode::kInvalidArgument,
                   "the LD modes code one normal per vertex, and the mesh has " +

@@ -52,6 +52,8 @@ struct CoordQuantisation {
   // anchor spacing), the others' bytes extrapolated from them; the motion model and its side
   // information are the whole segment's. The reconstruction covers the window. 0: all frames.
   int ld_window = 0;
+  // Threads of the LD coding (0: the options'); trials that run side by side take one each.
+  int ld_threads = 0;
 };
 
 struct EncodedSegment {

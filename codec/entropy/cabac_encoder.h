@@ -138,6 +138,7 @@ class SizeCounter {
     }
   }
   void bypass(int /*bin*/) { ++bits_; }
+  void bypass_bins(size_t n) { bits_ += n; }  // n bypass bins, whatever their values
   void terminate(int bin) {
     range_ -= 2;
     if (bin) {

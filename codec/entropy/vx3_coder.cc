@@ -2,6 +2,7 @@
 
 #include <cstdlib>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "codec/entropy/binarization.h"
@@ -95,8 +96,9 @@ template <class Engine>
 int code_vx3(const std::vector<int32_t>& residuals, int sig_init, int abs_init,
              const std::vector<uint8_t>* pred_bits, int pred_init, bool fewest_planes, Engine& sig,
              Engine& abs, Engine& pred, int finals[3]) {
-  // |r| - 1 of the significant values, in coding order.
-  std::vector<uint32_t> magnitudes;
+  // |r| - 1 of the significant values, in coding order (the buffer kept between calls).
+  thread_local std::vector<uint32_t> magnitudes;
+  magnitudes.clear();
   uint32_t max_abs = 0;
   {
     Context ctx = Context::from_init(sig_init);
@@ -108,8 +110,12 @@ int code_vx3(const std::vector<int32_t>& residuals, int sig_init, int abs_init,
         if (a > max_abs) max_abs = a;
       }
     }
-    for (int32_t r : residuals)
-      if (r) sig.bypass(r < 0);
+    if constexpr (std::is_same_v<Engine, SizeCounter>) {
+      sig.bypass_bins(magnitudes.size());
+    } else {
+      for (int32_t r : residuals)
+        if (r) sig.bypass(r < 0);
+    }
     sig.terminate(1);
     finals[0] = ctx.init_value();
   }
