@@ -263,6 +263,10 @@ class ResidualSearch {
 // (where coarse control points add noise at every cluster border); finer refitted points lie
 // between.
 constexpr double kCoarseRefit = 0.5, kFineRefit = 0.125;
+// Quick LD trials of segments of twice this many frames or more code the first ones only
+// (CoordQuantisation::ld_window): 16 frames after the I frame, whole groups of up to 7 B
+// frames, so that they code exactly what the whole segment's coding starts with.
+constexpr int kTrialWindow = 17;
 struct LDChoice {
   int layers = 0, b = -1;
   double affine_step_fraction = 0;
@@ -510,6 +514,7 @@ StatusOr<EncodeResult> encode_pass(const Animation& a, const EncodeOptions& o, d
         CoordQuantisation q;
         q.quantum = quantum;
         q.ld_quick = true;
+        q.ld_window = n >= 2 * (kTrialWindow - 1) + 1 ? kTrialWindow : 0;
         q.ld_threads = cands.size() > 1 ? 1 : 0;
         q.ld_layers = cands[k].choice.layers;
         q.ld_b = cands[k].choice.b;
