@@ -6,6 +6,7 @@
 #include <cmath>
 #include <functional>
 #include <future>
+#include <map>
 #include <memory>
 #include <sstream>
 #include <system_error>
@@ -386,6 +387,35 @@ StatusOr<EncodeResult> encode_pass(const Animation& a, const EncodeOptions& o, d
         return std::async(std::launch::deferred, std::move(job));
       }
     };
+    // A quick LD trial (the configurations compared): bytes only.
+    auto quick_trial = [&](int t, const SegmentEncoder& se, const LDChoice& c,
+                           int threads) -> StatusOr<size_t> {
+      CoordQuantisation q;
+      q.quantum = quantum;
+      q.ld_quick = true;
+      q.ld_window = n >= 2 * (kTrialWindow - 1) + 1 ? kTrialWindow : 0;
+      q.ld_threads = threads;
+      q.ld_layers = c.layers;
+      q.ld_b = c.b;
+      q.ld_affine_step_fraction = c.affine_step_fraction;
+      StatusOr<EncodedSegment> s =
+          searched ? encode_within(se, t, o.max_error, q, state, ld) : se.encode(t, q, state, ld);
+      if (!s.ok()) return s.status();
+      return s->bytes;
+    };
+    // The first LD mode's first stage: every model at the middle configuration, in mode 2
+    // with either fit. The side models' trials run on the side thread while the clusters are
+    // chosen (the results are the same wherever they run).
+    const auto ld_first = std::find_if(modes.begin(), modes.end(), [](int t) { return t >= 2; });
+    const bool first_choice = ld_choices.size() > 1;
+    const LDChoice middle = *std::find_if(ld_choices.begin(), ld_choices.end(), [&](auto& c) {
+      return c == ld_choices.back() || (c.layers == 3 && c.b == 3);
+    });
+    auto stage_one_fits = [&](int t) {
+      return t == 2 && first_choice ? std::vector<double>{0, kCoarseRefit}
+                                    : std::vector<double>{middle.affine_step_fraction};
+    };
+    std::map<std::pair<const SegmentEncoder*, double>, StatusOr<size_t>> side_trials;
     std::vector<ResidualSearch> side_searches;
     // What the one cluster's first stages found (spacing, bytes), handed over before its
     // other stages run on.
@@ -409,15 +439,24 @@ StatusOr<EncodeResult> encode_pass(const Animation& a, const EncodeOptions& o, d
         for (Model& m : side)
           FAMC_TRY(m.enc->design_motion_model(m.options ? std::vector<int32_t>()
                                                         : std::vector<int32_t>(a.vertices(), 0)));
-        if (side[0].options || side[0].ld_only) return Status();
-        side_searches = searches_of(*side[0].enc, o);
-        Found found;
-        for (ResidualSearch& rs : side_searches) {
-          rs.first_stage();
-          found.emplace_back(rs.hint(), rs.first_bytes());
+        if (!side[0].options && !side[0].ld_only) {
+          side_searches = searches_of(*side[0].enc, o);
+          Found found;
+          for (ResidualSearch& rs : side_searches) {
+            rs.first_stage();
+            found.emplace_back(rs.hint(), rs.first_bytes());
+          }
+          handover.keep(std::move(found));
+          for (ResidualSearch& rs : side_searches) rs.rest();
         }
-        handover.keep(std::move(found));
-        for (ResidualSearch& rs : side_searches) rs.rest();
+        if (ld_first != modes.end())
+          for (const Model& m : side)
+            for (double fit : stage_one_fits(*ld_first)) {
+              LDChoice c = middle;
+              c.affine_step_fraction = fit;
+              side_trials.emplace(std::make_pair(m.enc.get(), fit),
+                                  quick_trial(*ld_first, *m.enc, c, 1));
+            }
         return Status();
       });
     } else {
@@ -510,19 +549,20 @@ StatusOr<EncodeResult> encode_pass(const Animation& a, const EncodeOptions& o, d
     };
     auto compare = [&](int t, const std::vector<Candidate>& cands, Trial& trial) -> Status {
       std::vector<StatusOr<size_t>> bytes(cands.size(), Status());
-      for_each_parallel(cands.size(), decoder::thread_count(o.threads), [&](size_t k) {
-        CoordQuantisation q;
-        q.quantum = quantum;
-        q.ld_quick = true;
-        q.ld_window = n >= 2 * (kTrialWindow - 1) + 1 ? kTrialWindow : 0;
-        q.ld_threads = cands.size() > 1 ? 1 : 0;
-        q.ld_layers = cands[k].choice.layers;
-        q.ld_b = cands[k].choice.b;
-        q.ld_affine_step_fraction = cands[k].choice.affine_step_fraction;
-        const SegmentEncoder& se = *models[cands[k].model].enc;
-        StatusOr<EncodedSegment> s =
-            searched ? encode_within(se, t, o.max_error, q, state, ld) : se.encode(t, q, state, ld);
-        bytes[k] = s.ok() ? StatusOr<size_t>(s->bytes) : StatusOr<size_t>(s.status());
+      std::vector<size_t> run;  // those not run on the side thread already
+      for (size_t k = 0; k < cands.size(); ++k) {
+        const Candidate& c = cands[k];
+        auto it = side_trials.end();
+        if (c.choice.layers == middle.layers && c.choice.b == middle.b && t == *ld_first)
+          it = side_trials.find({models[c.model].enc.get(), c.choice.affine_step_fraction});
+        if (it != side_trials.end())
+          bytes[k] = it->second;
+        else
+          run.push_back(k);
+      }
+      for_each_parallel(run.size(), decoder::thread_count(o.threads), [&](size_t at) {
+        const Candidate& c = cands[run[at]];
+        bytes[run[at]] = quick_trial(t, *models[c.model].enc, c.choice, run.size() > 1 ? 1 : 0);
       });
       for (size_t k = 0; k < cands.size(); ++k) {
         if (!bytes[k].ok()) {
@@ -564,12 +604,7 @@ StatusOr<EncodeResult> encode_pass(const Animation& a, const EncodeOptions& o, d
       // The models (in mode 2 with either fit) at the middle configuration first, then the
       // configurations with the best of them, then in mode 2 the finer refit (every
       // combination would cost their product in encodes).
-      const bool first_choice = ld_choices.size() > 1;
-      LDChoice middle = *std::find_if(ld_choices.begin(), ld_choices.end(), [&](auto& c) {
-        return c == ld_choices.back() || (c.layers == 3 && c.b == 3);
-      });
-      std::vector<double> fits{middle.affine_step_fraction};
-      if (t == 2 && first_choice) fits = {0, kCoarseRefit};
+      const std::vector<double> fits = stage_one_fits(t);
       // The trials compare without the fixed-mode passes, their frame buffers only sized; the
       // winner is coded with them at the end (never larger). Each stage's trials are
       // independent: they run side by side, their results taken in order.
@@ -577,8 +612,9 @@ StatusOr<EncodeResult> encode_pass(const Animation& a, const EncodeOptions& o, d
       for (size_t m = 0; m < models.size(); ++m)
         for (double fit : fits) {
           if (models[m].coarse && m > 0) continue;
-          middle.affine_step_fraction = fit;
-          stage.push_back({m, middle});
+          LDChoice c = middle;
+          c.affine_step_fraction = fit;
+          stage.push_back({m, c});
         }
       if (stage.size() == 1 && !first_choice) {
         // Nothing to compare: straight to the coding.
