@@ -485,7 +485,8 @@ StatusOr<std::vector<syntax::LDFrame>> ld_frame_order(int frames, int periodic_i
 }
 
 StatusOr<LDPlan> plan_ld_segment(const StaticMesh& mesh, int frames, const LDEncodeOptions& o,
-                                 const SharedDecomposition& previous) {
+                                 const SharedDecomposition& previous,
+                                 const SharedDecomposition& known) {
   LDPlan plan;
   FAMC_ASSIGN_OR_RETURN(plan.headers,
                         ld_frame_order(frames, o.periodic_i, o.b_frames, o.close_tail));
@@ -511,7 +512,11 @@ StatusOr<LDPlan> plan_ld_segment(const StaticMesh& mesh, int frames, const LDEnc
   }
   // The decoder's own path to the decomposition (transmitted buffers decoded and replayed),
   // so that both sides predict from the same neighbours.
-  FAMC_ASSIGN_OR_RETURN(plan.decomposition, ld_segment_decomposition(ld, mesh, previous));
+  if (known) {
+    plan.decomposition = known;
+  } else {
+    FAMC_ASSIGN_OR_RETURN(plan.decomposition, ld_segment_decomposition(ld, mesh, previous));
+  }
   const size_t L = plan.decomposition->layers.size();
   if (o.coded_layers == 0 || o.coded_layers < -1 || o.coded_layers > static_cast<int>(L))
     return invalid("LD_l must be 1.." + std::to_string(L) + " or -1, not " +

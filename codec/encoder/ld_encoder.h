@@ -86,8 +86,11 @@ struct LDPlan {
   std::vector<syntax::LDFrame> headers;
   size_t coded_layers = 0;
 };
+// `known`: the decomposition these options give, when the caller has it already (from an
+// earlier plan with other frame options).
 StatusOr<LDPlan> plan_ld_segment(const StaticMesh& mesh, int frames, const LDEncodeOptions& o,
-                                 const SharedDecomposition& previous = nullptr);
+                                 const SharedDecomposition& previous = nullptr,
+                                 const SharedDecomposition& known = nullptr);
 
 // The same as the overload above with the plan given.
 StatusOr<LDEncoded> encode_ld_segment(const StaticMesh& mesh, int frames,

@@ -126,11 +126,14 @@ StatusOr<std::vector<AffineFit>> fit_affines_for_ld(const std::vector<Vec3f>& x0
             for (size_t c = 0; c < 3; ++c)
               rhs(ia + p, static_cast<Eigen::Index>(c)) += rw * a.phi[p] * target[c];
           if (cached) continue;
+          // The lower triangle only: all that the Cholesky factorisation reads.
           for (size_t bi = 0; bi < r.count; ++bi) {
             const RowEntry& b = row[bi];
             const Eigen::Index ib = 4 * b.k;
+            if (ib > ia) continue;
             for (int p = 0; p < 4; ++p)
-              for (int q = 0; q < 4; ++q) N(ia + p, ib + q) += rw * a.phi[p] * b.phi[q];
+              for (int q = 0; q < (ib == ia ? p + 1 : 4); ++q)
+                N(ia + p, ib + q) += rw * a.phi[p] * b.phi[q];
           }
         }
       }

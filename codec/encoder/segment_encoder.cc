@@ -268,9 +268,10 @@ void SegmentEncoder::set_affine_transforms(const std::vector<AffineFit>& fits,
                points.data() + static_cast<size_t>(f - 1) * 12 * static_cast<size_t>(K), rest));
 }
 
-std::vector<double> SegmentEncoder::motion_residual(const decoder::SkinningModel& model) const {
+std::vector<double> SegmentEncoder::motion_residual(const decoder::SkinningModel& model,
+                                                    int frames) const {
   const size_t V = anim_.mesh.num_vertices();
-  const int F = frames_;
+  const int F = frames > 0 ? frames : frames_;
   const std::vector<float>& y = targets_;
   std::vector<double> residual(static_cast<size_t>(F) * V * 3, 0.0);
   for (int f = 1; f <= F; ++f) {
@@ -508,6 +509,29 @@ StatusOr<SegmentEncoder::LDFits> SegmentEncoder::ld_fits(const LDFitKey& key,
   return ld_fits_.emplace(key, std::move(shared)).first->second;
 }
 
+StatusOr<LDPlan> SegmentEncoder::ld_plan(const LDEncodeOptions& lo,
+                                         const SharedDecomposition& previous) const {
+  const auto key = std::make_tuple(lo.layers, lo.coded_layers, lo.transmit, lo.reuse_previous,
+                                   lo.periodic_i, lo.b_frames, lo.close_tail);
+  {
+    const std::lock_guard<std::mutex> lock(ld_fits_mutex_);
+    auto it = ld_plans_.find(key);
+    if (it != ld_plans_.end()) return it->second;
+  }
+  // The decomposition, the costly part, is shared with the plans of other B frame counts.
+  SharedDecomposition known;
+  {
+    const std::lock_guard<std::mutex> lock(ld_fits_mutex_);
+    for (const auto& [k, p] : ld_plans_)
+      if (std::get<0>(k) == lo.layers && std::get<2>(k) == lo.transmit &&
+          std::get<3>(k) == lo.reuse_previous)
+        known = p.decomposition;
+  }
+  FAMC_ASSIGN_OR_RETURN(LDPlan plan, plan_ld_segment(anim_.mesh, frames_, lo, previous, known));
+  const std::lock_guard<std::mutex> lock(ld_fits_mutex_);
+  return ld_plans_.emplace(key, std::move(plan)).first->second;
+}
+
 StatusOr<EncodedSegment> SegmentEncoder::encode_ld(int transform, const CoordQuantisation& q,
                                                    const SharedDecomposition& previous_ld,
                                                    EncodedSegment out) const {
@@ -542,7 +566,7 @@ StatusOr<EncodedSegment> SegmentEncoder::encode_ld(int transform, const CoordQua
   lo.lossless = transform == 3;
   lo.reuse_previous =
       previous_ld != nullptr && static_cast<int>(previous_ld->layers.size()) == lo.layers;
-  FAMC_ASSIGN_OR_RETURN(LDPlan plan, plan_ld_segment(mesh, frames_, lo, previous_ld));
+  FAMC_ASSIGN_OR_RETURN(LDPlan plan, ld_plan(lo, previous_ld));
   // A quick trial may code a window of the frames only (CoordQuantisation::ld_window).
   const bool window = q.ld_quick && transform == 2 && q.ld_window >= 2 && q.ld_window < frames_;
   const int coded = window ? q.ld_window : frames_;
@@ -573,7 +597,7 @@ StatusOr<EncodedSegment> SegmentEncoder::encode_ld(int transform, const CoordQua
                           q.ld_affine_step_fraction * coord_step);
     refitted.finish();
     model = &refitted;
-    signals[0] = motion_residual(refitted);
+    signals[0] = motion_residual(refitted, coded);
     signal[0] = &signals[0];
   }
   if (s.isNormalAnimated) {

@@ -109,8 +109,9 @@ class SegmentEncoder {
   // transforms they decode to set in `model`.
   void set_affine_transforms(const std::vector<AffineFit>& fits, syntax::ScalableResiduals& header,
                              decoder::SkinningModel& model, double quantum = 0) const;
-  // targets_ less the prediction of `model` (finished), F x V x 3 in vertex order.
-  std::vector<double> motion_residual(const decoder::SkinningModel& model) const;
+  // targets_ less the prediction of `model` (finished), F x V x 3 in vertex order: of the
+  // first `frames` frames (0: all).
+  std::vector<double> motion_residual(const decoder::SkinningModel& model, int frames = 0) const;
   void normal_residuals(std::vector<double>& out) const;  // natural order, sample-major
   void color_residuals(std::vector<double>& out) const;
   double coord_error(const std::vector<float>& coords) const;
@@ -132,6 +133,8 @@ class SegmentEncoder {
   };
   using LDFits = std::shared_ptr<const std::vector<AffineFit>>;
   StatusOr<LDFits> ld_fits(const LDFitKey& key, const LDPlan& plan) const;
+  // plan_ld_segment, once per configuration (`previous` is the same for every call).
+  StatusOr<LDPlan> ld_plan(const LDEncodeOptions& lo, const SharedDecomposition& previous) const;
 
   const Animation& anim_;
   const EncodeOptions& opt_;
@@ -156,6 +159,7 @@ class SegmentEncoder {
   std::vector<double> coord_spectrum_;  // its temporal DCT, coefficient-major
   mutable std::mutex ld_fits_mutex_;    // trials run on several threads
   mutable std::map<LDFitKey, LDFits> ld_fits_;
+  mutable std::map<std::tuple<int, int, bool, bool, int, int, bool>, LDPlan> ld_plans_;
 };
 
 }  // namespace famc::encoder
