@@ -74,6 +74,7 @@ StatusOr<std::vector<AffineFit>> fit_affines_for_ld(const std::vector<Vec3f>& x0
 
   std::vector<double> e(F * V * 3, 0.0);  // each fitted frame's residual y - model
   std::vector<double> z(V * 3);           // y less what the predictor takes from references
+  std::vector<double> targets(3 * rows.size());
   for (const LDFrameRef& fr : order) {
     if (fr.display < 0 || static_cast<size_t>(fr.display) >= F) return invalid("bad frame order");
     const size_t f = static_cast<size_t>(fr.display);
@@ -89,20 +90,26 @@ StatusOr<std::vector<AffineFit>> fit_affines_for_ld(const std::vector<Vec3f>& x0
       z[i] = double(yf[i]) - p;
     }
 
+    // Each row's target, the same in every iteration.
+    for (size_t ri = 0; ri < rows.size(); ++ri) {
+      const Row& r = rows[ri];
+      double* target = &targets[3 * ri];
+      for (size_t c = 0; c < 3; ++c) target[c] = z[3 * r.v + c];
+      if (!r.from->empty()) {
+        const double w = 1.0 / static_cast<double>(r.from->size());
+        for (int32_t u : *r.from)
+          for (size_t c = 0; c < 3; ++c) target[c] -= w * z[3 * static_cast<size_t>(u) + c];
+      }
+    }
     for (int iteration = 0; iteration < iterations; ++iteration) {
       const bool cached = iteration == 0 && unweighted != nullptr;
       Eigen::MatrixXd N;
       if (!cached) N = Eigen::MatrixXd::Zero(n, n);
       Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(n, 3);
-      for (const Row& r : rows) {
+      for (size_t ri = 0; ri < rows.size(); ++ri) {
+        const Row& r = rows[ri];
         const RowEntry* row = &entries[r.first];
-        const size_t v = r.v;
-        double target[3] = {z[3 * v], z[3 * v + 1], z[3 * v + 2]};
-        if (!r.from->empty()) {
-          const double w = 1.0 / static_cast<double>(r.from->size());
-          for (int32_t u : *r.from)
-            for (size_t c = 0; c < 3; ++c) target[c] -= w * z[3 * static_cast<size_t>(u) + c];
-        }
+        const double* target = &targets[3 * ri];
         double rw = 1.0;
         if (iteration > 0) {
           // Iteratively reweighted: |d| approximates the coded magnitude's cost better than d^2.

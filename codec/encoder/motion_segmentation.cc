@@ -157,9 +157,12 @@ MatrixXd trajectories(const float* y, size_t V, int frames) {
 // cost(k, v) = sum_f |M_k(f) xh_v - y_f(v)|^2 for every cluster and vertex, expanded as
 // xh^T G_k xh - 2 xh . (M_k^T Y_v) + |Y_v|^2 with G_k = sum_f M_k(f)^T M_k(f): the middle term
 // for all pairs is one matrix product, 12 K F V multiply-adds.
-MatrixXd assignment_costs(const std::vector<Vec3f>& x, const MatrixXd& traj,
-                          const VectorXd& traj_norm2, int frames,
-                          const std::vector<AffineFit>& fits, int clusters) {
+// `z` and `cost` are reused from call to call (at thousands of vertices and tens of clusters
+// they are tens of megabytes, which fresh every time cost more in page faults than the
+// product).
+void assignment_costs(const std::vector<Vec3f>& x, const MatrixXd& traj, const VectorXd& traj_norm2,
+                      int frames, const std::vector<AffineFit>& fits, int clusters, MatrixXd& z,
+                      MatrixXd& cost) {
   const Eigen::Index K = clusters, V = traj.cols();
   MatrixXd w(3 * frames, 4 * K);
   for (int f = 0; f < frames; ++f)
@@ -168,11 +171,12 @@ MatrixXd assignment_costs(const std::vector<Vec3f>& x, const MatrixXd& traj,
       for (int r = 0; r < 3; ++r)
         for (int c = 0; c < 4; ++c) w(3 * f + r, 4 * k + c) = m[4 * r + c];
     }
-  const MatrixXd z = w.transpose() * traj;  // 4K x V
+  z.resize(4 * K, V);
+  z.noalias() = w.transpose() * traj;
   std::vector<Eigen::Matrix4d> gram(static_cast<size_t>(K));
   for (Eigen::Index k = 0; k < K; ++k)
     gram[static_cast<size_t>(k)] = w.middleCols(4 * k, 4).transpose() * w.middleCols(4 * k, 4);
-  MatrixXd cost(K, V);
+  cost.resize(K, V);
   for (Eigen::Index v = 0; v < V; ++v) {
     const Vec3f& p = x[static_cast<size_t>(v)];
     const Eigen::Vector4d xh(p[0], p[1], p[2], 1.0);
@@ -182,7 +186,6 @@ MatrixXd assignment_costs(const std::vector<Vec3f>& x, const MatrixXd& traj,
       cost(k, v) = c > 0.0 ? c : 0.0;
     }
   }
-  return cost;
 }
 
 // splitmix64: a fixed, portable generator (the standard distributions are not portable).
@@ -361,6 +364,7 @@ struct Problem {
   std::vector<uint32_t> nb_start;  // mesh neighbours, CSR
   std::vector<int32_t> nb;
   const SegmentationOptions& options;
+  mutable MatrixXd z, cost;  // assignment_costs' buffers
 };
 
 // sum_f |M_k(f) xh_v - y_f(v)|^2, directly (no cancellation).
@@ -384,7 +388,8 @@ double direct_cost(const Problem& p, size_t v, const std::vector<AffineFit>& fit
 // many labels changed; `own` gets each vertex's cost.
 size_t assign_full(const Problem& p, const std::vector<AffineFit>& fits, int clusters,
                    std::vector<int32_t>& labels, std::vector<double>& own) {
-  const MatrixXd cost = assignment_costs(p.x, p.traj, p.traj_norm2, p.frames, fits, clusters);
+  assignment_costs(p.x, p.traj, p.traj_norm2, p.frames, fits, clusters, p.z, p.cost);
+  const MatrixXd& cost = p.cost;
   size_t changes = 0;
   for (size_t v = 0; v < p.V; ++v) {
     Eigen::Index arg = 0;
@@ -500,7 +505,8 @@ double refine_by_swaps(const Problem& p, std::vector<int32_t>& labels, int clust
   std::vector<size_t> members;
   std::vector<int32_t> part;
   for (int swap = 0; swap < swaps; ++swap) {
-    const MatrixXd cost = assignment_costs(p.x, p.traj, p.traj_norm2, p.frames, fits, clusters);
+    assignment_costs(p.x, p.traj, p.traj_norm2, p.frames, fits, clusters, p.z, p.cost);
+    const MatrixXd& cost = p.cost;
     // Per vertex, the best cluster but its own; per cluster, its energy and removal cost.
     std::vector<int32_t> next(p.V, 0);
     std::vector<double> e(K, 0.0), removal(K, 0.0);
@@ -601,7 +607,7 @@ StatusOr<std::vector<int32_t>> segment_by_motion(const std::vector<Vec3f>& x0c, 
     for (size_t v = 0; v < V; ++v) labels[v] = static_cast<int32_t>(v);
     return labels;
   }
-  Problem p{x0c, y, frames, V, trajectories(y, V, frames), {}, {}, {}, options};
+  Problem p{x0c, y, frames, V, trajectories(y, V, frames), {}, {}, {}, options, {}, {}};
   p.traj_norm2 = p.traj.colwise().squaredNorm().transpose();
   vertex_neighbours(faces, V, p.nb_start, p.nb);
 
@@ -610,7 +616,8 @@ StatusOr<std::vector<int32_t>> segment_by_motion(const std::vector<Vec3f>& x0c, 
   const double energy = lloyd(p, labels, clusters, std::max(1, options.max_iterations), 2, fits);
   if (options.max_swaps > 0) refine_by_swaps(p, labels, clusters, fits, energy, options.max_swaps);
   if (options.smoothing_tolerance > 0.0) {
-    const MatrixXd cost = assignment_costs(x0c, p.traj, p.traj_norm2, frames, fits, clusters);
+    assignment_costs(x0c, p.traj, p.traj_norm2, frames, fits, clusters, p.z, p.cost);
+    const MatrixXd& cost = p.cost;
     smooth_labels(labels, cost, p.nb_start, p.nb, clusters, options.smoothing_tolerance);
   }
   return labels;
