@@ -308,6 +308,9 @@ StatusOr<EncodeResult> encode_pass(const Animation& a, const EncodeOptions& o, d
     modes = a.mesh.faces.empty() ? std::vector<int>{0, 1} : std::vector<int>{0, 1, 2, 3, 4};
   EncodeResult r;
   r.segments = segments;
+  r.coords.reserve(a.coords.size());
+  r.normals.reserve(a.normals.size());
+  r.colors.reserve(a.colors.size());
   StreamState state;
   SharedDecomposition ld;
   // LD layers and B frames left to the encoder: tried on the first segment, the best kept for

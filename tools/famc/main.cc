@@ -1,6 +1,8 @@
 // famc: the command line. Thin: parse options, call the library, print, set the exit code.
 //   0 success, 1 the input is invalid or a file could not be read or written, 2 bad usage.
 
+#include <malloc.h>
+
 #include <cstdio>
 #include <cstring>
 #include <map>
@@ -306,6 +308,14 @@ int main(int argc, char** argv) {
   if (cmd == "--version") {
     std::printf("famc %s\n", kVersion);
     return 0;
+  }
+  // The encoder's searches allocate and free buffers of frames x vertices again and again;
+  // from fresh pages each time (glibc maps blocks of more than 32 MB anew, and gives freed
+  // heap tops back) they cost more in page faults than in use. Kept in the heap instead.
+  // Only for the encoding commands: the decoder's peak memory stays as it is.
+  if (cmd == "encode" || cmd == "bench" || cmd == "rd") {
+    mallopt(M_MMAP_THRESHOLD, 512 << 20);
+    mallopt(M_TRIM_THRESHOLD, 512 << 20);
   }
   for (const Command& c : kCommands)
     if (cmd == c.name) return c.run(c, argc - 2, argv + 2);
