@@ -198,6 +198,33 @@ TEST(Encoder, SameBytesWhateverTheThreadsWithTheModelSearch) {
   }
 }
 
+TEST(Encoder, SameBytesWhateverTheThreadsWithTheLdSearch) {
+  // LD within an error bound, clusters chosen, on a mesh large enough for the 16-cluster model
+  // and segments long enough for the quick trials' window (40 frames, two segments): the side
+  // models' trials run beside the segmentation, each stage's trials side by side, a lone
+  // coding's trial modes side by side; the stream must not depend on any of it.
+  SyntheticOptions so;
+  so.frames = 40;
+  so.vertices = 600;
+  auto a = synthetic_animation("tube", so);
+  ASSERT_TRUE(a.ok()) << a.status().message();
+  encoder::EncodeOptions o;
+  o.transform = 2;
+  o.segment_size = 36;
+  o.max_error = 0.002;
+  std::vector<std::vector<uint8_t>> streams;
+  for (int threads : {1, 2, 1}) {
+    o.threads = threads;
+    auto r = encoder::encode_animation(*a, o);
+    ASSERT_TRUE(r.ok()) << r.status().message();
+    EXPECT_LE(r->max_error, o.max_error);
+    streams.push_back(r->stream);
+    if (threads == 2) expect_closed_loop(*a, *r);
+  }
+  EXPECT_EQ(streams[0], streams[1]);
+  EXPECT_EQ(streams[0], streams[2]);
+}
+
 TEST(SegmentEncoder, RateControlErrorIsTheReconstructionsError) {
   // residual_error computes the DCT reconstruction's error without building it (predictions
   // kept from the model): it must be exactly the error of what encode() reconstructs.

@@ -471,6 +471,62 @@ TEST(LdEncoder, QuickChoiceDecodesAndIsNeverSmaller) {
   }
 }
 
+TEST(LdEncoder, SizedOnlyGivesTheCodedSizes) {
+  // The encoder's comparisons size the frame buffers without coding them: the same sizes,
+  // modes and reconstruction as the coded segment.
+  const StaticMesh mesh = icosphere(2);
+  const int frames = 11;
+  const Signals s = signals(mesh, frames, false);
+  for (int pred : {-1, 3}) {
+    LDEncodeOptions o;
+    o.layers = 3;
+    o.pred = pred;
+    auto coded = encoder::encode_ld_segment(mesh, frames, s.in, o);
+    o.sized_only = true;
+    auto sized = encoder::encode_ld_segment(mesh, frames, s.in, o);
+    ASSERT_TRUE(coded.ok() && sized.ok());
+    ASSERT_EQ(coded->ld.frame.size(), sized->ld.frame.size());
+    for (size_t j = 0; j < coded->ld.frame.size(); ++j) {
+      const syntax::LDFrame &c = coded->ld.frame[j], &z = sized->ld.frame[j];
+      EXPECT_EQ(c.buffer.size(), z.buffer.size()) << "frame " << j;
+      EXPECT_EQ(c.bufSize, z.bufSize);
+      EXPECT_EQ(c.coordPredMode, z.coordPredMode);
+      EXPECT_EQ(c.normalPredMode, z.normalPredMode);
+      EXPECT_EQ(c.colorPredMode, z.colorPredMode);
+    }
+    EXPECT_EQ(coded->coord.values, sized->coord.values);
+    EXPECT_EQ(coded->normal.values, sized->normal.values);
+  }
+}
+
+TEST(LdEncoder, AWindowOfWholeGroupsCodesThePrefixOfTheWholeSegment) {
+  // The encoder's quick trials of long segments code the first 17 frames only: with up to 7
+  // B frames a group, those frames are coded exactly as the whole segment's coding starts.
+  const StaticMesh mesh = icosphere(2);
+  const int frames = 40, window = 17;
+  const Signals s = signals(mesh, frames, false, false);
+  for (int b : {1, 3, 7}) {
+    LDEncodeOptions o;
+    o.layers = 3;
+    o.b_frames = b;
+    o.close_tail = true;
+    o.fixed_mode_passes = false;
+    auto whole = encoder::encode_ld_segment(mesh, frames, s.in, o);
+    std::vector<Vec3d> first(s.v[0].begin(),
+                             s.v[0].begin() + window * static_cast<ptrdiff_t>(mesh.num_vertices()));
+    LDAttributeInput in[3] = {{&first, s.step[0]}, {}, {}};
+    auto part = encoder::encode_ld_segment(mesh, window, in, o);
+    ASSERT_TRUE(whole.ok() && part.ok());
+    ASSERT_EQ(part->ld.frame.size(), static_cast<size_t>(window));
+    for (size_t j = 0; j < part->ld.frame.size(); ++j) {
+      const syntax::LDFrame &w = whole->ld.frame[j], &p = part->ld.frame[j];
+      EXPECT_EQ(w.frameNumberOffsetDis, p.frameNumberOffsetDis) << "B " << b << ", frame " << j;
+      EXPECT_EQ(w.frameType, p.frameType);
+      EXPECT_EQ(w.buffer, p.buffer) << "B " << b << ", frame " << j;
+    }
+  }
+}
+
 TEST(LdEncoder, PeriodicIAndReusedDecomposition) {
   const StaticMesh mesh = icosphere(2);
   const int frames = 17;
