@@ -441,6 +441,8 @@ TEST(LdEncoder, EveryModeOrderAndLayeringDecodesToTheEncodersValues) {
             else
               fixed_min = std::min(fixed_min, bytes);
           }
+          // The automatic choice also codes the segment with delta prediction and with the
+          // mode it takes most throughout: here never worse than any fixed mode.
           EXPECT_LE(automatic, fixed_min) << "LD_B " << b << " LD_L " << layers << " LD_l " << coded
                                           << " lossless " << lossless;
         }

@@ -351,7 +351,8 @@ StatusOr<size_t> write_frame_buffer(const std::array<const Candidate*, 3>& cand,
 struct CodedFrames {
   std::vector<syntax::LDFrame> frames;
   std::array<LDSignal, 3> rec;
-  size_t bytes = 0;  // of the frame buffers
+  size_t bytes = 0;                     // of the frame buffers
+  std::array<size_t, kModes> chosen{};  // frames x attributes coded with each mode
 };
 
 StatusOr<CodedFrames> code_frames(std::vector<syntax::LDFrame> headers,
@@ -435,6 +436,8 @@ StatusOr<CodedFrames> code_frames(std::vector<syntax::LDFrame> headers,
     h.coordPredMode = static_cast<uint8_t>(mode[0]);
     h.normalPredMode = static_cast<uint8_t>(mode[1]);
     h.colorPredMode = static_cast<uint8_t>(mode[2]);
+    for (size_t a = 0; a < 3; ++a)
+      if (coder[a]) ++out.chosen[static_cast<size_t>(mode[a])];
     const auto c = chosen(mode);
     for (size_t a = 0; a < 3; ++a)
       if (coder[a]) coder[a]->commit(*c[a]);
@@ -563,14 +566,21 @@ StatusOr<LDEncoded> encode_ld_segment(const StaticMesh& mesh, int frames,
   layer_sizes.resize(plan.coded_layers);
 
   // The choice frame by frame is greedy: in the lossy loop a mode also changes what later
-  // frames predict from. Coding the segment with delta prediction throughout as well, and
-  // keeping the smaller, makes the automatic choice never worse than that: it wins on some
-  // segments of the test animations (by up to 3.5%), the other fixed modes never did.
+  // frames predict from. Coding the segment with fixed modes as well, and keeping the
+  // smallest, makes the automatic choice never worse than they are: with delta prediction
+  // throughout (it wins on some segments of the test animations, by up to 3.5%) and with the
+  // mode the choice per frame took most (over half the frames). The others never won there.
   std::vector<int> fixed;
   StatusOr<CodedFrames> greedy = code_frames(headers, in, o.lossless, d, layer_sizes, frames, V,
                                              o.pred, o.sized_only, std::max(1, o.threads));
   if (!greedy.ok()) return greedy.status();
-  if (o.pred < 0 && o.fixed_mode_passes) fixed.push_back(0);
+  if (o.pred < 0 && o.fixed_mode_passes) {
+    fixed.push_back(0);
+    size_t total = 0;
+    for (size_t n : greedy->chosen) total += n;
+    for (int m = 1; m < kModes; ++m)
+      if (2 * greedy->chosen[static_cast<size_t>(m)] > total) fixed.push_back(m);
+  }
   // The fixed-mode passes are independent: side by side, the smallest (the earliest of
   // equals) kept whatever ran where.
   std::vector<StatusOr<CodedFrames>> passes(fixed.size(), Status());

@@ -36,8 +36,8 @@ struct LDEncodeOptions {
   // fewest coded bytes (and, in modes 3 and 4, per vertex for the smaller residual), unless
   // one fixed mode codes the whole segment in fewer bytes, which is then used.
   int pred = -1;
-  // With pred -1: also code the segment with delta prediction throughout and keep the
-  // smaller; only the choice per frame runs when false.
+  // With pred -1: also code the segment with fixed modes (delta, and the mode chosen for most
+  // frames) and keep the smallest; only the choice per frame runs when false.
   bool fixed_mode_passes = true;
   // transformType 3: the signal is integer-valued and coded without loss, x = round(pred) + r.
   bool lossless = false;

@@ -12,19 +12,27 @@
 
 namespace famc::cabac {
 
+// One decision's interval subdivision and context update (9.3.4.2): `range` becomes the
+// sub-range of `bin`; returns what the low end moves by (the MPS sub-range when `bin` is the
+// LPS, else 0).
+inline uint32_t subdivide(Context& c, int bin, uint32_t& range) {
+  const uint32_t lps = kRangeTabLps[c.state][(range >> 6) & 3];
+  range -= lps;
+  if (bin != c.mps) {
+    const uint32_t mps_range = range;
+    range = lps;
+    if (c.state == 0) c.mps = static_cast<uint8_t>(1 - c.mps);
+    c.state = kTransIdxLps[c.state];
+    return mps_range;
+  }
+  c.state = kTransIdxMps[c.state];
+  return 0;
+}
+
 class Encoder {
  public:
   void decision(Context& c, int bin) {
-    const uint32_t lps = kRangeTabLps[c.state][(range_ >> 6) & 3];
-    range_ -= lps;
-    if (bin != c.mps) {
-      low_ += range_;
-      range_ = lps;
-      if (c.state == 0) c.mps = static_cast<uint8_t>(1 - c.mps);
-      c.state = kTransIdxLps[c.state];
-    } else {
-      c.state = kTransIdxMps[c.state];
-    }
+    low_ += subdivide(c, bin, range_);
     renorm();
   }
 
@@ -121,15 +129,7 @@ class Encoder {
 class SizeCounter {
  public:
   void decision(Context& c, int bin) {
-    const uint32_t lps = kRangeTabLps[c.state][(range_ >> 6) & 3];
-    range_ -= lps;
-    if (bin != c.mps) {
-      range_ = lps;
-      if (c.state == 0) c.mps = static_cast<uint8_t>(1 - c.mps);
-      c.state = kTransIdxLps[c.state];
-    } else {
-      c.state = kTransIdxMps[c.state];
-    }
+    subdivide(c, bin, range_);
     if (range_ < 256) {
       // range_ >= 2: the doublings that bring it to 256..511.
       const int shift = __builtin_clz(range_) - 23;

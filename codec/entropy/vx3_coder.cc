@@ -138,6 +138,15 @@ int code_vx3(const std::vector<int32_t>& residuals, int sig_init, int abs_init,
   return planes;
 }
 
+// The bit-planes and final states code_vx3 gives, into either result.
+template <class Out>
+void set_finals(Out& out, int planes, const int finals[3]) {
+  out.number_of_abs_values_bit_planes = planes;
+  out.sig_final_init = finals[0];
+  out.abs_final_init = finals[1];
+  out.pred_final_init = finals[2];
+}
+
 }  // namespace
 
 Vx3Streams encode_vx3(const std::vector<int32_t>& residuals, int sig_init, int abs_init,
@@ -145,14 +154,13 @@ Vx3Streams encode_vx3(const std::vector<int32_t>& residuals, int sig_init, int a
   Vx3Streams out;
   Encoder sig, abs, pred;
   int finals[3];
-  out.number_of_abs_values_bit_planes = code_vx3(residuals, sig_init, abs_init, pred_bits,
-                                                 pred_init, fewest_planes, sig, abs, pred, finals);
+  set_finals(out,
+             code_vx3(residuals, sig_init, abs_init, pred_bits, pred_init, fewest_planes, sig, abs,
+                      pred, finals),
+             finals);
   out.sig_map_and_signs = sig.take();
   out.abs_values = abs.take();
   if (pred_bits) out.pred_bits = pred.take();
-  out.sig_final_init = finals[0];
-  out.abs_final_init = finals[1];
-  out.pred_final_init = finals[2];
   return out;
 }
 
@@ -161,14 +169,13 @@ Vx3Sizes vx3_sizes(const std::vector<int32_t>& residuals, int sig_init, int abs_
   Vx3Sizes out;
   SizeCounter sig, abs, pred;
   int finals[3];
-  out.number_of_abs_values_bit_planes = code_vx3(residuals, sig_init, abs_init, pred_bits,
-                                                 pred_init, fewest_planes, sig, abs, pred, finals);
+  set_finals(out,
+             code_vx3(residuals, sig_init, abs_init, pred_bits, pred_init, fewest_planes, sig, abs,
+                      pred, finals),
+             finals);
   out.sig_map_and_signs = sig.bytes();
   out.abs_values = abs.bytes();
   out.pred_bits = pred_bits ? pred.bytes() : 0;
-  out.sig_final_init = finals[0];
-  out.abs_final_init = finals[1];
-  out.pred_final_init = finals[2];
   return out;
 }
 

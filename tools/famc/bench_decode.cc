@@ -113,12 +113,8 @@ int bench_decode(const Command& c, int argc, char** argv) {
   Args a;
   Common common;
   int rc = 0;
-  if (!parse_common(c, argc, argv, {}, a, common, rc)) return rc;
-  if (!exists(common.shared + "/bench/bigarm_t1.famc")) {
-    std::printf("famc bench decode: skipped: no %s/bench (give --shared DIR or set FAMC_SHARED)\n",
-                common.shared.c_str());
-    return 0;
-  }
+  // The reference's timings and inputs are in the shared material.
+  if (!parse_with_bench(c, argc, argv, "decode", a, common, rc)) return rc;
   namespace fs = std::filesystem;
   std::string dir = (fs::temp_directory_path() / "famc-bench-decode-XXXXXX").string();
   if (!::mkdtemp(dir.data()))

@@ -231,13 +231,8 @@ int bench_speed(const Command& c, int argc, char** argv) {
   Args a;
   Common common;
   int rc = 0;
-  if (!parse_common(c, argc, argv, {}, a, common, rc)) return rc;
   // The reference's timings and inputs are in the shared material.
-  if (!exists(common.shared + "/bench/bigarm_t1.famc")) {
-    std::printf("famc bench speed: skipped: no %s/bench (give --shared DIR or set FAMC_SHARED)\n",
-                common.shared.c_str());
-    return 0;
-  }
+  if (!parse_with_bench(c, argc, argv, "speed", a, common, rc)) return rc;
   std::printf(
       "famc bench speed: %d run%s a case; wall seconds min / median / max, CPU (user + "
       "system, all threads) median; ratio = reference seconds / median wall (range: over "

@@ -100,6 +100,16 @@ bool parse_common(const Command& c, int argc, char** argv, const std::vector<std
          count_option(c, a, "--runs", 1, 100, out.runs, rc);
 }
 
+bool parse_with_bench(const Command& c, int argc, char** argv, const char* name, Args& a,
+                      Common& out, int& rc) {
+  if (!parse_common(c, argc, argv, {}, a, out, rc)) return false;
+  if (exists(out.shared + "/bench/bigarm_t1.famc")) return true;
+  std::printf("famc bench %s: skipped: no %s/bench (give --shared DIR or set FAMC_SHARED)\n", name,
+              out.shared.c_str());
+  rc = 0;
+  return false;
+}
+
 double process_cpu_seconds() {
   struct rusage u {};
   ::getrusage(RUSAGE_SELF, &u);

@@ -45,6 +45,11 @@ struct Common {
 bool parse_common(const Command& c, int argc, char** argv, const std::vector<std::string>& extra,
                   Args& a, Common& out, int& rc);
 
+// parse_common, then whether `<shared>/bench` is there: when it is not, prints "famc bench
+// NAME: skipped" and returns false with rc 0.
+bool parse_with_bench(const Command& c, int argc, char** argv, const char* name, Args& a,
+                      Common& out, int& rc);
+
 // Seconds of CPU (user + system) this process has used, all threads.
 double process_cpu_seconds();
 
