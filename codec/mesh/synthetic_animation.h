@@ -31,7 +31,7 @@ inline constexpr size_t kMaxSyntheticVertices = 4000000;
 inline constexpr size_t kMaxSyntheticValues = size_t{1} << 28;
 
 struct SyntheticOptions {
-  size_t frames = 12;    // F >= 2 keys
+  size_t frames = 12;  // F >= 2 keys
   // About this many vertices: the shape's grid refined alike in both directions (0: the
   // small default of synthetic_shapes()).
   size_t vertices = 0;
