@@ -640,7 +640,9 @@ StatusOr<EncodeResult> encode_pass(const Animation& a, const EncodeOptions& o, d
           }
           FAMC_TRY(compare(t, stage, trial));
         }
-        if (t == 2 && first_choice) {
+        // The finer refit only where the refit beat the position fit (on the test animations
+        // it never won elsewhere).
+        if (t == 2 && first_choice && fit > 0) {
           LDChoice fine = trial.choice;
           fine.affine_step_fraction = kFineRefit;
           FAMC_TRY(compare(t, {{m, fine}}, trial));
