@@ -44,6 +44,11 @@ float dequantise(uint32_t q, float step, float minw) {
   return static_cast<float>(q) / step + minw;
 }
 
+// At most this many vertices get explicit weights.
+size_t explicit_budget(size_t V, const WeightOptions& options) {
+  return std::min(V, static_cast<size_t>(std::max(0.0, options.ratio) * static_cast<double>(V)));
+}
+
 // Least-squares weights of every vertex over its cluster's adjacency list, both without and
 // with the sum-to-one constraint, and the partition error (own cluster, weight 1).
 struct Fits {
@@ -53,8 +58,11 @@ struct Fits {
   std::vector<double> partition;             // per vertex
 };
 
+// `partition_only`: only the partition error (what a selection of no vertex needs: the
+// default ratio 0 selects none, and the fits cost most of the motion model's design).
 Fits fit_weights(const decoder::SkinningModel& model, const std::vector<Vec3f>& x0c, const float* y,
-                 const std::vector<std::vector<int32_t>>& adjacency, double regularization) {
+                 const std::vector<std::vector<int32_t>>& adjacency, double regularization,
+                 bool partition_only) {
   const size_t V = x0c.size();
   const int F = model.frames();
   Fits out;
@@ -70,7 +78,7 @@ Fits fit_weights(const decoder::SkinningModel& model, const std::vector<Vec3f>& 
   Eigen::VectorXd target(3 * F);
   for (size_t v = 0; v < V; ++v) {
     const std::vector<int32_t>& list = adjacency[static_cast<size_t>(model.labels()[v])];
-    const Eigen::Index n = static_cast<Eigen::Index>(list.size());
+    const Eigen::Index n = partition_only ? 1 : static_cast<Eigen::Index>(list.size());
     // Column i: the float transformed position under cluster list[i], as the decoder has it.
     p.resize(3 * F, n);
     for (int f = 1; f <= F; ++f) {
@@ -84,6 +92,7 @@ Fits fit_weights(const decoder::SkinningModel& model, const std::vector<Vec3f>& 
     }
     const double e0 = (p.col(0) - target).squaredNorm();
     out.partition[v] = e0;
+    if (partition_only) continue;
     const Eigen::MatrixXd gram = p.transpose() * p;
     const Eigen::VectorXd b = p.transpose() * target;
     const double trace = gram.trace();
@@ -138,12 +147,11 @@ AnimationWeights quantise(const decoder::SkinningModel& base, const std::vector<
   const int nbits = options.nbits;
   const uint32_t qmax = 1u << (nbits - 1);
 
-  std::vector<size_t> order(V);
+  const size_t budget = explicit_budget(V, options);
+  std::vector<size_t> order(budget > 0 ? V : 0);
   std::iota(order.begin(), order.end(), size_t{0});
   std::stable_sort(order.begin(), order.end(),
                    [&](size_t a, size_t b) { return gain[a] > gain[b]; });
-  const size_t budget =
-      std::min(V, static_cast<size_t>(std::max(0.0, options.ratio) * static_cast<double>(V)));
   std::vector<uint8_t> filter(V, 0);
   const double coords = 3.0 * base.frames();
   // 2 pi e / step^2: see WeightOptions::residual_step.
@@ -301,7 +309,8 @@ StatusOr<AnimationWeights> compute_animation_weights(
     for (int k = 0; k < K; ++k) t[static_cast<size_t>(k)] = model.transform(f, k);
     base.set_transforms(f, std::move(t));
   }
-  const Fits fits = fit_weights(base, x0c, y, adjacency, options.regularization);
+  const Fits fits = fit_weights(base, x0c, y, adjacency, options.regularization,
+                                explicit_budget(x0c.size(), options) == 0);
   switch (options.constraint) {
     case WeightConstraint::kFree: return quantise(base, x0c, y, adjacency, fits, false, options);
     case WeightConstraint::kSumToOne: return quantise(base, x0c, y, adjacency, fits, true, options);
