@@ -138,45 +138,45 @@ int code_vx3(const std::vector<int32_t>& residuals, int sig_init, int abs_init,
   return planes;
 }
 
-// The bit-planes and final states code_vx3 gives, into either result.
-template <class Out>
-void set_finals(Out& out, int planes, const int finals[3]) {
-  out.number_of_abs_values_bit_planes = planes;
+// code_vx3 on three engines of type Engine, its bit-planes and final states in `out`; then
+// `take(out, sig, abs, pred)` collects what the engines made.
+template <class Engine, class Out, class Take>
+Out run_vx3(const std::vector<int32_t>& residuals, int sig_init, int abs_init,
+            const std::vector<uint8_t>* pred_bits, int pred_init, bool fewest_planes, Take take) {
+  Out out;
+  Engine sig, abs, pred;
+  int finals[3];
+  out.number_of_abs_values_bit_planes = code_vx3(residuals, sig_init, abs_init, pred_bits,
+                                                 pred_init, fewest_planes, sig, abs, pred, finals);
   out.sig_final_init = finals[0];
   out.abs_final_init = finals[1];
   out.pred_final_init = finals[2];
+  take(out, sig, abs, pred);
+  return out;
 }
 
 }  // namespace
 
 Vx3Streams encode_vx3(const std::vector<int32_t>& residuals, int sig_init, int abs_init,
                       const std::vector<uint8_t>* pred_bits, int pred_init, bool fewest_planes) {
-  Vx3Streams out;
-  Encoder sig, abs, pred;
-  int finals[3];
-  set_finals(out,
-             code_vx3(residuals, sig_init, abs_init, pred_bits, pred_init, fewest_planes, sig, abs,
-                      pred, finals),
-             finals);
-  out.sig_map_and_signs = sig.take();
-  out.abs_values = abs.take();
-  if (pred_bits) out.pred_bits = pred.take();
-  return out;
+  return run_vx3<Encoder, Vx3Streams>(
+      residuals, sig_init, abs_init, pred_bits, pred_init, fewest_planes,
+      [&](Vx3Streams& out, Encoder& sig, Encoder& abs, Encoder& pred) {
+        out.sig_map_and_signs = sig.take();
+        out.abs_values = abs.take();
+        if (pred_bits) out.pred_bits = pred.take();
+      });
 }
 
 Vx3Sizes vx3_sizes(const std::vector<int32_t>& residuals, int sig_init, int abs_init,
                    const std::vector<uint8_t>* pred_bits, int pred_init, bool fewest_planes) {
-  Vx3Sizes out;
-  SizeCounter sig, abs, pred;
-  int finals[3];
-  set_finals(out,
-             code_vx3(residuals, sig_init, abs_init, pred_bits, pred_init, fewest_planes, sig, abs,
-                      pred, finals),
-             finals);
-  out.sig_map_and_signs = sig.bytes();
-  out.abs_values = abs.bytes();
-  out.pred_bits = pred_bits ? pred.bytes() : 0;
-  return out;
+  return run_vx3<SizeCounter, Vx3Sizes>(
+      residuals, sig_init, abs_init, pred_bits, pred_init, fewest_planes,
+      [&](Vx3Sizes& out, SizeCounter& sig, SizeCounter& abs, SizeCounter& pred) {
+        out.sig_map_and_signs = sig.bytes();
+        out.abs_values = abs.bytes();
+        out.pred_bits = pred_bits ? pred.bytes() : 0;
+      });
 }
 
 }  // namespace famc::cabac

@@ -189,10 +189,7 @@ int bench_decode(const Command& c, int argc, char** argv) {
                   runs.min(), runs.median(), runs.max(), runs.cpu_median(), ref, range,
                   is_text ? ">=15" : ">=1", met ? "met" : "MISSED");
       json_rows.push_back(
-          row + ", \"wall_seconds\": {\"min\": " + json_number(runs.min()) +
-          ", \"median\": " + json_number(runs.median()) + ", \"max\": " + json_number(runs.max()) +
-          "}, \"cpu_seconds_median\": " + json_number(runs.cpu_median()) +
-          ", \"peak_mib\": " + json_number(peak) +
+          row + ", " + runs_json(runs) + ", \"peak_mib\": " + json_number(peak) +
           ", \"compared_with\": " + json_string(is_text ? "reference" : "-o X.txt") +
           ", \"compared_seconds\": " + json_number(base) + ", \"ratio\": " + json_number(ratio) +
           ", \"target\": " + json_number(target) + ", \"met\": " + (met ? "true" : "false") + "}");
@@ -213,13 +210,7 @@ int bench_decode(const Command& c, int argc, char** argv) {
                         ", \"met\": " + (met ? "true" : "false") + "}");
     std::fflush(stdout);
   }
-  std::printf("%zu row%s failed, %zu goal%s missed\n", failed, failed == 1 ? "" : "s", missed,
-              missed == 1 ? "" : "s");
-  if (!common.json.empty()) {
-    if (Status st = write_json(common.json, "decode", common.shared, json_rows, failed); !st.ok())
-      return report(st, common.json);
-  }
-  return failed ? 1 : 0;
+  return finish_bench(common, "decode", json_rows, failed, missed);
 }
 
 }  // namespace famc::cli::bench

@@ -37,72 +37,57 @@ constexpr const char* kArgsLdL3 = "64 2 0 1.0 12 10 8 8 8 0 3 3 -1 3 2 1 1 1";
 enum class Group { kLd, kResidual, kAuto, kScaling };
 
 struct Case {
-  const char* name;
-  const char* input;
+  std::string name, input;
   Group group;
   int transform;           // -1: auto
   const char* ref_args;    // the reference's numbers, or null: the encoder's own search
   double max_error;        // > 0: given (the reference stream's error, cases.tsv)
-  const char* error_of;    // else the max error the named row reached
+  std::string error_of;    // else the max error the named row reached
   double target;           // speed ratio to reach (auto: at most this times the slowest)
-  const char* ref_stream;  // the reference's stream, for its size (under the shared folder)
+  std::string ref_stream;  // the reference's stream, for its size (under the shared folder)
 };
 
 // Search rows at the reference's error where its stream is given, else at the error its
 // arguments reach here. Scaling rows: at 2^-11 of the bounding-box diagonal.
-const Case kCases[] = {
-    {"bigarm_ld_ref-args", "bigarm", Group::kLd, 2, kArgsLdL3, 0, nullptr, 5,
-     "bench/bigarm_t2_L3.famc"},
-    {"bigarm_ld", "bigarm", Group::kLd, 2, nullptr, 0, "bigarm_ld_ref-args", 1,
-     "bench/bigarm_t2_L3.famc"},
-    {"chicken_ld_ref-args", "chicken", Group::kLd, 2, kArgsLd, 0, nullptr, 5,
-     "data/reference/chicken_t2_L1_p1.famc"},
-    {"chicken_ld", "chicken", Group::kLd, 2, nullptr, 0.00124074, nullptr, 1,
-     "data/reference/chicken_t2_L1_p1.famc"},
-    {"horse_ld_ref-args", "horse", Group::kLd, 2, kArgsLd, 0, nullptr, 5,
-     "data/reference/horse_t2_L1_p1.famc"},
-    {"horse_ld", "horse", Group::kLd, 2, nullptr, 0.00124276, nullptr, 1,
-     "data/reference/horse_t2_L1_p1.famc"},
-    {"tube10k-175_ld_ref-args", "tube10k-175", Group::kLd, 2, kArgsLd, 0, nullptr, 5, nullptr},
-    {"tube10k-175_ld", "tube10k-175", Group::kLd, 2, nullptr, 0, "tube10k-175_ld_ref-args", 1,
-     nullptr},
-    {"bigarm_dct_ref-args", "bigarm", Group::kResidual, 1, kArgsDct, 0, nullptr, 20,
-     "bench/bigarm_t1.famc"},
-    {"bigarm_dct", "bigarm", Group::kResidual, 1, nullptr, 0, "bigarm_dct_ref-args", 20,
-     "bench/bigarm_t1.famc"},
-    {"chicken_dct_ref-args", "chicken", Group::kResidual, 1, kArgsDct, 0, nullptr, 20,
-     "data/reference/chicken_t1_q10.famc"},
-    {"chicken_dct", "chicken", Group::kResidual, 1, nullptr, 0.00715211, nullptr, 20,
-     "data/reference/chicken_t1_q10.famc"},
-    {"chicken_lift_ref-args", "chicken", Group::kResidual, 0, kArgsLift, 0, nullptr, 20,
-     "data/reference/chicken_t0_q10.famc"},
-    {"chicken_lift", "chicken", Group::kResidual, 0, nullptr, 0.00109096, nullptr, 20,
-     "data/reference/chicken_t0_q10.famc"},
-    {"horse_dct_ref-args", "horse", Group::kResidual, 1, kArgsDct, 0, nullptr, 20,
-     "data/reference/horse_t1_q10.famc"},
-    {"horse_dct", "horse", Group::kResidual, 1, nullptr, 0.00362514, nullptr, 20,
-     "data/reference/horse_t1_q10.famc"},
-    {"horse_lift_ref-args", "horse", Group::kResidual, 0, kArgsLift, 0, nullptr, 20,
-     "data/reference/horse_t0_q10.famc"},
-    {"horse_lift", "horse", Group::kResidual, 0, nullptr, 0.000682044, nullptr, 20,
-     "data/reference/horse_t0_q10.famc"},
-    // --transform auto at the DCT reference's error, and every mode it tries at that error.
-    {"chicken_auto:lift", "chicken", Group::kAuto, 0, nullptr, 0.00715211, nullptr, 0, nullptr},
-    {"chicken_auto:dct", "chicken", Group::kAuto, 1, nullptr, 0.00715211, nullptr, 0, nullptr},
-    {"chicken_auto:ld", "chicken", Group::kAuto, 2, nullptr, 0.00715211, nullptr, 0, nullptr},
-    {"chicken_auto:lift+ld", "chicken", Group::kAuto, 3, nullptr, 0.00715211, nullptr, 0, nullptr},
-    {"chicken_auto:dct+ld", "chicken", Group::kAuto, 4, nullptr, 0.00715211, nullptr, 0, nullptr},
-    {"chicken_auto", "chicken", Group::kAuto, -1, nullptr, 0.00715211, nullptr, 1.5, nullptr},
-    {"horse_auto:lift", "horse", Group::kAuto, 0, nullptr, 0.00362514, nullptr, 0, nullptr},
-    {"horse_auto:dct", "horse", Group::kAuto, 1, nullptr, 0.00362514, nullptr, 0, nullptr},
-    {"horse_auto:ld", "horse", Group::kAuto, 2, nullptr, 0.00362514, nullptr, 0, nullptr},
-    {"horse_auto:lift+ld", "horse", Group::kAuto, 3, nullptr, 0.00362514, nullptr, 0, nullptr},
-    {"horse_auto:dct+ld", "horse", Group::kAuto, 4, nullptr, 0.00362514, nullptr, 0, nullptr},
-    {"horse_auto", "horse", Group::kAuto, -1, nullptr, 0.00362514, nullptr, 1.5, nullptr},
-    {"scaling_tube3k_ld", "tube3k", Group::kScaling, 2, nullptr, 0, nullptr, 0, nullptr},
-    {"scaling_tube10k_ld", "tube10k", Group::kScaling, 2, nullptr, 0, nullptr, 0, nullptr},
-    {"scaling_tube50k_ld", "tube50k", Group::kScaling, 2, nullptr, 0, nullptr, 0, nullptr},
-};
+std::vector<Case> speed_cases() {
+  std::vector<Case> out;
+  // With the reference's arguments (when given), then the encoder's own search.
+  auto both = [&](const std::string& input, Group g, int t, const char* args, double error,
+                  const std::string& stream) {
+    const std::string name = input + "_" + mode_name(t), ref = name + "_ref-args";
+    const double target = g == Group::kLd ? 5 : 20;
+    if (args) out.push_back({ref, input, g, t, args, 0, "", target, stream});
+    out.push_back({name, input, g, t, nullptr, error, error > 0 ? "" : ref,
+                   g == Group::kLd ? 1 : target, stream});
+  };
+  both("bigarm", Group::kLd, 2, kArgsLdL3, 0, "bench/bigarm_t2_L3.famc");
+  both("chicken", Group::kLd, 2, kArgsLd, 0.00124074, "data/reference/chicken_t2_L1_p1.famc");
+  both("horse", Group::kLd, 2, kArgsLd, 0.00124276, "data/reference/horse_t2_L1_p1.famc");
+  both("tube10k-175", Group::kLd, 2, kArgsLd, 0, "");
+  both("bigarm", Group::kResidual, 1, kArgsDct, 0, "bench/bigarm_t1.famc");
+  struct Data {
+    const char* model;
+    double dct_error, lift_error;
+  };
+  const Data data[] = {{"chicken", 0.00715211, 0.00109096}, {"horse", 0.00362514, 0.000682044}};
+  for (const Data& d : data) {
+    const std::string refs = std::string("data/reference/") + d.model;
+    both(d.model, Group::kResidual, 1, kArgsDct, d.dct_error, refs + "_t1_q10.famc");
+    both(d.model, Group::kResidual, 0, kArgsLift, d.lift_error, refs + "_t0_q10.famc");
+  }
+  // --transform auto at the DCT reference's error, after every mode it tries at that error.
+  for (const Data& d : data) {
+    for (int t = 0; t <= 4; ++t)
+      out.push_back({std::string(d.model) + "_auto:" + mode_name(t), d.model, Group::kAuto, t,
+                     nullptr, d.dct_error, "", 0, ""});
+    out.push_back({std::string(d.model) + "_auto", d.model, Group::kAuto, -1, nullptr, d.dct_error,
+                   "", 1.5, ""});
+  }
+  for (const char* input : {"tube3k", "tube10k", "tube50k"})
+    out.push_back({std::string("scaling_") + input + "_ld", input, Group::kScaling, 2, nullptr, 0,
+                   "", 0, ""});
+  return out;
+}
 
 // The inputs, read or made once. Synthetic: the tube of `famc synth tube --vertices N
 // --frames F`.
@@ -248,7 +233,8 @@ int bench_speed(const Command& c, int argc, char** argv) {
   std::map<std::string, Result> done;
   std::vector<std::string> json_rows;
   size_t failed = 0, missed = 0;
-  for (const Case& k : kCases) {
+  const std::vector<Case> cases = speed_cases();
+  for (const Case& k : cases) {
     if (!common.selected(k.name)) continue;
     auto input = inputs.get(k.input);
     Result r;
@@ -257,22 +243,22 @@ int bench_speed(const Command& c, int argc, char** argv) {
       r.error = input.status().message();
     } else if (k.group == Group::kScaling) {
       max_error = std::ldexp(encoder::bounding_box_diagonal((*input)->mesh.coords), -11);
-    } else if (!k.ref_args && max_error <= 0 && k.error_of) {
+    } else if (!k.ref_args && max_error <= 0 && !k.error_of.empty()) {
       // The error the named row reached (run here if it was not selected).
       auto it = done.find(k.error_of);
       if (it == done.end()) {
         const Case* from = nullptr;
-        for (const Case& f : kCases)
-          if (std::string(f.name) == k.error_of) from = &f;
+        for (const Case& f : cases)
+          if (f.name == k.error_of) from = &f;
         Common once = common;
         once.runs = 1;
         it = done.emplace(k.error_of, run_case(*from, **input, 0, once)).first;
       }
       max_error = it->second.error.empty() ? it->second.max_error : 0;
-      if (!(max_error > 0)) r.error = std::string(k.error_of) + " reached no error to aim at";
+      if (!(max_error > 0)) r.error = k.error_of + " reached no error to aim at";
     }
     if (r.error.empty()) r = run_case(k, **input, max_error, common);
-    if (k.ref_stream) {
+    if (!k.ref_stream.empty()) {
       auto bytes = read_file(common.shared + "/" + k.ref_stream);
       if (bytes.ok()) r.ref_bytes = bytes->size();
     }
@@ -284,7 +270,7 @@ int bench_speed(const Command& c, int argc, char** argv) {
                       ", \"runs\": " + std::to_string(common.runs);
     if (!r.error.empty()) {
       ++failed;
-      std::printf("%-24s %-7s FAIL: %s\n", k.name, mode.c_str(), r.error.c_str());
+      std::printf("%-24s %-7s FAIL: %s\n", k.name.c_str(), mode.c_str(), r.error.c_str());
       json_rows.push_back(row + ", \"error\": " + json_string(r.error) + "}");
       std::fflush(stdout);
       continue;
@@ -298,8 +284,8 @@ int bench_speed(const Command& c, int argc, char** argv) {
       // Ours over the slowest single mode tried (their medians).
       double slowest = 0;
       std::string which;
-      for (const Case& s : kCases) {
-        if (s.group != Group::kAuto || s.transform < 0 || std::string(s.input) != k.input) continue;
+      for (const Case& s : cases) {
+        if (s.group != Group::kAuto || s.transform < 0 || s.input != k.input) continue;
         auto it = done.find(s.name);
         if (it == done.end() || !it->second.error.empty()) continue;
         if (it->second.runs.median() > slowest) {
@@ -319,7 +305,7 @@ int bench_speed(const Command& c, int argc, char** argv) {
       }
     } else if (k.group == Group::kScaling) {
       const Result* smallest = nullptr;
-      for (const Case& s : kCases)
+      for (const Case& s : cases)
         if (s.group == Group::kScaling && done.count(s.name) && done[s.name].error.empty()) {
           smallest = &done[s.name];
           break;
@@ -358,10 +344,10 @@ int bench_speed(const Command& c, int argc, char** argv) {
     if (r.ref_bytes) std::snprintf(ref_bytes, sizeof ref_bytes, "%zu", r.ref_bytes);
     const std::string used = k.transform < 0 ? "auto=" + std::string(mode_name(r.transform)) : mode;
     std::printf("%-24s %-7s %9zu %9s %11.6g %3d %8.2f %8.2f %8.2f %8.2f %7s %7s %15s %6s  %s%s%s\n",
-                k.name, used.c_str(), r.bytes, ref_bytes, r.max_error, r.clusters, r.runs.min(),
-                med, r.runs.max(), r.runs.cpu_median(), si(r.vertex_frames / med).c_str(), ref_s,
-                range, target, judged ? (ok ? "met" : "MISSED") : "", note.empty() ? "" : " ",
-                note.c_str());
+                k.name.c_str(), used.c_str(), r.bytes, ref_bytes, r.max_error, r.clusters,
+                r.runs.min(), med, r.runs.max(), r.runs.cpu_median(),
+                si(r.vertex_frames / med).c_str(), ref_s, range, target,
+                judged ? (ok ? "met" : "MISSED") : "", note.empty() ? "" : " ", note.c_str());
     std::fflush(stdout);
     row += ", \"transform_used\": " + std::to_string(r.transform) +
            ", \"bytes\": " + std::to_string(r.bytes) +
@@ -369,10 +355,7 @@ int bench_speed(const Command& c, int argc, char** argv) {
            ", \"max_error_allowed\": " + json_number(r.max_error_allowed) +
            ", \"max_abs_err\": " + json_number(r.max_error) +
            ", \"clusters\": " + std::to_string(r.clusters) +
-           ", \"vertex_frames\": " + json_number(r.vertex_frames) +
-           ", \"wall_seconds\": {\"min\": " + json_number(r.runs.min()) +
-           ", \"median\": " + json_number(med) + ", \"max\": " + json_number(r.runs.max()) +
-           "}, \"cpu_seconds_median\": " + json_number(r.runs.cpu_median()) +
+           ", \"vertex_frames\": " + json_number(r.vertex_frames) + ", " + runs_json(r.runs) +
            ", \"ref_seconds\": " + json_number(ref_seconds) + ", \"ratio\": " + json_number(ratio) +
            ", \"target\": " + json_number(k.target) +
            ", \"met\": " + (judged ? (ok ? "true" : "false") : "null") +
@@ -380,13 +363,7 @@ int bench_speed(const Command& c, int argc, char** argv) {
            ", \"note\": " + json_string(note) + "}";
     json_rows.push_back(row);
   }
-  std::printf("%zu case%s failed, %zu goal%s missed\n", failed, failed == 1 ? "" : "s", missed,
-              missed == 1 ? "" : "s");
-  if (!common.json.empty()) {
-    if (Status st = write_json(common.json, "speed", common.shared, json_rows, failed); !st.ok())
-      return report(st, common.json);
-  }
-  return failed ? 1 : 0;
+  return finish_bench(common, "speed", json_rows, failed, missed);
 }
 
 }  // namespace famc::cli::bench

@@ -139,4 +139,21 @@ Status write_json(const std::string& path, const std::string& command, const std
   return write_file_atomic(path, out);
 }
 
+std::string runs_json(const Runs& runs) {
+  return "\"wall_seconds\": {\"min\": " + json_number(runs.min()) +
+         ", \"median\": " + json_number(runs.median()) + ", \"max\": " + json_number(runs.max()) +
+         "}, \"cpu_seconds_median\": " + json_number(runs.cpu_median());
+}
+
+int finish_bench(const Common& common, const char* command, const std::vector<std::string>& rows,
+                 size_t failed, size_t missed) {
+  std::printf("%zu row%s failed, %zu goal%s missed\n", failed, failed == 1 ? "" : "s", missed,
+              missed == 1 ? "" : "s");
+  if (!common.json.empty()) {
+    if (Status st = write_json(common.json, command, common.shared, rows, failed); !st.ok())
+      return report(st, common.json);
+  }
+  return failed ? 1 : 0;
+}
+
 }  // namespace famc::cli::bench

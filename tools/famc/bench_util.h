@@ -69,4 +69,12 @@ struct Runs {
 Status write_json(const std::string& path, const std::string& command, const std::string& shared,
                   const std::vector<std::string>& rows, size_t failed);
 
+// `"wall_seconds": {"min": .., "median": .., "max": ..}, "cpu_seconds_median": ..`
+std::string runs_json(const Runs& runs);
+
+// The last line of a speed bench ("N rows failed, M goals missed"), the JSON report when
+// asked for; the exit code (1 when a row failed: missed goals are the figures, not errors).
+int finish_bench(const Common& common, const char* command, const std::vector<std::string>& rows,
+                 size_t failed, size_t missed);
+
 }  // namespace famc::cli::bench
