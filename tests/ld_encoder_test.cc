@@ -473,6 +473,36 @@ TEST(LdEncoder, QuickChoiceDecodesAndIsNeverSmaller) {
   }
 }
 
+TEST(LdEncoder, SameSegmentOnOneAndTwoThreads) {
+  // Two threads code a frame's trial modes side by side (automatic choice), or write the
+  // buffers beside the predictions (one mode): the segment must not change.
+  const StaticMesh mesh = icosphere(2);
+  const int frames = 11;
+  for (bool all : {false, true}) {
+    const Signals s = signals(mesh, frames, false, all);
+    for (int pred : {-1, 0, 2, 3}) {
+      LDEncodeOptions o;
+      o.layers = 3;
+      o.pred = pred;
+      auto one = encoder::encode_ld_segment(mesh, frames, s.in, o);
+      o.threads = 2;
+      auto two = encoder::encode_ld_segment(mesh, frames, s.in, o);
+      ASSERT_TRUE(one.ok() && two.ok());
+      const std::string what = "pred " + std::to_string(pred) + (all ? ", every attribute" : "");
+      ASSERT_EQ(one->ld.frame.size(), two->ld.frame.size()) << what;
+      for (size_t j = 0; j < one->ld.frame.size(); ++j) {
+        const syntax::LDFrame &a = one->ld.frame[j], &b = two->ld.frame[j];
+        EXPECT_EQ(a.buffer, b.buffer) << what << ", frame " << j;
+        EXPECT_EQ(a.coordPredMode, b.coordPredMode) << what;
+        EXPECT_EQ(a.normalPredMode, b.normalPredMode) << what;
+        EXPECT_EQ(a.colorPredMode, b.colorPredMode) << what;
+      }
+      EXPECT_EQ(one->coord.values, two->coord.values) << what;
+      check_segment(mesh, *two, s, false, what);
+    }
+  }
+}
+
 TEST(LdEncoder, SizedOnlyGivesTheCodedSizes) {
   // The encoder's comparisons size the frame buffers without coding them: the same sizes,
   // modes and reconstruction as the coded segment.

@@ -3,11 +3,16 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <condition_variable>
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
+#include <functional>
 #include <memory>
+#include <mutex>
 #include <string>
+#include <system_error>
+#include <thread>
 
 #include "codec/decoder/parallel.h"
 #include "codec/entropy/binarization.h"
@@ -345,6 +350,67 @@ StatusOr<size_t> write_frame_buffer(const std::array<const Candidate*, 3>& cand,
   return buffer ? buffer->size() : sizer.bytes();
 }
 
+// produce(j, item) for j = 0, 1, ... on this thread and consume(j, item) in the same order on
+// a second one, each item consumed once produced (and then freed); in sequence when no
+// thread can be had. The first failure of either stops both and is returned.
+template <class Item>
+Status pipelined(size_t n, const std::function<Status(size_t, Item&)>& produce,
+                 const std::function<Status(size_t, const Item&)>& consume) {
+  std::vector<Item> items(n);
+  std::mutex mu;
+  std::condition_variable cv;
+  size_t ready = 0;
+  bool stop = false;
+  Status consumed;
+  auto consumer = [&] {
+    for (size_t j = 0; j < n; ++j) {
+      {
+        std::unique_lock<std::mutex> lock(mu);
+        cv.wait(lock, [&] { return ready > j || stop; });
+        if (ready <= j) return;
+      }
+      Status st = consume(j, items[j]);
+      items[j] = Item();
+      if (!st.ok()) {
+        const std::lock_guard<std::mutex> lock(mu);
+        consumed = st;
+        stop = true;
+        return;
+      }
+    }
+  };
+  std::thread thread;
+  try {
+    thread = std::thread(consumer);
+  } catch (const std::system_error&) {
+    for (size_t j = 0; j < n; ++j) {
+      FAMC_TRY(produce(j, items[j]));
+      FAMC_TRY(consume(j, items[j]));
+      items[j] = Item();
+    }
+    return Status();
+  }
+  Status produced;
+  for (size_t j = 0; j < n; ++j) {
+    produced = produce(j, items[j]);
+    const std::lock_guard<std::mutex> lock(mu);
+    if (!produced.ok() || stop) {
+      stop = true;
+      break;
+    }
+    ready = j + 1;
+    cv.notify_one();
+  }
+  {
+    const std::lock_guard<std::mutex> lock(mu);
+    if (!produced.ok()) stop = true;
+  }
+  cv.notify_one();
+  thread.join();
+  FAMC_TRY(produced);
+  return consumed;
+}
+
 // The frames of a segment coded with prediction mode `pred` throughout, or with -1 the mode
 // of each frame and attribute that gives the fewest bytes for that frame. `sized_only`: the
 // frame buffers are zeros of the right sizes (for comparing codings).
@@ -379,10 +445,53 @@ StatusOr<CodedFrames> code_frames(std::vector<syntax::LDFrame> headers,
     for (int m = pred >= 0 ? pred : 0; m < (pred >= 0 ? pred + 1 : kModes); ++m)
       tasks.emplace_back(a, m);
   }
+  // Frame j's buffer with these candidates and modes; the chains advance.
+  auto write = [&](size_t j, const std::array<int, 3>& mode,
+                   const std::array<const Candidate*, 3>& c) -> Status {
+    syntax::LDFrame& h = headers[j];
+    FAMC_ASSIGN_OR_RETURN(size_t bytes, write_frame_buffer(c, mode, layer_sizes, chains, &h.buffer,
+                                                           true, sized_only));
+    h.bufSize = static_cast<uint32_t>(bytes);
+    out.bytes += bytes;
+    h.coordPredMode = static_cast<uint8_t>(mode[0]);
+    h.normalPredMode = static_cast<uint8_t>(mode[1]);
+    h.colorPredMode = static_cast<uint8_t>(mode[2]);
+    for (size_t a = 0; a < 3; ++a)
+      if (coder[a]) ++out.chosen[static_cast<size_t>(mode[a])];
+    return Status();
+  };
+  const bool pipeline = pred >= 0 && threads > 1;
+  if (pipeline) {
+    // One mode: a frame's predictions need its references' reconstruction only, not their
+    // buffers (which carry the context chains from frame to frame). The buffers are written on
+    // a second thread while the predictions go on.
+    Status st = pipelined<std::array<Candidate, 3>>(
+        headers.size(),
+        [&](size_t j, std::array<Candidate, 3>& c) -> Status {
+          for (size_t a = 0; a < 3; ++a) {
+            if (!coder[a]) continue;
+            coder[a]->prepare(refs[j], predictors_of(pred));
+            FAMC_TRY(coder[a]->code(pred, c[a]));
+            coder[a]->commit(c[a]);
+            c[a].frame = {};  // committed: the buffer needs the residuals only
+          }
+          return Status();
+        },
+        [&](size_t j, const std::array<Candidate, 3>& c) {
+          std::array<const Candidate*, 3> p{nullptr, nullptr, nullptr};
+          std::array<int, 3> mode{0, 0, 0};  // 0 where not animated, as the other path
+          for (size_t a = 0; a < 3; ++a)
+            if (coder[a]) {
+              p[a] = &c[a];
+              mode[a] = pred;
+            }
+          return write(j, mode, p);
+        });
+    if (!st.ok()) return st;
+  }
   std::vector<Status> coded(tasks.size());
   std::vector<StatusOr<size_t>> sizes(kModes, Status());
-  for (size_t j = 0; j < headers.size(); ++j) {
-    syntax::LDFrame& h = headers[j];
+  for (size_t j = 0; !pipeline && j < headers.size(); ++j) {
     std::array<int, 3> mode{0, 0, 0};
     for (size_t a = 0; a < 3; ++a) {
       if (!coder[a]) continue;
@@ -429,15 +538,7 @@ StatusOr<CodedFrames> code_frames(std::vector<syntax::LDFrame> headers,
         mode[a] = best;
       }
     }
-    FAMC_ASSIGN_OR_RETURN(size_t bytes, write_frame_buffer(chosen(mode), mode, layer_sizes, chains,
-                                                           &h.buffer, true, sized_only));
-    h.bufSize = static_cast<uint32_t>(bytes);
-    out.bytes += bytes;
-    h.coordPredMode = static_cast<uint8_t>(mode[0]);
-    h.normalPredMode = static_cast<uint8_t>(mode[1]);
-    h.colorPredMode = static_cast<uint8_t>(mode[2]);
-    for (size_t a = 0; a < 3; ++a)
-      if (coder[a]) ++out.chosen[static_cast<size_t>(mode[a])];
+    FAMC_TRY(write(j, mode, chosen(mode)));
     const auto c = chosen(mode);
     for (size_t a = 0; a < 3; ++a)
       if (coder[a]) coder[a]->commit(*c[a]);
@@ -567,19 +668,17 @@ StatusOr<LDEncoded> encode_ld_segment(const StaticMesh& mesh, int frames,
 
   // The choice frame by frame is greedy: in the lossy loop a mode also changes what later
   // frames predict from. Coding the segment with fixed modes as well, and keeping the
-  // smallest, makes the automatic choice never worse than they are: with delta prediction
-  // throughout (it wins on some segments of the test animations, by up to 3.5%) and with the
-  // mode the choice per frame took most (over half the frames). The others never won there.
+  // smallest, makes the automatic choice never worse than they are (LDEncodeOptions).
   std::vector<int> fixed;
   StatusOr<CodedFrames> greedy = code_frames(headers, in, o.lossless, d, layer_sizes, frames, V,
                                              o.pred, o.sized_only, std::max(1, o.threads));
   if (!greedy.ok()) return greedy.status();
   if (o.pred < 0 && o.fixed_mode_passes) {
-    fixed.push_back(0);
     size_t total = 0;
     for (size_t n : greedy->chosen) total += n;
-    for (int m = 1; m < kModes; ++m)
-      if (2 * greedy->chosen[static_cast<size_t>(m)] > total) fixed.push_back(m);
+    for (int m = 0; m < kModes; ++m)
+      if (o.every_fixed_mode || m == 0 || 2 * greedy->chosen[static_cast<size_t>(m)] > total)
+        fixed.push_back(m);
   }
   // The fixed-mode passes are independent: side by side, the smallest (the earliest of
   // equals) kept whatever ran where.

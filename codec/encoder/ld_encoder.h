@@ -36,9 +36,14 @@ struct LDEncodeOptions {
   // fewest coded bytes (and, in modes 3 and 4, per vertex for the smaller residual), unless
   // one fixed mode codes the whole segment in fewer bytes, which is then used.
   int pred = -1;
-  // With pred -1: also code the segment with fixed modes (delta, and the mode chosen for most
-  // frames) and keep the smallest; only the choice per frame runs when false.
+  // With pred -1: also code the segment with each fixed mode and keep the smallest; only the
+  // choice per frame runs when false.
   bool fixed_mode_passes = true;
+  // The fixed modes tried: all five, or (false) delta and the mode chosen for most frames
+  // only. For the motion residual's frames (transformType 2) those are the only ones that won
+  // on the test animations; for the lifted or DCT signals of transformType 3 and 4 the others
+  // win too (horse, DCT+LD: 115,159 bytes with them, 132,891 without).
+  bool every_fixed_mode = true;
   // transformType 3: the signal is integer-valued and coded without loss, x = round(pred) + r.
   bool lossless = false;
   // The frame buffers only sized, not coded (zeros of the right sizes): the segment's bytes

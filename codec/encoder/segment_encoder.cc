@@ -561,6 +561,7 @@ StatusOr<EncodedSegment> SegmentEncoder::encode_ld(int transform, const CoordQua
   lo.pred = opt_.ld_pred;
   lo.close_tail = true;
   lo.fixed_mode_passes = !q.ld_quick;
+  lo.every_fixed_mode = transform != 2;
   lo.sized_only = q.ld_quick;
   lo.threads = threads;
   lo.lossless = transform == 3;
