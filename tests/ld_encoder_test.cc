@@ -13,11 +13,13 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <random>
 #include <string>
 
 #include "codec/decoder/decoder.h"
 #include "codec/entropy/vx3_coder.h"
 #include "codec/famc_stream.h"
+#include "codec/ld/layered_decomposition.h"
 #include "codec/ld/ld_frame_buffer.h"
 #include "codec/mesh/mesh_io.h"
 #include "codec/syntax/visitors.h"
@@ -321,6 +323,53 @@ TEST(LdFrameOrder, MatchesTheReferenceStreams) {
 // The reference encoder starts every Vx3 stream from the final context state of the previous
 // stream of the same kind, across layers, attributes and frames: re-encoding the decoded
 // residuals of a three-layer reference stream reproduces its bytes and each next init value.
+// The encoder's per-frame predictor gives ld_predict's values bit for bit, for every frame
+// type and predictor, over smooth values, random ones, and values that make the local frames
+// degenerate (coincident points, zeros, points on the axes: canonical bases).
+TEST(LdFramePrediction, MatchesTheDecodersPredictor) {
+  const StaticMesh mesh = icosphere(2);
+  const size_t V = mesh.num_vertices();
+  auto d = decompose_from_connectivity(mesh, 3);
+  ASSERT_TRUE(d.ok()) << d.status().message();
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (int kind = 0; kind < 3; ++kind) {
+    SCOPED_TRACE("values " + std::to_string(kind));
+    LDSignal rec;
+    rec.frames = 4;
+    rec.vertices = V;
+    rec.values = smooth_signal(mesh, 4, 0.3, 1, false);
+    for (size_t i = 0; i < rec.values.size(); ++i) {
+      Vec3d& x = rec.values[i];
+      if (kind == 1) x = {u(rng), u(rng), u(rng)};
+      // Degenerate neighbourhoods: a third of the values collapse to a few points.
+      if (kind == 2 && i % 3 == 0) x = {0, 0, 0};
+      if (kind == 2 && i % 3 == 1) x = {static_cast<double>(i % 2), 0, 0};
+    }
+    const encoder::LDFrameRef refs[] = {{3, 0, 0, 0}, {3, 1, 1, 0}, {3, 2, 0, 2}};
+    for (const encoder::LDFrameRef& fr : refs) {
+      for (unsigned wanted = 1; wanted < 8; ++wanted) {
+        encoder::LDFramePredictor p;
+        p.prepare(rec, *d, d->layers.size(), fr, wanted);
+        const Vec3d* cur = &rec.values[static_cast<size_t>(fr.display) * V];
+        size_t k = 0;
+        for (const LDLayer& layer : d->layers)
+          for (size_t i = 0; i < layer.vertices.size(); ++i, ++k) {
+            Vec3d got[3];
+            p.predict(k, wanted, cur, got);
+            for (int predictor = 0; predictor < 3; ++predictor) {
+              if (!(wanted & (1u << predictor))) continue;
+              const Vec3d want = ld_predict(rec, layer.from[i], layer.vertices[i], predictor,
+                                            fr.type, fr.display, fr.r0, fr.r1);
+              EXPECT_EQ(got[predictor], want)
+                  << "type " << fr.type << " predictor " << predictor << " vertex " << k;
+            }
+          }
+      }
+    }
+  }
+}
+
 TEST(LdEncoder, InitValuesChainLikeTheReference) {
   if (test::shared_dir().empty()) GTEST_SKIP() << "no shared material";
   const std::string base = test::shared_dir() + "/conformance/streams/dance_t2_L3_p2";
@@ -392,6 +441,8 @@ TEST(LdEncoder, EveryModeOrderAndLayeringDecodesToTheEncodersValues) {
             else
               fixed_min = std::min(fixed_min, bytes);
           }
+          // The automatic choice also codes the segment with delta prediction and with the
+          // mode it takes most throughout: here never worse than any fixed mode.
           EXPECT_LE(automatic, fixed_min) << "LD_B " << b << " LD_L " << layers << " LD_l " << coded
                                           << " lossless " << lossless;
         }
@@ -418,6 +469,92 @@ TEST(LdEncoder, QuickChoiceDecodesAndIsNeverSmaller) {
                                ", tail " + (close_tail ? "closed" : "chain");
       const size_t q = check_segment(mesh, *quick, s, lossless, what);
       EXPECT_LE(check_segment(mesh, *full, s, lossless, what), q) << what;
+    }
+  }
+}
+
+TEST(LdEncoder, SameSegmentOnOneAndTwoThreads) {
+  // Two threads code a frame's trial modes side by side (automatic choice), or write the
+  // buffers beside the predictions (one mode): the segment must not change.
+  const StaticMesh mesh = icosphere(2);
+  const int frames = 11;
+  for (bool all : {false, true}) {
+    const Signals s = signals(mesh, frames, false, all);
+    for (int pred : {-1, 0, 2, 3}) {
+      LDEncodeOptions o;
+      o.layers = 3;
+      o.pred = pred;
+      auto one = encoder::encode_ld_segment(mesh, frames, s.in, o);
+      o.threads = 2;
+      auto two = encoder::encode_ld_segment(mesh, frames, s.in, o);
+      ASSERT_TRUE(one.ok() && two.ok());
+      const std::string what = "pred " + std::to_string(pred) + (all ? ", every attribute" : "");
+      ASSERT_EQ(one->ld.frame.size(), two->ld.frame.size()) << what;
+      for (size_t j = 0; j < one->ld.frame.size(); ++j) {
+        const syntax::LDFrame &a = one->ld.frame[j], &b = two->ld.frame[j];
+        EXPECT_EQ(a.buffer, b.buffer) << what << ", frame " << j;
+        EXPECT_EQ(a.coordPredMode, b.coordPredMode) << what;
+        EXPECT_EQ(a.normalPredMode, b.normalPredMode) << what;
+        EXPECT_EQ(a.colorPredMode, b.colorPredMode) << what;
+      }
+      EXPECT_EQ(one->coord.values, two->coord.values) << what;
+      check_segment(mesh, *two, s, false, what);
+    }
+  }
+}
+
+TEST(LdEncoder, SizedOnlyGivesTheCodedSizes) {
+  // The encoder's comparisons size the frame buffers without coding them: the same sizes,
+  // modes and reconstruction as the coded segment.
+  const StaticMesh mesh = icosphere(2);
+  const int frames = 11;
+  const Signals s = signals(mesh, frames, false);
+  for (int pred : {-1, 3}) {
+    LDEncodeOptions o;
+    o.layers = 3;
+    o.pred = pred;
+    auto coded = encoder::encode_ld_segment(mesh, frames, s.in, o);
+    o.sized_only = true;
+    auto sized = encoder::encode_ld_segment(mesh, frames, s.in, o);
+    ASSERT_TRUE(coded.ok() && sized.ok());
+    ASSERT_EQ(coded->ld.frame.size(), sized->ld.frame.size());
+    for (size_t j = 0; j < coded->ld.frame.size(); ++j) {
+      const syntax::LDFrame &c = coded->ld.frame[j], &z = sized->ld.frame[j];
+      EXPECT_EQ(c.buffer.size(), z.buffer.size()) << "frame " << j;
+      EXPECT_EQ(c.bufSize, z.bufSize);
+      EXPECT_EQ(c.coordPredMode, z.coordPredMode);
+      EXPECT_EQ(c.normalPredMode, z.normalPredMode);
+      EXPECT_EQ(c.colorPredMode, z.colorPredMode);
+    }
+    EXPECT_EQ(coded->coord.values, sized->coord.values);
+    EXPECT_EQ(coded->normal.values, sized->normal.values);
+  }
+}
+
+TEST(LdEncoder, AWindowOfWholeGroupsCodesThePrefixOfTheWholeSegment) {
+  // The encoder's quick trials of long segments code the first 17 frames only: with up to 7
+  // B frames a group, those frames are coded exactly as the whole segment's coding starts.
+  const StaticMesh mesh = icosphere(2);
+  const int frames = 40, window = 17;
+  const Signals s = signals(mesh, frames, false, false);
+  for (int b : {1, 3, 7}) {
+    LDEncodeOptions o;
+    o.layers = 3;
+    o.b_frames = b;
+    o.close_tail = true;
+    o.fixed_mode_passes = false;
+    auto whole = encoder::encode_ld_segment(mesh, frames, s.in, o);
+    std::vector<Vec3d> first(s.v[0].begin(),
+                             s.v[0].begin() + window * static_cast<ptrdiff_t>(mesh.num_vertices()));
+    LDAttributeInput in[3] = {{&first, s.step[0]}, {}, {}};
+    auto part = encoder::encode_ld_segment(mesh, window, in, o);
+    ASSERT_TRUE(whole.ok() && part.ok());
+    ASSERT_EQ(part->ld.frame.size(), static_cast<size_t>(window));
+    for (size_t j = 0; j < part->ld.frame.size(); ++j) {
+      const syntax::LDFrame &w = whole->ld.frame[j], &p = part->ld.frame[j];
+      EXPECT_EQ(w.frameNumberOffsetDis, p.frameNumberOffsetDis) << "B " << b << ", frame " << j;
+      EXPECT_EQ(w.frameType, p.frameType);
+      EXPECT_EQ(w.buffer, p.buffer) << "B " << b << ", frame " << j;
     }
   }
 }

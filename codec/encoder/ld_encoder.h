@@ -9,6 +9,7 @@
 
 #include <vector>
 
+#include "codec/encoder/ld_frame_prediction.h"
 #include "codec/ld/ld_reconstruction.h"
 #include "codec/ld/ld_segment_layers.h"
 #include "codec/mesh/static_mesh.h"
@@ -35,11 +36,22 @@ struct LDEncodeOptions {
   // fewest coded bytes (and, in modes 3 and 4, per vertex for the smaller residual), unless
   // one fixed mode codes the whole segment in fewer bytes, which is then used.
   int pred = -1;
-  // With pred -1: also code the segment with each fixed mode and keep the smallest (about
-  // twice the time of the choice per frame alone, which is all that runs when false).
+  // With pred -1: also code the segment with each fixed mode and keep the smallest; only the
+  // choice per frame runs when false.
   bool fixed_mode_passes = true;
+  // The fixed modes tried: all five, or (false) delta and the mode chosen for most frames
+  // only. For the motion residual's frames (transformType 2) those are the only ones that won
+  // on the test animations; for the lifted or DCT signals of transformType 3 and 4 the others
+  // win too (horse, DCT+LD: 115,159 bytes with them, 132,891 without).
+  bool every_fixed_mode = true;
   // transformType 3: the signal is integer-valued and coded without loss, x = round(pred) + r.
   bool lossless = false;
+  // The frame buffers only sized, not coded (zeros of the right sizes): the segment's bytes
+  // and reconstruction are exact, for comparing configurations, but it must not be written.
+  bool sized_only = false;
+  // Threads for the trial codings of each frame and for the fixed-mode passes; the result
+  // does not depend on it.
+  int threads = 1;
   // Write newLayeredDecompositionNeeded = 0: keep the previous segment's decomposition (its
   // layer count then replaces `layers`, and nothing is transmitted).
   bool reuse_previous = false;
@@ -79,18 +91,18 @@ struct LDPlan {
   std::vector<syntax::LDFrame> headers;
   size_t coded_layers = 0;
 };
+// `known`: the decomposition these options give, when the caller has it already (from an
+// earlier plan with other frame options).
 StatusOr<LDPlan> plan_ld_segment(const StaticMesh& mesh, int frames, const LDEncodeOptions& o,
-                                 const SharedDecomposition& previous = nullptr);
+                                 const SharedDecomposition& previous = nullptr,
+                                 const SharedDecomposition& known = nullptr);
 
 // The same as the overload above with the plan given.
 StatusOr<LDEncoded> encode_ld_segment(const StaticMesh& mesh, int frames,
                                       const LDAttributeInput in[3], const LDEncodeOptions& o,
                                       LDPlan plan);
 
-// A frame of the coding order, with its type and references as display indices.
-struct LDFrameRef {
-  int display = 0, type = 0, r0 = 0, r1 = 0;
-};
+// The frames of the coding order, with their types and references as display indices.
 std::vector<LDFrameRef> ld_frame_refs(const std::vector<syntax::LDFrame>& headers);
 
 // The frame order of spec §4.5 in coding order, as LDFrame headers (prediction modes and

@@ -7,12 +7,16 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <map>
 #include <memory>
+#include <mutex>
+#include <tuple>
 #include <vector>
 
 #include "codec/decoder/skinning_model.h"
 #include "codec/decoder/temporal_dct.h"
 #include "codec/encoder/encoder.h"
+#include "codec/encoder/ld_encoder.h"
 #include "codec/encoder/motion_segmentation.h"
 #include "codec/encoder/residual_unit_encoder.h"
 #include "codec/famc_stream.h"
@@ -39,9 +43,17 @@ struct CoordQuantisation {
   // control points' levels this fraction of the LD step apart (unless the options set
   // q_affine); 0 keeps the motion model's position fit.
   double ld_affine_step_fraction = 0;
-  // LD: only the predictor choice per frame, not the fixed-mode passes (LDEncodeOptions), for
-  // comparing configurations.
+  // LD: only the predictor choice per frame, not the fixed-mode passes (LDEncodeOptions), and
+  // the frame buffers sized, not coded: for comparing configurations (the segment's bytes and
+  // reconstruction are exact, its stream is not: EncodedSegment::sized_only).
   bool ld_quick = false;
+  // Quick mode-2 trials of a longer segment: only the LD frames of the first `ld_window`
+  // frames coded (an exact prefix of the whole coding when ld_window - 1 is a multiple of the
+  // anchor spacing), the others' bytes extrapolated from them; the motion model and its side
+  // information are the whole segment's. The reconstruction covers the window. 0: all frames.
+  int ld_window = 0;
+  // Threads of the LD coding (0: the options'); trials that run side by side take one each.
+  int ld_threads = 0;
 };
 
 struct EncodedSegment {
@@ -50,7 +62,8 @@ struct EncodedSegment {
   double max_error = 0;                        // largest |coords - input|
   double quantum = 0, deadzone = 0;            // the coordinate quantisation's
   size_t bytes = 0;
-  SharedDecomposition ld;  // LD modes: the decomposition the decoder will keep
+  SharedDecomposition ld;   // LD modes: the decomposition the decoder will keep
+  bool sized_only = false;  // the LD frame buffers are placeholders: never write the segment
 };
 
 class SegmentEncoder {
@@ -96,8 +109,9 @@ class SegmentEncoder {
   // transforms they decode to set in `model`.
   void set_affine_transforms(const std::vector<AffineFit>& fits, syntax::ScalableResiduals& header,
                              decoder::SkinningModel& model, double quantum = 0) const;
-  // targets_ less the prediction of `model` (finished), F x V x 3 in vertex order.
-  std::vector<double> motion_residual(const decoder::SkinningModel& model) const;
+  // targets_ less the prediction of `model` (finished), F x V x 3 in vertex order: of the
+  // first `frames` frames (0: all).
+  std::vector<double> motion_residual(const decoder::SkinningModel& model, int frames = 0) const;
   void normal_residuals(std::vector<double>& out) const;  // natural order, sample-major
   void color_residuals(std::vector<double>& out) const;
   double coord_error(const std::vector<float>& coords) const;
@@ -105,6 +119,22 @@ class SegmentEncoder {
   QuantisedUnit coord_unit(int transform, const CoordQuantisation& q) const;
   // coord_error of the DCT unit `u`'s reconstruction, without building it.
   double dct_error(const QuantisedUnit& u) const;
+
+  // fit_affines_for_ld of one LD configuration, for the trials and the coding that share it.
+  struct LDFitKey {
+    int layers, coded_layers, b_frames, periodic_i;
+    bool reuse, transmit;
+    double step;
+    bool operator<(const LDFitKey& o) const {
+      return std::tie(layers, coded_layers, b_frames, periodic_i, reuse, transmit, step) <
+             std::tie(o.layers, o.coded_layers, o.b_frames, o.periodic_i, o.reuse, o.transmit,
+                      o.step);
+    }
+  };
+  using LDFits = std::shared_ptr<const std::vector<AffineFit>>;
+  StatusOr<LDFits> ld_fits(const LDFitKey& key, const LDPlan& plan) const;
+  // plan_ld_segment, once per configuration (`previous` is the same for every call).
+  StatusOr<LDPlan> ld_plan(const LDEncodeOptions& lo, const SharedDecomposition& previous) const;
 
   const Animation& anim_;
   const EncodeOptions& opt_;
@@ -127,6 +157,9 @@ class SegmentEncoder {
   std::vector<Vec3f> prediction_;       // model_.predict of each frame and vertex, F x V
   std::vector<double> coord_values_;    // the same in traversal order (the unit's vectors)
   std::vector<double> coord_spectrum_;  // its temporal DCT, coefficient-major
+  mutable std::mutex ld_fits_mutex_;    // trials run on several threads
+  mutable std::map<LDFitKey, LDFits> ld_fits_;
+  mutable std::map<std::tuple<int, int, bool, bool, int, int, bool>, LDPlan> ld_plans_;
 };
 
 }  // namespace famc::encoder

@@ -53,9 +53,9 @@
     <roundtrip/>
   </case>
   <case name="ld-pred-3" type="decode" purpose="LD, prediction mode 3 for every attribute, normals by delta, 3 layers (famc encode of flag-nc: --transform ld --ld-pred 3 --normal-pred 0 --ld-layers 3)">
-    <stream path="ld-pred-3.famc" md5="ce035089a08c28e9f6cac9781a0d0b30"/>
+    <stream path="ld-pred-3.famc" md5="77699939e6928e844e18924dc47b1d2d"/>
     <mesh path="ld-pred-3.static.wrl"/>
-    <decoded path="ld-pred-3.decoded.txt" md5="30da7ee1b68f7ba59999ee067e796b90" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
+    <decoded path="ld-pred-3.decoded.txt" md5="4dc0924f8d20cfc6f4bd4ea2def4e95d" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
     <trace path="ld-pred-3.trace.tsv"/>
     <roundtrip/>
   </case>
