@@ -16,6 +16,7 @@ find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(pugixml REQUIRED)
 find_package(fmt REQUIRED)
 find_package(draco REQUIRED)
+find_package(meshoptimizer REQUIRED)
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
 if(FAMC_WERROR)

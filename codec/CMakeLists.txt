@@ -51,7 +51,7 @@ add_library(famc_codec
   encoder/animation_weights.cc
   encoder/named_options.cc)
 target_sources(famc_codec PRIVATE metrics/metrics.cc)
-target_sources(famc_codec PRIVATE mesh/gltf_writer.cc mesh/draco_frames.cc)
+target_sources(famc_codec PRIVATE mesh/gltf_writer.cc mesh/draco_frames.cc mesh/meshopt_frames.cc)
 target_sources(famc_codec PRIVATE famc.cc)
 target_sources(famc_codec PRIVATE inspect/segment_costs.cc)
 set_source_files_properties(famc.cc PROPERTIES COMPILE_DEFINITIONS FAMC_VERSION_STRING="${PROJECT_VERSION}")
@@ -59,6 +59,7 @@ famc_generate_syntax(famc_codec TABLE ${PROJECT_SOURCE_DIR}/syntax/famc.xml NAME
 target_include_directories(famc_codec PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_link_libraries(famc_codec PUBLIC fmt::fmt)
 target_link_libraries(famc_codec PRIVATE draco::draco)
+target_link_libraries(famc_codec PRIVATE meshoptimizer::meshoptimizer)
 target_link_libraries(famc_codec PRIVATE Eigen3::Eigen)
 # The decoder reproduces the reference software's float32 results bit for bit: a multiply and
 # an add must never be fused, whatever -march says.

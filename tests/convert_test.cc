@@ -179,7 +179,8 @@ TEST_F(ConvertTest, RateDistortionSweepWritesCsvAndSvg) {
     EXPECT_GT(std::stod(cells[3]), 0) << line;
     EXPECT_GE(std::stod(cells[6]), 0) << line;
   }
-  EXPECT_EQ(rows, (std::map<std::string, int>{{"dct", 2}, {"ld", 2}, {"draco", 2}}));
+  EXPECT_EQ(rows,
+            (std::map<std::string, int>{{"dct", 2}, {"ld", 2}, {"draco", 2}, {"meshopt", 2}}));
 
   pugi::xml_document svg;
   ASSERT_TRUE(svg.load_file(path("rd/rd.svg").c_str())) << "not well-formed XML";
@@ -188,8 +189,8 @@ TEST_F(ConvertTest, RateDistortionSweepWritesCsvAndSvg) {
   std::vector<std::string> curves;
   for (const pugi::xpath_node& n : root.select_nodes("//path"))
     curves.push_back(n.node().attribute("data-series").value());
-  EXPECT_EQ(curves, (std::vector<std::string>{"dct", "ld", "draco"}));
-  EXPECT_GE(root.select_nodes("//circle").size(), 6u);  // a marker per point
+  EXPECT_EQ(curves, (std::vector<std::string>{"dct", "ld", "draco", "meshopt"}));
+  EXPECT_GE(root.select_nodes("//circle").size(), 8u);  // a marker per point
   EXPECT_GE(root.select_nodes("//text").size(), 8u);    // title, axis labels, ticks, legend
 
   EXPECT_EQ(famc("rd " + path("flag.wrl")).exit_code, 2);

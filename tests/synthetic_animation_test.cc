@@ -47,7 +47,7 @@ double signed_volume6(const std::vector<Vec3f>& p, const std::vector<Face>& face
 }
 
 TEST(SyntheticAnimation, EveryShapeIsValid) {
-  ASSERT_EQ(synthetic_shapes().size(), 4u);
+  ASSERT_EQ(synthetic_shapes().size(), 8u);
   for (const SyntheticShape& s : synthetic_shapes()) {
     SCOPED_TRACE(s.name);
     const Animation a = make(s.name, 9, true, true);
@@ -94,7 +94,9 @@ TEST(SyntheticAnimation, EveryShapeIsValid) {
       Vec3f d = {a.mesh.coords[v][0] - centre[0], a.mesh.coords[v][1] - centre[1],
                  a.mesh.coords[v][2] - centre[2]};
       if (std::string(s.name) == "twist") d[1] = 0;
-      if (std::string(s.name) == "flag") d = {0, 0, 1};
+      // The sheets start in the z = 0 plane, facing +z.
+      for (const char* sheet : {"flag", "cloth", "waves"})
+        if (std::string(s.name) == sheet) d = {0, 0, 1};
       const Vec3f& n = a.mesh.normals[v];
       outwards += n[0] * d[0] + n[1] * d[1] + n[2] * d[2] > 0;
     }
@@ -190,7 +192,8 @@ TEST(SyntheticAnimation, RejectsUnknownShapesAndTooFewFrames) {
   auto bad = synthetic_animation("cube", o);
   ASSERT_FALSE(bad.ok());
   EXPECT_EQ(bad.status().code(), StatusCode::kInvalidArgument);
-  EXPECT_NE(bad.status().message().find("blob, flag, tube, twist"), std::string::npos);
+  EXPECT_NE(bad.status().message().find("blob, flag, tube, twist, cloth, waves, jelly, noise"),
+            std::string::npos);
   o.frames = 1;
   EXPECT_FALSE(synthetic_animation("blob", o).ok());
 }

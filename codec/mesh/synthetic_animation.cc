@@ -58,9 +58,8 @@ void ring_faces(std::vector<Face>& faces, int32_t first, int rings, int segs, bo
   }
 }
 
-// A closed UV sphere (poles and 6 rings of 10 by default) that wobbles, squashes, turns and
-// drifts.
-Shape blob(int rings, int segs) {
+// A closed UV sphere of radius 1: poles and `rings` rings of `segs` vertices, no motion yet.
+Shape uv_sphere(int rings, int segs) {
   Shape s;
   s.rest.push_back({0, 1, 0});
   for (int i = 1; i <= rings; ++i) {
@@ -80,6 +79,25 @@ Shape blob(int rings, int segs) {
     s.faces.push_back({south, c, d});
   }
   ring_faces(s.faces, 1, rings, segs, false);
+  return s;
+}
+
+// An open sheet of nx x ny vertices over [0, w] x [0, h] in the z = 0 plane, faces up (+z).
+Shape sheet(int nx, int ny, double w, double h) {
+  Shape s;
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i) s.rest.push_back({w * i / (nx - 1), h * j / (ny - 1), 0});
+  for (int j = 0; j + 1 < ny; ++j)
+    for (int i = 0; i + 1 < nx; ++i) {
+      const int32_t a = j * nx + i;
+      quad(s.faces, a, a + 1, a + 1 + nx, a + nx);
+    }
+  return s;
+}
+
+// The UV sphere (6 rings of 10 by default) wobbling, squashing, turning and drifting.
+Shape blob(int rings, int segs) {
+  Shape s = uv_sphere(rings, segs);
   s.move = [](const Vec3d& d, double t) {
     const double w = 2 * kPi * t;
     const double r =
@@ -96,14 +114,7 @@ Shape blob(int rings, int segs) {
 // An open 9 x 6 sheet (by default) held along x = 0, a travelling wave growing towards its
 // free edge.
 Shape flag(int nx, int ny) {
-  Shape s;
-  for (int j = 0; j < ny; ++j)
-    for (int i = 0; i < nx; ++i) s.rest.push_back({2.0 * i / (nx - 1), 1.2 * j / (ny - 1), 0});
-  for (int j = 0; j + 1 < ny; ++j)
-    for (int i = 0; i + 1 < nx; ++i) {
-      const int32_t a = j * nx + i;
-      quad(s.faces, a, a + 1, a + 1 + nx, a + nx);
-    }
+  Shape s = sheet(nx, ny, 2.0, 1.2);
   s.move = [](const Vec3d& p, double t) {
     const double phase = 2.5 * p[0] - 3 * kPi * t;
     const double a = 0.3 * p[0] / 2;
@@ -187,6 +198,142 @@ Shape twist(int rings, int segs) {
   return s;
 }
 
+// The shapes below move without a skeleton: no part of them keeps its shape, so the motion
+// model's affine clusters explain little and the residual coding carries the animation.
+
+// A sheet of 10 x 9 (by default) hanging from its top edge, pinned at the two top corners,
+// billowing in gusts: waves of three incommensurate frequencies run down and across it,
+// growing away from the pins, with wrinkles over them and the free edge flapping.
+Shape cloth(int nx, int ny) {
+  Shape s = sheet(nx, ny, 2.0, 1.5);
+  s.move = [](const Vec3d& p, double t) {
+    const double u = p[0] / 2, v = 1 - p[1] / 1.5;  // across, and down from the top edge
+    const double free = 1 - (1 - v) * (1 - std::sin(kPi * u));  // 0 at the pins, 1 below
+    const double w = 2 * kPi * t;
+    const double z = 0.22 * std::sin(3.0 * v + 1.7 * u - 5.1 * w / 2) +
+                     0.12 * std::sin(5.3 * u - 2.2 * v + 3.9 * w + 1) +
+                     0.06 * std::sin(9.7 * v + 4.1 * u - 6.3 * w + 2) +
+                     // Wrinkles, and the free edge flapping.
+                     0.025 * std::sin(17.3 * u + 11.1 * v - 9.4 * w) * std::sin(2.9 * w + 3 * u) +
+                     0.05 * v * v * v * std::sin(13.7 * u - 8.2 * w + 1.1);
+    const double billow = 0.15 * (1 + std::sin(1.3 * w)) * free * free;
+    return Vec3d{p[0] + 0.08 * free * std::sin(2.7 * v - 1.6 * w + 0.5),
+                 p[1] - 0.1 * free * (1 - std::cos(0.7 * z * kPi)) - 0.05 * billow,
+                 free * z + billow};
+  };
+  return s;
+}
+
+// A 3 x 3 patch of water (9 x 9 vertices by default): four Gerstner waves of different
+// directions, lengths and speeds (deep-water dispersion), the surface moving sideways as
+// well as up.
+Shape waves(int nx, int ny) {
+  Shape s = sheet(nx, ny, 3.0, 3.0);
+  s.move = [](const Vec3d& p, double t) {
+    struct Wave {
+      double angle, k, amplitude, phase;
+    };
+    static const Wave kWaves[] = {{0.3, 2.0, 0.12, 0.0},
+                                  {1.4, 3.1, 0.07, 1.3},
+                                  {-0.8, 4.7, 0.05, 2.1},
+                                  {2.6, 7.3, 0.03, 0.4}};
+    const double w = 2 * kPi * t;
+    Vec3d out = p;
+    for (const Wave& g : kWaves) {
+      const double dx = std::cos(g.angle), dy = std::sin(g.angle);
+      const double omega = 1.4 * std::sqrt(g.k);
+      const double phase = g.k * (dx * p[0] + dy * p[1]) - omega * w + g.phase;
+      const double side = 0.6 * g.amplitude * std::cos(phase);
+      out[0] -= side * dx;
+      out[1] -= side * dy;
+      out[2] += g.amplitude * std::sin(phase);
+    }
+    return out;
+  };
+  return s;
+}
+
+// A ball of jelly (7 rings of 12 by default) bouncing: at each impact (t = 0, 0.5) it starts
+// to ring in four shape modes that die away, squashing, stretching and shearing, while it
+// hops and drifts.
+Shape jelly(int rings, int segs) {
+  Shape s = uv_sphere(rings, segs);
+  s.move = [](const Vec3d& d, double t) {
+    const double u = std::fmod(2 * t, 1.0);  // time since the last impact, in half periods
+    // Each mode is sin(n pi u) e^(-damping u): zero at every impact, so the shape is continuous.
+    auto mode = [&](int n, double damping) {
+      return std::sin(n * kPi * u) * std::exp(-damping * u);
+    };
+    const double x = d[0], y = d[1], z = d[2];
+    const double r = 1 + 0.22 * mode(3, 2.5) * (1.5 * y * y - 0.5) +
+                     0.12 * mode(5, 3.5) * 3 * x * z +
+                     0.08 * mode(7, 4.0) * (2.5 * y * y * y - 1.5 * y) +
+                     0.1 * mode(4, 3.0) * (x * x - z * z) + 0.04 * std::sin(2 * kPi * t);
+    const double shear = 0.12 * mode(2, 2.0) * y;
+    return Vec3d{0.6 * (r * x + shear) + 0.5 * t,
+                 0.6 * r * y + 0.5 * std::fabs(std::sin(2 * kPi * t)), 0.6 * (r * z + 0.5 * shear)};
+  };
+  return s;
+}
+
+// 3D gradient noise in about [-1, 1]: a fixed pseudo-random gradient at every integer point
+// (from an integer hash, the same on every platform), blended with the quintic fade.
+double gradient_noise(double x, double y, double z) {
+  auto hash = [](int64_t i, int64_t j, int64_t k) {
+    uint64_t h = static_cast<uint64_t>(i) * 0x9E3779B97F4A7C15ull ^
+                 static_cast<uint64_t>(j) * 0xC2B2AE3D27D4EB4Full ^
+                 static_cast<uint64_t>(k) * 0x165667B19E3779F9ull;
+    h ^= h >> 29;
+    h *= 0xBF58476D1CE4E5B9ull;
+    h ^= h >> 32;
+    return h;
+  };
+  // The 12 edge directions of a cube.
+  static const int kGradients[12][3] = {{1, 1, 0}, {-1, 1, 0}, {1, -1, 0}, {-1, -1, 0},
+                                        {1, 0, 1}, {-1, 0, 1}, {1, 0, -1}, {-1, 0, -1},
+                                        {0, 1, 1}, {0, -1, 1}, {0, 1, -1}, {0, -1, -1}};
+  const double fx = std::floor(x), fy = std::floor(y), fz = std::floor(z);
+  const auto ix = static_cast<int64_t>(fx), iy = static_cast<int64_t>(fy),
+             iz = static_cast<int64_t>(fz);
+  const double rx = x - fx, ry = y - fy, rz = z - fz;
+  auto fade = [](double a) { return a * a * a * (a * (a * 6 - 15) + 10); };
+  double corner[8];
+  for (int c = 0; c < 8; ++c) {
+    const int cx = c & 1, cy = (c >> 1) & 1, cz = c >> 2;
+    const int* g = kGradients[hash(ix + cx, iy + cy, iz + cz) % 12];
+    corner[c] = g[0] * (rx - cx) + g[1] * (ry - cy) + g[2] * (rz - cz);
+  }
+  const double ux = fade(rx), uy = fade(ry), uz = fade(rz);
+  auto lerp = [](double a, double b, double f) { return a + f * (b - a); };
+  const double x00 = lerp(corner[0], corner[1], ux), x10 = lerp(corner[2], corner[3], ux);
+  const double x01 = lerp(corner[4], corner[5], ux), x11 = lerp(corner[6], corner[7], ux);
+  return lerp(lerp(x00, x10, uy), lerp(x01, x11, uy), uz);
+}
+
+// A sphere (8 rings of 10 by default) whose surface boils: each point pushed along its
+// radius by three octaves of gradient noise drifting through space, and sideways by another.
+Shape noise(int rings, int segs) {
+  Shape s = uv_sphere(rings, segs);
+  s.move = [](const Vec3d& d, double t) {
+    const double w = 1.5 * t;
+    auto fbm = [&](double x, double y, double z) {
+      double sum = 0, scale = 1, weight = 1;
+      for (int octave = 0; octave < 3; ++octave) {
+        sum += weight * gradient_noise(scale * x, scale * y, scale * z);
+        scale *= 2.03;
+        weight *= 0.5;
+      }
+      return sum;
+    };
+    const double q[3] = {1.6 * d[0] + 0.7 * w, 1.6 * d[1] + 0.3 * w, 1.6 * d[2] - 0.5 * w};
+    const double r = 1 + 0.3 * fbm(q[0], q[1], q[2]);
+    const double side = 0.15 * fbm(q[2] + 5.2, q[0] + 1.3, q[1] - 3.7);
+    // Sideways: along the parallel (about y), fading out at the poles.
+    return Vec3d{r * d[0] - side * d[2] + 0.2 * t, r * d[1], r * d[2] + side * d[0]};
+  };
+  return s;
+}
+
 // Area-weighted vertex normals, unit length ((0, 0, 1) where they vanish).
 void vertex_normals(const std::vector<Vec3d>& p, const std::vector<Face>& faces,
                     std::vector<Vec3d>& out) {
@@ -226,9 +373,25 @@ const std::vector<SyntheticShape>& synthetic_shapes() {
       {"flag", "an open 9 x 6 sheet (54 vertices) waving from a held edge", false},
       {"tube", "a closed capped tube (62 vertices) bending over three skinned bones", true},
       {"twist", "an open cylinder (64 vertices) twisting, bulging and rising", false},
+      {"cloth", "an open 10 x 9 sheet (90 vertices) hanging from two pins, billowing", false},
+      {"waves", "an open 9 x 9 patch of water (81 vertices) under four Gerstner waves", false},
+      {"jelly", "a closed ball of jelly (86 vertices) bouncing and ringing in four modes", true},
+      {"noise", "a closed sphere (82 vertices) boiling under drifting gradient noise", true},
   };
   return shapes;
 }
+
+namespace {
+
+// "blob, flag, ...": for the error naming the shapes there are.
+std::string shape_names() {
+  std::string names;
+  for (const SyntheticShape& s : synthetic_shapes())
+    names += (names.empty() ? "" : ", ") + std::string(s.name);
+  return names;
+}
+
+}  // namespace
 
 StatusOr<Animation> synthetic_animation(const std::string& name, const SyntheticOptions& options) {
   // Each shape is a grid of a x b vertices (plus `extra`), scaled up alike in both directions
@@ -238,16 +401,16 @@ StatusOr<Animation> synthetic_animation(const std::string& name, const Synthetic
     int a, b, extra;
     Shape (*make)(int, int);
   };
-  static const Grid kGrids[] = {{"blob", 6, 10, 2, blob},
-                                {"flag", 9, 6, 0, flag},
-                                {"tube", 10, 6, 2, tube},
-                                {"twist", 8, 8, 0, twist}};
+  static const Grid kGrids[] = {{"blob", 6, 10, 2, blob},   {"flag", 9, 6, 0, flag},
+                                {"tube", 10, 6, 2, tube},   {"twist", 8, 8, 0, twist},
+                                {"cloth", 10, 9, 0, cloth}, {"waves", 9, 9, 0, waves},
+                                {"jelly", 7, 12, 2, jelly}, {"noise", 8, 10, 2, noise}};
   const Grid* grid = nullptr;
   for (const Grid& g : kGrids)
     if (name == g.name) grid = &g;
   if (!grid)
     return Status(StatusCode::kInvalidArgument,
-                  "'" + name + "' is not a synthetic shape (blob, flag, tube, twist)");
+                  "'" + name + "' is not a synthetic shape (" + shape_names() + ")");
   if (options.frames < 2)
     return Status(StatusCode::kInvalidArgument, "a synthetic animation has 2 frames or more");
   int rows = grid->a, cols = grid->b;

@@ -22,7 +22,8 @@ struct SyntheticShape {
   bool closed;  // no boundary edge
 };
 
-// blob, flag, tube, twist.
+// blob, flag, tube, twist; then cloth, waves, jelly, noise, which deform without any skeleton
+// (for the residual coding's benchmarks).
 const std::vector<SyntheticShape>& synthetic_shapes();
 
 // The largest --vertices, and the most coordinate values (vertex-frames x 3) an animation

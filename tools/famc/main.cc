@@ -167,10 +167,12 @@ const Command kCommands[] = {
      "  --threads N      encoder and decoder threads of rd and speed (0: one per core)\n",
      cmd_bench},
     {"synth", "NAME -o OUT.wrl [--frames F] [--vertices N] [--normals] [--colors] | --list",
-     "Write a synthetic animation (blob, flag, tube, twist) for famc encode: small, or of a "
-     "size asked for (speed benchmarks).",
+     "Write a synthetic animation for famc encode: small, or of a size asked for (benchmarks).",
      "  NAME        blob (closed sphere, wobbling), flag (open sheet, waving), tube (closed,\n"
-     "              three skinned bones bending), twist (open cylinder, twisting)\n"
+     "              three skinned bones bending), twist (open cylinder, twisting); without a\n"
+     "              skeleton: cloth (open sheet hanging from two pins, billowing), waves\n"
+     "              (open patch of water, Gerstner waves), jelly (closed ball, bouncing and\n"
+     "              ringing), noise (closed sphere, boiling under gradient noise)\n"
      "  -o OUT      the animation: .wrl (VRML interpolators), or any format famc encode reads\n"
      "              (.pc2 .mdd .txt: with the static mesh beside it, STEM.static.wrl)\n"
      "  --frames F  keys (default 12)\n"
@@ -194,9 +196,10 @@ const Command kCommands[] = {
      "A .pc2, .mdd or .txt OUT gets its static mesh beside it (STEM.static.wrl); a point cache\n"
      "drops animated normals and colours (with a warning).\n",
      cmd_convert},
-    {"rd", "INPUT -o DIR [--static-mesh M] [--points N] [--modes LIST] [--no-draco]",
-     "Rate-distortion sweep: every transform mode at several max errors, and Draco per frame, "
-     "measured (bpvf, max error, RMSE, KG); DIR/rd.csv and the plot DIR/rd.svg.",
+    {"rd", "INPUT -o DIR [--static-mesh M] [--points N] [--modes LIST] [--no-draco] [--no-meshopt]",
+     "Rate-distortion sweep: every transform mode at several max errors, Draco per frame and "
+     "meshopt morph targets, measured (bpvf, max error, RMSE, KG); DIR/rd.csv and the plot "
+     "DIR/rd.svg.",
      "  INPUT            an animation (any format famc convert reads)\n"
      "  -o DIR           where rd.csv and rd.svg go (made if missing)\n"
      "  --static-mesh M  connectivity and frame 0 of INPUT, when it holds none\n"
@@ -205,6 +208,9 @@ const Command kCommands[] = {
      "  --modes LIST     comma-separated modes among lift, dct, ld, lift+ld, dct+ld (default all)\n"
      "  --draco-bits LO-HI  Draco quantisation bits of the baseline (default 8-14)\n"
      "  --no-draco       no Draco baseline\n"
+     "  --no-meshopt     no meshopt baseline (glTF morph targets, one a frame, on a grid of\n"
+     "                   twice each max error, coded as gltfpack -cc codes them:\n"
+     "                   EXT_meshopt_compression's vertex codec)\n"
      "  --shared DIR     the reference material (default $FAMC_SHARED, else ../shared): the\n"
      "                   reference encoder's streams of INPUT (dance, dog, handstand, eagle) in\n"
      "                   conformance/cases.tsv are added as points\n"

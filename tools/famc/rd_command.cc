@@ -1,6 +1,7 @@
 // famc rd: a rate-distortion sweep of the encoder (every transform mode at a geometric range
-// of max errors), with Draco per frame as the baseline and the reference encoder's streams of
-// the same input; DIR/rd.csv and a hand-written SVG plot DIR/rd.svg (bpvf against KG error).
+// of max errors), with two practical baselines, Draco per frame and meshoptimizer's morph
+// targets (gltfpack's EXT_meshopt_compression), and the reference encoder's streams of the
+// same input; DIR/rd.csv and a hand-written SVG plot DIR/rd.svg (bpvf against KG error).
 
 #include <sys/stat.h>
 
@@ -19,6 +20,7 @@
 #include "codec/mesh/animation_io.h"
 #include "codec/mesh/draco_frames.h"
 #include "codec/mesh/mesh_io.h"
+#include "codec/mesh/meshopt_frames.h"
 #include "codec/metrics/metrics.h"
 #include "tools/famc/commands.h"
 
@@ -29,10 +31,18 @@ namespace {
 const char* const kModes[] = {"lift", "dct", "ld", "lift+ld", "dct+ld"};
 const char* const kColors[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd"};
 constexpr const char* kDracoColor = "#555555";
+constexpr const char* kMeshoptColor = "#8c564b";
+
+// The baselines' dash patterns.
+const char* dashes(const std::string& series) {
+  if (series == "draco") return " stroke-dasharray=\"6 4\"";
+  if (series == "meshopt") return " stroke-dasharray=\"2 3\"";
+  return "";
+}
 
 struct Point {
-  std::string series;     // lift .. dct+ld, draco, ref lift .. ref dct+ld
-  std::string parameter;  // max error / diagonal, Draco bits, or the reference case
+  std::string series;     // lift .. dct+ld, draco, meshopt, ref lift .. ref dct+ld
+  std::string parameter;  // max error / diagonal (famc, meshopt), Draco bits, or the reference case
   size_t bytes = 0;
   double bpvf = 0, max_error = 0, rmse = 0, kg = 0;
 };
@@ -202,10 +212,11 @@ std::string svg_plot(const std::vector<Point>& points, const std::string& title)
   auto color_of = [](const std::string& series) -> std::string {
     for (size_t m = 0; m < 5; ++m)
       if (series == kModes[m] || series == std::string("ref ") + kModes[m]) return kColors[m];
-    return kDracoColor;
+    return series == "meshopt" ? kMeshoptColor : kDracoColor;
   };
   std::vector<std::string> order(std::begin(kModes), std::end(kModes));
   order.push_back("draco");
+  order.push_back("meshopt");
   for (const char* m : kModes) order.push_back(std::string("ref ") + m);
   for (const std::string& series : order) {
     std::vector<const Point*> pts;
@@ -226,8 +237,7 @@ std::string svg_plot(const std::vector<Point>& points, const std::string& title)
       std::snprintf(buf, sizeof buf,
                     "<path class=\"curve\" data-series=\"%s\" d=\"%s\" fill=\"none\" "
                     "stroke=\"%s\" stroke-width=\"2\"%s/>\n",
-                    esc(series).c_str(), d.c_str(), color.c_str(),
-                    series == "draco" ? " stroke-dasharray=\"6 4\"" : "");
+                    esc(series).c_str(), d.c_str(), color.c_str(), dashes(series));
       s += buf;
     }
     for (const Point* p : pts) {
@@ -260,12 +270,12 @@ std::string svg_plot(const std::vector<Point>& points, const std::string& title)
       std::snprintf(buf, sizeof buf,
                     "<line x1=\"%g\" y1=\"%g\" x2=\"%g\" y2=\"%g\" stroke=\"%s\" "
                     "stroke-width=\"2\"%s/>",
-                    x1 + 15, ly, x1 + 45, ly, color.c_str(),
-                    series == "draco" ? " stroke-dasharray=\"6 4\"" : "");
+                    x1 + 15, ly, x1 + 45, ly, color.c_str(), dashes(series));
     s += buf;
-    const std::string label = series == "draco" ? "Draco per frame"
-                              : reference       ? "reference " + series.substr(4)
-                                                : "famc " + series;
+    const std::string label = series == "draco"     ? "Draco per frame"
+                              : series == "meshopt" ? "meshopt morph targets"
+                              : reference           ? "reference " + series.substr(4)
+                                                    : "famc " + series;
     std::snprintf(buf, sizeof buf, "<text x=\"%g\" y=\"%g\">%s</text>\n", x1 + 52, ly + 4,
                   esc(label).c_str());
     s += buf;
@@ -278,11 +288,13 @@ std::string svg_plot(const std::vector<Point>& points, const std::string& title)
 }  // namespace
 
 int cmd_rd(const Command& c, int argc, char** argv) {
-  bool draco = true;
+  bool draco = true, meshopt = true;
   std::vector<char*> rest;
   for (int i = 0; i < argc; ++i) {
     if (std::string(argv[i]) == "--no-draco")
       draco = false;
+    else if (std::string(argv[i]) == "--no-meshopt")
+      meshopt = false;
     else
       rest.push_back(argv[i]);
   }
@@ -345,12 +357,14 @@ int cmd_rd(const Command& c, int argc, char** argv) {
     rows.push_back(std::move(*p));
   };
 
-  // The encoder: max error from 0.005% to 2% of the diagonal, geometric (the low end reaches
-  // the reference streams' errors).
+  // The encoder and meshopt: max error from 0.005% to 2% of the diagonal, geometric (the low
+  // end reaches the reference streams' errors).
+  auto fraction_at = [&](int i) {
+    return points == 1 ? 2e-3 : 5e-5 * std::pow(400.0, double(i) / double(points - 1));
+  };
   for (int m : modes) {
     for (int i = 0; i < points; ++i) {
-      const double fraction =
-          points == 1 ? 2e-3 : 5e-5 * std::pow(400.0, double(i) / double(points - 1));
+      const double fraction = fraction_at(i);
       encoder::EncodeOptions o;
       o.transform = m;
       o.max_error = fraction * diagonal;
@@ -383,6 +397,19 @@ int cmd_rd(const Command& c, int argc, char** argv) {
         continue;
       }
       add(measure("draco", std::to_string(bits), *anim, d->coords, d->bytes));
+    }
+
+  // meshopt: the frames as morph targets on a grid that keeps each within the max error.
+  if (meshopt && !anim->mesh.faces.empty())
+    for (int i = 0; i < points; ++i) {
+      char param[32];
+      std::snprintf(param, sizeof param, "%.4g", fraction_at(i));
+      auto d = meshopt_frames(*anim, fraction_at(i) * diagonal);
+      if (!d.ok()) {
+        std::fprintf(stderr, "famc rd: meshopt at %s: %s\n", param, d.status().message().c_str());
+        continue;
+      }
+      add(measure("meshopt", param, *anim, d->coords, d->bytes));
     }
 
   // The reference encoder's streams of this input (conformance/cases.tsv), decoded here.
