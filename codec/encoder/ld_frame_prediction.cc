@@ -1,55 +1,17 @@
 #include "codec/encoder/ld_frame_prediction.h"
 
-#include <cmath>
+#include "codec/ld/local_frame.h"
 
 namespace famc::encoder {
 
 namespace {
 
-// The vector operations of ld_reconstruction.cc, in its order of evaluation.
-Vec3d add(const Vec3d& a, const Vec3d& b) {
-  return {a[0] + b[0], a[1] + b[1], a[2] + b[2]};
-}
-Vec3d sub(const Vec3d& a, const Vec3d& b) {
-  return {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
-}
-Vec3d scale(const Vec3d& a, double s) {
-  return {a[0] * s, a[1] * s, a[2] * s};
-}
-double dot(const Vec3d& a, const Vec3d& b) {
-  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
-Vec3d cross(const Vec3d& a, const Vec3d& b) {
-  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
-}
-void normalize(Vec3d& a) {
-  const double n = std::sqrt(dot(a, a));
-  if (n != 0) a = scale(a, 1.0 / n);
-}
-
-struct Basis {
-  Vec3d x{1, 0, 0}, y{0, 1, 0}, z{0, 0, 1};
-  bool canonical = true;
-};
-
-// The local frame of the triangle (m, p0, p1): the decoder's.
-Basis local_basis(const Vec3d& m, const Vec3d& p0, const Vec3d& p1) {
-  Vec3d z = cross(sub(p0, m), sub(p1, m));
-  normalize(z);
-  Vec3d x = sub(p0, m);
-  normalize(x);
-  Vec3d y = cross(z, x);
-  normalize(y);
-  Basis b;
-  // norm(a) == 0 exactly when dot(a, a) == 0 (sqrt maps only zero to zero, NaN to NaN):
-  // the decoder's test without its square roots.
-  if (dot(z, z) == 0 || dot(x, x) == 0 || dot(y, y) == 0) return b;
-  b.x = x;
-  b.y = y;
-  b.z = z;
-  b.canonical = b.x == Vec3d{1, 0, 0} && b.y == Vec3d{0, 1, 0} && b.z == Vec3d{0, 0, 1};
-  return b;
-}
+using ld::add;
+using ld::dot;
+using ld::scale;
+using ld::sub;
+using Basis = ld::LocalBasis;
+using ld::local_basis;
 
 // Mean of the `from` values of `values` (0 when there are none).
 template <class At>

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "codec/coverage/coverage.h"
+#include "codec/ld/local_frame.h"
 #include "codec/validate/rules.h"
 
 namespace famc {
@@ -13,54 +14,12 @@ namespace {
 
 enum class Predictor { kDelta = 0, kLinear = 1, kNonLinear = 2 };
 
-Vec3d add(const Vec3d& a, const Vec3d& b) {
-  return {a[0] + b[0], a[1] + b[1], a[2] + b[2]};
-}
-Vec3d sub(const Vec3d& a, const Vec3d& b) {
-  return {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
-}
-Vec3d scale(const Vec3d& a, double s) {
-  return {a[0] * s, a[1] * s, a[2] * s};
-}
-double dot(const Vec3d& a, const Vec3d& b) {
-  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
-Vec3d cross(const Vec3d& a, const Vec3d& b) {
-  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
-}
-double norm(const Vec3d& a) {
-  return std::sqrt(dot(a, a));
-}
-// Leaves a zero vector as it is.
-void normalize(Vec3d& a) {
-  const double n = norm(a);
-  if (n != 0) a = scale(a, 1.0 / n);
-}
-
-struct Basis {
-  Vec3d x{1, 0, 0}, y{0, 1, 0}, z{0, 0, 1};
-  bool canonical = true;
-};
-
-// The local frame of a vertex's neighbourhood at one time: z the normal of the triangle
-// (m, from[0], from[1]), x the direction from m to from[0], y = z x x, all normalised. Any
-// degenerate axis gives the canonical basis. (Not the fan-normal basis of the reference's
-// PointUtils: the streams are decoded with this one.)
-Basis local_basis(const Vec3d& m, const Vec3d& p0, const Vec3d& p1) {
-  Vec3d z = cross(sub(p0, m), sub(p1, m));
-  normalize(z);
-  Vec3d x = sub(p0, m);
-  normalize(x);
-  Vec3d y = cross(z, x);
-  normalize(y);
-  Basis b;
-  if (norm(z) == 0 || norm(x) == 0 || norm(y) == 0) return b;
-  b.x = x;
-  b.y = y;
-  b.z = z;
-  b.canonical = b.x == Vec3d{1, 0, 0} && b.y == Vec3d{0, 1, 0} && b.z == Vec3d{0, 0, 1};
-  return b;
-}
+using ld::add;
+using ld::dot;
+using ld::scale;
+using ld::sub;
+using Basis = ld::LocalBasis;
+using ld::local_basis;
 
 // The ways the non-linear predictor can go, for coverage.
 enum NonLinearPath : unsigned {
