@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Line and branch coverage of the decoder by the conformance suites:
 #
-#   bash tools/coverage/line_coverage.sh            # build-coverage/, report in build-coverage/coverage/
+#   bash tools/coverage/line_coverage.sh              # the suites: build-coverage/coverage/
+#   bash tools/coverage/line_coverage.sh --with-tests # the suites, then the GoogleTest suite too
 #
 # Builds famc with gcc --coverage (-O0) in build-coverage/, runs every suite with `famc conform`
 # and `famc coverage` (reference-software when ../shared/conformance is there, famc-streams,
@@ -13,18 +14,25 @@
 # codec/syntax (with the code generated from syntax/famc.xml): a summary per folder on stdout,
 # coverage.txt, and coverage.html (per file, per line). Exception-only branches and branches
 # the compiler proves dead are left out of the branch count (--exclude-throw-branches,
-# --exclude-unreachable-branches). Exit 1 below the targets: lines 95 %, branches 85 %.
+# --exclude-unreachable-branches). With --with-tests the unit tests (ctest: the error paths,
+# truncations and bit flips of tests/robustness_test.cc, the limits, the bit-level table) run
+# after the suites, and both figures are printed. Exit 1 when the last figure is below the
+# targets: lines 95 %, branches 85 %.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
+with_tests=0
+[ "${1:-}" = --with-tests ] && with_tests=1
 build=build-coverage
 out=$build/coverage
 command -v gcovr >/dev/null || { echo "gcovr is missing: apt-get install gcovr" >&2; exit 1; }
 
 # Atomic counters: the decoder runs its transforms on several threads.
-cmake -S . -B $build -G Ninja -DCMAKE_BUILD_TYPE=Debug -DFAMC_BUILD_TESTS=OFF \
+tests=OFF
+[ $with_tests = 1 ] && tests=ON
+cmake -S . -B $build -G Ninja -DCMAKE_BUILD_TYPE=Debug -DFAMC_BUILD_TESTS=$tests -DFAMC_BUILD_BENCH=OFF \
   -DCMAKE_CXX_FLAGS="--coverage -O0 -fprofile-update=atomic" \
   -DCMAKE_EXE_LINKER_FLAGS="--coverage" >/dev/null
-cmake --build $build -j2 --target famc
+if [ $with_tests = 1 ]; then cmake --build $build -j2; else cmake --build $build -j2 --target famc; fi
 find $build -name '*.gcda' -delete
 # Notes files of sources that are gone (moved or deleted since an earlier run) would be reported
 # as unexecuted files: the object path names its source (`__` for `..`).
@@ -54,9 +62,18 @@ valid=(streams/coverage/*.famc streams/encoded/*.famc streams/syntax/demo.famc)
 for f in "${valid[@]}"; do
   $famc validate "$f" >/dev/null
   $famc decode "$f" -o $tmp/out.txt --frame-hashes --symbols $tmp/symbols.tsv >/dev/null
-  for option in "--snr-layers 1" "--spatial-layers 1" "--temporal-layers 1"; do
+  # Each scalability option, and the limits (a second segment over --max-frames, a segment
+  # over --max-memory).
+  for option in "--snr-layers 1" "--spatial-layers 1" "--temporal-layers 1" "--max-frames 5" \
+                "--max-memory 1"; do
     $famc decode "$f" -o $tmp/out.txt $option >/dev/null 2>&1 || true
   done
+done
+# The other outputs: glTF, and one mesh file a frame (OBJ refuses fewer-normals: one normal a
+# vertex).
+for f in streams/coverage/*.famc; do
+  $famc decode "$f" -o $tmp/out.glb >/dev/null
+  $famc decode "$f" -o "$tmp/frame_%03d.obj" >/dev/null 2>&1 || true
 done
 for f in streams/coverage/*.famc streams/encoded/*.famc; do
   $famc trace "$f" --level bins -o $tmp/trace.tsv
@@ -71,21 +88,33 @@ done < streams/syntax/invalid/expected.tsv
 
 mkdir -p $out
 filter=(--filter 'codec/(decoder|ld|entropy|syntax)/' --filter "$build/generated/codec/syntax/")
-common=(--root . --object-directory $build "${filter[@]}" --exclude-throw-branches
-        --exclude-unreachable-branches --gcov-ignore-parse-errors)
-gcovr "${common[@]}" --txt $out/coverage.txt --html-details $out/coverage.html >/dev/null
-summary=$(gcovr "${common[@]}" --print-summary --txt /dev/null)
-echo "$summary"
-echo "per folder:"
-for dir in decoder ld entropy syntax; do
-  f=(--filter "codec/$dir/")
-  [ $dir = syntax ] && f+=(--filter "$build/generated/codec/syntax/")
-  s=$(gcovr --root . --object-directory $build "${f[@]}" --exclude-throw-branches \
-        --exclude-unreachable-branches --gcov-ignore-parse-errors --print-summary --txt /dev/null)
-  printf '  codec/%-8s %s\n' "$dir" "$(echo "$s" | tr '\n' ' ')"
-done
+common=(--root . --object-directory $build --exclude-throw-branches --exclude-unreachable-branches
+        --gcov-ignore-parse-errors)
+# One summary line: "lines L% (n of N), branches B% (n of N)" of the folders given as filters.
+summary() {
+  gcovr "${common[@]}" "$@" --print-summary --txt /dev/null 2>/dev/null |
+    sed -n 's/^\(lines\|branches\): \([0-9.]*%\) (\([0-9]*\) out of \([0-9]*\)).*/\1 \2 (\3 of \4)/p' |
+    paste -sd, - | sed 's/,/, /'
+}
+report() {
+  echo "$1: $(summary "${filter[@]}")"
+  for dir in decoder ld entropy syntax; do
+    f=(--filter "codec/$dir/")
+    [ $dir = syntax ] && f+=(--filter "$build/generated/codec/syntax/")
+    printf '  codec/%-8s %s\n' "$dir" "$(summary "${f[@]}")"
+  done
+}
+report "the suites"
+if [ $with_tests = 1 ]; then
+  ctest --test-dir $build -j2 --timeout 1800 >$out/ctest.log 2>&1 ||
+    { echo "ctest failed in $build (see $out/ctest.log)" >&2; exit 1; }
+  report "the suites and the unit tests"
+fi
+gcovr "${common[@]}" "${filter[@]}" --txt $out/coverage.txt --html-details $out/coverage.html \
+  >/dev/null 2>&1
 echo "report: $out/coverage.html, $out/coverage.txt"
-lines=$(echo "$summary" | sed -n 's/^lines: \([0-9.]*\)%.*/\1/p')
-branches=$(echo "$summary" | sed -n 's/^branches: \([0-9.]*\)%.*/\1/p')
+last=$(summary "${filter[@]}")
+lines=$(echo "$last" | sed -n 's/^lines \([0-9.]*\)%.*/\1/p')
+branches=$(echo "$last" | sed -n 's/.*branches \([0-9.]*\)%.*/\1/p')
 awk -v l="$lines" -v b="$branches" 'BEGIN { exit !(l >= 95 && b >= 85) }' ||
   { echo "below the targets (lines 95 %, branches 85 %)" >&2; exit 1; }
