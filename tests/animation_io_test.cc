@@ -3,8 +3,11 @@
 
 #include "codec/mesh/animation_io.h"
 
+#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <stdlib.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstring>
@@ -640,6 +643,31 @@ TEST(AnimationIo, ChickenPointCache) {
     EXPECT_TRUE(same_animation(*a, *c)) << name;
     EXPECT_NEAR(c->duration, 400.0, 1e-3) << name;
   }
+}
+
+}  // namespace
+}  // namespace famc
+
+namespace famc {
+namespace {
+
+// A device or pipe given as the output is written in place: a temporary file renamed onto
+// /dev/null would replace the device with a regular file.
+TEST(FileIo, WritesAPipeInPlace) {
+  TempDir dir;
+  const std::string fifo = dir / "out.fifo";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  const int reader = ::open(fifo.c_str(), O_RDONLY | O_NONBLOCK);
+  ASSERT_GE(reader, 0);
+  ASSERT_TRUE(write_file_atomic(fifo, "through the pipe").ok());
+  char got[64] = {};
+  const ssize_t n = ::read(reader, got, sizeof got);
+  ::close(reader);
+  EXPECT_EQ(std::string(got, n > 0 ? size_t(n) : 0), "through the pipe");
+  struct stat st {};
+  ASSERT_EQ(::stat(fifo.c_str(), &st), 0);
+  EXPECT_TRUE(S_ISFIFO(st.st_mode));
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir.path()), fs::directory_iterator()), 1);
 }
 
 }  // namespace

@@ -86,7 +86,37 @@ StatusOr<std::string> write_temporary_beside(const std::string& path, const uint
   return tmp;
 }
 
+namespace {
+
+// A device or pipe (/dev/null, /dev/stdout, a FIFO) is written in place: a temporary file
+// renamed onto it would replace the device with a regular file.
+bool is_special_file(const std::string& path) {
+  struct stat st {};
+  return ::stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode) && !S_ISDIR(st.st_mode);
+}
+
+Status write_in_place(const std::string& path, const uint8_t* data, size_t size) {
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CLOEXEC);
+  if (fd < 0) return io_error(path, "cannot open");
+  size_t done = 0;
+  while (done < size) {
+    const ssize_t n = ::write(fd, data + done, size - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      Status st = io_error(path, "cannot write");
+      ::close(fd);
+      return st;
+    }
+    done += static_cast<size_t>(n);
+  }
+  if (::close(fd) != 0) return io_error(path, "cannot write");
+  return Status();
+}
+
+}  // namespace
+
 Status write_file_atomic(const std::string& path, const uint8_t* data, size_t size) {
+  if (is_special_file(path)) return write_in_place(path, data, size);
   FAMC_ASSIGN_OR_RETURN(std::string tmp, write_temporary_beside(path, data, size));
   if (std::rename(tmp.c_str(), path.c_str()) != 0) {
     Status st = io_error(path, "cannot rename the temporary file onto it");
@@ -97,6 +127,7 @@ Status write_file_atomic(const std::string& path, const uint8_t* data, size_t si
 }
 
 Status PendingFiles::add(const std::string& path, const uint8_t* data, size_t size) {
+  if (is_special_file(path)) return write_in_place(path, data, size);
   FAMC_ASSIGN_OR_RETURN(std::string tmp, write_temporary_beside(path, data, size));
   files_.emplace_back(std::move(tmp), path);
   return Status();

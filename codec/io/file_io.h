@@ -15,7 +15,8 @@ namespace famc {
 StatusOr<std::vector<uint8_t>> read_file(const std::string& path);
 
 // Writes to a temporary file beside `path`, then renames it over `path`: readers see
-// the old file or the whole new one, and a failure removes the temporary file.
+// the old file or the whole new one, and a failure removes the temporary file. A device or
+// pipe (/dev/null) is written in place instead (PendingFiles::add alike).
 Status write_file_atomic(const std::string& path, const uint8_t* data, size_t size);
 // The bytes in a new temporary file beside `path` (removed again on failure); returns its
 // name, for the caller to rename onto `path` once everything it writes is there.
