@@ -42,6 +42,7 @@ add_library(famc_codec
   validate/rules.cc
   trace/block_trace.cc
   encoder/residual_unit_encoder.cc
+  encoder/bounded_quantisation.cc
   encoder/segment_encoder.cc
   encoder/encoder.cc
   encoder/ld_encoder.cc

@@ -225,6 +225,31 @@ TEST(Encoder, SameBytesWhateverTheThreadsWithTheLdSearch) {
   EXPECT_EQ(streams[0], streams[2]);
 }
 
+TEST(Encoder, BoundedQuantisationClosedLoopAndSameBytesWhateverTheThreads) {
+  // Shapes without a skeleton, where the levels chosen within the bound (DCT at coarser
+  // spacings, lifting at a finer one) win: the bound holds, the decoder outputs the encoder's
+  // reconstruction, and the stream does not depend on the threads.
+  for (const char* name : {"cloth", "noise"})
+    for (int t : {1, 0}) {
+      SyntheticOptions so;
+      so.vertices = 400;
+      so.frames = 40;
+      auto a = synthetic_animation(name, so);
+      ASSERT_TRUE(a.ok()) << a.status().message();
+      encoder::EncodeOptions o;
+      o.transform = t;
+      o.max_error = 1e-3 * encoder::bounding_box_diagonal(a->mesh.coords);
+      o.threads = 1;
+      auto one = encoder::encode_animation(*a, o);
+      o.threads = 2;
+      auto two = encoder::encode_animation(*a, o);
+      ASSERT_TRUE(one.ok() && two.ok()) << name;
+      EXPECT_EQ(one->stream, two->stream) << name << " t" << t;
+      EXPECT_LE(two->max_error, o.max_error) << name << " t" << t;
+      expect_closed_loop(*a, *two);
+    }
+}
+
 TEST(SegmentEncoder, RateControlErrorIsTheReconstructionsError) {
   // residual_error computes the DCT reconstruction's error without building it (predictions
   // kept from the model): it must be exactly the error of what encode() reconstructs.

@@ -26,7 +26,7 @@ int64_t predict16(const int64_t* e, int posd, int k) {
 
 void predict(int64_t* x, int n, int sign) {
   const int posd = n - n / 2;
-  for (int k = 0; k < n / 2; ++k) x[posd + k] += sign * round_div(predict16(x, posd, k), 16);
+  for (int k = 0; k < n / 2; ++k) x[posd + k] += sign * lifting_prediction(x, posd, k);
 }
 
 void update(int64_t* x, int n, int sign) {
@@ -34,7 +34,13 @@ void update(int64_t* x, int n, int sign) {
   for (int k = 1; k < posd - 1; ++k) x[k] += sign * round_div(x[posd + k - 1] + x[posd + k], 4);
 }
 
-std::vector<int> levels(int n) {
+}  // namespace
+
+int64_t lifting_prediction(const int64_t* e, int posd, int k) {
+  return round_div(predict16(e, posd, k), 16);
+}
+
+std::vector<int> lifting_levels(int n) {
   std::vector<int> out;
   while (n >= 7) {
     out.push_back(n);
@@ -43,10 +49,8 @@ std::vector<int> levels(int n) {
   return out;
 }
 
-}  // namespace
-
 void inverse_integer_lifting(int64_t* x, int n, std::vector<int64_t>& scratch) {
-  const std::vector<int> lv = levels(n);
+  const std::vector<int> lv = lifting_levels(n);
   if (coverage::enabled()) {
     if (lv.empty())
       FAMC_COVER(kLiftingNoLevel);
@@ -75,7 +79,7 @@ void inverse_integer_lifting(int64_t* x, int n, std::vector<int64_t>& scratch) {
 
 void forward_integer_lifting(int64_t* x, int n, std::vector<int64_t>& scratch) {
   scratch.resize(static_cast<size_t>(n));
-  for (int m : levels(n)) {
+  for (int m : lifting_levels(n)) {
     const int posd = m - m / 2;
     for (int k = 0; k < m; ++k) scratch[k] = x[k];
     for (int k = 0; k < posd; ++k) x[k] = scratch[2 * k];

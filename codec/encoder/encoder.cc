@@ -80,8 +80,45 @@ Status try_reference_rule(const SegmentEncoder& se, double e, CoordQuantisation 
     StatusOr<EncodedSegment> s = se.encode(1, q, state, ld);
     if (!s.ok()) return s.status();
     s->quantum = spacing;  // where the next search starts
+    s->rule_nbits = nbits;
     if (s->max_error <= e && (!best.ok() || s->bytes < best->bytes)) best = std::move(s);
     break;
+  }
+  return Status();
+}
+
+// DCT: the levels chosen within the bound (CoordQuantisation::bound) at spacings coarser
+// than the one rounding alone allows (`spacing`): the coarsest the bound lets the levels be
+// repaired at, and the one before it, are coded (the stream shrinks with the spacing as a
+// rule, not always).
+Status try_bounded_levels(const SegmentEncoder& se, double e, CoordQuantisation q, double spacing,
+                          int rule_nbits, const StreamState& state, const SharedDecomposition& ld,
+                          StatusOr<EncodedSegment>& best) {
+  q.deadzone = 0;
+  q.bound = e;
+  q.nbits = rule_nbits;
+  auto set = [&](double f) {
+    if (rule_nbits > 0)
+      q.rule_scale = f;
+    else
+      q.quantum = spacing * f;
+  };
+  std::vector<double> feasible;
+  // Coarser than 2.25 the repair fails on every input tried.
+  for (double f : {1.25, 1.5, 1.75, 2.0, 2.25}) {
+    set(f);
+    if (se.residual_error(1, q) > e) break;
+    feasible.push_back(f);
+  }
+  for (size_t i = 0; i < std::min<size_t>(2, feasible.size()); ++i) {
+    set(feasible[feasible.size() - 1 - i]);
+    StatusOr<EncodedSegment> s = se.encode(1, q, state, ld);
+    if (!s.ok()) return s.status();
+    if (s->max_error > e) continue;
+    s->quantum = spacing;  // where the next search starts
+    s->deadzone = 0;
+    s->rule_nbits = 0;
+    if (!best.ok() || s->bytes < best->bytes) best = std::move(s);
   }
   return Status();
 }
@@ -178,6 +215,25 @@ StatusOr<EncodedSegment> encode_within(const SegmentEncoder& se, int t, double e
                 "the error cannot be brought under " + std::to_string(e));
 }
 
+// Lifting: the samples' levels chosen within the bound (CoordQuantisation::bound) at a
+// spacing finer than twice it, which leaves each sample a choice: kept if smaller. (At 1.25
+// and 2 it was smaller less often than at 1.5 on famc synth's shapes.)
+Status try_bounded_lifting(const SegmentEncoder& se, double e, const StreamState& state,
+                           const SharedDecomposition& ld, StatusOr<EncodedSegment>& best) {
+  constexpr double kFiner = 1.5;
+  const double margin = std::ldexp(se.largest_coordinate(), -23);
+  for (int i = 0; i < 4; ++i) {
+    CoordQuantisation q;
+    q.bound = (e - margin) * (1 - 1e-6 * (std::pow(4.0, i) - 1));
+    q.quantum = 2 * q.bound / kFiner;
+    FAMC_ASSIGN_OR_RETURN(EncodedSegment s, se.encode(0, q, state, ld));
+    if (s.max_error > e) continue;
+    if (!best.ok() || s.bytes < best->bytes) best = std::move(s);
+    break;
+  }
+  return Status();
+}
+
 // One motion model's search in DCT or lifting mode (t 1 or 0). The first stage codes the
 // segment without a dead zone; the rest (with_coarse) its clusters with 12-bit control
 // points, then (DCT within an error bound) the better of the two with a dead zone. Each
@@ -214,7 +270,18 @@ class ResidualSearch {
         consider(*coarse_, true, first_deadzone());
       }
     }
-    if (split && best_.ok()) consider(best_coarse_ ? *coarse_ : in_.model, best_coarse_, kDeadzone);
+    if (!searched() || !best_.ok()) return;
+    // The best of them with its levels chosen within the bound (DCT: at coarser spacings,
+    // and where that does not pay, with a dead zone).
+    const SegmentEncoder& se = best_coarse_ ? *coarse_ : in_.model;
+    const size_t bytes = best_->bytes;
+    const Status st =
+        in_.t == 1
+            ? try_bounded_levels(se, in_.options.max_error, CoordQuantisation(), best_->quantum,
+                                 best_->rule_nbits, in_.state, in_.previous_ld, best_)
+            : try_bounded_lifting(se, in_.options.max_error, in_.state, in_.previous_ld, best_);
+    if (!st.ok()) best_ = st;
+    if (split && best_.ok() && best_->bytes == bytes) consider(se, best_coarse_, kDeadzone);
   }
 
   size_t first_bytes() const { return first_bytes_; }

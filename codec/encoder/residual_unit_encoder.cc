@@ -9,6 +9,7 @@
 #include <limits>
 
 #include "codec/decoder/integer_lifting.h"
+#include "codec/encoder/bounded_quantisation.h"
 #include "codec/entropy/cabac_context.h"
 #include "codec/entropy/cabac_tables.h"
 #include "codec/entropy/residual_coder.h"
@@ -83,6 +84,13 @@ QuantisedUnit quantise_dct_spectrum(const std::vector<double>& spectrum, int nbr
     largest[i % 3] = std::max(largest[i % 3], std::fabs(spectrum[i]));
   int nbits = quantiser.nbits;
   const double* quantum = quantiser.quantum;
+  double scaled[3];
+  if (!(quantum[0] > 0) && quantiser.rule_scale != 1) {
+    const double rule_levels = static_cast<double>((int64_t{1} << nbits) - 1);
+    for (int c = 0; c < 3; ++c)
+      scaled[c] = largest[c] > 0 ? quantiser.rule_scale * largest[c] / rule_levels : 1.0;
+    quantum = scaled;
+  }
   if (quantum[0] > 0) {
     nbits = 1;
     for (int c = 0; c < 3; ++c) nbits = std::max(nbits, bits_for(largest[c] / quantum[c]));
@@ -157,14 +165,21 @@ QuantisedUnit quantise_lifting_unit(const std::vector<double>& values, int nbr, 
     step[c] = range != 0.0f ? static_cast<double>(top) / range : 1.0;
   }
   std::vector<int64_t> signal(static_cast<size_t>(len)), scratch;
+  std::vector<double> exact(static_cast<size_t>(len));
   for (int v = 0; v < nbr; ++v)
     for (int c = 0; c < 3; ++c) {
       const size_t j = static_cast<size_t>(v) * 3 + static_cast<size_t>(c);
-      for (int k = 0; k < len; ++k) {
-        const double y = (values[static_cast<size_t>(k) * width + j] -
-                          static_cast<double>(u.header.min[static_cast<size_t>(c)])) *
-                         step[c];
-        signal[static_cast<size_t>(k)] = std::clamp<int64_t>(std::llround(y), 0, top);
+      for (int k = 0; k < len; ++k)
+        exact[static_cast<size_t>(k)] =
+            (values[static_cast<size_t>(k) * width + j] -
+             static_cast<double>(u.header.min[static_cast<size_t>(c)])) *
+            step[c];
+      if (quantiser.bound > 0) {
+        bounded_lifting_samples(exact.data(), len, quantiser.bound * step[c], top, signal.data());
+      } else {
+        for (int k = 0; k < len; ++k)
+          signal[static_cast<size_t>(k)] =
+              std::clamp<int64_t>(std::llround(exact[static_cast<size_t>(k)]), 0, top);
       }
       decoder::forward_integer_lifting(signal.data(), len, scratch);
       for (int k = 0; k < len; ++k)
@@ -487,10 +502,24 @@ void choose_prediction(cabac::ResidualBlock& b) {
 
 }  // namespace
 
+double estimated_value_bits(int32_t q) {
+  return value_cost(q);
+}
+
 double estimated_level_bits(const QuantisedUnit& unit) {
   double bits = 0;
   for (int32_t q : unit.q.q) bits += value_cost(q);
   return bits;
+}
+
+std::vector<VectorPrediction> unit_predictions(const QuantisedUnit& unit) {
+  int first = 0, width = 0;
+  decoder::band_of_layer(unit.q.len, unit.header.NMaxLayers, 0, first, width);
+  cabac::ResidualBlock b = band_block(unit, first, width);
+  choose_prediction(b);
+  std::vector<VectorPrediction> out(b.pred.size());
+  for (size_t i = 0; i < out.size(); ++i) out[i] = {b.pred[i], b.dim[i]};
+  return out;
 }
 
 std::vector<syntax::CabacBlock> encode_unit_layers(const QuantisedUnit& unit) {

@@ -29,6 +29,11 @@ struct UnitQuantiser {
   // DCT only: levels are rounded down by this much before rounding (0 = nearest): a dead
   // zone that saves rate at a small cost in error.
   double deadzone = 0;
+  // DCT with quantum 0: each axis's spacing this many times the reference's rule's.
+  double rule_scale = 1;
+  // Lifting only: > 0, each sample's level any within this distance of its value, chosen for
+  // the lifting's predictions (bounded_lifting_samples) instead of the nearest.
+  double bound = 0;
   int bands = 1;        // NMaxLayers
   int coded_bands = 1;  // NLayers
 };
@@ -48,9 +53,20 @@ QuantisedUnit quantise_lifting_unit(const std::vector<double>& values, int nbr, 
 QuantisedUnit quantise_dct_spectrum(const std::vector<double>& spectrum, int nbr, int len,
                                     const UnitQuantiser& quantiser);
 
+// A rough size of one level in bits (about 2.5 + 2 log2|q| when non-zero, 0.4 a zero).
+double estimated_value_bits(int32_t q);
+
 // A rough size of the unit's levels in bits (about 2.5 + 2 log2|q| a non-zero level, 0.4 a
 // zero), without prediction or entropy coding: to compare quantisations of one signal.
 double estimated_level_bits(const QuantisedUnit& unit);
+
+// The inter-vector prediction encode_unit_layers chooses for each (v, c) of the unit's first
+// band (index v * 3 + c): the earlier vector's distance (0: none) and the coefficients
+// predicted. Band 0 only: meant for single-band units.
+struct VectorPrediction {
+  int32_t pred = 0, dim = 0;
+};
+std::vector<VectorPrediction> unit_predictions(const QuantisedUnit& unit);
 
 // The CABAC block of each coded band, residual coder parameters and inter-vector prediction
 // chosen to keep the blocks small.

@@ -12,6 +12,7 @@
 #include "codec/decoder/scalable_residuals.h"
 #include "codec/decoder/vertex_traversal.h"
 #include "codec/encoder/animation_weights.h"
+#include "codec/encoder/bounded_quantisation.h"
 #include "codec/encoder/ld_encoder.h"
 #include "codec/encoder/ld_motion_fit.h"
 #include "codec/encoder/motion_segmentation.h"
@@ -341,6 +342,8 @@ UnitQuantiser coord_quantiser(const EncodeOptions& o, const CoordQuantisation& q
   u.deadzone = q.deadzone;
   u.bands = std::max(1, o.snr_layers);
   u.coded_bands = std::clamp(o.snr_coded_layers, 1, u.bands);
+  u.bound = q.bound;
+  u.rule_scale = q.rule_scale;
   return u;
 }
 
@@ -349,8 +352,23 @@ UnitQuantiser coord_quantiser(const EncodeOptions& o, const CoordQuantisation& q
 QuantisedUnit SegmentEncoder::coord_unit(int transform, const CoordQuantisation& q) const {
   const int V = static_cast<int>(anim_.vertices());
   const UnitQuantiser uq = coord_quantiser(opt_, q);
-  return transform == 1 ? quantise_dct_spectrum(coord_spectrum_, V, frames_, uq)
-                        : quantise_lifting_unit(coord_values_, V, frames_, uq);
+  if (transform != 1) return quantise_lifting_unit(coord_values_, V, frames_, uq);
+  const QuantisedUnit rounded = quantise_dct_spectrum(coord_spectrum_, V, frames_, uq);
+  if (!(q.bound > 0) || prediction_.empty()) return rounded;
+  // The moves run in double; the decoder's float arithmetic can add a few roundings at the
+  // largest coordinate. Aim that much inside, check exactly, and where a sample still falls
+  // outside, move again from the exact errors with a wider margin. Where a signal cannot be
+  // brought within the bound, the rounding stands (the caller sees its error).
+  QuantisedUnit u = rounded;
+  double margin = std::ldexp(largest_coordinate(), -22);
+  std::vector<double> errors;
+  dct_error(u, &errors);
+  for (int pass = 0; pass < 4; ++pass) {
+    if (!bound_dct_levels(*basis_, q.bound - margin, errors, u)) return rounded;
+    if (dct_error(u, &errors) <= q.bound) return u;
+    margin *= 4;
+  }
+  return rounded;
 }
 
 double SegmentEncoder::residual_error(int transform, const CoordQuantisation& q) const {
@@ -373,13 +391,14 @@ double SegmentEncoder::largest_coefficient() const {
   return m;
 }
 
-double SegmentEncoder::dct_error(const QuantisedUnit& u) const {
+double SegmentEncoder::dct_error(const QuantisedUnit& u, std::vector<double>* errors) const {
   // compensate_coords' arithmetic, with the model's predictions computed once.
   const decoder::DctSignal signal(u.q, u.header, *basis_);
   const size_t V = anim_.vertices(), F = static_cast<size_t>(frames_);
   const size_t blocks = (V + decoder::kSignalBlock - 1) / decoder::kSignalBlock;
   const float* input = anim_.frame_coords(first_);
   std::vector<double> worst(blocks, 0.0);
+  if (errors) errors->resize(V * 3 * F);
   decoder::parallel_for(blocks, decoder::thread_count(opt_.threads), 1, [&](size_t b0, size_t b1) {
     std::vector<float> buf(decoder::kSignalBlock * 3 * F), scratch;
     for (size_t b = b0; b < b1; ++b) {
@@ -396,7 +415,9 @@ double SegmentEncoder::dct_error(const QuantisedUnit& u) const {
           const size_t v = static_cast<size_t>(traversal_[p0 + i]);
           for (size_t c = 0; c < 3; ++c) {
             const float y = (r[i * 3 + c] + pred[v][c]) + g[c];
-            e = std::max(e, std::fabs(double(y) - double(x[v * 3 + c])));
+            const double d = double(y) - double(x[v * 3 + c]);
+            e = std::max(e, std::fabs(d));
+            if (errors) (*errors)[((p0 + i) * 3 + c) * F + k] = d;
           }
         }
       }
@@ -456,6 +477,8 @@ StatusOr<EncodedSegment> SegmentEncoder::encode_residual_units(int transform,
     aq.nbits = std::clamp(nbits, 1, 30);
     aq.quantum[0] = aq.quantum[1] = aq.quantum[2] = 0;
     aq.deadzone = 0;
+    aq.bound = 0;
+    aq.rule_scale = 1;
     return quantise(values, static_cast<int>(count), aq);
   };
   if (s.isNormalAnimated) {

@@ -33,9 +33,16 @@ double bounding_box_diagonal(const std::vector<Vec3f>& points);
 // How the coordinate residuals are quantised. quantum > 0: the level spacing (DCT: of the
 // coefficients; lifting: of the samples; LD: its step); 0: the reference's rule from q_coord.
 struct CoordQuantisation {
-  double quantum = 0;   // the rate control's starting guess, when it searches
-  int nbits = 0;        // with quantum 0: the reference's rule at these bits (0: q_coord)
-  double deadzone = 0;  // DCT only
+  double quantum = 0;     // the rate control's starting guess, when it searches
+  int nbits = 0;          // with quantum 0: the reference's rule at these bits (0: q_coord)
+  double rule_scale = 1;  // with quantum 0: each axis's spacing this times the rule's
+  double deadzone = 0;    // DCT only
+  // > 0: the levels of each coordinate signal chosen within this max error
+  // (bounded_quantisation.h). DCT: from the rounding at `quantum`, which may then be coarser
+  // than rounding alone allows, checked on the decoder's arithmetic; lifting: each sample's
+  // level any within the bound (in double: the caller checks), which pays where `quantum`
+  // is finer than twice the bound.
+  double bound = 0;
   // LD modes: decomposition layers and B frames (0 and -1: the options' values).
   int ld_layers = 0;
   int ld_b = -1;
@@ -61,6 +68,7 @@ struct EncodedSegment {
   std::vector<float> coords, normals, colors;  // the reconstruction, F x count x 3
   double max_error = 0;                        // largest |coords - input|
   double quantum = 0, deadzone = 0;            // the coordinate quantisation's
+  int rule_nbits = 0;  // DCT: > 0 when the reference's rule at these bits gave it
   size_t bytes = 0;
   SharedDecomposition ld;   // LD modes: the decomposition the decoder will keep
   bool sized_only = false;  // the LD frame buffers are placeholders: never write the segment
@@ -117,8 +125,9 @@ class SegmentEncoder {
   double coord_error(const std::vector<float>& coords) const;
   // The coordinate residual unit quantised at `q` (DCT: of the cached spectrum).
   QuantisedUnit coord_unit(int transform, const CoordQuantisation& q) const;
-  // coord_error of the DCT unit `u`'s reconstruction, without building it.
-  double dct_error(const QuantisedUnit& u) const;
+  // coord_error of the DCT unit `u`'s reconstruction, without building it; with `errors`,
+  // also every sample's signed error (SignalErrors' layout, the unit's vector order).
+  double dct_error(const QuantisedUnit& u, std::vector<double>* errors = nullptr) const;
 
   // fit_affines_for_ld of one LD configuration, for the trials and the coding that share it.
   struct LDFitKey {

@@ -20,6 +20,7 @@
 #include "codec/io/file_io.h"
 #include "codec/mesh/animation_io.h"
 #include "codec/mesh/mesh_io.h"
+#include "codec/mesh/synthetic_animation.h"
 #include "codec/metrics/metrics.h"
 #include "tools/famc/bench_util.h"
 #include "tools/famc/commands.h"
@@ -210,13 +211,11 @@ int bench_rd(const Command& c, int argc, char** argv) {
   const std::string& shared = common.shared;
   const std::string data_tsv = shared + "/data/reference/cases.tsv";
   const std::string conformance_tsv = shared + "/conformance/cases.tsv";
-  if (!exists(data_tsv) && !exists(conformance_tsv)) {
+  if (!exists(data_tsv) && !exists(conformance_tsv))
     std::printf(
-        "famc bench rd: skipped: no reference cases under '%s' (give --shared DIR or set "
-        "FAMC_SHARED)\n",
+        "famc bench rd: no reference cases under '%s' (give --shared DIR or set FAMC_SHARED): "
+        "only the synthetic rows\n",
         shared.c_str());
-    return 0;
-  }
   std::map<std::string, TsvRow> data_cases, conformance_cases;
   std::vector<Model> models;
   if (exists(data_tsv)) {
@@ -234,7 +233,7 @@ int bench_rd(const Command& c, int argc, char** argv) {
       m.auto_row = true;
       models.push_back(m);
     }
-  } else {
+  } else if (exists(conformance_tsv)) {
     std::printf("famc bench rd: %s missing: chicken and horse skipped\n", data_tsv.c_str());
   }
   if (exists(conformance_tsv)) {
@@ -250,7 +249,7 @@ int bench_rd(const Command& c, int argc, char** argv) {
       m.target_transform_coding = 0.85;
       models.push_back(m);
     }
-  } else {
+  } else if (exists(data_tsv)) {
     std::printf("famc bench rd: %s missing: dance, dog, handstand and eagle skipped\n",
                 conformance_tsv.c_str());
   }
@@ -417,6 +416,70 @@ int bench_rd(const Command& c, int argc, char** argv) {
           r.error = m.status().message();
         finish_row(r);
       }
+    }
+  }
+  // Animations without articulated motion, which have no reference stream: the reference is
+  // `famc encode --ref-args` with the reference's usual numbers (within 0.2 % of its sizes),
+  // decoded and measured like ours; ours at its max error.
+  struct Synthetic {
+    const char* shape;
+    size_t vertices, frames;
+  };
+  static const Synthetic kSynthetic[] = {
+      {"cloth", 2000, 64}, {"cloth", 500, 128}, {"waves", 2000, 64}, {"waves", 500, 128},
+      {"jelly", 2000, 64}, {"jelly", 500, 128}, {"noise", 2000, 64}, {"noise", 500, 128}};
+  constexpr double kTargetSynthetic = 0.8;
+  for (const Synthetic& sc : kSynthetic) {
+    const std::string model = std::string(sc.shape) + "_v" + std::to_string(sc.vertices) + "_f" +
+                              std::to_string(sc.frames);
+    std::optional<StatusOr<Animation>> input;
+    for (int t : {1, 0}) {
+      RdRow r;
+      r.name = model + (t == 1 ? "_t1_q10" : "_t0_q10");
+      if (!common.selected(r.name)) continue;
+      r.model = sc.shape;
+      r.mode = mode_name(t);
+      r.transform = t;
+      r.target = kTargetSynthetic;
+      if (!input) {
+        SyntheticOptions so;
+        so.vertices = sc.vertices;
+        so.frames = sc.frames;
+        input = synthetic_animation(sc.shape, so);
+      }
+      if (!input->ok()) {
+        r.error = input->status().message();
+        finish_row(r);
+        continue;
+      }
+      encoder::EncodeOptions ro;
+      if (Status st =
+              encoder::apply_reference_args(t == 1 ? bench::kArgsDct : bench::kArgsLift, ro);
+          !st.ok()) {
+        r.error = st.message();
+        finish_row(r);
+        continue;
+      }
+      ro.threads = common.threads;
+      auto ref = encode_and_measure(**input, ro);
+      if (!ref.ok()) {
+        r.error = "--ref-args: " + ref.status().message();
+        finish_row(r);
+        continue;
+      }
+      r.ref_bytes = ref->bytes;
+      r.ref_max_abs = r.allowed = ref->max_abs;
+      r.ref_kg = ref->kg;
+      encoder::EncodeOptions o;
+      o.transform = t;
+      o.max_error = ref->max_abs;
+      o.threads = common.threads;
+      auto m = encode_and_measure(**input, o);
+      if (m.ok())
+        r.ours = *m;
+      else
+        r.error = m.status().message();
+      finish_row(r);
     }
   }
   std::printf("%zu of %zu targets met%s\n", run - failed, run,

@@ -28,12 +28,6 @@ namespace famc::cli::bench {
 
 namespace {
 
-// The reference's argument sets (../shared/bench/README.md, ../shared/data/reference).
-constexpr const char* kArgsDct = "64 1 0 1.0 12 10 8 8 8 0 1 1 -1 3 1 1 1 1";
-constexpr const char* kArgsLift = "64 0 0 1.0 12 10 8 8 8 0 1 1 -1 3 1 1 1 1";
-constexpr const char* kArgsLd = "64 2 0 1.0 12 10 8 8 8 0 1 1 -1 3 1 1 1 1";
-constexpr const char* kArgsLdL3 = "64 2 0 1.0 12 10 8 8 8 0 3 3 -1 3 2 1 1 1";
-
 enum class Group { kLd, kResidual, kAuto, kScaling };
 
 struct Case {

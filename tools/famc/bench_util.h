@@ -17,6 +17,13 @@ int bench_decode(const Command& c, int argc, char** argv);  // bench_decode.cc
 bool exists(const std::string& path);
 const char* mode_name(int transform);  // lift, dct, ld, lift+ld, dct+ld; else auto
 
+// The reference encoder's usual argument sets (../shared/bench/README.md,
+// ../shared/data/reference): `famc encode --ref-args` with them reproduces its sizes.
+inline constexpr const char* kArgsDct = "64 1 0 1.0 12 10 8 8 8 0 1 1 -1 3 1 1 1 1";
+inline constexpr const char* kArgsLift = "64 0 0 1.0 12 10 8 8 8 0 1 1 -1 3 1 1 1 1";
+inline constexpr const char* kArgsLd = "64 2 0 1.0 12 10 8 8 8 0 1 1 -1 3 1 1 1 1";
+inline constexpr const char* kArgsLdL3 = "64 2 0 1.0 12 10 8 8 8 0 3 3 -1 3 2 1 1 1";
+
 // "12.3k", "4.56M".
 std::string si(double v);
 
