@@ -159,19 +159,19 @@
     <stream path="tube-lift.famc" md5="26f7b9e0c94401eecdb6c26cb020afad"/>
     <decoded path="tube-lift.decoded.txt" md5="879c8c7037accacf5655dbb1bd1325eb" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
   </case>
-  <!-- tube (closed surface, three bending bones), transform="dct" clusters="3" max-error="0.001": 872 bytes, 11.252 bpvf, max error 0.000990391, dct, 3 clusters, 1 segment -->
+  <!-- tube (closed surface, three bending bones), transform="dct" clusters="3" max-error="0.001": 831 bytes, 10.723 bpvf, max error 0.000997931, dct, 3 clusters, 1 segment -->
   <case name="tube-dct" type="decode">
-    <stream path="tube-dct.famc" md5="1bbcc308762b9bc3f0d6dbb8f12186ec"/>
+    <stream path="tube-dct.famc" md5="3b718b6cc3c093d505b28cb80851f33b"/>
     <mesh path="tube-dct.static.wrl"/>
-    <decoded path="tube-dct.decoded.txt" md5="6dad09dd7302c2dc711bf15d8f6ad49a" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
+    <decoded path="tube-dct.decoded.txt" md5="e7001b70a594f25a8bf1b8edf8902135" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
     <trace path="tube-dct.trace.tsv"/>
     <roundtrip/>
   </case>
   <case name="encode-tube-dct" type="encode">
     <input path="inputs/tube.wrl"/>
     <encoder-options transform="dct" clusters="3" max-error="0.001"/>
-    <stream path="tube-dct.famc" md5="1bbcc308762b9bc3f0d6dbb8f12186ec"/>
-    <decoded path="tube-dct.decoded.txt" md5="6dad09dd7302c2dc711bf15d8f6ad49a" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
+    <stream path="tube-dct.famc" md5="3b718b6cc3c093d505b28cb80851f33b"/>
+    <decoded path="tube-dct.decoded.txt" md5="e7001b70a594f25a8bf1b8edf8902135" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
   </case>
   <!-- tube (closed surface, three bending bones), transform="ld" segment-size="6" clusters="3" ld-layers="3": 1407 bytes, 18.155 bpvf, max error 0.00154665, ld, 3 clusters, 2 segments -->
   <case name="tube-ld" type="decode">
@@ -229,19 +229,19 @@
     <stream path="twist-c-lift.famc" md5="46828ed1abf14c54ff600f576f1eea09"/>
     <decoded path="twist-c-lift.decoded.txt" md5="072dc5d8dbcd137cd9f31b9166a3e408" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
   </case>
-  <!-- twist-c (open surface, animated colours), transform="dct" clusters="4" max-error="0.5%": 1097 bytes, 13.713 bpvf, max error 0.0121587, dct, 4 clusters, 1 segment -->
+  <!-- twist-c (open surface, animated colours), transform="dct" clusters="4" max-error="0.5%": 1062 bytes, 13.275 bpvf, max error 0.0122367, dct, 4 clusters, 1 segment -->
   <case name="twist-c-dct" type="decode">
-    <stream path="twist-c-dct.famc" md5="d26161c829640c70ef1c90e23c5e636d"/>
+    <stream path="twist-c-dct.famc" md5="a9fb46177e603c7330bfe8a09cfe4886"/>
     <mesh path="twist-c-dct.static.wrl"/>
-    <decoded path="twist-c-dct.decoded.txt" md5="4aa8f6694789f4016e264b5a1f1c70ba" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
+    <decoded path="twist-c-dct.decoded.txt" md5="b5938e583c97462c5b1bb98cb0bb1838" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
     <trace path="twist-c-dct.trace.tsv"/>
     <roundtrip/>
   </case>
   <case name="encode-twist-c-dct" type="encode">
     <input path="inputs/twist-c.wrl"/>
     <encoder-options transform="dct" clusters="4" max-error="0.5%"/>
-    <stream path="twist-c-dct.famc" md5="d26161c829640c70ef1c90e23c5e636d"/>
-    <decoded path="twist-c-dct.decoded.txt" md5="4aa8f6694789f4016e264b5a1f1c70ba" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
+    <stream path="twist-c-dct.famc" md5="a9fb46177e603c7330bfe8a09cfe4886"/>
+    <decoded path="twist-c-dct.decoded.txt" md5="b5938e583c97462c5b1bb98cb0bb1838" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
   </case>
   <!-- twist-c (open surface, animated colours), transform="ld" segment-size="4" ld-layers="3" ld-auto="1": 3499 bytes, 43.737 bpvf, max error 0.00119597, ld, 1 cluster, 3 segments -->
   <case name="twist-c-ld" type="decode">
