@@ -60,44 +60,10 @@ StatusOr<std::vector<uint8_t>> read_file(const std::string& path) {
   return bytes;
 }
 
-StatusOr<std::string> write_temporary_beside(const std::string& path, const uint8_t* data,
-                                             size_t size) {
-  std::string tmp = path + ".famc-tmp-XXXXXX";
-  const int fd = ::mkstemp(tmp.data());
-  if (fd < 0) return io_error(path, "cannot create a temporary file beside it");
-  size_t done = 0;
-  while (done < size) {
-    const ssize_t n = ::write(fd, data + done, size - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      Status st = io_error(path, "cannot write");
-      ::close(fd);
-      ::unlink(tmp.c_str());
-      return st;
-    }
-    done += static_cast<size_t>(n);
-  }
-  ::fchmod(fd, 0644);
-  if (::close(fd) != 0) {
-    Status st = io_error(path, "cannot write");
-    ::unlink(tmp.c_str());
-    return st;
-  }
-  return tmp;
-}
-
 namespace {
 
-// A device or pipe (/dev/null, /dev/stdout, a FIFO) is written in place: a temporary file
-// renamed onto it would replace the device with a regular file.
-bool is_special_file(const std::string& path) {
-  struct stat st {};
-  return ::stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode) && !S_ISDIR(st.st_mode);
-}
-
-Status write_in_place(const std::string& path, const uint8_t* data, size_t size) {
-  const int fd = ::open(path.c_str(), O_WRONLY | O_CLOEXEC);
-  if (fd < 0) return io_error(path, "cannot open");
+// All of data to `fd`, then closes it; the error names `path`.
+Status write_and_close(int fd, const std::string& path, const uint8_t* data, size_t size) {
   size_t done = 0;
   while (done < size) {
     const ssize_t n = ::write(fd, data + done, size - done);
@@ -113,7 +79,33 @@ Status write_in_place(const std::string& path, const uint8_t* data, size_t size)
   return Status();
 }
 
+// A device or pipe (/dev/null, /dev/stdout, a FIFO) is written in place: a temporary file
+// renamed onto it would replace the device with a regular file.
+bool is_special_file(const std::string& path) {
+  struct stat st {};
+  return ::stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode) && !S_ISDIR(st.st_mode);
+}
+
+Status write_in_place(const std::string& path, const uint8_t* data, size_t size) {
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CLOEXEC);
+  if (fd < 0) return io_error(path, "cannot open");
+  return write_and_close(fd, path, data, size);
+}
+
 }  // namespace
+
+StatusOr<std::string> write_temporary_beside(const std::string& path, const uint8_t* data,
+                                             size_t size) {
+  std::string tmp = path + ".famc-tmp-XXXXXX";
+  const int fd = ::mkstemp(tmp.data());
+  if (fd < 0) return io_error(path, "cannot create a temporary file beside it");
+  ::fchmod(fd, 0644);
+  if (Status st = write_and_close(fd, path, data, size); !st.ok()) {
+    ::unlink(tmp.c_str());
+    return st;
+  }
+  return tmp;
+}
 
 Status write_file_atomic(const std::string& path, const uint8_t* data, size_t size) {
   if (is_special_file(path)) return write_in_place(path, data, size);
