@@ -211,11 +211,13 @@ int bench_rd(const Command& c, int argc, char** argv) {
   const std::string& shared = common.shared;
   const std::string data_tsv = shared + "/data/reference/cases.tsv";
   const std::string conformance_tsv = shared + "/conformance/cases.tsv";
-  if (!exists(data_tsv) && !exists(conformance_tsv))
+  if (!exists(data_tsv) && !exists(conformance_tsv)) {
     std::printf(
-        "famc bench rd: no reference cases under '%s' (give --shared DIR or set FAMC_SHARED): "
-        "only the synthetic rows\n",
+        "famc bench rd: skipped: no reference cases under '%s' (give --shared DIR or set "
+        "FAMC_SHARED)\n",
         shared.c_str());
+    return 0;
+  }
   std::map<std::string, TsvRow> data_cases, conformance_cases;
   std::vector<Model> models;
   if (exists(data_tsv)) {
@@ -233,7 +235,7 @@ int bench_rd(const Command& c, int argc, char** argv) {
       m.auto_row = true;
       models.push_back(m);
     }
-  } else if (exists(conformance_tsv)) {
+  } else {
     std::printf("famc bench rd: %s missing: chicken and horse skipped\n", data_tsv.c_str());
   }
   if (exists(conformance_tsv)) {
@@ -249,7 +251,7 @@ int bench_rd(const Command& c, int argc, char** argv) {
       m.target_transform_coding = 0.85;
       models.push_back(m);
     }
-  } else if (exists(data_tsv)) {
+  } else {
     std::printf("famc bench rd: %s missing: dance, dog, handstand and eagle skipped\n",
                 conformance_tsv.c_str());
   }
