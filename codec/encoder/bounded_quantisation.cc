@@ -98,8 +98,8 @@ void trim(const Signal& x, const int32_t* target) {
 }
 
 // A short repair first; where it fails (a few signals), a long one from the same start.
-// Then trimmed towards `target` (null: zero).
-bool bound_signal(const Signal& x, const int32_t* target) {
+// Then, with `trimmed`, trimmed towards `target` (null: zero).
+bool bound_signal(const Signal& x, const int32_t* target, bool trimmed) {
   const size_t L = static_cast<size_t>(x.len);
   std::vector<int32_t> q0(L);
   std::vector<double> e0(x.e, x.e + x.len);
@@ -109,14 +109,14 @@ bool bound_signal(const Signal& x, const int32_t* target) {
     std::copy(e0.begin(), e0.end(), x.e);
     if (!repair(x, 8 * x.len, 16)) return false;
   }
-  trim(x, target);
+  if (trimmed) trim(x, target);
   return true;
 }
 
 }  // namespace
 
 bool bound_dct_levels(const decoder::DctBasis& basis, double bound, SignalErrors& err,
-                      QuantisedUnit& u) {
+                      QuantisedUnit& u, bool trim) {
   const int len = u.q.len, nbr = u.q.nbr;
   const size_t L = static_cast<size_t>(len);
   const int32_t top = static_cast<int32_t>((int64_t{1} << u.header.nbits) - 1);
@@ -137,7 +137,7 @@ bool bound_dct_levels(const decoder::DctBasis& basis, double bound, SignalErrors
   // levels rounded), the levels are trimmed towards that one's as trimmed: the difference is
   // what it codes. In vector order, then.
   std::vector<VectorPrediction> predictions;
-  if (u.header.NMaxLayers == 1) predictions = unit_predictions(u);
+  if (trim && u.header.NMaxLayers == 1) predictions = unit_predictions(u);
   std::vector<int32_t> target(L * 3);
   for (size_t v = 0; v < static_cast<size_t>(nbr); ++v)
     for (size_t c = 0; c < 3; ++c) {
@@ -152,7 +152,8 @@ bool bound_dct_levels(const decoder::DctBasis& basis, double bound, SignalErrors
         goal = target.data();
       }
       // One signal outside leaves the unit outside: the caller gives it up.
-      if (!bound_signal({rows[c].data(), len, coded, top, bound, q, &err[(v * 3 + c) * L]}, goal))
+      if (!bound_signal({rows[c].data(), len, coded, top, bound, q, &err[(v * 3 + c) * L]}, goal,
+                        trim))
         return false;
     }
   // Which coefficient rows are all zero, as the quantiser leaves it.

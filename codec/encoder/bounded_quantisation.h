@@ -26,8 +26,9 @@ using SignalErrors = std::vector<double>;
 // level moved towards zero, or where the residual coder predicts the vector from an earlier
 // one towards that one's levels, the highest coefficients first, while the bound allows.
 // False when a signal cannot be brought within the bound (`u` is then left part-way).
+// Without `trim`, only the repair (whether the bound can be held at this spacing).
 bool bound_dct_levels(const decoder::DctBasis& basis, double bound, SignalErrors& err,
-                      QuantisedUnit& u);
+                      QuantisedUnit& u, bool trim = true);
 
 // Lifting units: the integer samples of one signal, out[k] within `reach` levels of the
 // exact level y[k] and in [0, top], chosen coarse positions first so that the lifting's

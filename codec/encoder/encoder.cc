@@ -88,9 +88,10 @@ Status try_reference_rule(const SegmentEncoder& se, double e, CoordQuantisation 
 }
 
 // DCT: the levels chosen within the bound (CoordQuantisation::bound) at spacings coarser
-// than the one rounding alone allows (`spacing`): the coarsest the bound lets the levels be
-// repaired at, and the one before it, are coded (the stream shrinks with the spacing as a
-// rule, not always).
+// than the one rounding alone allows (`spacing`, or the rule's at `rule_nbits`): coded at the
+// coarsest the levels can be repaired at (the stream shrinks with the spacing: on famc
+// synth's shapes, chicken and horse the coarsest always won over the one before it), kept if
+// smaller.
 Status try_bounded_levels(const SegmentEncoder& se, double e, CoordQuantisation q, double spacing,
                           int rule_nbits, const StreamState& state, const SharedDecomposition& ld,
                           StatusOr<EncodedSegment>& best) {
@@ -103,23 +104,25 @@ Status try_bounded_levels(const SegmentEncoder& se, double e, CoordQuantisation 
     else
       q.quantum = spacing * f;
   };
-  std::vector<double> feasible;
-  // Coarser than 2.25 the repair fails on every input tried.
+  // Whether the bound can be held needs the repair only. Coarser than 2.25 it failed on every
+  // input tried.
+  double coarsest = 0;
+  q.repair_only = true;
   for (double f : {1.25, 1.5, 1.75, 2.0, 2.25}) {
     set(f);
     if (se.residual_error(1, q) > e) break;
-    feasible.push_back(f);
+    coarsest = f;
   }
-  for (size_t i = 0; i < std::min<size_t>(2, feasible.size()); ++i) {
-    set(feasible[feasible.size() - 1 - i]);
-    StatusOr<EncodedSegment> s = se.encode(1, q, state, ld);
-    if (!s.ok()) return s.status();
-    if (s->max_error > e) continue;
-    s->quantum = spacing;  // where the next search starts
-    s->deadzone = 0;
-    s->rule_nbits = 0;
-    if (!best.ok() || s->bytes < best->bytes) best = std::move(s);
-  }
+  if (coarsest == 0) return Status();
+  q.repair_only = false;
+  set(coarsest);
+  StatusOr<EncodedSegment> s = se.encode(1, q, state, ld);
+  if (!s.ok()) return s.status();
+  if (s->max_error > e) return Status();
+  s->quantum = spacing;  // where the next search starts
+  s->deadzone = 0;
+  s->rule_nbits = 0;
+  if (!best.ok() || s->bytes < best->bytes) best = std::move(s);
   return Status();
 }
 

@@ -364,7 +364,7 @@ QuantisedUnit SegmentEncoder::coord_unit(int transform, const CoordQuantisation&
   std::vector<double> errors;
   dct_error(u, &errors);
   for (int pass = 0; pass < 4; ++pass) {
-    if (!bound_dct_levels(*basis_, q.bound - margin, errors, u)) return rounded;
+    if (!bound_dct_levels(*basis_, q.bound - margin, errors, u, !q.repair_only)) return rounded;
     if (dct_error(u, &errors) <= q.bound) return u;
     margin *= 4;
   }

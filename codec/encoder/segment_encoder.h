@@ -43,6 +43,7 @@ struct CoordQuantisation {
   // level any within the bound (in double: the caller checks), which pays where `quantum`
   // is finer than twice the bound.
   double bound = 0;
+  bool repair_only = false;  // DCT with a bound: the levels only repaired into it, not trimmed
   // LD modes: decomposition layers and B frames (0 and -1: the options' values).
   int ld_layers = 0;
   int ld_b = -1;
