@@ -239,7 +239,8 @@ Status try_bounded_lifting(const SegmentEncoder& se, double e, const StreamState
 
 // One motion model's search in DCT or lifting mode (t 1 or 0). The first stage codes the
 // segment without a dead zone; the rest (with_coarse) its clusters with 12-bit control
-// points, then (DCT within an error bound) the better of the two with a dead zone. Each
+// points, then (within an error bound) the better of the two with its levels chosen under
+// the bound, and in DCT where that does not pay, with a dead zone. Each
 // search starts where the last one ended (the spacing it found). It depends on its inputs
 // alone, so it runs on either thread with the same result.
 struct ResidualSearchInput {
