@@ -159,6 +159,36 @@ TEST_P(CabacRoundTrip, WholeStateAgreesAfterEveryBin) {
 
 INSTANTIATE_TEST_SUITE_P(Seeds, CabacRoundTrip, ::testing::Range(1u, 13u));
 
+// State 63 (init values 0 and 127) stays 63, and an LPS there leaves range 2: a
+// renormalisation of 7 bits, the longest. Runs of them, mixed with MPS bins and bypass bins.
+TEST(CabacRoundTrip, LpsRunsInTheLastState) {
+  for (int init : {0, 127}) {
+    std::mt19937 rng(static_cast<uint32_t>(init) + 5);
+    std::vector<int> bins(5000), kinds(bins.size());
+    Encoder e;
+    Context c = Context::from_init(init);
+    for (size_t i = 0; i < bins.size(); ++i) {
+      kinds[i] = rng() % 4 == 0;  // 1: bypass
+      bins[i] = rng() % 3 != 0 ? !c.mps : c.mps;
+      if (kinds[i])
+        e.bypass(bins[i]);
+      else
+        e.decision(c, bins[i]);
+    }
+    e.terminate(1);
+    const auto bytes = e.take();
+    Decoder d(bytes.data(), bytes.size());
+    Context dc = Context::from_init(init);
+    for (size_t i = 0; i < bins.size(); ++i) {
+      ASSERT_EQ(kinds[i] ? d.bypass() : d.decision(dc), bins[i]) << "init " << init << " bin " << i;
+      ASSERT_EQ(dc.state, 63);
+    }
+    EXPECT_EQ(d.terminate(), 1);
+    EXPECT_FALSE(d.overrun());
+    EXPECT_EQ(d.bytes_consumed(), bytes.size());
+  }
+}
+
 // Streams back to back, as in LD frame buffers: each decoder, started where the previous
 // one's consumption ends, finds its own stream.
 TEST(CabacConcatenated, ConsumptionFindsTheNextStream) {

@@ -40,7 +40,8 @@ Status decode_unit_layer(const UnitRef& unit, int l, UnitCoefficients& u, Diagno
                           " empty (NMaxLayers must not exceed the number of coded frames)");
   std::function<StatusOr<cabac::ResidualBlock>(const uint8_t*, size_t)> fn =
       [&](const uint8_t* data, size_t size) {
-        return cabac::decode_residual_block(data, size, nbr, width);
+        return cabac::decode_residual_block(data, size, nbr, width, nullptr,
+                                            /*keep_residual=*/false);
       };
   FAMC_ASSIGN_OR_RETURN(cabac::ResidualBlock block, diag.decode_block(ref, fn));
   if (l > 0) FAMC_COVER(kBandsSeveral);

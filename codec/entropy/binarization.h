@@ -11,9 +11,12 @@
 
 namespace famc::cabac {
 
+// The decoders take a Decoder or an Engine (cabac_decoder.h: with_bins).
+
 // k-th order Exp-Golomb in bypass bins: a 1 per prefix step (adding 2^k, then k+1), a 0,
 // then k bits MSB first.
-inline uint32_t decode_eg_bypass(Decoder& d, int k, bool& overflow) {
+template <class Bins>
+uint32_t decode_eg_bypass(Bins& d, int k, bool& overflow) {
   uint64_t value = 0;
   int steps = 0;
   while (d.bypass()) {
@@ -47,7 +50,8 @@ inline void encode_eg_bypass(Encoder& e, uint32_t v, int k) {
 
 // unary_exp_golomb with exp_start 2 and one context for both unary bins:
 // 0 -> "0", 1 -> "10", v >= 2 -> "11" then EG0(v - 2) in bypass bins.
-inline uint32_t decode_ueg2(Decoder& d, Context& c, bool& overflow) {
+template <class Bins>
+uint32_t decode_ueg2(Bins& d, Context& c, bool& overflow) {
   if (!d.decision(c)) {
     FAMC_COVER(kUeg2Zero);
     return 0;

@@ -7,7 +7,8 @@
 namespace famc::cabac {
 
 extern const uint8_t kRangeTabLps[64][4];
-extern const uint8_t kTransIdxMps[64];
-extern const uint8_t kTransIdxLps[64];
+extern const uint8_t kTransIdx[2][64];  // the next state: [0] after an MPS, [1] after an LPS
+inline const uint8_t (&kTransIdxMps)[64] = kTransIdx[0];
+inline const uint8_t (&kTransIdxLps)[64] = kTransIdx[1];
 
 }  // namespace famc::cabac

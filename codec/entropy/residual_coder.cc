@@ -31,6 +31,9 @@ struct Contexts {
   }
 };
 
+// How the bins of a block ended before its terminate bin.
+enum class Stop { kDone, kOverrun, kError };
+
 int cell_size(int len) {
   return (len + kCells - 1) / kCells;
 }
@@ -38,7 +41,7 @@ int cell_size(int len) {
 }  // namespace
 
 StatusOr<ResidualBlock> decode_residual_block(const uint8_t* data, size_t size, int nbr, int len,
-                                              BinObserver* observer) {
+                                              BinObserver* observer, bool keep_residual) {
   // The decoder checks the band width first (residuals.empty-band); `famc trace` meets an empty
   // band here. nbr < 0 is not a stream's doing: counts come from the static mesh.
   if (nbr < 0 || len < 1)
@@ -69,142 +72,157 @@ StatusOr<ResidualBlock> decode_residual_block(const uint8_t* data, size_t size, 
   else
     FAMC_COVER(kResidualWideCells);
 
-  // 1. Significance map; positions kept in coding order v, c, k.
-  std::vector<uint32_t> significant;
-  for (int v = 0; v < nbr; ++v) {
-    for (int c = 0; c < 3; ++c) {
-      if (!d.decision(ctx.cbp)) {
-        FAMC_COVER(kResidualZeroVector);
-        continue;
+  // 1.-5. With the engine in registers when nothing observes the bins (with_bins).
+  Status error;
+  const Stop stopped = with_bins(d, ctx, [&](auto& bins, Contexts& cx) {
+    auto stop = [&](Status st) {
+      error = std::move(st);
+      return Stop::kError;
+    };
+    // 1. Significance map; positions kept in coding order v, c, k.
+    std::vector<uint32_t> significant;
+    for (int v = 0; v < nbr; ++v) {
+      for (int c = 0; c < 3; ++c) {
+        if (!bins.decision(cx.cbp)) {
+          FAMC_COVER(kResidualZeroVector);
+          continue;
+        }
+        for (int k = 0; k < len; ++k) {
+          if (!bins.decision(cx.sig[k / cell])) continue;
+          significant.push_back(static_cast<uint32_t>(b.index(v, k, c)));
+          if (k + 1 >= len) {
+            FAMC_COVER(kResidualToEnd);
+            break;
+          }
+          if (bins.decision(cx.last[k / cell])) {
+            FAMC_COVER(kResidualLastCoded);
+            break;
+          }
+          if (k + 2 == len) {  // the final coefficient is inferred significant
+            FAMC_COVER(kResidualInferred);
+            significant.push_back(static_cast<uint32_t>(b.index(v, k + 1, c)));
+            break;
+          }
+        }
       }
-      for (int k = 0; k < len; ++k) {
-        if (!d.decision(ctx.sig[k / cell])) continue;
-        significant.push_back(static_cast<uint32_t>(b.index(v, k, c)));
-        if (k + 1 >= len) {
-          FAMC_COVER(kResidualToEnd);
-          break;
-        }
-        if (d.decision(ctx.last[k / cell])) {
-          FAMC_COVER(kResidualLastCoded);
-          break;
-        }
-        if (k + 2 == len) {  // the final coefficient is inferred significant
-          FAMC_COVER(kResidualInferred);
-          significant.push_back(static_cast<uint32_t>(b.index(v, k + 1, c)));
-          break;
-        }
-      }
+      if ((v & 255) == 0 && bins.overrun()) return Stop::kOverrun;
     }
-    if ((v & 255) == 0 && d.overrun()) return finish_block(d, size);
-  }
 
-  // 2. Level parameters, LSB first.
-  const int g0 = d.bypass();
-  const int g1 = d.bypass();
-  const int g2 = d.bypass();
-  b.gol_par = 1 + (g0 | g1 << 1 | g2 << 2);
-  b.cut_off = 1 + d.bypass();
-  if (coverage::enabled()) {
-    using coverage::DecodingPoint;
-    static constexpr DecodingPoint kGolPar[] = {
-        DecodingPoint::kResidualGolPar1, DecodingPoint::kResidualGolPar2,
-        DecodingPoint::kResidualGolPar3, DecodingPoint::kResidualGolPar4,
-        DecodingPoint::kResidualGolPar5, DecodingPoint::kResidualGolPar6,
-        DecodingPoint::kResidualGolPar7, DecodingPoint::kResidualGolPar8};
-    coverage::cover(kGolPar[b.gol_par - 1]);
-    if (b.cut_off == 1)
-      FAMC_COVER(kResidualCutOff1);
-    else
-      FAMC_COVER(kResidualCutOff2);
-  }
-
-  // 3. Absolute levels.
-  bool overflow = false;
-  for (size_t i = 0; i < significant.size(); ++i) {
-    int level = 1;
-    int bin = 0;
-    while (bin < kUnaryLength && d.decision(ctx.unary[std::min(bin, b.cut_off - 1)])) ++bin;
-    if (bin < kUnaryLength) {
-      level = 1 + bin;
-    } else {
-      const uint32_t rest = decode_eg_bypass(d, b.gol_par, overflow);
-      if (overflow || rest > static_cast<uint32_t>(INT32_MAX - kUnaryLength - 1))
-        return rule_error(rule::kResidualLevelSuffix, "a level's Exp-Golomb suffix is too long");
-      FAMC_COVER(kResidualEscape);
-      if (rest >= (1u << b.gol_par)) FAMC_COVER(kResidualEscapeLong);
-      level = kUnaryLength + 1 + static_cast<int>(rest);
-    }
-    b.residual[significant[i]] = level;
-    if ((i & 1023) == 0 && d.overrun()) return finish_block(d, size);
-  }
-  // 4. Signs.
-  for (uint32_t at : significant)
-    if (d.bypass()) b.residual[at] = -b.residual[at];
-  if (coverage::enabled())
-    for (uint32_t at : significant)
-      if (b.residual[at] < 0) FAMC_COVER(kResidualNegative);
-
-  // 5. Inter-vector prediction parameters.
-  const size_t pairs = static_cast<size_t>(nbr) * 3;
-  b.pred.assign(pairs, 0);
-  b.dim.assign(pairs, 0);
-  b.skip.assign(pairs, 0);
-  int prev_dim[3] = {1, 1, 1};
-  for (int v = 1; v < nbr; ++v) {
-    for (int c = 0; c < 3; ++c) {
-      const size_t at = static_cast<size_t>(v) * 3 + static_cast<size_t>(c);
-      if (d.decision(ctx.skip)) {
-        FAMC_COVER(kResidualSkip);
-        b.skip[at] = 1;
-        b.pred[at] = b.pred[at - 3];
-        b.dim[at] = b.pred[at] ? b.dim[at - 3] : 0;
-        continue;
-      }
-      const uint32_t pred = decode_ueg2(d, ctx.pred, overflow);
-      if (overflow || pred > static_cast<uint32_t>(v))
-        return rule_error(rule::kResidualPredictionDistance,
-                          "vector " + std::to_string(v) + ": prediction from " +
-                              std::to_string(pred) + " vectors back");
-      b.pred[at] = static_cast<int32_t>(pred);
-      if (pred == 0) {
-        FAMC_COVER(kResidualNoPred);
-        continue;
-      }
-      if (pred == 1)
-        FAMC_COVER(kResidualPredPrevious);
+    // 2. Level parameters, LSB first.
+    const int g0 = bins.bypass();
+    const int g1 = bins.bypass();
+    const int g2 = bins.bypass();
+    b.gol_par = 1 + (g0 | g1 << 1 | g2 << 2);
+    b.cut_off = 1 + bins.bypass();
+    if (coverage::enabled()) {
+      using coverage::DecodingPoint;
+      static constexpr DecodingPoint kGolPar[] = {
+          DecodingPoint::kResidualGolPar1, DecodingPoint::kResidualGolPar2,
+          DecodingPoint::kResidualGolPar3, DecodingPoint::kResidualGolPar4,
+          DecodingPoint::kResidualGolPar5, DecodingPoint::kResidualGolPar6,
+          DecodingPoint::kResidualGolPar7, DecodingPoint::kResidualGolPar8};
+      coverage::cover(kGolPar[b.gol_par - 1]);
+      if (b.cut_off == 1)
+        FAMC_COVER(kResidualCutOff1);
       else
-        FAMC_COVER(kResidualPredFar);
-      const uint32_t q = decode_ueg2(d, ctx.dim, overflow);
-      if (overflow || q > static_cast<uint32_t>((len + 4) >> kDimQuantBits))
-        return rule_error(rule::kResidualDimensionStep, "vector " + std::to_string(v) +
-                                                            ": prediction dimension step " +
-                                                            std::to_string(q) + " is too large");
-      const int dim_res = static_cast<int>(q) << kDimQuantBits;
-      int dim = prev_dim[c];
-      if (dim_res == 0) FAMC_COVER(kResidualDimSame);
-      if (dim_res != 0) {
-        bool negative;
-        if (prev_dim[c] + dim_res >= len + 4) {
-          FAMC_COVER(kResidualDimNegativeInferred);
-          negative = true;
-        } else if (prev_dim[c] - dim_res >= 0) {
-          FAMC_COVER(kResidualDimSignCoded);
-          negative = d.bypass() != 0;
-        } else {
-          FAMC_COVER(kResidualDimPositiveInferred);
-          negative = false;
-        }
-        dim = negative ? prev_dim[c] - dim_res : prev_dim[c] + dim_res;
-      }
-      b.dim[at] = dim;
-      prev_dim[c] = dim;
+        FAMC_COVER(kResidualCutOff2);
     }
-    if ((v & 255) == 0 && d.overrun()) return finish_block(d, size);
-  }
+
+    // 3. Absolute levels.
+    bool overflow = false;
+    for (size_t i = 0; i < significant.size(); ++i) {
+      int level = 1;
+      int bin = 0;
+      while (bin < kUnaryLength && bins.decision(cx.unary[std::min(bin, b.cut_off - 1)])) ++bin;
+      if (bin < kUnaryLength) {
+        level = 1 + bin;
+      } else {
+        const uint32_t rest = decode_eg_bypass(bins, b.gol_par, overflow);
+        if (overflow || rest > static_cast<uint32_t>(INT32_MAX - kUnaryLength - 1))
+          return stop(
+              rule_error(rule::kResidualLevelSuffix, "a level's Exp-Golomb suffix is too long"));
+        FAMC_COVER(kResidualEscape);
+        if (rest >= (1u << b.gol_par)) FAMC_COVER(kResidualEscapeLong);
+        level = kUnaryLength + 1 + static_cast<int>(rest);
+      }
+      b.residual[significant[i]] = level;
+      if ((i & 1023) == 0 && bins.overrun()) return Stop::kOverrun;
+    }
+    // 4. Signs.
+    for (uint32_t at : significant)
+      if (bins.bypass()) b.residual[at] = -b.residual[at];
+    if (coverage::enabled())
+      for (uint32_t at : significant)
+        if (b.residual[at] < 0) FAMC_COVER(kResidualNegative);
+
+    // 5. Inter-vector prediction parameters.
+    const size_t pairs = static_cast<size_t>(nbr) * 3;
+    b.pred.assign(pairs, 0);
+    b.dim.assign(pairs, 0);
+    b.skip.assign(pairs, 0);
+    int prev_dim[3] = {1, 1, 1};
+    for (int v = 1; v < nbr; ++v) {
+      for (int c = 0; c < 3; ++c) {
+        const size_t at = static_cast<size_t>(v) * 3 + static_cast<size_t>(c);
+        if (bins.decision(cx.skip)) {
+          FAMC_COVER(kResidualSkip);
+          b.skip[at] = 1;
+          b.pred[at] = b.pred[at - 3];
+          b.dim[at] = b.pred[at] ? b.dim[at - 3] : 0;
+          continue;
+        }
+        const uint32_t pred = decode_ueg2(bins, cx.pred, overflow);
+        if (overflow || pred > static_cast<uint32_t>(v))
+          return stop(rule_error(rule::kResidualPredictionDistance,
+                                 "vector " + std::to_string(v) + ": prediction from " +
+                                     std::to_string(pred) + " vectors back"));
+        b.pred[at] = static_cast<int32_t>(pred);
+        if (pred == 0) {
+          FAMC_COVER(kResidualNoPred);
+          continue;
+        }
+        if (pred == 1)
+          FAMC_COVER(kResidualPredPrevious);
+        else
+          FAMC_COVER(kResidualPredFar);
+        const uint32_t q = decode_ueg2(bins, cx.dim, overflow);
+        if (overflow || q > static_cast<uint32_t>((len + 4) >> kDimQuantBits))
+          return stop(rule_error(rule::kResidualDimensionStep,
+                                 "vector " + std::to_string(v) + ": prediction dimension step " +
+                                     std::to_string(q) + " is too large"));
+        const int dim_res = static_cast<int>(q) << kDimQuantBits;
+        int dim = prev_dim[c];
+        if (dim_res == 0) FAMC_COVER(kResidualDimSame);
+        if (dim_res != 0) {
+          bool negative;
+          if (prev_dim[c] + dim_res >= len + 4) {
+            FAMC_COVER(kResidualDimNegativeInferred);
+            negative = true;
+          } else if (prev_dim[c] - dim_res >= 0) {
+            FAMC_COVER(kResidualDimSignCoded);
+            negative = bins.bypass() != 0;
+          } else {
+            FAMC_COVER(kResidualDimPositiveInferred);
+            negative = false;
+          }
+          dim = negative ? prev_dim[c] - dim_res : prev_dim[c] + dim_res;
+        }
+        b.dim[at] = dim;
+        prev_dim[c] = dim;
+      }
+      if ((v & 255) == 0 && bins.overrun()) return Stop::kOverrun;
+    }
+    return Stop::kDone;
+  });
+  if (stopped == Stop::kError) return error;
+  if (stopped == Stop::kOverrun) return finish_block(d, size);
   FAMC_TRY(finish_block(d, size));
 
   // 6. Apply the prediction, in increasing v.
-  b.values = b.residual;
+  if (keep_residual)
+    b.values = b.residual;
+  else
+    b.values = std::move(b.residual);
   for (int v = 1; v < nbr; ++v)
     for (int c = 0; c < 3; ++c) {
       const size_t at = static_cast<size_t>(v) * 3 + static_cast<size_t>(c);

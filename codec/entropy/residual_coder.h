@@ -18,7 +18,7 @@ struct ResidualBlock {
   // Decoded values with the prediction applied: index (v * len + k) * 3 + c.
   std::vector<int32_t> values;
   // As coded:
-  std::vector<int32_t> residual;  // before the prediction, same layout
+  std::vector<int32_t> residual;  // before the prediction, same layout (see keep_residual)
   int gol_par = 1;                // Exp-Golomb order of large levels, 1..8
   int cut_off = 1;                // contexts of the unary level prefix, 1..2
   std::vector<int32_t> pred;      // per (v, c): index v * 3 + c; 0 = no prediction
@@ -32,8 +32,10 @@ struct ResidualBlock {
 };
 
 class BinObserver;
+// Without `keep_residual`, `residual` is left empty (values takes its memory).
 StatusOr<ResidualBlock> decode_residual_block(const uint8_t* data, size_t size, int nbr, int len,
-                                              BinObserver* observer = nullptr);
+                                              BinObserver* observer = nullptr,
+                                              bool keep_residual = true);
 // Encodes `residual`, `gol_par`, `cut_off`, `pred`, `dim` (skip where pred and dim repeat).
 std::vector<uint8_t> encode_residual_block(const ResidualBlock& block);
 

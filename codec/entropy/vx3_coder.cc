@@ -29,21 +29,27 @@ StatusOr<size_t> Vx3Decoder::decode_sig_map_and_signs(const uint8_t* data, size_
                   std::to_string(values) + " values in a spatial layer");
   const size_t n = static_cast<size_t>(values) * 3;
   r_.assign(n, 0);
-  significant_.clear();
+  significant_.resize(n);
   pred_.clear();
   Decoder d(data, avail);
   d.set_observer(coverage::observer_for(observer_, coverage::Block::kVx3SigMap));
   Context ctx = Context::from_init(static_cast<int>(init));
   d.name_context(ctx, "vx3");
-  for (size_t i = 0; i < n; ++i) {
-    if (d.decision(ctx)) {
-      significant_.push_back(static_cast<uint32_t>(i));
-      r_[i] = 1;
+  const size_t count = with_bins(d, ctx, [&](auto& bins, Context& c) {
+    int32_t* r = r_.data();
+    uint32_t* significant = significant_.data();
+    size_t k = 0;
+    for (size_t i = 0; i < n; ++i) {
+      const int bin = bins.decision(c);
+      significant[k] = static_cast<uint32_t>(i);  // kept when significant
+      k += static_cast<size_t>(bin);
+      r[i] = bin;
+      if ((i & 1023) == 0 && bins.overrun()) break;
     }
-    if ((i & 1023) == 0 && d.overrun()) break;
-  }
-  for (uint32_t i : significant_)
-    if (d.bypass()) r_[i] = -1;
+    for (size_t j = 0; j < k; ++j) r[significant[j]] = 1 - 2 * bins.bypass();
+    return k;
+  });
+  significant_.resize(count);
   if (coverage::enabled()) {  // after the loops: nothing on the decoding path when off
     if (significant_.empty()) FAMC_COVER(kVx3AllZero);
     for (uint32_t i : significant_)
@@ -62,11 +68,16 @@ StatusOr<size_t> Vx3Decoder::decode_abs_values(const uint8_t* data, size_t avail
   Context ctx = Context::from_init(static_cast<int>(init));
   d.name_context(ctx, "vx3");
   std::vector<uint32_t> mag(significant_.size(), 0);
-  for (int64_t bp = planes - 1; bp >= 0 && !d.overrun(); --bp)
-    for (size_t i = 0; i < mag.size(); ++i) {
-      mag[i] |= static_cast<uint32_t>(d.decision(ctx)) << bp;
-      if ((i & 1023) == 0 && d.overrun()) break;
-    }
+  with_bins(d, ctx, [&](auto& bins, Context& c) {
+    uint32_t* m = mag.data();
+    const size_t count = mag.size();
+    for (int64_t bp = planes - 1; bp >= 0 && !bins.overrun(); --bp)
+      for (size_t i = 0; i < count; ++i) {
+        m[i] |= static_cast<uint32_t>(bins.decision(c)) << bp;
+        if ((i & 1023) == 0 && bins.overrun()) break;
+      }
+    return 0;
+  });
   if (coverage::enabled() && std::any_of(mag.begin(), mag.end(), [](uint32_t m) { return m; }))
     FAMC_COVER(kVx3Magnitudes);
   for (size_t i = 0; i < mag.size(); ++i) {
@@ -91,10 +102,15 @@ StatusOr<size_t> Vx3Decoder::decode_pred_bits(const uint8_t* data, size_t avail,
   Context ctx = Context::from_init(static_cast<int>(init));
   d.name_context(ctx, "vx3");
   pred_.assign(static_cast<size_t>(vertices), 0);
-  for (size_t i = 0; i < pred_.size(); ++i) {
-    pred_[i] = static_cast<uint8_t>(d.decision(ctx));
-    if ((i & 1023) == 0 && d.overrun()) break;
-  }
+  with_bins(d, ctx, [&](auto& bins, Context& c) {
+    uint8_t* p = pred_.data();
+    const size_t count = pred_.size();
+    for (size_t i = 0; i < count; ++i) {
+      p[i] = static_cast<uint8_t>(bins.decision(c));
+      if ((i & 1023) == 0 && bins.overrun()) break;
+    }
+    return 0;
+  });
   return finish_unsized(d, avail);
 }
 

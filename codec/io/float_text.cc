@@ -67,18 +67,23 @@ bool scaled_round(uint32_t m, int e, int p, uint64_t& out) {
   return true;
 }
 
-// For each biased exponent of a normal float, the smallest mantissa (with its implicit bit)
-// at which the value reaches the next power of ten of its binade; 2^24 when none does.
+// For each biased exponent: the decimal exponent of the binade's smallest value, and the
+// smallest mantissa (with its implicit bit) at which the value reaches the next power of ten
+// (2^24 when none does; subnormals get their exponent from the mantissa's length instead).
 struct ExponentTable {
+  int8_t x[256];
   uint32_t threshold[256];
   ExponentTable() {
-    for (int biased = 1; biased < 255; ++biased) {
+    for (int biased = 0; biased < 256; ++biased) {
       const int b = biased - 127;  // value in [2^b, 2^(b+1))
-      const int x = (b >= 0) ? (b * 78913) >> 18 : -((-b * 78913 + (1 << 18) - 1) >> 18);
-      const double t = std::ceil(std::pow(10.0, x + 1) / std::ldexp(1.0, b - 23));
-      threshold[biased] = t >= 16777216.0 ? 16777216u : static_cast<uint32_t>(t);
+      x[biased] = static_cast<int8_t>(floor_log10_pow2(b));
+      const double t = std::ceil(std::pow(10.0, x[biased] + 1) / std::ldexp(1.0, b - 23));
+      threshold[biased] =
+          biased == 0 || biased == 255 || t >= 16777216.0 ? 16777216u : static_cast<uint32_t>(t);
     }
-    threshold[0] = threshold[255] = 16777216u;
+  }
+  static int floor_log10_pow2(int b) {  // floor(b log10 2) for |b| < 1700
+    return (b >= 0) ? (b * 78913) >> 18 : -((-b * 78913 + (1 << 18) - 1) >> 18);
   }
 };
 const ExponentTable& exponent_table() {
@@ -93,57 +98,44 @@ size_t fallback(float value, char* out) {
   return static_cast<size_t>(n);
 }
 
-constexpr char kDigitPairs[] =
-    "00010203040506070809101112131415161718192021222324252627282930313233343536373839"
-    "40414243444546474849505152535455565758596061626364656667686970717273747576777879"
-    "8081828384858687888990919293949596979899";
-
 static_assert(__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__, "the digit packing assumes little-endian");
 
-uint64_t pair(uint32_t v) {
-  uint16_t p;
-  std::memcpy(&p, kDigitPairs + 2 * v, 2);
-  return p;
+// The 8 digits of lo < 10^8 as characters in one register, the first in the lowest byte (the
+// host is little-endian), computed in lanes: halves of 4 digits, quarters of 2, then digits
+// (the divisions by 100 and 10 as multiplications, exact for these ranges).
+inline uint64_t eight_digits(uint32_t lo) {
+  const uint64_t halves = (lo / 10000) | static_cast<uint64_t>(lo % 10000) << 32;
+  const uint64_t hundreds = ((halves * 10486) >> 20) & 0x0000007F0000007Full;
+  const uint64_t quarters = hundreds | (halves - hundreds * 100) << 16;
+  const uint64_t tens = ((quarters * 103) >> 10) & 0x000F000F000F000Full;
+  return (tens | (quarters - tens * 10) << 8) | 0x3030303030303030ull;
 }
 
-// The last 8 of the 9 digits of d as characters in one register (first character in the lowest
-// byte, the host being little-endian), so that they are stored whole: byte-wise stores
-// followed by a wide load would stall on store forwarding.
-uint64_t low8_digits(uint32_t lo) {
-  const uint32_t hi4 = lo / 10000, lo4 = lo % 10000;
-  return pair(hi4 / 100) | pair(hi4 % 100) << 16 | pair(lo4 / 100) << 32 | pair(lo4 % 100) << 48;
-}
-
-}  // namespace
-
-size_t format_float_g9(float value, char* out) {
-  uint32_t bits;
-  std::memcpy(&bits, &value, 4);
+// Everything but the infinities and NaNs, which take the fallback.
+__attribute__((always_inline)) inline size_t format_finite(float value, uint32_t bits, char* out) {
   const bool negative = bits >> 31;
   const uint32_t biased = (bits >> 23) & 0xFF;
   const uint32_t frac = bits & 0x7FFFFF;
-  if (biased == 0xFF) return fallback(value, out);
   char* p = out;
   *p = '-';
   p += negative;
-  if (biased == 0 && frac == 0) {
+  if ((bits & 0x7FFFFFFF) == 0) {
     *p++ = '0';
     return static_cast<size_t>(p - out);
   }
   uint32_t m;
-  int e;
-  if (biased == 0) {
-    m = frac;
-    e = -149;
-  } else {
+  int e, x;
+  if (biased != 0) {
     m = frac | 0x800000u;
     e = static_cast<int>(biased) - 150;
+    // The decimal exponent: the binade's, or one more from the threshold on.
+    const ExponentTable& t = exponent_table();
+    x = t.x[biased] + (m >= t.threshold[biased]);
+  } else {
+    m = frac;
+    e = -149;
+    x = ExponentTable::floor_log10_pow2(e + 31 - __builtin_clz(m));  // the checks correct it
   }
-  // value in [2^b, 2^(b+1)): its decimal exponent is floor(b log10 2) or one more, one more
-  // when the mantissa reaches the binade's power of ten (table; the checks below correct it).
-  const int b = e + 31 - __builtin_clz(m);
-  int x = (b >= 0) ? (b * 78913) >> 18 : -((-b * 78913 + (1 << 18) - 1) >> 18);
-  if (biased != 0) x += m >= exponent_table().threshold[biased];
   uint64_t d;
   const int s = -e;
   const int p10 = 8 - x;
@@ -182,58 +174,74 @@ size_t format_float_g9(float value, char* out) {
     if (!scaled_round(m, e, 8 - x, d)) return fallback(value, out);
   }
   const uint32_t d9 = static_cast<uint32_t>(d);
-  const char first = static_cast<char>('0' + d9 / 100000000);
-  const uint64_t rest = low8_digits(d9 % 100000000);
+  const uint64_t first = '0' + d9 / 100000000;
+  const uint64_t rest = eight_digits(d9 % 100000000);
   // Trailing zero digits: the high bytes of `rest` that are '0'.
   const uint64_t values = rest ^ 0x3030303030303030ull;
   const int last = values ? 8 - (__builtin_clzll(values) >> 3) : 0;  // last digit kept, 0..8
-  if (x >= 0 && x < 9) {
-    // Fixed notation: whole-register stores (the caller's buffer has room), then the length.
-    *p = first;
-    std::memcpy(p + 1, &rest, 8);
-    if (last > x) {
-      const uint64_t fraction = rest >> (8 * x);
-      std::memcpy(p + x + 2, &fraction, 8);
-      p[x + 1] = '.';
-      p += last + 2;
-    } else {
-      p += x + 1;
-    }
-  } else if (x < 0 && x >= -4) {
-    std::memcpy(p, "0.000000", 8);
-    p += 1 - x;
-    *p = first;
-    std::memcpy(p + 1, &rest, 8);
-    p += last + 1;
-  } else {
-    *p++ = first;
-    if (last > 0) {
-      *p++ = '.';
-      std::memcpy(p, &rest, 8);
-      p += last;
-    }
-    *p++ = 'e';
-    int ex = x;
-    if (ex < 0) {
-      *p++ = '-';
-      ex = -ex;
-    } else {
-      *p++ = '+';
-    }
-    *p++ = static_cast<char>('0' + ex / 10);
-    *p++ = static_cast<char>('0' + ex % 10);
+  if (x >= -4 && x < 9) {
+    // Fixed notation, without a branch on the exponent (mispredicted in mixed data). The
+    // digits D = d0 .. d8 are `lo` (d0 .. d7) and `hi` (d8); k = x + 1 integer digits. For
+    // k >= 1: D, with the fraction d[k] .. stored over it after the '.'; for k <= 0: "0",
+    // then the fraction: -k zeros and D. Whole-register stores: the caller's buffer has room.
+    const uint64_t lo = first | rest << 8, hi = rest >> 56;
+    const int k = x + 1;
+    const int z = k < 0 ? -k : 0;  // zeros after the point when k <= 0
+    const uint64_t zeros = ~(~uint64_t{0} << (8 * z)) & 0x3030303030303030ull;
+    const bool integer = k >= 1;
+    const uint64_t a_lo = integer ? lo : '0';
+    const uint64_t b_lo = integer ? rest >> ((8 * (k - 1)) & 63) : lo << (8 * z) | zeros;
+    const uint64_t b_hi = integer ? 0 : hi << (8 * z) | (lo >> 1) >> (63 - 8 * z);
+    const int j = integer ? k : 1;  // characters before the point
+    std::memcpy(p, &a_lo, 8);
+    std::memcpy(p + 8, &hi, 8);
+    std::memcpy(p + j + 1, &b_lo, 8);
+    std::memcpy(p + j + 9, &b_hi, 8);
+    p[j] = '.';
+    const int fraction = last - k + 1;  // digits after the point, trailing zeros dropped
+    p += fraction > 0 ? j + 1 + fraction : j;
+    return static_cast<size_t>(p - out);
   }
+  *p++ = static_cast<char>(first);
+  if (last > 0) {
+    *p++ = '.';
+    std::memcpy(p, &rest, 8);
+    p += last;
+  }
+  *p++ = 'e';
+  int ex = x;
+  if (ex < 0) {
+    *p++ = '-';
+    ex = -ex;
+  } else {
+    *p++ = '+';
+  }
+  *p++ = static_cast<char>('0' + ex / 10);
+  *p++ = static_cast<char>('0' + ex % 10);
   return static_cast<size_t>(p - out);
+}
+
+__attribute__((always_inline)) inline size_t format_float(float value, char* out) {
+  uint32_t bits;
+  std::memcpy(&bits, &value, 4);
+  if (((bits >> 23) & 0xFF) == 0xFF) return fallback(value, out);
+  return format_finite(value, bits, out);
+}
+
+}  // namespace
+
+size_t format_float_g9(float value, char* out) {
+  return format_float(value, out);
 }
 
 size_t format_vectors_text(const float* values, size_t count, char* out) {
   char* p = out;
   for (size_t i = 0; i < count; ++i) {
-    p += format_float_g9(values[3 * i], p);
+    p += format_float(values[3 * i], p);
     *p++ = ' ';
-    p += format_float_g9(values[3 * i + 1], p);
+    p += format_float(values[3 * i + 1], p);
     *p++ = ' ';
-    p += format_float_g9(values[3 * i + 2], p);
+    p += format_float(values[3 * i + 2], p);
     *p++ = '\n';
   }
   return static_cast<size_t>(p - out);

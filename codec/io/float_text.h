@@ -10,8 +10,8 @@
 namespace famc {
 
 // Longest output: "-1.23456789e-45" (15 characters). `out` needs kFloatTextMax bytes even
-// for shorter texts (the digits are copied in fixed-size pieces).
-inline constexpr size_t kFloatTextMax = 24;
+// for shorter texts (the digits are copied in 16-byte pieces).
+inline constexpr size_t kFloatTextMax = 32;
 
 // Writes the text (no terminating NUL) and returns its length.
 size_t format_float_g9(float value, char* out);
