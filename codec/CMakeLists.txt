@@ -11,6 +11,7 @@ add_library(famc_codec
   mesh/formats/vrml_reader.cc mesh/formats/vrml.cc mesh/formats/off.cc mesh/formats/obj.cc
   mesh/formats/ply.cc mesh/formats/draco.cc mesh/formats/pc2.cc mesh/formats/mdd.cc
   mesh/formats/canonical_text.cc mesh/formats/mesh_frames.cc
+  io/base64.cc
   syntax/visitors.cc
   decoder/md5.cc decoder/symbols.cc decoder/diagnostics.cc
   decoder/temporal_dct.cc decoder/integer_lifting.cc decoder/scalable_residuals.cc
@@ -44,18 +45,21 @@ add_library(famc_codec
   encoder/segment_encoder.cc
   encoder/encoder.cc
   encoder/ld_encoder.cc
+  encoder/ld_frame_prediction.cc
   encoder/ld_motion_fit.cc
   encoder/motion_segmentation.cc
   encoder/animation_weights.cc
   encoder/named_options.cc)
 target_sources(famc_codec PRIVATE metrics/metrics.cc)
-target_sources(famc_codec PRIVATE mesh/gltf_writer.cc mesh/draco_frames.cc)
+target_sources(famc_codec PRIVATE mesh/gltf_writer.cc mesh/draco_frames.cc mesh/meshopt_frames.cc)
 target_sources(famc_codec PRIVATE famc.cc)
+target_sources(famc_codec PRIVATE inspect/segment_costs.cc)
 set_source_files_properties(famc.cc PROPERTIES COMPILE_DEFINITIONS FAMC_VERSION_STRING="${PROJECT_VERSION}")
 famc_generate_syntax(famc_codec TABLE ${PROJECT_SOURCE_DIR}/syntax/famc.xml NAME famc_syntax)
 target_include_directories(famc_codec PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_link_libraries(famc_codec PUBLIC fmt::fmt)
 target_link_libraries(famc_codec PRIVATE draco::draco)
+target_link_libraries(famc_codec PRIVATE meshoptimizer::meshoptimizer)
 target_link_libraries(famc_codec PRIVATE Eigen3::Eigen)
 # The decoder reproduces the reference software's float32 results bit for bit: a multiply and
 # an add must never be fused, whatever -march says.

@@ -28,6 +28,7 @@ famc_test(encoder_test SOURCES encoder_test.cc test_util.cc)
 famc_test(motion_model_test SOURCES motion_model_test.cc test_util.cc)
 famc_test(ld_motion_fit_test SOURCES ld_motion_fit_test.cc)
 famc_test(metrics_test SOURCES metrics_test.cc test_util.cc)
+famc_test(baselines_test SOURCES baselines_test.cc)
 target_compile_definitions(metrics_test PRIVATE FAMC_CLI="$<TARGET_FILE:famc>")
 add_dependencies(metrics_test famc)
 
@@ -101,3 +102,20 @@ add_test(NAME coverage_famc_coverage_suite_complete
 add_test(NAME coverage_validate_rules_complete
          COMMAND famc coverage --rules ${PROJECT_SOURCE_DIR}/conformance/suites/famc-streams.xml
                  --complete)
+
+# famc inspect (issue 16): the library side and the command; then the page in headless
+# Chromium (tests/inspect/browser_test.py: skipped, exit 77, without chromium or libjs-three),
+# which writes a screenshot of each panel to build/inspect-screenshots/.
+find_package(ZLIB REQUIRED)
+famc_test(inspect_test SOURCES inspect_test.cc test_util.cc command_util.cc
+          LIBS famc_inspect ZLIB::ZLIB)
+target_compile_definitions(inspect_test PRIVATE FAMC_CLI="$<TARGET_FILE:famc>")
+add_dependencies(inspect_test famc)
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME inspect_browser
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/inspect/browser_test.py
+                   --famc $<TARGET_FILE:famc> --source ${PROJECT_SOURCE_DIR}
+                   --out ${CMAKE_BINARY_DIR}/inspect-screenshots)
+  set_tests_properties(inspect_browser PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
+endif()

@@ -47,7 +47,7 @@ double signed_volume6(const std::vector<Vec3f>& p, const std::vector<Face>& face
 }
 
 TEST(SyntheticAnimation, EveryShapeIsValid) {
-  ASSERT_EQ(synthetic_shapes().size(), 4u);
+  ASSERT_EQ(synthetic_shapes().size(), 8u);
   for (const SyntheticShape& s : synthetic_shapes()) {
     SCOPED_TRACE(s.name);
     const Animation a = make(s.name, 9, true, true);
@@ -94,7 +94,9 @@ TEST(SyntheticAnimation, EveryShapeIsValid) {
       Vec3f d = {a.mesh.coords[v][0] - centre[0], a.mesh.coords[v][1] - centre[1],
                  a.mesh.coords[v][2] - centre[2]};
       if (std::string(s.name) == "twist") d[1] = 0;
-      if (std::string(s.name) == "flag") d = {0, 0, 1};
+      // The sheets start in the z = 0 plane, facing +z.
+      for (const char* sheet : {"flag", "cloth", "waves"})
+        if (std::string(s.name) == sheet) d = {0, 0, 1};
       const Vec3f& n = a.mesh.normals[v];
       outwards += n[0] * d[0] + n[1] * d[1] + n[2] * d[2] > 0;
     }
@@ -157,12 +159,41 @@ TEST(SyntheticAnimation, IsDeterministicAndSurvivesVrmlText) {
   }
 }
 
+TEST(SyntheticAnimation, VerticesScaleTheGrid) {
+  for (const SyntheticShape& s : synthetic_shapes()) {
+    SCOPED_TRACE(s.name);
+    SyntheticOptions o;
+    o.frames = 3;
+    o.vertices = 3000;
+    auto a = synthetic_animation(s.name, o);
+    ASSERT_TRUE(a.ok()) << a.status().message();
+    EXPECT_TRUE(validate_static_mesh(a->mesh).ok()) << validate_static_mesh(a->mesh).message();
+    EXPECT_NEAR(double(a->vertices()), 3000.0, 150.0);
+    EXPECT_EQ(boundary_edge_count(a->mesh.faces) == 0, s.closed);
+    std::set<int32_t> used;
+    for (const Face& f : a->mesh.faces) used.insert(f.begin(), f.end());
+    EXPECT_EQ(used.size(), a->vertices());
+    // The same motion, sampled finer: the bounding box hardly changes.
+    const Animation small = make(s.name, 3, false, false);
+    const double d0 = std::fabs(double(small.mesh.coords.back()[0] - small.mesh.coords[0][0]));
+    const double d1 = std::fabs(double(a->mesh.coords.back()[0] - a->mesh.coords[0][0]));
+    EXPECT_NEAR(d0, d1, 0.35 * std::max(d0, 1.0));
+  }
+  SyntheticOptions o;
+  o.vertices = 10;  // fewer than the default grid
+  EXPECT_FALSE(synthetic_animation("tube", o).ok());
+  o.vertices = kMaxSyntheticVertices;
+  o.frames = 1000;  // too many values
+  EXPECT_FALSE(synthetic_animation("tube", o).ok());
+}
+
 TEST(SyntheticAnimation, RejectsUnknownShapesAndTooFewFrames) {
   SyntheticOptions o;
   auto bad = synthetic_animation("cube", o);
   ASSERT_FALSE(bad.ok());
   EXPECT_EQ(bad.status().code(), StatusCode::kInvalidArgument);
-  EXPECT_NE(bad.status().message().find("blob, flag, tube, twist"), std::string::npos);
+  EXPECT_NE(bad.status().message().find("blob, flag, tube, twist, cloth, waves, jelly, noise"),
+            std::string::npos);
   o.frames = 1;
   EXPECT_FALSE(synthetic_animation("blob", o).ok());
 }

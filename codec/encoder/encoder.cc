@@ -2,12 +2,15 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <functional>
 #include <future>
+#include <map>
 #include <memory>
 #include <sstream>
 #include <system_error>
+#include <thread>
 
 #include "codec/decoder/parallel.h"
 #include "codec/encoder/segment_encoder.h"
@@ -261,6 +264,10 @@ class ResidualSearch {
 // (where coarse control points add noise at every cluster border); finer refitted points lie
 // between.
 constexpr double kCoarseRefit = 0.5, kFineRefit = 0.125;
+// Quick LD trials of segments of twice this many frames or more code the first ones only
+// (CoordQuantisation::ld_window): 16 frames after the I frame, whole groups of up to 7 B
+// frames, so that they code exactly what the whole segment's coding starts with.
+constexpr int kTrialWindow = 17;
 struct LDChoice {
   int layers = 0, b = -1;
   double affine_step_fraction = 0;
@@ -268,6 +275,25 @@ struct LDChoice {
     return layers == c.layers && b == c.b && affine_step_fraction == c.affine_step_fraction;
   }
 };
+
+// fn(0) .. fn(n - 1) on up to `threads` threads (the calling one included), each taking the
+// next index as it becomes free; in sequence when no thread can be had.
+void for_each_parallel(size_t n, int threads, const std::function<void(size_t)>& fn) {
+  std::atomic<size_t> next{0};
+  auto work = [&] {
+    for (size_t i = next++; i < n; i = next++) fn(i);
+  };
+  std::vector<std::thread> pool;
+  for (int k = 1; k < threads && static_cast<size_t>(k) < n; ++k) {
+    try {
+      pool.emplace_back(work);
+    } catch (const std::system_error&) {
+      break;
+    }
+  }
+  work();
+  for (std::thread& t : pool) t.join();
+}
 
 // One whole encode at a fixed coordinate quantisation (quantum 0: the q_coord rule) or, with
 // max_error, at the largest spacing that keeps each segment within it.
@@ -282,6 +308,9 @@ StatusOr<EncodeResult> encode_pass(const Animation& a, const EncodeOptions& o, d
     modes = a.mesh.faces.empty() ? std::vector<int>{0, 1} : std::vector<int>{0, 1, 2, 3, 4};
   EncodeResult r;
   r.segments = segments;
+  r.coords.reserve(a.coords.size());
+  r.normals.reserve(a.normals.size());
+  r.colors.reserve(a.colors.size());
   StreamState state;
   SharedDecomposition ld;
   // LD layers and B frames left to the encoder: tried on the first segment, the best kept for
@@ -361,6 +390,35 @@ StatusOr<EncodeResult> encode_pass(const Animation& a, const EncodeOptions& o, d
         return std::async(std::launch::deferred, std::move(job));
       }
     };
+    // A quick LD trial (the configurations compared): bytes only.
+    auto quick_trial = [&](int t, const SegmentEncoder& se, const LDChoice& c,
+                           int threads) -> StatusOr<size_t> {
+      CoordQuantisation q;
+      q.quantum = quantum;
+      q.ld_quick = true;
+      q.ld_window = n >= 2 * (kTrialWindow - 1) + 1 ? kTrialWindow : 0;
+      q.ld_threads = threads;
+      q.ld_layers = c.layers;
+      q.ld_b = c.b;
+      q.ld_affine_step_fraction = c.affine_step_fraction;
+      StatusOr<EncodedSegment> s =
+          searched ? encode_within(se, t, o.max_error, q, state, ld) : se.encode(t, q, state, ld);
+      if (!s.ok()) return s.status();
+      return s->bytes;
+    };
+    // The first LD mode's first stage: every model at the middle configuration, in mode 2
+    // with either fit. The side models' trials run on the side thread while the clusters are
+    // chosen (the results are the same wherever they run).
+    const auto ld_first = std::find_if(modes.begin(), modes.end(), [](int t) { return t >= 2; });
+    const bool first_choice = ld_choices.size() > 1;
+    const LDChoice middle = *std::find_if(ld_choices.begin(), ld_choices.end(), [&](auto& c) {
+      return c == ld_choices.back() || (c.layers == 3 && c.b == 3);
+    });
+    auto stage_one_fits = [&](int t) {
+      return t == 2 && first_choice ? std::vector<double>{0, kCoarseRefit}
+                                    : std::vector<double>{middle.affine_step_fraction};
+    };
+    std::map<std::pair<const SegmentEncoder*, double>, StatusOr<size_t>> side_trials;
     std::vector<ResidualSearch> side_searches;
     // What the one cluster's first stages found (spacing, bytes), handed over before its
     // other stages run on.
@@ -384,15 +442,24 @@ StatusOr<EncodeResult> encode_pass(const Animation& a, const EncodeOptions& o, d
         for (Model& m : side)
           FAMC_TRY(m.enc->design_motion_model(m.options ? std::vector<int32_t>()
                                                         : std::vector<int32_t>(a.vertices(), 0)));
-        if (side[0].options || side[0].ld_only) return Status();
-        side_searches = searches_of(*side[0].enc, o);
-        Found found;
-        for (ResidualSearch& rs : side_searches) {
-          rs.first_stage();
-          found.emplace_back(rs.hint(), rs.first_bytes());
+        if (!side[0].options && !side[0].ld_only) {
+          side_searches = searches_of(*side[0].enc, o);
+          Found found;
+          for (ResidualSearch& rs : side_searches) {
+            rs.first_stage();
+            found.emplace_back(rs.hint(), rs.first_bytes());
+          }
+          handover.keep(std::move(found));
+          for (ResidualSearch& rs : side_searches) rs.rest();
         }
-        handover.keep(std::move(found));
-        for (ResidualSearch& rs : side_searches) rs.rest();
+        if (ld_first != modes.end())
+          for (const Model& m : side)
+            for (double fit : stage_one_fits(*ld_first)) {
+              LDChoice c = middle;
+              c.affine_step_fraction = fit;
+              side_trials.emplace(std::make_pair(m.enc.get(), fit),
+                                  quick_trial(*ld_first, *m.enc, c, 1));
+            }
         return Status();
       });
     } else {
@@ -457,11 +524,9 @@ StatusOr<EncodeResult> encode_pass(const Animation& a, const EncodeOptions& o, d
       size_t model = SIZE_MAX;
       LDChoice choice;
     };
-    auto attempt = [&](int t, size_t m, const LDChoice& choice, Trial& trial,
-                       bool quick = false) -> Status {
+    auto attempt = [&](int t, size_t m, const LDChoice& choice, Trial& trial) -> Status {
       CoordQuantisation q;
       q.quantum = quantum;
-      q.ld_quick = quick;
       q.ld_layers = choice.layers;
       q.ld_b = choice.b;
       q.ld_affine_step_fraction = choice.affine_step_fraction;
@@ -476,6 +541,38 @@ StatusOr<EncodeResult> encode_pass(const Animation& a, const EncodeOptions& o, d
         best_coarse = models[m].coarse;
         best_many = models[m].options != nullptr;
         if (t >= 2) best_ld = choice;
+      }
+      return Status();
+    };
+    // Quick trials (the LD configurations compared), side by side on the threads.
+    // (None to compare: nothing runs.)
+    struct Candidate {
+      size_t model = 0;
+      LDChoice choice;
+    };
+    auto compare = [&](int t, const std::vector<Candidate>& cands, Trial& trial) -> Status {
+      std::vector<StatusOr<size_t>> bytes(cands.size(), Status());
+      std::vector<size_t> run;  // those not run on the side thread already
+      for (size_t k = 0; k < cands.size(); ++k) {
+        const Candidate& c = cands[k];
+        auto it = side_trials.end();
+        if (c.choice.layers == middle.layers && c.choice.b == middle.b && t == *ld_first)
+          it = side_trials.find({models[c.model].enc.get(), c.choice.affine_step_fraction});
+        if (it != side_trials.end())
+          bytes[k] = it->second;
+        else
+          run.push_back(k);
+      }
+      for_each_parallel(run.size(), decoder::thread_count(o.threads), [&](size_t at) {
+        const Candidate& c = cands[run[at]];
+        bytes[run[at]] = quick_trial(t, *models[c.model].enc, c.choice, run.size() > 1 ? 1 : 0);
+      });
+      for (size_t k = 0; k < cands.size(); ++k) {
+        if (!bytes[k].ok()) {
+          if (modes.size() == 1) return bytes[k].status();
+          continue;
+        }
+        if (*bytes[k] < trial.bytes) trial = {*bytes[k], cands[k].model, cands[k].choice};
       }
       return Status();
     };
@@ -510,35 +607,48 @@ StatusOr<EncodeResult> encode_pass(const Animation& a, const EncodeOptions& o, d
       // The models (in mode 2 with either fit) at the middle configuration first, then the
       // configurations with the best of them, then in mode 2 the finer refit (every
       // combination would cost their product in encodes).
-      const bool first_choice = ld_choices.size() > 1;
-      LDChoice middle = *std::find_if(ld_choices.begin(), ld_choices.end(), [&](auto& c) {
-        return c == ld_choices.back() || (c.layers == 3 && c.b == 3);
-      });
-      std::vector<double> fits{middle.affine_step_fraction};
-      if (t == 2 && first_choice) fits = {0, kCoarseRefit};
-      // The trials compare without the fixed-mode passes (half the time); the winner is coded
-      // with them at the end (never larger).
-      const bool quick = true;
+      const std::vector<double> fits = stage_one_fits(t);
+      // The trials compare without the fixed-mode passes, their frame buffers only sized; the
+      // winner is coded with them at the end (never larger). Each stage's trials are
+      // independent: they run side by side, their results taken in order.
+      std::vector<Candidate> stage;
       for (size_t m = 0; m < models.size(); ++m)
         for (double fit : fits) {
           if (models[m].coarse && m > 0) continue;
-          middle.affine_step_fraction = fit;
-          FAMC_TRY(attempt(t, m, middle, trial, quick));
+          LDChoice c = middle;
+          c.affine_step_fraction = fit;
+          stage.push_back({m, c});
         }
-      if (trial.model == SIZE_MAX) continue;
-      const size_t m = trial.model;
-      const double fit = trial.choice.affine_step_fraction;
-      for (LDChoice c : ld_choices) {
-        c.affine_step_fraction = fit;
-        if (!(c.layers == middle.layers && c.b == middle.b))
-          FAMC_TRY(attempt(t, m, c, trial, quick));
+      if (stage.size() == 1 && !first_choice) {
+        // Nothing to compare: straight to the coding.
+        FAMC_TRY(attempt(t, stage[0].model, stage[0].choice, trial));
+      } else {
+        FAMC_TRY(compare(t, stage, trial));
+        if (trial.model == SIZE_MAX) continue;
+        // The layers first, then the B frames with them (on the test animations the best of
+        // all six combinations every time, in three trials instead of five).
+        const size_t m = trial.model;
+        const double fit = trial.choice.affine_step_fraction;
+        for (bool layers : {true, false}) {
+          const LDChoice from = trial.choice;
+          stage.clear();
+          for (LDChoice c : ld_choices) {
+            c.affine_step_fraction = fit;
+            if (layers ? c.b == from.b && c.layers != from.layers
+                       : c.layers == from.layers && c.b != from.b)
+              stage.push_back({m, c});
+          }
+          FAMC_TRY(compare(t, stage, trial));
+        }
+        // The finer refit only where the refit beat the position fit (on the test animations
+        // it never won elsewhere).
+        if (t == 2 && first_choice && fit > 0) {
+          LDChoice fine = trial.choice;
+          fine.affine_step_fraction = kFineRefit;
+          FAMC_TRY(compare(t, {{m, fine}}, trial));
+        }
+        FAMC_TRY(attempt(t, trial.model, trial.choice, trial));
       }
-      if (t == 2 && first_choice) {
-        LDChoice fine = trial.choice;
-        fine.affine_step_fraction = kFineRefit;
-        FAMC_TRY(attempt(t, m, fine, trial, quick));
-      }
-      FAMC_TRY(attempt(t, trial.model, trial.choice, trial));
       if (t == 2) {
         ld_model = trial.model;
         ld_choice = trial.choice;
@@ -553,6 +663,9 @@ StatusOr<EncodeResult> encode_pass(const Animation& a, const EncodeOptions& o, d
     // The mode that won on the first segment serves the rest (trying every mode on every
     // segment costs five encodes for little).
     modes = {best->seg.transformType};
+    if (best->sized_only)
+      return Status(StatusCode::kInvalidArgument,
+                    "encoder: a segment sized for comparison only was chosen");
     FAMC_TRY(write_segment(best->seg, state, r.stream));
     state.advance(best->seg);
     if (best->seg.transformType >= 2) ld = best->ld;

@@ -172,21 +172,23 @@ Status SegmentEncoder::design_motion_model(std::vector<int32_t> labels) {
   traversal_ = decoder::vertex_traversal(mesh.faces, labels_);
 
   residual_ = motion_residual(model_);
-  // The model's prediction of every vertex and frame, for the rate control's DCT trials.
-  prediction_.resize(static_cast<size_t>(F) * V);
-  for (int f = 1; f <= F; ++f)
-    for (size_t v = 0; v < V; ++v)
-      prediction_[static_cast<size_t>(f - 1) * V + v] = model_.predict(centred0_[v], v, f);
+  if (opt_.transform <= 1) {  // DCT or lifting may be coded (-1: any mode)
+    // The model's prediction of every vertex and frame, for the rate control's DCT trials.
+    prediction_.resize(static_cast<size_t>(F) * V);
+    for (int f = 1; f <= F; ++f)
+      for (size_t v = 0; v < V; ++v)
+        prediction_[static_cast<size_t>(f - 1) * V + v] = model_.predict(centred0_[v], v, f);
 
-  // The coordinate unit's vectors follow the traversal; their spectrum serves every trial.
-  coord_values_.resize(residual_.size());
-  for (size_t k = 0; k < static_cast<size_t>(F); ++k)
-    for (size_t pos = 0; pos < V; ++pos) {
-      const size_t v = static_cast<size_t>(traversal_[pos]);
-      for (size_t c = 0; c < 3; ++c)
-        coord_values_[(k * V + pos) * 3 + c] = residual_[(k * V + v) * 3 + c];
-    }
-  coord_spectrum_ = forward_dct(*basis_, coord_values_, V * 3);
+    // The coordinate unit's vectors follow the traversal; their spectrum serves every trial.
+    coord_values_.resize(residual_.size());
+    for (size_t k = 0; k < static_cast<size_t>(F); ++k)
+      for (size_t pos = 0; pos < V; ++pos) {
+        const size_t v = static_cast<size_t>(traversal_[pos]);
+        for (size_t c = 0; c < 3; ++c)
+          coord_values_[(k * V + pos) * 3 + c] = residual_[(k * V + v) * 3 + c];
+      }
+    coord_spectrum_ = forward_dct(*basis_, coord_values_, V * 3);
+  }
 
   // Normal predictors: fixed, or per normal the one that predicts best.
   if (s.isNormalAnimated) {
@@ -266,9 +268,10 @@ void SegmentEncoder::set_affine_transforms(const std::vector<AffineFit>& fits,
                points.data() + static_cast<size_t>(f - 1) * 12 * static_cast<size_t>(K), rest));
 }
 
-std::vector<double> SegmentEncoder::motion_residual(const decoder::SkinningModel& model) const {
+std::vector<double> SegmentEncoder::motion_residual(const decoder::SkinningModel& model,
+                                                    int frames) const {
   const size_t V = anim_.mesh.num_vertices();
-  const int F = frames_;
+  const int F = frames > 0 ? frames : frames_;
   const std::vector<float>& y = targets_;
   std::vector<double> residual(static_cast<size_t>(F) * V * 3, 0.0);
   for (int f = 1; f <= F; ++f) {
@@ -489,13 +492,53 @@ StatusOr<EncodedSegment> SegmentEncoder::encode_residual_units(int transform,
   return out;
 }
 
+StatusOr<SegmentEncoder::LDFits> SegmentEncoder::ld_fits(const LDFitKey& key,
+                                                         const LDPlan& plan) const {
+  {
+    const std::lock_guard<std::mutex> lock(ld_fits_mutex_);
+    auto it = ld_fits_.find(key);
+    if (it != ld_fits_.end()) return it->second;
+  }
+  // Computed outside the lock (two threads asking at once both compute the same fits).
+  FAMC_ASSIGN_OR_RETURN(std::vector<AffineFit> fits,
+                        fit_affines_for_ld(centred0_, targets_.data(), frames_, labels_, clusters_,
+                                           *plan.decomposition, plan.coded_layers,
+                                           ld_frame_refs(plan.headers), key.step));
+  auto shared = std::make_shared<const std::vector<AffineFit>>(std::move(fits));
+  const std::lock_guard<std::mutex> lock(ld_fits_mutex_);
+  return ld_fits_.emplace(key, std::move(shared)).first->second;
+}
+
+StatusOr<LDPlan> SegmentEncoder::ld_plan(const LDEncodeOptions& lo,
+                                         const SharedDecomposition& previous) const {
+  const auto key = std::make_tuple(lo.layers, lo.coded_layers, lo.transmit, lo.reuse_previous,
+                                   lo.periodic_i, lo.b_frames, lo.close_tail);
+  {
+    const std::lock_guard<std::mutex> lock(ld_fits_mutex_);
+    auto it = ld_plans_.find(key);
+    if (it != ld_plans_.end()) return it->second;
+  }
+  // The decomposition, the costly part, is shared with the plans of other B frame counts.
+  SharedDecomposition known;
+  {
+    const std::lock_guard<std::mutex> lock(ld_fits_mutex_);
+    for (const auto& [k, p] : ld_plans_)
+      if (std::get<0>(k) == lo.layers && std::get<2>(k) == lo.transmit &&
+          std::get<3>(k) == lo.reuse_previous)
+        known = p.decomposition;
+  }
+  FAMC_ASSIGN_OR_RETURN(LDPlan plan, plan_ld_segment(anim_.mesh, frames_, lo, previous, known));
+  const std::lock_guard<std::mutex> lock(ld_fits_mutex_);
+  return ld_plans_.emplace(key, std::move(plan)).first->second;
+}
+
 StatusOr<EncodedSegment> SegmentEncoder::encode_ld(int transform, const CoordQuantisation& q,
                                                    const SharedDecomposition& previous_ld,
                                                    EncodedSegment out) const {
   syntax::AnimationSegment& s = out.seg;
   const StaticMesh& mesh = anim_.mesh;
   const size_t V = mesh.num_vertices(), F = static_cast<size_t>(frames_);
-  const int threads = decoder::thread_count(opt_.threads);
+  const int threads = q.ld_threads > 0 ? q.ld_threads : decoder::thread_count(opt_.threads);
   if (s.isNormalAnimated && mesh.num_normals() != V)
     return Status(StatusCode::kInvalidArgument,
                   "the LD modes code one normal per vertex, and the mesh has " +
@@ -518,43 +561,69 @@ StatusOr<EncodedSegment> SegmentEncoder::encode_ld(int transform, const CoordQua
   lo.pred = opt_.ld_pred;
   lo.close_tail = true;
   lo.fixed_mode_passes = !q.ld_quick;
+  lo.every_fixed_mode = transform != 2;
+  lo.sized_only = q.ld_quick;
+  lo.threads = threads;
   lo.lossless = transform == 3;
   lo.reuse_previous =
       previous_ld != nullptr && static_cast<int>(previous_ld->layers.size()) == lo.layers;
-  FAMC_ASSIGN_OR_RETURN(LDPlan plan, plan_ld_segment(mesh, frames_, lo, previous_ld));
+  FAMC_ASSIGN_OR_RETURN(LDPlan plan, ld_plan(lo, previous_ld));
+  // A quick trial may code a window of the frames only (CoordQuantisation::ld_window).
+  const bool window = q.ld_quick && transform == 2 && q.ld_window >= 2 && q.ld_window < frames_;
+  const int coded = window ? q.ld_window : frames_;
+  const size_t CF = static_cast<size_t>(coded);
+  std::vector<syntax::LDFrame> all_headers;
+  if (window) {
+    all_headers = plan.headers;
+    FAMC_ASSIGN_OR_RETURN(plan.headers,
+                          ld_frame_order(coded, lo.periodic_i, lo.b_frames, lo.close_tail));
+  }
   const double coord_step =
       q.quantum > 0 ? q.quantum : diagonal_ / std::ldexp(1.0, std::clamp(opt_.q_coord, 0, 40));
   const decoder::SkinningModel* model = &model_;
   decoder::SkinningModel refitted;
+  // The coordinates' signal is the model's residual unless refitted or transformed.
   std::vector<double> signals[3];
+  const std::vector<double>* signal[3] = {&residual_, nullptr, nullptr};
   if (transform == 2 && !explicit_weights_ && q.ld_affine_step_fraction > 0) {
-    FAMC_ASSIGN_OR_RETURN(std::vector<AffineFit> fits,
-                          fit_affines_for_ld(centred0_, targets_.data(), frames_, labels_,
-                                             clusters_, *plan.decomposition, plan.coded_layers,
-                                             ld_frame_refs(plan.headers), 0.5 * coord_step));
+    const LDFitKey key{lo.layers,         static_cast<int>(plan.coded_layers),
+                       lo.b_frames,       lo.periodic_i,
+                       lo.reuse_previous, lo.transmit,
+                       0.5 * coord_step};
+    LDPlan whole = plan;
+    if (window) whole.headers = all_headers;
+    FAMC_ASSIGN_OR_RETURN(LDFits fits, ld_fits(key, whole));
     refitted = decoder::SkinningModel(labels_, clusters_, frames_);
-    set_affine_transforms(fits, s.affineTransforms, refitted,
+    set_affine_transforms(*fits, s.affineTransforms, refitted,
                           q.ld_affine_step_fraction * coord_step);
     refitted.finish();
     model = &refitted;
-    signals[0] = motion_residual(refitted);
-  } else {
-    signals[0] = residual_;
+    signals[0] = motion_residual(refitted, coded);
+    signal[0] = &signals[0];
   }
-  if (s.isNormalAnimated) normal_residuals(signals[1]);
-  if (s.isColorAnimated) color_residuals(signals[2]);
+  if (s.isNormalAnimated) {
+    normal_residuals(signals[1]);
+    signal[1] = &signals[1];
+  }
+  if (s.isColorAnimated) {
+    color_residuals(signals[2]);
+    signal[2] = &signals[2];
+  }
   const int nbits[3] = {opt_.q_coord, opt_.q_normal, opt_.q_color};
   syntax::LiftLDQuant* lift[3] = {&s.liftLD.coord, &s.liftLD.normal, &s.liftLD.color};
   for (int a = 0; a < 3; ++a) {
-    if (signals[a].empty()) continue;
+    if (!signal[a]) continue;
     if (transform == 4) {
-      signals[a] = forward_dct(*basis_, signals[a], V * 3);
+      signals[a] = forward_dct(*basis_, *signal[a], V * 3);
+      signal[a] = &signals[a];
     } else if (transform == 3) {
       // Quantised and lifted first; the LD codes the integers without loss.
       UnitQuantiser uq;
       uq.nbits = std::clamp(nbits[a], 1, 30);
       if (a == 0 && q.quantum > 0) uq.quantum[0] = uq.quantum[1] = uq.quantum[2] = q.quantum;
-      const QuantisedUnit u = quantise_lifting_unit(signals[a], int(V), frames_, uq);
+      const QuantisedUnit u = quantise_lifting_unit(*signal[a], int(V), frames_, uq);
+      signals[a].resize(F * V * 3);
+      signal[a] = &signals[a];
       lift[a]->nBits = u.header.nbits;
       lift[a]->max = u.header.max;
       lift[a]->min = u.header.min;
@@ -568,29 +637,42 @@ StatusOr<EncodedSegment> SegmentEncoder::encode_ld(int transform, const CoordQua
   const double steps[3] = {coord_step, 1.0 / std::ldexp(1.0, std::clamp(opt_.q_normal, 0, 40)),
                            1.0 / std::ldexp(1.0, std::clamp(opt_.q_color, 0, 40))};
   for (int a = 0; a < 3; ++a) {
-    if (signals[a].empty()) continue;
-    values[a].resize(F * V);
-    for (size_t i = 0; i < F * V; ++i)
-      values[a][i] = {signals[a][3 * i], signals[a][3 * i + 1], signals[a][3 * i + 2]};
+    if (!signal[a]) continue;
+    const std::vector<double>& x = *signal[a];
+    values[a].resize(CF * V);
+    for (size_t i = 0; i < CF * V; ++i) values[a][i] = {x[3 * i], x[3 * i + 1], x[3 * i + 2]};
     in[a].values = &values[a];
     in[a].step = steps[a] > 0 ? steps[a] : 1.0;
   }
-  FAMC_ASSIGN_OR_RETURN(LDEncoded ld, encode_ld_segment(mesh, frames_, in, lo, std::move(plan)));
+  FAMC_ASSIGN_OR_RETURN(LDEncoded ld, encode_ld_segment(mesh, coded, in, lo, std::move(plan)));
   s.LD = std::move(ld.ld);
   out.ld = ld.decomposition;
+  out.sized_only = lo.sized_only;
+  if (window) {
+    // The whole segment's frame headers; the window's buffers (the I frame's as it is, the
+    // others' scaled to the frames not coded) stand in the first one's place.
+    const size_t first = s.LD.frame[0].buffer.size();
+    size_t others = 0;
+    for (size_t j = 1; j < s.LD.frame.size(); ++j) others += s.LD.frame[j].buffer.size();
+    const double scale = double(frames_ - 1) / double(coded - 1);
+    s.LD.frame = std::move(all_headers);
+    s.LD.frame[0].buffer.assign(first + static_cast<size_t>(std::llround(double(others) * scale)),
+                                0);
+    s.LD.frame[0].bufSize = static_cast<uint32_t>(s.LD.frame[0].buffer.size());
+  }
 
   // The reconstruction, as the decoder's LD path computes it.
   const decoder::MotionContext m{model, &centred0_, &motion_, nullptr};
   FAMC_ASSIGN_OR_RETURN(
       std::vector<float> cs,
       decoder::ld_attribute_samples(ld.coord, transform, *basis_, s.liftLD.coord, threads));
-  decoder::compensate_ld_coords(cs, m, frames_, out.coords);
+  decoder::compensate_ld_coords(cs, m, coded, out.coords);
   if (s.isNormalAnimated) {
     FAMC_ASSIGN_OR_RETURN(
         std::vector<float> ns,
         decoder::ld_attribute_samples(ld.normal, transform, *basis_, s.liftLD.normal, threads));
     decoder::compensate_normals(
-        mesh.normals, normal_predictors_, model, frames_,
+        mesh.normals, normal_predictors_, model, coded,
         [&](size_t at, float p) { return ns[at] + p; }, out.normals);
   }
   if (s.isColorAnimated) {

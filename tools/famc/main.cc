@@ -1,6 +1,8 @@
 // famc: the command line. Thin: parse options, call the library, print, set the exit code.
 //   0 success, 1 the input is invalid or a file could not be read or written, 2 bad usage.
 
+#include <malloc.h>
+
 #include <cstdio>
 #include <cstring>
 #include <map>
@@ -135,9 +137,10 @@ const Command kCommands[] = {
      "centroid (Karni & Gotsman 2004); hausdorff: per frame, the larger one-sided max over the\n"
      "vertices of the distance to the other surface's triangles (the max over frames is shown).\n",
      cmd_metrics},
-    {"bench", "rd|speed [--shared DIR] [--case SUBSTR] [--json FILE] [--threads N]",
-     "Benchmark the encoder against the reference encoder's streams: rd, the compression table "
-     "with its targets (exit 1 when one is missed); speed, the bench animation's encoding speed.",
+    {"bench",
+     "rd|speed|decode [--shared DIR] [--case SUBSTR] [--runs N] [--json FILE] [--threads N]",
+     "Benchmark against the reference software: rd, the compression table with its targets "
+     "(exit 1 when one is missed); speed, the encoder's speed; decode, the decoder's.",
      "  rd               chicken, horse (../shared/data), dance, dog, handstand, eagle\n"
      "                   (../shared/conformance) in DCT, lifting and LD at the reference's max\n"
      "                   error, and chicken and horse with --transform auto; each stream decoded\n"
@@ -145,24 +148,36 @@ const Command kCommands[] = {
      "                   lifting on chicken, horse), <= 0.85 (on the others), <= 0.9 (LD); auto\n"
      "                   <= 0.5 x the smallest reference stream within the DCT reference's\n"
      "                   error; the max error never above the reference's\n"
-     "  speed            encode ../shared/bench's bigarm (decoded from bigarm_t1.famc) in DCT and\n"
-     "                   LD: with the reference's arguments (one cluster, the job of its "
-     "published\n"
-     "                   timing), then with clusters chosen at that max error (or --max-error E);\n"
-     "                   bytes, vertex-frames/s, speedup against the published timing\n"
+     "  speed            the encoder (in process) against the reference encoder's published\n"
+     "                   timings: LD with its search (at the reference stream's error, or the\n"
+     "                   error the reference's arguments reach) >= 1x and with --ref-args >= 5x\n"
+     "                   on bigarm (decoded from bigarm_t1.famc), chicken, horse and a synthetic\n"
+     "                   tube of 10k vertices x 175 frames (against samba's timing); DCT and\n"
+     "                   lifting >= 20x; --transform auto <= 1.5x the slowest single mode; the\n"
+     "                   time per vertex-frame at 3k, 10k, 50k vertices (tube, 64 frames)\n"
+     "  decode           `famc decode STREAM -o X.txt` (this binary, whole process) on the bench\n"
+     "                   streams and chicken's DCT and LD reference streams against the\n"
+     "                   reference decoder (>= 15x); -o X.glb and --frame-hashes against the\n"
+     "                   text (>= 1x); the peak memory against this decoder's before issue 15\n"
      "  --shared DIR     the shared material (default $FAMC_SHARED, else ../shared); when it is\n"
      "                   missing the bench prints 'skipped' and exits 0\n"
-     "  --case SUBSTR    only the cases whose name holds SUBSTR (chicken_t1_q10, horse_auto, ...)\n"
+     "  --case SUBSTR    only the rows whose name holds SUBSTR (chicken_t1_q10, horse_ld, ...)\n"
+     "  --runs N         speed, decode: time every row N times, print min / median / max\n"
      "  --json FILE      also write the rows as JSON\n"
-     "  --threads N      encoder and decoder threads (0: one per core)\n",
+     "  --threads N      encoder and decoder threads of rd and speed (0: one per core)\n",
      cmd_bench},
-    {"synth", "NAME -o OUT.wrl [--frames F] [--normals] [--colors] | --list",
-     "Write a small synthetic animation (blob, flag, tube, twist) for famc encode.",
+    {"synth", "NAME -o OUT.wrl [--frames F] [--vertices N] [--normals] [--colors] | --list",
+     "Write a synthetic animation for famc encode: small, or of a size asked for (benchmarks).",
      "  NAME        blob (closed sphere, wobbling), flag (open sheet, waving), tube (closed,\n"
-     "              three skinned bones bending), twist (open cylinder, twisting)\n"
+     "              three skinned bones bending), twist (open cylinder, twisting); without a\n"
+     "              skeleton: cloth (open sheet hanging from two pins, billowing), waves\n"
+     "              (open patch of water, Gerstner waves), jelly (closed ball, bouncing and\n"
+     "              ringing), noise (closed sphere, boiling under gradient noise)\n"
      "  -o OUT      the animation: .wrl (VRML interpolators), or any format famc encode reads\n"
      "              (.pc2 .mdd .txt: with the static mesh beside it, STEM.static.wrl)\n"
      "  --frames F  keys (default 12)\n"
+     "  --vertices N  about N vertices: the shape's grid refined alike in both directions\n"
+     "              (default: the small shape of --list)\n"
      "  --normals   animated normals, one per vertex, from the deforming surface\n"
      "  --colors    animated colours, one per vertex\n"
      "  --list      list the shapes\n",
@@ -181,9 +196,10 @@ const Command kCommands[] = {
      "A .pc2, .mdd or .txt OUT gets its static mesh beside it (STEM.static.wrl); a point cache\n"
      "drops animated normals and colours (with a warning).\n",
      cmd_convert},
-    {"rd", "INPUT -o DIR [--static-mesh M] [--points N] [--modes LIST] [--no-draco]",
-     "Rate-distortion sweep: every transform mode at several max errors, and Draco per frame, "
-     "measured (bpvf, max error, RMSE, KG); DIR/rd.csv and the plot DIR/rd.svg.",
+    {"rd", "INPUT -o DIR [--static-mesh M] [--points N] [--modes LIST] [--no-draco] [--no-meshopt]",
+     "Rate-distortion sweep: every transform mode at several max errors, Draco per frame and "
+     "meshopt morph targets, measured (bpvf, max error, RMSE, KG); DIR/rd.csv and the plot "
+     "DIR/rd.svg.",
      "  INPUT            an animation (any format famc convert reads)\n"
      "  -o DIR           where rd.csv and rd.svg go (made if missing)\n"
      "  --static-mesh M  connectivity and frame 0 of INPUT, when it holds none\n"
@@ -192,11 +208,35 @@ const Command kCommands[] = {
      "  --modes LIST     comma-separated modes among lift, dct, ld, lift+ld, dct+ld (default all)\n"
      "  --draco-bits LO-HI  Draco quantisation bits of the baseline (default 8-14)\n"
      "  --no-draco       no Draco baseline\n"
+     "  --no-meshopt     no meshopt baseline (glTF morph targets, one a frame, on a grid of\n"
+     "                   twice each max error, coded as gltfpack -cc codes them:\n"
+     "                   EXT_meshopt_compression's vertex codec)\n"
      "  --shared DIR     the reference material (default $FAMC_SHARED, else ../shared): the\n"
      "                   reference encoder's streams of INPUT (dance, dog, handstand, eagle) in\n"
      "                   conformance/cases.tsv are added as points\n"
      "  --threads N      encoder and decoder threads (0: one per core)\n",
      cmd_rd},
+    {"inspect",
+     "STREAM [--static-mesh M] [--original ANIM] [--level syntax|symbols] [--view-frames N] "
+     "-o REPORT.html",
+     "Write a stream analyser: one self-contained HTML page (summary, syntax tree and hex view, "
+     "LD frames, validation findings, the decoded animation in 3D).",
+     "  -o REPORT.html     the page (written whole or not at all); open it in a browser\n"
+     "  --static-mesh M    the static mesh; default NAME.static.wrl beside NAME.famc (without\n"
+     "                     one: no LD buffer contents, symbols or 3D view)\n"
+     "  --original ANIM    the animation the stream was encoded from (.wrl .pc2 .mdd .txt,\n"
+     "                     mesh frames; point caches take the static mesh): the per-vertex error\n"
+     "                     heat map, the per-frame max error and RMSE, the KG error\n"
+     "  --level L          syntax (default) or symbols: the CABAC blocks of the tree also expand\n"
+     "                     to what they decode to (famc trace --level symbols; needs the mesh)\n"
+     "  --view-frames N    keep at most N frames in the 3D view, evenly spaced (default all)\n"
+     "  --threads N        decoder threads (0: one per core)\n"
+     "  --max-frames N     decode no stream of more than N output frames (default 1048576)\n"
+     "  --max-memory MB    decode no segment that needs more than MB MiB (default 16384); a\n"
+     "                     limit reached is shown in the page as a finding\n"
+     "The page shows an invalid or truncated stream up to the failure, marked. three.js is\n"
+     "inlined from Debian's libjs-three (/usr/share/javascript/three, or $FAMC_THREE_DIR).\n",
+     cmd_inspect},
     {"conform",
      "SUITE.xml [--decoder-cmd TEMPLATE] [--report md|json|junit FILE] [-j N] [--coverage FILE] "
      "[--generate]",
@@ -331,6 +371,14 @@ int main(int argc, char** argv) {
   if (cmd == "--version") {
     std::printf("famc %s\n", kVersion);
     return 0;
+  }
+  // The encoder's searches allocate and free buffers of frames x vertices again and again;
+  // from fresh pages each time (glibc maps blocks of more than 32 MB anew, and gives freed
+  // heap tops back) they cost more in page faults than in use. Kept in the heap instead.
+  // Only for the encoding commands: the decoder's peak memory stays as it is.
+  if (cmd == "encode" || cmd == "bench" || cmd == "rd") {
+    mallopt(M_MMAP_THRESHOLD, 512 << 20);
+    mallopt(M_TRIM_THRESHOLD, 512 << 20);
   }
   for (const Command& c : kCommands)
     if (cmd == c.name) return c.run(c, argc - 2, argv + 2);
