@@ -659,10 +659,17 @@ namespace {
 
 TEST(DecoderThreads, ThreadCountDoesNotChangeTheResult) {
   if (test::shared_dir().empty()) GTEST_SKIP() << "../shared/conformance is not here";
-  for (const char* name : {"dog_t0_q12_snr2", "eagle_t1_np2"}) {
-    auto mesh = read_static_mesh(base_of(name) + ".static.wrl");
+  // The bench's LD stream has layers of thousands of vertices, decoded on several threads.
+  const std::string bench = test::shared_dir() + "/bench/";
+  for (const auto& [stream, static_mesh] :
+       {std::pair<std::string, std::string>{base_of("dog_t0_q12_snr2") + ".famc",
+                                            base_of("dog_t0_q12_snr2") + ".static.wrl"},
+        {base_of("eagle_t1_np2") + ".famc", base_of("eagle_t1_np2") + ".static.wrl"},
+        {bench + "bigarm_t2_L3.famc", bench + "bigarm.static.wrl"}}) {
+    const std::string& name = stream;
+    auto mesh = read_static_mesh(static_mesh);
     ASSERT_TRUE(mesh.ok());
-    const auto bytes = test::read_bytes(base_of(name) + ".famc");
+    const auto bytes = test::read_bytes(stream);
     AnimationCollector one, four;
     DecodeOptions opt;
     opt.threads = 1;

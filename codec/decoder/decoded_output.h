@@ -12,6 +12,7 @@
 
 #include "codec/decoder/decoder.h"
 #include "codec/io/file_io.h"
+#include "codec/io/text_buffer.h"
 #include "codec/mesh/mesh_io.h"
 #include "codec/mesh/static_mesh.h"
 
@@ -34,7 +35,7 @@ class CanonicalTextSink : public FrameSink {
   FILE* out_ = nullptr;
   FILE* normals_ = nullptr;  // the normal lines, appended after the coordinates
   int threads_;
-  std::vector<std::vector<char>> bufs_;  // one per thread, reused
+  std::vector<TextBuffer> bufs_;  // two per thread, reused
   std::vector<size_t> lengths_;
 
   Status write_vectors(FILE* f, const float* values, size_t count);

@@ -648,7 +648,7 @@ StatusOr<std::vector<float>> SegmentDecoder::ld_samples(
   const bool lossless = seg_.transformType == 3;
   FAMC_ASSIGN_OR_RETURN(LDSignal rec,
                         reconstruct_ld_attribute(seg_.LD, contents, *ld_, count, a, step, lossless,
-                                                 opt_.temporal_layers));
+                                                 opt_.temporal_layers, threads_));
   auto samples = ld_attribute_samples(rec, seg_.transformType, *basis_, lift, threads_);
   if (!samples.ok())  // the values of the whole LD segment
     return Status(samples.status().code(), "LD.mask at byte " +

@@ -31,6 +31,7 @@ StatusOr<size_t> Vx3Decoder::decode_sig_map_and_signs(const uint8_t* data, size_
     return Status(StatusCode::kInvalidStream,
                   std::to_string(values) + " values in a spatial layer");
   const size_t n = static_cast<size_t>(values) * 3;
+  values_ = n;
   r_.assign(n, 0);
   significant_.resize(n);
   pred_.clear();
@@ -96,10 +97,10 @@ StatusOr<size_t> Vx3Decoder::decode_pred_bits(const uint8_t* data, size_t avail,
                                               int64_t init) {
   if (init < 0 || init > 127) return bad_init(init);
   // The table gives the predictor bits the residuals' nValues: not a check a stream can fail.
-  if (vertices < 0 || static_cast<size_t>(vertices) * 3 != r_.size())
+  if (vertices < 0 || static_cast<size_t>(vertices) * 3 != values_)
     return Status(StatusCode::kInvalidStream, "predictor bits for " + std::to_string(vertices) +
                                                   " vertices after residuals of " +
-                                                  std::to_string(r_.size() / 3));
+                                                  std::to_string(values_ / 3));
   Decoder d(data, avail);
   d.set_observer(coverage::observer_for(observer_, coverage::Block::kVx3PredBits));
   Context ctx = Context::from_init(static_cast<int>(init));

@@ -3,9 +3,12 @@
 // per-vertex predictor bits). Each stream's extent is what its decoder consumes.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
+#include <utility>
 #include <vector>
 
+#include "codec/io/text_buffer.h"
 #include "codec/status.h"
 
 namespace famc::cabac {
@@ -29,10 +32,16 @@ class Vx3Decoder {
 
   const std::vector<int32_t>& residuals() const { return r_; }  // 3 per vertex
   const std::vector<uint8_t>& pred_bits() const { return pred_; }
+  // Move them out (a block's predictor bits may still follow its residuals).
+  std::vector<int32_t> take_residuals() { return std::move(r_); }
+  std::vector<uint8_t> take_pred_bits() { return std::move(pred_); }
 
  private:
+  size_t values_ = 0;  // of the block's significance map
   std::vector<int32_t> r_;
-  std::vector<uint32_t> significant_;  // indices into r_, in coding order
+  // Indices into r_, in coding order; sized for every value, written only up to the count
+  // (no zeroing: the pages past it stay untouched).
+  std::vector<uint32_t, DefaultInitAllocator<uint32_t>> significant_;
   std::vector<uint8_t> pred_;
   BinObserver* observer_ = nullptr;
 };

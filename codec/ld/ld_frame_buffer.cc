@@ -34,8 +34,8 @@ class Vx3Measurer {
       blocks_.emplace_back();
       auto n = dec_.decode_sig_map_and_signs(data, avail, args[0], args[1]);
       if (!n.ok()) return n;
-      const auto& r = blocks_.back().r = dec_.residuals();
       if (tracer_) {
+        const auto& r = dec_.residuals();  // the signs; the magnitudes follow
         const auto zeros = std::count(r.begin(), r.end(), 0);
         const auto negative = std::count_if(r.begin(), r.end(), [](int32_t x) { return x < 0; });
         tracer_->symbol("significantCount", std::to_string(r.size() - static_cast<size_t>(zeros)));
@@ -48,13 +48,13 @@ class Vx3Measurer {
     if (std::strcmp(d.name, "absValuesMinusOne") == 0) {
       auto n = dec_.decode_abs_values(data, avail, args[0], args[1]);
       if (!n.ok()) return n;
-      blocks_.back().r = dec_.residuals();
+      blocks_.back().r = dec_.take_residuals();
       if (tracer_) tracer_->values("r", blocks_.back().r);
       return n;
     }
     auto n = dec_.decode_pred_bits(data, avail, args[0], args[1]);
     if (!n.ok()) return n;
-    const auto& p = blocks_.back().pred_bits = dec_.pred_bits();
+    const auto& p = blocks_.back().pred_bits = dec_.take_pred_bits();
     if (tracer_) {
       tracer_->symbol("linearCount", std::to_string(std::count(p.begin(), p.end(), 1)));
       tracer_->values("bits", p);

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "codec/coverage/coverage.h"
+#include "codec/decoder/parallel.h"
 #include "codec/validate/rules.h"
 
 namespace famc {
@@ -31,10 +32,14 @@ Vec3d cross(const Vec3d& a, const Vec3d& b) {
 double norm(const Vec3d& a) {
   return std::sqrt(dot(a, a));
 }
-// Leaves a zero vector as it is.
-void normalize(Vec3d& a) {
+// Leaves a zero vector as it is. Returns norm(a) != 0 for the result, without computing it
+// where the length is known: a finite non-zero norm leaves a component of magnitude about
+// 1/sqrt(3) or more (or infinities and NaNs, when 1/n overflows).
+bool normalize(Vec3d& a) {
   const double n = norm(a);
   if (n != 0) a = scale(a, 1.0 / n);
+  if (std::isfinite(n)) return n != 0;
+  return norm(a) != 0;
 }
 
 struct Basis {
@@ -48,13 +53,13 @@ struct Basis {
 // PointUtils: the streams are decoded with this one.)
 Basis local_basis(const Vec3d& m, const Vec3d& p0, const Vec3d& p1) {
   Vec3d z = cross(sub(p0, m), sub(p1, m));
-  normalize(z);
+  const bool z_ok = normalize(z);
   Vec3d x = sub(p0, m);
-  normalize(x);
+  const bool x_ok = normalize(x);
   Vec3d y = cross(z, x);
-  normalize(y);
+  const bool y_ok = normalize(y);
   Basis b;
-  if (norm(z) == 0 || norm(x) == 0 || norm(y) == 0) return b;
+  if (!z_ok || !x_ok || !y_ok) return b;
   b.x = x;
   b.y = y;
   b.z = z;
@@ -225,6 +230,32 @@ void cover_vertex(int predictor, int type, bool lossless, unsigned paths, bool n
   }
 }
 
+// Per layer: whether its vertices can be decoded in any order, on several threads: each
+// appears once, and none is predicted from another vertex of the same layer (the base layer's
+// usually are, from those before them).
+std::vector<bool> independent_layers(const LayeredDecomposition& d, size_t vertices) {
+  std::vector<bool> out(d.layers.size(), false);
+  std::vector<int32_t> layer_of(vertices, -1);  // as this decomposition's lists give it
+  for (size_t l = 0; l < d.layers.size(); ++l) {
+    bool ok = true;
+    for (int32_t v : d.layers[l].vertices) {
+      ok = ok && layer_of[static_cast<size_t>(v)] < 0;
+      layer_of[static_cast<size_t>(v)] = static_cast<int32_t>(l);
+    }
+    out[l] = ok;
+  }
+  for (size_t l = 0; l < d.layers.size(); ++l)
+    for (size_t i = 0; i < d.layers[l].from.size() && out[l]; ++i)
+      for (int32_t u : d.layers[l].from[i])
+        if (u < 0 || static_cast<size_t>(u) >= vertices ||
+            layer_of[static_cast<size_t>(u)] == static_cast<int32_t>(l))
+          out[l] = false;
+  return out;
+}
+
+// Vertices of a layer below which one thread decodes them all (a thread costs tens of us).
+constexpr size_t kParallelVertices = 1024;
+
 }  // namespace
 
 Vec3d ld_predict(const LDSignal& rec, const std::vector<int32_t>& from, int32_t to, int predictor,
@@ -286,7 +317,7 @@ StatusOr<LDSignal> reconstruct_ld_attribute(const syntax::LDSegment& ld,
                                             const std::vector<LDFrameContent>& contents,
                                             const LayeredDecomposition& decomposition,
                                             size_t vertices, LDAttribute attribute, double step,
-                                            bool lossless, int temporal_layers) {
+                                            bool lossless, int temporal_layers, int threads) {
   FAMC_ASSIGN_OR_RETURN(std::vector<int> display, ld_display_order(ld));
   if (contents.size() != ld.frame.size())
     return Status(StatusCode::kInvalidArgument, "one parsed buffer per LD frame is needed");
@@ -302,6 +333,8 @@ StatusOr<LDSignal> reconstruct_ld_attribute(const syntax::LDSegment& ld,
                                                         std::to_string(vertices));
 
   const std::vector<int> level = ld_temporal_levels(ld);
+  const std::vector<bool> independent =
+      threads > 1 ? independent_layers(decomposition, vertices) : std::vector<bool>();
   for (size_t j = 0; j < ld.frame.size(); ++j) {
     const syntax::LDFrame& fr = ld.frame[j];
     const int f = display[j];
@@ -339,12 +372,20 @@ StatusOr<LDSignal> reconstruct_ld_attribute(const syntax::LDSegment& ld,
                      per_vertex && res.pred_bits[i]);
         rec.at(f, static_cast<size_t>(to)) = ld_reconstruct(pred, &res.r[3 * i], step, lossless);
       }
-      for (size_t i = 0; i < layer.vertices.size() && !covering; ++i) {
-        const int p = ld_vertex_predictor(mode, per_vertex && res.pred_bits[i]);
-        const int32_t to = layer.vertices[i];
-        const Vec3d pred = ld_predict(rec, layer.from[i], to, p, type, f, r0, r1);
-        rec.at(f, static_cast<size_t>(to)) = ld_reconstruct(pred, &res.r[3 * i], step, lossless);
-      }
+      if (covering) continue;
+      auto decode = [&](size_t begin, size_t end) {
+        for (size_t i = begin; i < end; ++i) {
+          const int p = ld_vertex_predictor(mode, per_vertex && res.pred_bits[i]);
+          const int32_t to = layer.vertices[i];
+          const Vec3d pred = ld_predict(rec, layer.from[i], to, p, type, f, r0, r1);
+          rec.at(f, static_cast<size_t>(to)) = ld_reconstruct(pred, &res.r[3 * i], step, lossless);
+        }
+      };
+      // Each vertex's value is the same whichever thread computes it.
+      if (!independent.empty() && independent[l] && layer.vertices.size() >= kParallelVertices)
+        decoder::parallel_for(layer.vertices.size(), threads, kParallelVertices / 2, decode);
+      else
+        decode(0, layer.vertices.size());
     }
   }
   return rec;

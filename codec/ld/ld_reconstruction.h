@@ -31,12 +31,14 @@ struct LDSignal {
 
 // `contents[j]`: the parsed buffer of frame j (coding order). `step`: the attribute's
 // quantisation step (ignored when `lossless`). Vertices of layers that are not coded, or in
-// no layer, stay 0.
+// no layer, stay 0. `threads` > 1: the layers whose vertices do not depend on each other are
+// decoded on that many threads (the same values).
 StatusOr<LDSignal> reconstruct_ld_attribute(const syntax::LDSegment& ld,
                                             const std::vector<LDFrameContent>& contents,
                                             const LayeredDecomposition& decomposition,
                                             size_t vertices, LDAttribute attribute, double step,
-                                            bool lossless, int temporal_layers = -1);
+                                            bool lossless, int temporal_layers = -1,
+                                            int threads = 1);
 
 // The prediction of vertex `to` at display frame `f` from the values already in `rec`
 // (spec §4.3): predictor 0 delta, 1 linear, 2 non-linear (local frame); frame type 0 I,
