@@ -191,25 +191,30 @@ void MeshFramesSink::abort() {
 
 // ---- hashes ----
 
+FrameHashSink::FrameHashSink(FILE* out, int threads) : out_(out), threads_(thread_count(threads)) {}
+
 Status FrameHashSink::segment(const DecodedSegment& seg) {
-  std::string text;
-  auto hash = [&](const float* v, size_t count) {
-    text.clear();
-    char buf[kFloatTextMax];
-    for (size_t i = 0; i < count * 3; ++i) {
-      text.append(buf, format_float_g9(v[i], buf));
-      text += '\n';
+  const size_t frames = static_cast<size_t>(seg.frames);
+  std::vector<std::string> lines(frames);
+  parallel_for(frames, threads_, 1, [&](size_t begin, size_t end) {
+    TextBuffer text;  // one frame's values, one a line
+    auto hash = [&](const float* v, size_t count) {
+      text.resize(values_lines_capacity(count * 3));
+      return md5_hex(std::string_view(text.data(), format_values_lines(v, count * 3, text.data())));
+    };
+    for (size_t f = begin; f < end; ++f) {
+      const int frame = static_cast<int>(f);
+      std::string& line = lines[f];
+      line = "frame " + std::to_string(seg.first_frame + f) + " coords " +
+             hash(seg.frame_coords(frame), seg.vertices);
+      if (!seg.normal_values.empty())
+        line += " normals " + hash(seg.frame_normals(frame), seg.normals);
+      line += '\n';
     }
-    return md5_hex(text);
-  };
-  for (int f = 0; f < seg.frames; ++f) {
-    std::string line = "frame " + std::to_string(seg.first_frame + static_cast<size_t>(f)) +
-                       " coords " + hash(seg.frame_coords(f), seg.vertices);
-    if (!seg.normal_values.empty()) line += " normals " + hash(seg.frame_normals(f), seg.normals);
-    line += '\n';
+  });
+  for (const std::string& line : lines)
     if (std::fwrite(line.data(), 1, line.size(), out_) != line.size())
       return Status(StatusCode::kIoError, "cannot write the frame hashes");
-  }
   return Status();
 }
 

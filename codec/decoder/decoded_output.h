@@ -69,13 +69,15 @@ class MeshFramesSink : public FrameSink {
 
 // "frame F coords MD5 [normals MD5]" per frame; the MD5s are those of the reference dumps'
 // frame[F].coords / frame[F].normals lines (values one a line, %.9g).
+// Hashes on up to `threads` threads (0 = one per hardware thread), a frame each.
 class FrameHashSink : public FrameSink {
  public:
-  explicit FrameHashSink(FILE* out) : out_(out) {}
+  explicit FrameHashSink(FILE* out, int threads = 0);
   Status segment(const DecodedSegment& seg) override;
 
  private:
   FILE* out_;
+  int threads_;
 };
 
 // Hands every call to each sink in turn.

@@ -2,15 +2,11 @@
 
 #include <algorithm>
 #include <cstring>
+#include <utility>
 
 namespace famc::decoder {
 
 namespace {
-
-constexpr uint32_t kShift[64] = {7, 12, 17, 22, 7, 12, 17, 22, 7, 12, 17, 22, 7, 12, 17, 22,
-                                 5, 9,  14, 20, 5, 9,  14, 20, 5, 9,  14, 20, 5, 9,  14, 20,
-                                 4, 11, 16, 23, 4, 11, 16, 23, 4, 11, 16, 23, 4, 11, 16, 23,
-                                 6, 10, 15, 21, 6, 10, 15, 21, 6, 10, 15, 21, 6, 10, 15, 21};
 
 // floor(2^32 |sin(i + 1)|)
 constexpr uint32_t kSine[64] = {
@@ -23,8 +19,37 @@ constexpr uint32_t kSine[64] = {
     0xf4292244, 0x432aff97, 0xab9423a7, 0xfc93a039, 0x655b59c3, 0x8f0ccc92, 0xffeff47d, 0x85845dd1,
     0x6fa87e4f, 0xfe2ce6e0, 0xa3014314, 0x4e0811a1, 0xf7537e82, 0xbd3af235, 0x2ad7d2bb, 0xeb86d391};
 
-inline uint32_t rotl(uint32_t x, uint32_t n) {
-  return (x << n) | (x >> (32 - n));
+// One step of round R (0..3) with message word w, sine constant k and shift S: a constant
+// shift, so that the compiler emits a rotate by an immediate (the loop with the shifts in a
+// table ran at a third of the speed).
+template <int R, int S>
+inline uint32_t step(uint32_t a, uint32_t b, uint32_t c, uint32_t d, uint32_t w, uint32_t k) {
+  uint32_t f;
+  if constexpr (R == 0)
+    f = d ^ (b & (c ^ d));  // (b & c) | (~b & d)
+  else if constexpr (R == 1)
+    f = c ^ (d & (b ^ c));  // (d & b) | (~d & c)
+  else if constexpr (R == 2)
+    f = b ^ c ^ d;
+  else
+    f = c ^ (b | ~d);
+  const uint32_t x = a + f + k + w;
+  return b + ((x << S) | (x >> (32 - S)));
+}
+
+// The 16 steps of round R: message word g(i) of step i = 16 R + j, shifts S0..S3 in turn.
+template <int R, int S0, int S1, int S2, int S3, size_t... J>
+inline void md5_round(uint32_t& a, uint32_t& b, uint32_t& c, uint32_t& d, const uint32_t* w,
+                      std::index_sequence<J...>) {
+  constexpr auto g = [](int i) {
+    return R == 0 ? i : R == 1 ? (5 * i + 1) & 15 : R == 2 ? (3 * i + 5) & 15 : (7 * i) & 15;
+  };
+  // Four steps a time, the registers rotating as in RFC 1321.
+  ((a = step<R, S0>(a, b, c, d, w[g(16 * R + 4 * J)], kSine[16 * R + 4 * J]),
+    d = step<R, S1>(d, a, b, c, w[g(16 * R + 4 * J + 1)], kSine[16 * R + 4 * J + 1]),
+    c = step<R, S2>(c, d, a, b, w[g(16 * R + 4 * J + 2)], kSine[16 * R + 4 * J + 2]),
+    b = step<R, S3>(b, c, d, a, w[g(16 * R + 4 * J + 3)], kSine[16 * R + 4 * J + 3])),
+   ...);
 }
 
 }  // namespace
@@ -37,28 +62,11 @@ void Md5::block(const uint8_t* p) {
     w[i] = static_cast<uint32_t>(p[4 * i]) | static_cast<uint32_t>(p[4 * i + 1]) << 8 |
            static_cast<uint32_t>(p[4 * i + 2]) << 16 | static_cast<uint32_t>(p[4 * i + 3]) << 24;
   uint32_t a = s_[0], b = s_[1], c = s_[2], d = s_[3];
-  for (int i = 0; i < 64; ++i) {
-    uint32_t f;
-    int g;
-    if (i < 16) {
-      f = (b & c) | (~b & d);
-      g = i;
-    } else if (i < 32) {
-      f = (d & b) | (~d & c);
-      g = (5 * i + 1) & 15;
-    } else if (i < 48) {
-      f = b ^ c ^ d;
-      g = (3 * i + 5) & 15;
-    } else {
-      f = c ^ (b | ~d);
-      g = (7 * i) & 15;
-    }
-    const uint32_t next = d;
-    d = c;
-    c = b;
-    b = b + rotl(a + f + kSine[i] + w[g], kShift[i]);
-    a = next;
-  }
+  constexpr auto four = std::make_index_sequence<4>();
+  md5_round<0, 7, 12, 17, 22>(a, b, c, d, w, four);
+  md5_round<1, 5, 9, 14, 20>(a, b, c, d, w, four);
+  md5_round<2, 4, 11, 16, 23>(a, b, c, d, w, four);
+  md5_round<3, 6, 10, 15, 21>(a, b, c, d, w, four);
   s_[0] += a;
   s_[1] += b;
   s_[2] += c;
@@ -107,7 +115,7 @@ std::string Md5::hex() {
   return s;
 }
 
-std::string md5_hex(const std::string& text) {
+std::string md5_hex(std::string_view text) {
   Md5 m;
   m.update(text.data(), text.size());
   return m.hex();

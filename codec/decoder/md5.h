@@ -6,6 +6,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <string>
+#include <string_view>
 
 namespace famc::decoder {
 
@@ -24,6 +25,6 @@ class Md5 {
   size_t fill_ = 0;
 };
 
-std::string md5_hex(const std::string& text);
+std::string md5_hex(std::string_view text);
 
 }  // namespace famc::decoder

@@ -70,7 +70,7 @@ class SegmentDecoder {
   // motion compensation adds to (after the inverse lifting or DCT of types 3 and 4).
   StatusOr<std::vector<float>> ld_samples(LDAttribute a, size_t count, double step,
                                           const syntax::LiftLDQuant& lift,
-                                          const std::vector<LDFrameContent>& contents);
+                                          std::vector<LDFrameContent>& contents, bool last);
   void compensate_ld(const std::vector<float>& coords, const std::vector<float>& normals,
                      const std::vector<float>& colors);
   Status keep_temporal_layers();
@@ -560,13 +560,32 @@ Status SegmentDecoder::decode_ld() {
                                                std::to_string(at) + ": " +
                                                display.status().message());
   }
-  std::vector<LDFrameContent> contents;
-  for (size_t j = 0; j < ld.frame.size(); ++j) {
-    auto c = parse_ld_frame_buffer(
-        ld.frame[j], (*in_.ld_buffer_offsets)[j], sizes, ld.numberOfEncodedLayers,
-        {seg_.isCoordAnimated != 0, seg_.isNormalAnimated != 0, seg_.isColorAnimated != 0},
-        nullptr);
-    if (!c.ok()) return c.status();
+  // The frame buffers do not depend on each other: parsed on the decoder's threads (unless
+  // coverage is recorded or symbols dumped, in order), the first error in frame order
+  // reported as a sequential parse would.
+  const size_t J = ld.frame.size();
+  std::vector<LDFrameContent> contents(J);
+  std::vector<Status> parse_status(J);
+  auto parse = [&](size_t begin, size_t end) {
+    for (size_t j = begin; j < end; ++j) {
+      auto c = parse_ld_frame_buffer(
+          ld.frame[j], (*in_.ld_buffer_offsets)[j], sizes, ld.numberOfEncodedLayers,
+          {seg_.isCoordAnimated != 0, seg_.isNormalAnimated != 0, seg_.isColorAnimated != 0},
+          nullptr);
+      if (!c.ok()) {
+        parse_status[j] = c.status();
+        return;
+      }
+      contents[j] = std::move(*c);
+    }
+  };
+  if (coverage::enabled() || symbols())
+    parse(0, J);
+  else
+    parallel_for(J, threads_, 2, parse);
+  for (size_t j = 0; j < J; ++j) {
+    FAMC_TRY(parse_status[j]);
+    LDFrameContent* c = &contents[j];
     if (coverage::enabled()) {
       const syntax::LDFrame& f = ld.frame[j];
       for (size_t l = 0; l < c->layers.size(); ++l)
@@ -594,20 +613,20 @@ Status SegmentDecoder::decode_ld() {
                             std::vector<int32_t>(r.pred_bits.begin(), r.pred_bits.end()));
         }
       }
-    contents.push_back(std::move(*c));
   }
   std::vector<float> coords, normals, colors;
   if (seg_.isCoordAnimated) {
-    FAMC_ASSIGN_OR_RETURN(coords, ld_samples(LDAttribute::kCoord, V, ld.coordsQuantizationStep,
-                                             seg_.liftLD.coord, contents));
+    FAMC_ASSIGN_OR_RETURN(
+        coords, ld_samples(LDAttribute::kCoord, V, ld.coordsQuantizationStep, seg_.liftLD.coord,
+                           contents, !seg_.isNormalAnimated && !seg_.isColorAnimated));
   }
   if (seg_.isNormalAnimated) {
     FAMC_ASSIGN_OR_RETURN(normals, ld_samples(LDAttribute::kNormal, V, ld.normalsQuantizationStep,
-                                              seg_.liftLD.normal, contents));
+                                              seg_.liftLD.normal, contents, !seg_.isColorAnimated));
   }
   if (seg_.isColorAnimated) {
     FAMC_ASSIGN_OR_RETURN(colors, ld_samples(LDAttribute::kColor, V, ld.colorsQuantizationStep,
-                                             seg_.liftLD.color, contents));
+                                             seg_.liftLD.color, contents, true));
   }
   compensate_ld(coords, normals, colors);
   if (opt_.temporal_layers >= 0) FAMC_TRY(keep_temporal_layers());
@@ -642,13 +661,16 @@ Status SegmentDecoder::keep_temporal_layers() {
   return Status();
 }
 
-StatusOr<std::vector<float>> SegmentDecoder::ld_samples(
-    LDAttribute a, size_t count, double step, const syntax::LiftLDQuant& lift,
-    const std::vector<LDFrameContent>& contents) {
+StatusOr<std::vector<float>> SegmentDecoder::ld_samples(LDAttribute a, size_t count, double step,
+                                                        const syntax::LiftLDQuant& lift,
+                                                        std::vector<LDFrameContent>& contents,
+                                                        bool last) {
   const bool lossless = seg_.transformType == 3;
   FAMC_ASSIGN_OR_RETURN(LDSignal rec,
                         reconstruct_ld_attribute(seg_.LD, contents, *ld_, count, a, step, lossless,
                                                  opt_.temporal_layers, threads_));
+  // The residuals of the last attribute are not needed beside its samples (the peak memory).
+  if (last) std::vector<LDFrameContent>().swap(contents);
   auto samples = ld_attribute_samples(rec, seg_.transformType, *basis_, lift, threads_);
   if (!samples.ok())  // the values of the whole LD segment
     return Status(samples.status().code(), "LD.mask at byte " +

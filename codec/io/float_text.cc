@@ -247,6 +247,15 @@ size_t format_vectors_text(const float* values, size_t count, char* out) {
   return static_cast<size_t>(p - out);
 }
 
+size_t format_values_lines(const float* values, size_t count, char* out) {
+  char* p = out;
+  for (size_t i = 0; i < count; ++i) {
+    p += format_float(values[i], p);
+    *p++ = '\n';
+  }
+  return static_cast<size_t>(p - out);
+}
+
 void append_vectors_text(const float* values, size_t count, std::string& out) {
   const size_t start = out.size();
   out.resize(start + vectors_text_capacity(count));

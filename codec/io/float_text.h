@@ -25,4 +25,11 @@ size_t format_vectors_text(const float* values, size_t count, char* out);
 // The same, appended to a string.
 void append_vectors_text(const float* values, size_t count, std::string& out);
 
+// `count` values one a line ("v\n" each), as the reference's dumps hash them; `out` must hold
+// values_lines_capacity(count) bytes; returns the length.
+inline constexpr size_t values_lines_capacity(size_t count) {
+  return count * 16 + kFloatTextMax;
+}
+size_t format_values_lines(const float* values, size_t count, char* out);
+
 }  // namespace famc
