@@ -147,6 +147,7 @@ StatusOr<std::vector<uint8_t>> encode_gltf(const Animation& a, const GltfOptions
         fmt::format("{} frames of {} vertices are too large for a glTF buffer (4 GiB)", frames, v));
 
   Builder b;
+  b.bin.reserve(static_cast<size_t>(estimate));  // grown in place: no copies of the frames so far
   std::vector<float> base(v * 3), base_normals, base_colors;
   std::memcpy(base.data(), a.mesh.coords.data(), v * 3 * sizeof(float));
   std::string attributes = fmt::format("\"POSITION\":{}", b.add_vec3(base, true, true));
