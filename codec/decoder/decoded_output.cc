@@ -35,7 +35,7 @@ CanonicalTextSink::CanonicalTextSink(std::string path, const StaticMesh& mesh, i
 Status CanonicalTextSink::write_vectors(FILE* f, const float* values, size_t count) {
   // Rounds of one chunk per thread, formatted in parallel into reused buffers; while a round
   // is written out (in order), the next one is formatted. Formatting is most of the cost.
-  constexpr size_t kChunk = 16384;  // vectors, about 600 KB of text
+  constexpr size_t kChunk = 8192;  // vectors, about 300 KB of text
   const size_t per_round = static_cast<size_t>(threads_);
   bufs_.resize(2 * per_round);
   lengths_.resize(bufs_.size());

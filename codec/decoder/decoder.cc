@@ -2,6 +2,8 @@
 
 #include "codec/mesh/animation_io.h"
 
+#include <future>
+#include <memory>
 #include <string>
 #include <utility>
 
@@ -97,6 +99,11 @@ Status run(const uint8_t* data, size_t size, const StaticMesh& mesh, const Decod
   if (coverage::enabled()) cover_stream(parsed);
   size_t first_frame = 0;
   SharedDecomposition decomposition;  // LD segments may keep the previous one
+  // options.overlap_sink: the segment the sink has, and its call (waited for before the next
+  // one, and by the future's destructor on an early return).
+  std::unique_ptr<DecodedSegment> in_sink;
+  std::future<Status> sinking;
+  auto sink_done = [&sinking]() { return sinking.valid() ? sinking.get() : Status(); };
   for (size_t s = 0; s < parsed.size(); ++s) {
     Diagnostics diag(options.lenient, s);
     SegmentInput in{&parsed[s].segment,    s,
@@ -107,11 +114,23 @@ Status run(const uint8_t* data, size_t size, const StaticMesh& mesh, const Decod
     for (Violation& v : diag.take()) report.violations.push_back(std::move(v));
     // The compressed segment is not needed any more.
     parsed[s].segment = syntax::AnimationSegment();
-    FAMC_TRY(sink.segment(decoded));
     first_frame += static_cast<size_t>(decoded.frames);
     ++report.segments;
     report.frames += static_cast<size_t>(decoded.frames);
+    if (!options.overlap_sink || s + 1 == parsed.size()) {
+      FAMC_TRY(sink_done());
+      FAMC_TRY(sink.segment(decoded));
+      continue;
+    }
+    FAMC_TRY(sink_done());
+    in_sink = std::make_unique<DecodedSegment>(std::move(decoded));
+    sinking =
+        std::async(std::launch::async, [&sink, seg = in_sink.get(), recorder = coverage::active()] {
+          coverage::Scope scope(recorder);
+          return sink.segment(*seg);
+        });
   }
+  FAMC_TRY(sink_done());
   return sink.finish();
 }
 

@@ -61,6 +61,7 @@ int cmd_decode(const Command& c, int argc, char** argv) {
 
   decoder::DecodeOptions opt;
   opt.lenient = lenient;
+  opt.overlap_sink = true;  // writing segment s while s + 1 is decoded
   if (!parse_limit_options(c, a, opt.limits, rc)) return rc;
   if (!a.option("--snr-layers").empty()) {
     char* end = nullptr;
