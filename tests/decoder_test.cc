@@ -683,3 +683,50 @@ TEST(DecoderThreads, ThreadCountDoesNotChangeTheResult) {
 
 }  // namespace
 }  // namespace famc
+
+namespace famc {
+namespace {
+
+// A sink that fails at one segment, and notes what it saw.
+class FailingSink : public decoder::FrameSink {
+ public:
+  explicit FailingSink(size_t fail_at) : fail_at_(fail_at) {}
+  Status segment(const decoder::DecodedSegment& seg) override {
+    seen.push_back(seg.index);
+    if (seg.index == fail_at_) return Status(StatusCode::kIoError, "disk full");
+    return Status();
+  }
+  void abort() override { aborted = true; }
+  std::vector<size_t> seen;
+  bool aborted = false;
+
+ private:
+  size_t fail_at_;
+};
+
+TEST(DecoderOverlapSink, SameFramesInOrderAndTheSinksErrorStops) {
+  if (test::shared_dir().empty()) GTEST_SKIP() << "../shared/conformance is not here";
+  for (const char* name : {"dance_t1_seg4", "dance_t2_L3_seg4"}) {
+    auto mesh = read_static_mesh(base_of(name) + ".static.wrl");
+    ASSERT_TRUE(mesh.ok());
+    const auto bytes = test::read_bytes(base_of(name) + ".famc");
+    AnimationCollector plain, overlapped;
+    DecodeOptions opt;
+    ASSERT_TRUE(decoder::decode_stream(bytes.data(), bytes.size(), *mesh, opt, plain).ok());
+    opt.overlap_sink = true;
+    auto report = decoder::decode_stream(bytes.data(), bytes.size(), *mesh, opt, overlapped);
+    ASSERT_TRUE(report.ok()) << report.status().message();
+    ASSERT_EQ(report->segments, 3u) << name;
+    EXPECT_EQ(plain.coords, overlapped.coords) << name;
+    // The sink's error at the second segment ends decoding there, with the sink aborted.
+    FailingSink failing(1);
+    auto failed = decoder::decode_stream(bytes.data(), bytes.size(), *mesh, opt, failing);
+    ASSERT_FALSE(failed.ok()) << name;
+    EXPECT_EQ(failed.status().message(), "disk full");
+    EXPECT_EQ(failing.seen, (std::vector<size_t>{0, 1})) << name;
+    EXPECT_TRUE(failing.aborted);
+  }
+}
+
+}  // namespace
+}  // namespace famc
