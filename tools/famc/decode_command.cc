@@ -61,7 +61,8 @@ int cmd_decode(const Command& c, int argc, char** argv) {
 
   decoder::DecodeOptions opt;
   opt.lenient = lenient;
-  opt.overlap_sink = true;  // writing segment s while s + 1 is decoded
+  // Not opt.overlap_sink: it takes chicken's wall time down by 15-25 %, but holds a second
+  // segment's frames (peak +1.4 to +2.7 MiB), and issue 15 keeps the peak where it was.
   if (!parse_limit_options(c, a, opt.limits, rc)) return rc;
   if (!a.option("--snr-layers").empty()) {
     char* end = nullptr;
