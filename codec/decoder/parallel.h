@@ -3,8 +3,11 @@
 #pragma once
 
 #include <algorithm>
+#include <condition_variable>
 #include <cstddef>
+#include <deque>
 #include <functional>
+#include <mutex>
 #include <thread>
 #include <vector>
 
@@ -19,6 +22,82 @@ inline int thread_count(int threads) {
   return n == 0 ? 1 : static_cast<int>(std::min(n, 8u));
 }
 
+namespace detail {
+
+// Worker threads kept for the process: starting a thread costs 30 us of CPU and more of wall
+// time on the machines famc is measured on, and the LD decoder splits every layer of every
+// frame. Callers wait by running queued pieces themselves, so that callers on several threads
+// (or pieces that split again) always make progress.
+class WorkerPool {
+ public:
+  static WorkerPool& instance() {
+    static WorkerPool pool(static_cast<size_t>(thread_count(0)) - 1);
+    return pool;
+  }
+  ~WorkerPool() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      stop_ = true;
+    }
+    wake_.notify_all();
+    for (std::thread& t : workers_) t.join();
+  }
+
+  // Runs the pieces, `first` on the calling thread, and returns when all are done.
+  void run(const std::function<void()>& first, std::vector<std::function<void()>>& others) {
+    size_t left = others.size();
+    std::condition_variable done;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      for (auto& piece : others)
+        queue_.push_back([&piece, &left, &done, this] {
+          piece();
+          std::lock_guard<std::mutex> l(mutex_);
+          if (--left == 0) done.notify_all();
+        });
+    }
+    wake_.notify_all();
+    first();
+    std::unique_lock<std::mutex> lock(mutex_);
+    while (left > 0) {
+      if (queue_.empty()) {
+        done.wait(lock);
+        continue;
+      }
+      std::function<void()> task = std::move(queue_.front());
+      queue_.pop_front();
+      lock.unlock();
+      task();
+      lock.lock();
+    }
+  }
+
+ private:
+  explicit WorkerPool(size_t workers) {
+    for (size_t i = 0; i < workers; ++i) workers_.emplace_back([this] { work(); });
+  }
+  void work() {
+    std::unique_lock<std::mutex> lock(mutex_);
+    for (;;) {
+      wake_.wait(lock, [this] { return stop_ || !queue_.empty(); });
+      if (queue_.empty()) return;  // stopping
+      std::function<void()> task = std::move(queue_.front());
+      queue_.pop_front();
+      lock.unlock();
+      task();
+      lock.lock();
+    }
+  }
+
+  std::mutex mutex_;
+  std::condition_variable wake_;
+  std::deque<std::function<void()>> queue_;
+  std::vector<std::thread> workers_;
+  bool stop_ = false;
+};
+
+}  // namespace detail
+
 // Calls fn(begin, end) on consecutive pieces of [0, n), at least `grain` items each, on up
 // to `threads` threads (the calling one included); returns when all are done.
 inline void parallel_for(size_t n, int threads, size_t grain,
@@ -28,17 +107,16 @@ inline void parallel_for(size_t n, int threads, size_t grain,
     if (n) fn(0, n);
     return;
   }
-  std::vector<std::thread> pool;
   const size_t step = (n + pieces - 1) / pieces;
   // The workers record coverage where their caller does.
   coverage::Recorder* recorder = coverage::active();
+  std::vector<std::function<void()>> others;
   for (size_t b = step; b < n; b += step)
-    pool.emplace_back([&fn, recorder, b, e = std::min(n, b + step)] {
+    others.emplace_back([&fn, recorder, b, e = std::min(n, b + step)] {
       coverage::Scope scope(recorder);
       fn(b, e);
     });
-  fn(0, std::min(n, step));
-  for (std::thread& t : pool) t.join();
+  detail::WorkerPool::instance().run([&] { fn(0, std::min(n, step)); }, others);
 }
 
 }  // namespace famc::decoder
