@@ -39,9 +39,11 @@ void* allocate(std::size_t n) {
     if (n < kHugePage) {
       p = std::malloc(n ? n : 1);
     } else if (::posix_memalign(&p, kHugePage, n) == 0) {
-      // The whole huge pages the block covers, and the last one too: a block this large is
-      // filled to its end, and its last partial page would cost up to 511 faults.
-      ::madvise(p, (n + kHugePage - 1) & ~(kHugePage - 1), MADV_HUGEPAGE);
+      // The whole huge pages the block covers, and the last one too when the block fills
+      // most of it: a huge page there costs resident memory past the block's end (the peak
+      // memory), 4 KiB pages a fault each (up to 255 here).
+      const size_t whole = n & ~(kHugePage - 1), tail = n - whole;
+      ::madvise(p, tail > kHugePage / 2 ? whole + kHugePage : whole, MADV_HUGEPAGE);
     } else {
       p = nullptr;
     }
