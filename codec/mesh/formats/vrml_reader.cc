@@ -86,6 +86,7 @@ class Lexer {
   }
 
   int bad_string_line() const { return bad_string_line_; }
+  size_t remaining() const { return static_cast<size_t>(end_ - p_); }
 
  private:
   static bool is_delimiter(char c) {
@@ -407,6 +408,9 @@ class Parser {
       return Status();
     }
     if (t.kind != Tok::kOpenBracket) return unexpected(t, "'['");
+    // Room for the entries the rest of the text can hold at 8 characters a number (the
+    // vector's doublings would copy it, and touch new pages each time).
+    out.reserve(out.size() + lex_.remaining() / 24);
     Vec3f v{};
     int n = 0, entry_line = 0;
     // The first line holding a count of numbers that is not a multiple of 3 most likely holds
@@ -443,6 +447,10 @@ class Parser {
     Token t = lex_.next();
     const bool single = t.kind == Tok::kWord;
     if (!single && t.kind != Tok::kOpenBracket) return unexpected(t, "'['");
+    if (!single) {  // as parse_vec3_array: indices of 3 characters with their separator
+      out.reserve(lex_.remaining() / 4);
+      if (lines) lines->reserve(lex_.remaining() / 4);
+    }
     while (true) {
       if (!single) t = lex_.next();
       if (t.kind == Tok::kCloseBracket) return Status();
