@@ -80,7 +80,10 @@ StatusOr<ResidualBlock> decode_residual_block(const uint8_t* data, size_t size, 
       return Stop::kError;
     };
     // 1. Significance map; positions kept in coding order v, c, k.
+    // Room for all n (address space; the pages are touched as far as used), so that it is
+    // never copied to a larger block.
     std::vector<uint32_t> significant;
+    significant.reserve(n);
     for (int v = 0; v < nbr; ++v) {
       for (int c = 0; c < 3; ++c) {
         if (!bins.decision(cx.cbp)) {
