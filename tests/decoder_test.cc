@@ -659,10 +659,17 @@ namespace {
 
 TEST(DecoderThreads, ThreadCountDoesNotChangeTheResult) {
   if (test::shared_dir().empty()) GTEST_SKIP() << "../shared/conformance is not here";
-  for (const char* name : {"dog_t0_q12_snr2", "eagle_t1_np2"}) {
-    auto mesh = read_static_mesh(base_of(name) + ".static.wrl");
+  // The bench's LD stream has layers of thousands of vertices, decoded on several threads.
+  const std::string bench = test::shared_dir() + "/bench/";
+  for (const auto& [stream, static_mesh] :
+       {std::pair<std::string, std::string>{base_of("dog_t0_q12_snr2") + ".famc",
+                                            base_of("dog_t0_q12_snr2") + ".static.wrl"},
+        {base_of("eagle_t1_np2") + ".famc", base_of("eagle_t1_np2") + ".static.wrl"},
+        {bench + "bigarm_t2_L3.famc", bench + "bigarm.static.wrl"}}) {
+    const std::string& name = stream;
+    auto mesh = read_static_mesh(static_mesh);
     ASSERT_TRUE(mesh.ok());
-    const auto bytes = test::read_bytes(base_of(name) + ".famc");
+    const auto bytes = test::read_bytes(stream);
     AnimationCollector one, four;
     DecodeOptions opt;
     opt.threads = 1;
@@ -671,6 +678,53 @@ TEST(DecoderThreads, ThreadCountDoesNotChangeTheResult) {
     ASSERT_TRUE(decoder::decode_stream(bytes.data(), bytes.size(), *mesh, opt, four).ok());
     EXPECT_EQ(one.coords, four.coords) << name;
     EXPECT_EQ(one.normals, four.normals) << name;
+  }
+}
+
+}  // namespace
+}  // namespace famc
+
+namespace famc {
+namespace {
+
+// A sink that fails at one segment, and notes what it saw.
+class FailingSink : public decoder::FrameSink {
+ public:
+  explicit FailingSink(size_t fail_at) : fail_at_(fail_at) {}
+  Status segment(const decoder::DecodedSegment& seg) override {
+    seen.push_back(seg.index);
+    if (seg.index == fail_at_) return Status(StatusCode::kIoError, "disk full");
+    return Status();
+  }
+  void abort() override { aborted = true; }
+  std::vector<size_t> seen;
+  bool aborted = false;
+
+ private:
+  size_t fail_at_;
+};
+
+TEST(DecoderOverlapSink, SameFramesInOrderAndTheSinksErrorStops) {
+  if (test::shared_dir().empty()) GTEST_SKIP() << "../shared/conformance is not here";
+  for (const char* name : {"dance_t1_seg4", "dance_t2_L3_seg4"}) {
+    auto mesh = read_static_mesh(base_of(name) + ".static.wrl");
+    ASSERT_TRUE(mesh.ok());
+    const auto bytes = test::read_bytes(base_of(name) + ".famc");
+    AnimationCollector plain, overlapped;
+    DecodeOptions opt;
+    ASSERT_TRUE(decoder::decode_stream(bytes.data(), bytes.size(), *mesh, opt, plain).ok());
+    opt.overlap_sink = true;
+    auto report = decoder::decode_stream(bytes.data(), bytes.size(), *mesh, opt, overlapped);
+    ASSERT_TRUE(report.ok()) << report.status().message();
+    ASSERT_EQ(report->segments, 3u) << name;
+    EXPECT_EQ(plain.coords, overlapped.coords) << name;
+    // The sink's error at the second segment ends decoding there, with the sink aborted.
+    FailingSink failing(1);
+    auto failed = decoder::decode_stream(bytes.data(), bytes.size(), *mesh, opt, failing);
+    ASSERT_FALSE(failed.ok()) << name;
+    EXPECT_EQ(failed.status().message(), "disk full");
+    EXPECT_EQ(failing.seen, (std::vector<size_t>{0, 1})) << name;
+    EXPECT_TRUE(failing.aborted);
   }
 }
 

@@ -30,10 +30,20 @@ TEST_P(FlippedStream, EveryFlipEndsCleanly) {
   const auto bytes = test::read_bytes(base + ".famc");
   auto mesh = read_static_mesh(base + ".static.wrl");
   ASSERT_TRUE(mesh.ok());
+  decoder::DecodeOptions opt;
+  opt.lenient = true;
+  opt.threads = 1;
+  // The clean stream's trace and decode: what a flipped one may cost, times a margin, so that
+  // the check means the same in an optimised, a sanitised and a coverage build.
+  const auto clean_start = std::chrono::steady_clock::now();
   {
     TraceResult clean = trace_stream(bytes.data(), bytes.size(), &*mesh, TraceLevel::kSymbols);
     ASSERT_TRUE(clean.status.ok()) << clean.status.message();
+    decoder::NullSink sink;
+    ASSERT_TRUE(decoder::decode_stream(bytes.data(), bytes.size(), *mesh, opt, sink).ok());
   }
+  const double clean_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - clean_start).count();
   std::mt19937 rng(static_cast<uint32_t>(bytes.size()));
   std::vector<size_t> positions;
   for (size_t i = 0; i < std::min<size_t>(bytes.size(), 48); ++i) positions.push_back(i);  // header
@@ -49,9 +59,6 @@ TEST_P(FlippedStream, EveryFlipEndsCleanly) {
       EXPECT_FALSE(t.status.message().empty());
     }
     // And the whole decoder, lenient so that it goes as far as decoding stays defined.
-    decoder::DecodeOptions opt;
-    opt.lenient = true;
-    opt.threads = 1;
     decoder::NullSink sink;
     auto d = decoder::decode_stream(copy.data(), copy.size(), *mesh, opt, sink);
     if (!d.ok()) {
@@ -60,7 +67,11 @@ TEST_P(FlippedStream, EveryFlipEndsCleanly) {
   }
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  EXPECT_LT(seconds, 60.0) << "corrupted streams must not make decoding crawl";
+  // A hang guard, not a speed claim: a flip may make a stream decode more (a longer loop, a
+  // bigger count within the limits) but not crawl.
+  const double allowed =
+      std::max(60.0, 20.0 * clean_seconds * static_cast<double>(positions.size()));
+  EXPECT_LT(seconds, allowed) << "corrupted streams must not make decoding crawl";
   EXPECT_GT(rejected, positions.size() / 4) << "most flips in headers and payloads break a rule";
 }
 

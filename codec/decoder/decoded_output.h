@@ -12,6 +12,7 @@
 
 #include "codec/decoder/decoder.h"
 #include "codec/io/file_io.h"
+#include "codec/io/text_buffer.h"
 #include "codec/mesh/mesh_io.h"
 #include "codec/mesh/static_mesh.h"
 
@@ -34,7 +35,7 @@ class CanonicalTextSink : public FrameSink {
   FILE* out_ = nullptr;
   FILE* normals_ = nullptr;  // the normal lines, appended after the coordinates
   int threads_;
-  std::vector<std::vector<char>> bufs_;  // one per thread, reused
+  std::vector<TextBuffer> bufs_;  // two per thread, reused
   std::vector<size_t> lengths_;
 
   Status write_vectors(FILE* f, const float* values, size_t count);
@@ -68,13 +69,15 @@ class MeshFramesSink : public FrameSink {
 
 // "frame F coords MD5 [normals MD5]" per frame; the MD5s are those of the reference dumps'
 // frame[F].coords / frame[F].normals lines (values one a line, %.9g).
+// Hashes on up to `threads` threads (0 = one per hardware thread), a frame each.
 class FrameHashSink : public FrameSink {
  public:
-  explicit FrameHashSink(FILE* out) : out_(out) {}
+  explicit FrameHashSink(FILE* out, int threads = 0);
   Status segment(const DecodedSegment& seg) override;
 
  private:
   FILE* out_;
+  int threads_;
 };
 
 // Hands every call to each sink in turn.

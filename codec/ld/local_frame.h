@@ -25,10 +25,14 @@ inline double dot(const Vec3d& a, const Vec3d& b) {
 inline Vec3d cross(const Vec3d& a, const Vec3d& b) {
   return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
 }
-// Leaves a zero vector as it is.
-inline void normalize(Vec3d& a) {
+// Leaves a zero vector as it is. Returns whether the result's norm is non-zero, without
+// computing it where it is known: a finite non-zero norm leaves a component of magnitude
+// 1/sqrt(3) or more (or infinities and NaNs, when 1/n overflows).
+inline bool normalize(Vec3d& a) {
   const double n = std::sqrt(dot(a, a));
   if (n != 0) a = scale(a, 1.0 / n);
+  if (std::isfinite(n)) return n != 0;
+  return std::sqrt(dot(a, a)) != 0;
 }
 
 struct LocalBasis {
@@ -39,17 +43,16 @@ struct LocalBasis {
 // The local frame of a vertex's neighbourhood at one time: z the normal of the triangle
 // (m, p0, p1), x the direction from m to p0, y = z x x, all normalised. Any degenerate axis
 // gives the canonical basis. (Not the fan-normal basis of the reference's PointUtils: the
-// streams are decoded with this one.) A norm is 0 exactly when its dot product is (sqrt maps
-// only 0 to 0, NaN to NaN), so the test needs no square roots.
+// streams are decoded with this one.)
 inline LocalBasis local_basis(const Vec3d& m, const Vec3d& p0, const Vec3d& p1) {
   Vec3d z = cross(sub(p0, m), sub(p1, m));
-  normalize(z);
+  const bool z_ok = normalize(z);
   Vec3d x = sub(p0, m);
-  normalize(x);
+  const bool x_ok = normalize(x);
   Vec3d y = cross(z, x);
-  normalize(y);
+  const bool y_ok = normalize(y);
   LocalBasis b;
-  if (dot(z, z) == 0 || dot(x, x) == 0 || dot(y, y) == 0) return b;
+  if (!z_ok || !x_ok || !y_ok) return b;
   b.x = x;
   b.y = y;
   b.z = z;
