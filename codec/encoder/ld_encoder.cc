@@ -171,7 +171,7 @@ class AttributeCoder {
         int32_t* q = &c.r[l][3 * i];
         Vec3d p[3];
         predictor_.predict(k, wanted, c.frame.data(), p);
-        const Vec3d* pred = &p[mode];
+        const Vec3d* pred = nullptr;  // p[mode] only for modes 0-2 (3 and 4 choose per vertex)
         if (choose) {
           std::array<int32_t, 3> q1{}, q0{};
           FAMC_TRY(quantise(x, p[1], q1.data()));
@@ -181,6 +181,7 @@ class AttributeCoder {
           pred = linear ? &p[1] : &p[other];
           std::copy(linear ? q1.begin() : q0.begin(), linear ? q1.end() : q0.end(), q);
         } else {
+          pred = &p[mode];
           FAMC_TRY(quantise(x, *pred, q));
         }
         c.frame[to] = ld_reconstruct(*pred, q, step_, lossless_);
