@@ -455,7 +455,7 @@ void SyntaxCoverage::value_points(const std::string& at, int64_t v, Bounds b) {
   if (v > b.lo && v < b.hi) hit_(at + ".between");
 }
 
-Status SyntaxCoverage::packed(const FieldDesc& d, uint64_t* parts) {
+NoError SyntaxCoverage::packed(const FieldDesc& d, uint64_t* parts) {
   for (int i = 0; i < d.num_bits; ++i) {
     const BitFieldDesc& bits = d.bits[i];
     const uint64_t top = bits.width >= 63 ? INT64_MAX : (uint64_t{1} << bits.width) - 1;
@@ -463,7 +463,7 @@ Status SyntaxCoverage::packed(const FieldDesc& d, uint64_t* parts) {
                        static_cast<int64_t>(bits.has_range ? bits.max : top), bits.has_range};
     value_points(prefix(bits.name), static_cast<int64_t>(parts[i]), range);
   }
-  return Status();
+  return {};
 }
 
 }  // namespace famc::syntax_rt

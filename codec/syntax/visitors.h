@@ -23,6 +23,20 @@
 
 namespace famc::syntax_rt {
 
+// What a visitor returns from a call that cannot fail (the sizer's and the coverage walker's
+// elements): FAMC_VISIT_TRY compiles no error path behind such a call.
+struct NoError {};
+
+// Returns the Status of a visitor call from the enclosing visit body when it is an error.
+#define FAMC_VISIT_TRY(expr)                                                   \
+  do {                                                                         \
+    auto&& famc_visit_result_ = (expr);                                        \
+    if constexpr (!std::is_same_v<std::decay_t<decltype(famc_visit_result_)>,  \
+                                  ::famc::syntax_rt::NoError>) {               \
+      if (!famc_visit_result_.ok()) return ::famc::Status(famc_visit_result_); \
+    }                                                                          \
+  } while (0)
+
 // Receives the trace: one call per syntax element, in stream order.
 class TraceSink {
  public:
@@ -124,6 +138,7 @@ class SyntaxReader : public VisitorBase {
   static constexpr bool kReads = true;
   static constexpr bool kMayFixSizes = false;
   static constexpr bool kCovers = false;
+  static constexpr bool kChecksRules = true;
   // Finds the length of a payload that carries none (a CABAC stream inside an LD buffer).
   // `path`: the element ("LD.coord.sigMapAndSigns"); `args`: the values the table lists in
   // the element's `args`.
@@ -261,6 +276,7 @@ class SyntaxWriter : public VisitorBase {
   static constexpr bool kReads = false;
   static constexpr bool kMayFixSizes = false;
   static constexpr bool kCovers = false;
+  static constexpr bool kChecksRules = true;
 
   explicit SyntaxWriter(std::vector<uint8_t>& out) : bw_(out) {
     violation_ = StatusCode::kInvalidArgument;
@@ -328,6 +344,7 @@ class SyntaxSizer : public VisitorBase {
   static constexpr bool kReads = false;
   static constexpr bool kMayFixSizes = true;
   static constexpr bool kCovers = false;
+  static constexpr bool kChecksRules = false;  // rules are the writer's business
 
   explicit SyntaxSizer(bool fix_sizes = false) : fix_(fix_sizes) {}
 
@@ -338,31 +355,31 @@ class SyntaxSizer : public VisitorBase {
   size_t bytes() const { return (bits_ + 7) / 8; }
 
   template <class T>
-  Status scalar(const FieldDesc& d, T& value, Bounds) {
+  NoError scalar(const FieldDesc& d, T& value, Bounds) {
     bits_ += bits_for(d, detail::to_raw(value));
-    return Status();
+    return {};
   }
   template <class T, size_t N>
-  Status array(const FieldDesc& d, std::array<T, N>& a, Bounds) {
+  NoError array(const FieldDesc& d, std::array<T, N>& a, Bounds) {
     for (auto& x : a) bits_ += bits_for(d, detail::to_raw(x));
-    return Status();
+    return {};
   }
   template <class T>
-  Status array(const FieldDesc& d, std::vector<T>& a, int64_t, Bounds) {
+  NoError array(const FieldDesc& d, std::vector<T>& a, int64_t, Bounds) {
     for (auto& x : a) bits_ += bits_for(d, detail::to_raw(x));
-    return Status();
+    return {};
   }
-  Status packed(const FieldDesc& d, uint64_t*) {
+  NoError packed(const FieldDesc& d, uint64_t*) {
     bits_ += d.bit_width;
-    return Status();
+    return {};
   }
-  Status payload(const PayloadDesc&, Bytes& bytes, int64_t) {
+  NoError payload(const PayloadDesc&, Bytes& bytes, int64_t) {
     bits_ += 8 * bytes.size();
-    return Status();
+    return {};
   }
-  Status unsized(const PayloadDesc&, Bytes& bytes, std::initializer_list<int64_t>) {
+  NoError unsized(const PayloadDesc&, Bytes& bytes, std::initializer_list<int64_t>) {
     bits_ += 8 * bytes.size();
-    return Status();
+    return {};
   }
   template <class T>
   Status elements(const char* name, std::vector<T>& v, int64_t count, uint64_t) {
@@ -376,16 +393,13 @@ class SyntaxSizer : public VisitorBase {
     return Status();
   }
   template <class T>
-  Status begin_extent(const FieldDesc&, T&, size_t) {
-    return Status();
+  NoError begin_extent(const FieldDesc&, T&, size_t) {
+    return {};
   }
   template <class T>
-  Status end_extent(const FieldDesc&, T& value, size_t start_bit) {
+  NoError end_extent(const FieldDesc&, T& value, size_t start_bit) {
     if (fix_) value = static_cast<T>((bits_ - start_bit + 7) / 8);
-    return Status();
-  }
-  Status check_failed(const CheckDesc&, std::initializer_list<NamedValue>) const {
-    return Status();  // rules are the writer's business
+    return {};
   }
   void mark(std::string_view) {}
 
@@ -406,6 +420,7 @@ class SyntaxCoverage : public VisitorBase {
   static constexpr bool kReads = false;
   static constexpr bool kMayFixSizes = false;
   static constexpr bool kCovers = true;
+  static constexpr bool kChecksRules = false;  // a read struct kept them
   using Hit = std::function<void(const std::string& point)>;
 
   // `root`: the member path the visited struct sits at ("" for AnimationSegment).
@@ -425,24 +440,24 @@ class SyntaxCoverage : public VisitorBase {
   }
 
   template <class T>
-  Status scalar(const FieldDesc& d, T& value, Bounds b) {
+  NoError scalar(const FieldDesc& d, T& value, Bounds b) {
     if constexpr (!std::is_floating_point_v<T>) {
       if (!d.has_fixed) value_points(prefix(d.name), static_cast<int64_t>(value), b);
     }
-    return Status();
+    return {};
   }
   template <class T, size_t N>
-  Status array(const FieldDesc&, std::array<T, N>&, Bounds) {
-    return Status();
+  NoError array(const FieldDesc&, std::array<T, N>&, Bounds) {
+    return {};
   }
   template <class T>
-  Status array(const FieldDesc& d, std::vector<T>&, int64_t count, Bounds) {
+  NoError array(const FieldDesc& d, std::vector<T>&, int64_t count, Bounds) {
     hit_(prefix(d.name) + (count > 0 ? ".nonempty" : ".empty"));
-    return Status();
+    return {};
   }
-  Status packed(const FieldDesc& d, uint64_t* parts);
-  Status payload(const PayloadDesc&, Bytes&, int64_t) { return Status(); }
-  Status unsized(const PayloadDesc&, Bytes&, std::initializer_list<int64_t>) { return Status(); }
+  NoError packed(const FieldDesc& d, uint64_t* parts);
+  NoError payload(const PayloadDesc&, Bytes&, int64_t) { return {}; }
+  NoError unsized(const PayloadDesc&, Bytes&, std::initializer_list<int64_t>) { return {}; }
   template <class T>
   Status elements(const char* name, std::vector<T>& v, int64_t count, uint64_t) {
     if (static_cast<int64_t>(v.size()) != count)
@@ -453,15 +468,12 @@ class SyntaxCoverage : public VisitorBase {
     return Status();
   }
   template <class T>
-  Status begin_extent(const FieldDesc&, T&, size_t) {
-    return Status();
+  NoError begin_extent(const FieldDesc&, T&, size_t) {
+    return {};
   }
   template <class T>
-  Status end_extent(const FieldDesc&, T&, size_t) {
-    return Status();
-  }
-  Status check_failed(const CheckDesc&, std::initializer_list<NamedValue>) const {
-    return Status();  // rules are the reader's business; a read struct kept them
+  NoError end_extent(const FieldDesc&, T&, size_t) {
+    return {};
   }
   void mark(std::string_view) {}
 

@@ -1,6 +1,7 @@
 // famc-gen: turns a syntax table (XML, schema in syntax/README.md) into C++: one plain
 // struct per structure and one visit body per structure, templated on the direction
-// (syntax_rt::SyntaxReader, SyntaxWriter, SyntaxSizer), explicitly instantiated for the three.
+// (syntax_rt::SyntaxReader, SyntaxWriter, SyntaxSizer, SyntaxCoverage), explicitly instantiated for
+// the four.
 //
 //   famc-gen TABLE.xml OUT.h OUT.cc [--header-include NAME]
 //
@@ -1144,8 +1145,8 @@ class Emitter {
     o += "// The table's semantic rules (<check>), each with its rule id.\n";
     o += "extern const ::famc::syntax_rt::CheckDesc kTableChecks[];\n";
     o += "extern const size_t kTableCheckCount;\n\n";
-    o +=
-        "// One body per structure; instantiated for SyntaxReader, SyntaxWriter and SyntaxSizer.\n";
+    o += "// One body per structure; instantiated for SyntaxReader, SyntaxWriter, SyntaxSizer and "
+         "SyntaxCoverage.\n";
     for (const Struct& s : t_.structs)
       o += "template <class V>\n::famc::Status visit(V& v, " + s.name + "& s" + params_decl(s) +
            ");\n";
@@ -1257,7 +1258,7 @@ class Emitter {
               init += (init.empty() ? "" : ", ") + std::string("static_cast<uint64_t>(s.") +
                       b.name + ")";
             body += fmt::format("    uint64_t famc_parts[{}] = {{{}}};\n", it.bits.size(), init);
-            body += "    FAMC_TRY(v.packed(" + d + ", famc_parts));\n";
+            body += "    FAMC_VISIT_TRY(v.packed(" + d + ", famc_parts));\n";
             body += "    if constexpr (V::kReads) {\n";
             for (size_t k = 0; k < it.bits.size(); ++k)
               body += fmt::format("      s.{} = static_cast<{}>(famc_parts[{}]);\n",
@@ -1265,24 +1266,24 @@ class Emitter {
             body += "    }\n";
             for (const Bits& b : it.bits) reset += "    s." + b.name + " = 0;\n";
           } else if (it.count.empty()) {
-            body += "    FAMC_TRY(v.scalar(" + d + ", s." + it.name + ", " + bounds_of(s, i, it) +
-                    "));\n";
+            body += "    FAMC_VISIT_TRY(v.scalar(" + d + ", s." + it.name + ", " +
+                    bounds_of(s, i, it) + "));\n";
             if (it.extent)
-              body +=
-                  "    FAMC_TRY(v.begin_extent(" + d + ", s." + it.name + ", famc_start_bit));\n";
+              body += "    FAMC_VISIT_TRY(v.begin_extent(" + d + ", s." + it.name +
+                      ", famc_start_bit));\n";
             std::string dv = "0";
             if (it.fixed) dv = std::to_string(*it.fixed) + "u";
             if (!it.dflt.empty())
               dv = translate(sc, it.dflt, it.line, "field '" + it.name + "' default").cpp;
             reset += "    s." + it.name + " = static_cast<" + it.type.cpp + ">(" + dv + ");\n";
           } else if (it.count_literal) {
-            body += "    FAMC_TRY(v.array(" + d + ", s." + it.name + ", " + bounds_of(s, i, it) +
-                    "));\n";
+            body += "    FAMC_VISIT_TRY(v.array(" + d + ", s." + it.name + ", " +
+                    bounds_of(s, i, it) + "));\n";
             reset += "    s." + it.name + " = {};\n";
           } else {
             const std::string n =
                 translate(sc, it.count, it.line, "field '" + it.name + "' count").cpp;
-            body += "    FAMC_TRY(v.array(" + d + ", s." + it.name + ", " + n + ", " +
+            body += "    FAMC_VISIT_TRY(v.array(" + d + ", s." + it.name + ", " + n + ", " +
                     bounds_of(s, i, it) + "));\n";
             reset += "    s." + it.name + ".clear();\n";
           }
@@ -1302,13 +1303,14 @@ class Emitter {
                 body += "    if constexpr (V::kMayFixSizes) {\n      if (v.fixes_sizes()) s." +
                         it.size + " = static_cast<" + s.items[k].type.cpp + ">(s." + it.name +
                         ".size());\n    }\n";
-            body += "    FAMC_TRY(v.payload(" + d + ", s." + it.name + ", " + n.cpp + "));\n";
+            body += "    FAMC_VISIT_TRY(v.payload(" + d + ", s." + it.name + ", " + n.cpp + "));\n";
           } else {
             std::string args;
             for (const std::string& a : split_args(it.args))
               args += (args.empty() ? "" : ", ") +
                       translate(sc, a, it.line, "cabac '" + it.name + "' args").cpp;
-            body += "    FAMC_TRY(v.unsized(" + d + ", s." + it.name + ", {" + args + "}));\n";
+            body +=
+                "    FAMC_VISIT_TRY(v.unsized(" + d + ", s." + it.name + ", {" + args + "}));\n";
           }
           reset += "    s." + it.name + ".clear();\n";
           last_field = it.name;
@@ -1355,13 +1357,13 @@ class Emitter {
                                   .cpp;
               p = e + 1;
             }
-            step += indent + "if (v.tracing()) v.mark(fmt::format(" + cpp_string(text) + margs +
-                    "));\n";
+            step += indent + "if (V::kReads && v.tracing()) v.mark(fmt::format(" +
+                    cpp_string(text) + margs + "));\n";
           }
           if (!enter.empty()) step += indent + enter + "\n";
           step +=
               indent + "if constexpr (V::kCovers) v.enter_member(" + cpp_string(it.name) + ");\n";
-          step += indent + "FAMC_TRY(visit(v, " + elem + call_args + "));\n";
+          step += indent + "FAMC_VISIT_TRY(visit(v, " + elem + call_args + "));\n";
           step += indent + "if constexpr (V::kCovers) v.leave_member();\n";
           if (!leave.empty()) step += indent + leave + "\n";
           if (it.count.empty()) {
@@ -1371,7 +1373,7 @@ class Emitter {
             const std::string n =
                 translate(sc, it.count, it.line, "member '" + it.name + "' count").cpp;
             body += "    const int64_t famc_n = " + n + ";\n";
-            body += "    FAMC_TRY(v.elements(" + cpp_string(it.name) + ", s." + it.name +
+            body += "    FAMC_VISIT_TRY(v.elements(" + cpp_string(it.name) + ", s." + it.name +
                     ", famc_n, kMinBits_" + target->name + "));\n";
             body += "    for (int64_t " + it.index + " = 0; " + it.index + " < famc_n; ++" +
                     it.index + ") {\n" + step + "    }\n";
@@ -1387,8 +1389,11 @@ class Emitter {
             if (seen.insert(nm).second)
               values += (values.empty() ? "" : ", ") + std::string("{") + cpp_string(nm) + ", " +
                         cpp + "}";
-          o += "  if (!(" + t.cpp + ")) FAMC_TRY(v.check_failed(kC_" + s.name + "_" +
-               std::to_string(i) + ", {" + values + "}));\n";
+          // Only the reader and the writer enforce rules: the sizer and the coverage walker
+          // compile no check.
+          o += "  if constexpr (V::kChecksRules) {\n    if (!(" + t.cpp +
+               ")) FAMC_VISIT_TRY(v.check_failed(kC_" + s.name + "_" + std::to_string(i) + ", {" +
+               values + "}));\n  }\n";
           continue;
         }
       }
@@ -1398,17 +1403,19 @@ class Emitter {
         // Coverage names each cond's two ways after the first element it guards.
         const std::string branch = "    if constexpr (V::kCovers) v.branch(" + cpp_string(it.name);
         o += "  if (" + cond + ") {\n" + branch + ", true);\n" + body + "  } else {\n" + branch +
-             ", false);\n    if (V::kReads || v.fixes_sizes()) {\n" + reset + "    }\n  }\n";
+             ", false);\n    if (V::kReads || (V::kMayFixSizes && v.fixes_sizes())) {\n" + reset +
+             "    }\n  }\n";
       } else {
         // Absent elements take their defaults when read, and when the sizer fixes a struct up
         // for writing, so that expressions over them see what a reader would.
-        o += "  if (" + cond + ") {\n" + body + "  } else if (V::kReads || v.fixes_sizes()) {\n" +
-             reset + "  }\n";
+        o += "  if (" + cond + ") {\n" + body +
+             "  } else if (V::kReads || (V::kMayFixSizes && v.fixes_sizes())) {\n" + reset +
+             "  }\n";
       }
     }
     for (const Item& it : s.items)
       if (it.extent)
-        o += "  FAMC_TRY(v.end_extent(kF_" + s.name + "_" + it.name + ", s." + it.name +
+        o += "  FAMC_VISIT_TRY(v.end_extent(kF_" + s.name + "_" + it.name + ", s." + it.name +
              ", famc_start_bit));\n";
     o += "  return ::famc::Status();\n}\n\n";
   }
