@@ -1,14 +1,18 @@
 // The famc command line as a user meets it: exit codes, messages on stderr, and no output
 // file left behind by a failed command.
 
+#include <dirent.h>
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <string>
+#include <vector>
 
 #include "tests/test_util.h"
 
@@ -29,9 +33,11 @@ std::string temp_dir() {
   return dir;
 }
 
-CliRun famc(const std::string& args) {
+// `shell_prefix`: commands run first in the same shell ("ulimit -f 1; ").
+CliRun famc(const std::string& args, const std::string& shell_prefix = "") {
   const std::string out = temp_dir() + "/stdout", err = temp_dir() + "/stderr";
-  const std::string cmd = std::string(FAMC_CLI) + " " + args + " >" + out + " 2>" + err;
+  const std::string cmd =
+      shell_prefix + std::string(FAMC_CLI) + " " + args + " >" + out + " 2>" + err;
   const int status = std::system(cmd.c_str());
   CliRun r;
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
@@ -120,6 +126,64 @@ TEST(Cli, SymbolLevelsNeedTheStaticMesh) {
       famc("trace " + dir + "/demo.famc --level symbols --static-mesh " + dir + "/elsewhere.wrl")
           .exit_code,
       0);
+}
+
+// What a folder holds, one name a line in order: what a failed command left behind.
+std::string listing(const std::string& dir) {
+  std::vector<std::string> entries;
+  if (DIR* d = ::opendir(dir.c_str())) {
+    while (const dirent* e = ::readdir(d))
+      if (std::strcmp(e->d_name, ".") && std::strcmp(e->d_name, "..")) entries.push_back(e->d_name);
+    ::closedir(d);
+  }
+  std::sort(entries.begin(), entries.end());
+  std::string names;
+  for (const std::string& e : entries) names += e + "\n";
+  return names;
+}
+
+// Past the file size limit (ulimit -f, 512-byte blocks in /bin/sh) every write of a command
+// fails: it says so, exits 1 and leaves neither its output nor a temporary file behind.
+TEST(Cli, FailedWritesLeaveNoOutput) {
+  const std::string dir = temp_dir() + "/full";
+  ASSERT_EQ(famc("demo -o " + dir).exit_code, 0);
+  const std::string in = dir + "/demo.famc", mesh = " --static-mesh " + dir + "/demo.static.wrl";
+  ASSERT_EQ(famc("decode " + in + mesh + " -o " + dir + "/frame_%02d.obj").exit_code, 0);
+  const std::string out = dir + "/out";
+  ASSERT_EQ(::mkdir(out.c_str(), 0755), 0);
+  const std::string commands[] = {
+      "decode " + in + mesh + " -o " + out + "/demo.txt",
+      "decode " + in + mesh + " -o " + out + "/demo.glb",
+      "decode " + in + mesh + " -o " + out + "/frame_%02d.off",
+      "trace " + in + mesh + " --level bins -o " + out + "/demo.tsv",
+      "rewrite " + in + " " + out + "/demo.famc",
+      "encode " + dir + "/frame_%02d.obj -o " + out + "/again.famc --max-error 1%",
+  };
+  for (const std::string& args : commands) {
+    const CliRun r = famc(args, "ulimit -f 1; ");
+    EXPECT_EQ(r.exit_code, 1) << args << "\n" << r.err;
+    EXPECT_NE(r.err.find("cannot write"), std::string::npos) << args << "\n" << r.err;
+    EXPECT_EQ(listing(out), "") << args;
+  }
+}
+
+// A pipe named as the output is written through, not replaced by a regular file (nor would
+// /dev/null be).
+TEST(Cli, DecodeWritesThroughAPipe) {
+  const std::string dir = temp_dir() + "/pipe";
+  ASSERT_EQ(famc("demo -o " + dir).exit_code, 0);
+  const std::string fifo = dir + "/pipe.txt", copy = dir + "/copy.txt";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  const CliRun r = famc("decode " + dir + "/demo.famc -o " + fifo + "; wait",
+                        "timeout 60 cat " + fifo + " >" + copy + " & ");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  struct stat st {};
+  ASSERT_EQ(::stat(fifo.c_str(), &st), 0);
+  EXPECT_TRUE(S_ISFIFO(st.st_mode));
+  EXPECT_EQ(test::read_text(copy), test::read_text(dir + "/demo.decoded.txt"));
+  EXPECT_EQ(listing(dir),
+            "copy.txt\ndemo.decoded.txt\ndemo.famc\ndemo.static.wrl\ndemo.trace.tsv\n"
+            "invalid\npipe.txt\n");
 }
 
 TEST(Cli, EncodeThenDecodeGivesTheEncodersReconstruction) {

@@ -70,17 +70,22 @@ CanonicalTextSink::~CanonicalTextSink() {
 
 Status CanonicalTextSink::begin(const StreamLayout& layout) {
   layout_ = layout;
-  tmp_ = path_ + ".famc-tmp-XXXXXX";
-  const int fd = ::mkstemp(tmp_.data());
-  if (fd < 0) {
-    tmp_.clear();
-    return io_error(path_, "cannot create a temporary file beside it");
-  }
-  ::fchmod(fd, 0644);
-  out_ = ::fdopen(fd, "wb");
-  if (!out_) {
-    ::close(fd);
-    return io_error(path_, "cannot write");
+  if (is_special_file(path_)) {
+    out_ = std::fopen(path_.c_str(), "wb");
+    if (!out_) return io_error(path_, "cannot open");
+  } else {
+    tmp_ = path_ + ".famc-tmp-XXXXXX";
+    const int fd = ::mkstemp(tmp_.data());
+    if (fd < 0) {
+      tmp_.clear();
+      return io_error(path_, "cannot create a temporary file beside it");
+    }
+    ::fchmod(fd, 0644);
+    out_ = ::fdopen(fd, "wb");
+    if (!out_) {
+      ::close(fd);
+      return io_error(path_, "cannot write");
+    }
   }
   if (layout.normals_animated) {
     normals_ = std::tmpfile();
@@ -119,6 +124,7 @@ Status CanonicalTextSink::finish() {
   FILE* f = out_;
   out_ = nullptr;
   if (std::fclose(f) != 0) return io_error(path_, "cannot write");
+  if (tmp_.empty()) return Status();  // written in place
   if (std::rename(tmp_.c_str(), path_.c_str()) != 0)
     return io_error(path_, "cannot rename the temporary file onto it");
   tmp_.clear();

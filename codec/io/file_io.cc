@@ -79,13 +79,6 @@ Status write_and_close(int fd, const std::string& path, const uint8_t* data, siz
   return Status();
 }
 
-// A device or pipe (/dev/null, /dev/stdout, a FIFO) is written in place: a temporary file
-// renamed onto it would replace the device with a regular file.
-bool is_special_file(const std::string& path) {
-  struct stat st {};
-  return ::stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode) && !S_ISDIR(st.st_mode);
-}
-
 Status write_in_place(const std::string& path, const uint8_t* data, size_t size) {
   const int fd = ::open(path.c_str(), O_WRONLY | O_CLOEXEC);
   if (fd < 0) return io_error(path, "cannot open");
@@ -93,6 +86,11 @@ Status write_in_place(const std::string& path, const uint8_t* data, size_t size)
 }
 
 }  // namespace
+
+bool is_special_file(const std::string& path) {
+  struct stat st {};
+  return ::stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode) && !S_ISDIR(st.st_mode);
+}
 
 StatusOr<std::string> write_temporary_beside(const std::string& path, const uint8_t* data,
                                              size_t size) {

@@ -54,6 +54,10 @@ class PendingFiles {
 // kIoError "PATH: WHAT: strerror(errno)".
 Status io_error(const std::string& path, const char* what);
 
+// True for an existing device, pipe or socket (/dev/null, /dev/stdout, a FIFO): written in
+// place, since a temporary file renamed onto it would replace it with a regular file.
+bool is_special_file(const std::string& path);
+
 // True for an existing regular file (symbolic links followed).
 bool is_regular_file(const std::string& path);
 

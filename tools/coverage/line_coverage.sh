@@ -92,7 +92,9 @@ common=(--root . --object-directory $build --exclude-throw-branches --exclude-un
         --gcov-ignore-parse-errors)
 # One summary line: "lines L% (n of N), branches B% (n of N)" of the folders given as filters.
 summary() {
-  gcovr "${common[@]}" "$@" --print-summary --txt /dev/null 2>/dev/null |
+  # Not --txt /dev/null: gcovr replaces the file it writes, and /dev/null would become a
+  # regular file for everyone on the machine.
+  gcovr "${common[@]}" "$@" --print-summary --txt $tmp/summary.txt 2>/dev/null |
     sed -n 's/^\(lines\|branches\): \([0-9.]*%\) (\([0-9]*\) out of \([0-9]*\)).*/\1 \2 (\3 of \4)/p' |
     paste -sd, - | sed 's/,/, /'
 }

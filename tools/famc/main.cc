@@ -2,6 +2,7 @@
 //   0 success, 1 the input is invalid or a file could not be read or written, 2 bad usage.
 
 #include <malloc.h>
+#include <signal.h>
 
 #include <cstdio>
 #include <cstring>
@@ -383,6 +384,9 @@ int main(int argc, char** argv) {
     mallopt(M_MMAP_THRESHOLD, 512 << 20);
     mallopt(M_TRIM_THRESHOLD, 512 << 20);
   }
+  // Past the file size limit (ulimit -f) a write should fail, so that the command reports it
+  // and removes its temporary file, rather than kill the process and leave the file behind.
+  ::signal(SIGXFSZ, SIG_IGN);
   for (const Command& c : kCommands)
     if (cmd == c.name) return c.run(c, argc - 2, argv + 2);
   std::fprintf(stderr, "famc: unknown command '%s'\n\n", cmd.c_str());
