@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <string>
 
 #include "codec/coverage/coverage.h"
@@ -29,13 +30,35 @@ enum NonLinearPath : unsigned {
   kLDDegenerateFrame = 4  // a canonical (degenerate) local frame: the linear offset
 };
 
+// A vertex's terms in a reference frame, as the predictions of later frames use them: the
+// mean of its 'from' vertices there, and its offset from that mean in that frame's local
+// basis (kLocalTerm), or the offset itself where that basis is canonical (kOffsetTerm).
+struct ReferenceTerms {
+  Vec3d mean, local;
+};
+enum TermState : uint8_t { kNoTerms, kMeanTerm, kLocalTerm, kOffsetTerm };
+
+// One frame's terms of every vertex, kept while later frames predict from it, filled by its
+// own decoding or when first needed: a B frame's two references and the frames after it that
+// predict from the same reference then cost one local basis per vertex, not one per use.
+struct FrameTerms {
+  std::vector<ReferenceTerms> terms;
+  std::vector<uint8_t> state;  // TermState per vertex
+  void reset(size_t vertices) {
+    terms.resize(vertices);
+    state.assign(vertices, kNoTerms);
+  }
+};
+
 // kNote: the ways the non-linear predictor goes are noted in `paths` (coverage); without it
-// the predictor is as it was before coverage existed, instruction for instruction.
+// the predictor is as it was before coverage existed, instruction for instruction. `t0` and
+// `t1`: the terms kept of the reference frames (null: computed here).
 template <bool kNote>
 class Predictors {
  public:
-  Predictors(const LDSignal& rec, const std::vector<int32_t>& from, int32_t to, unsigned* paths)
-      : rec_(rec), from_(from), to_(to), paths_(paths) {}
+  Predictors(const LDSignal& rec, const std::vector<int32_t>& from, int32_t to, unsigned* paths,
+             FrameTerms* t0 = nullptr, FrameTerms* t1 = nullptr)
+      : rec_(rec), from_(from), to_(to), paths_(paths), t0_(t0), t1_(t1) {}
 
   // Mean of the 'from' vertices at frame f (0 when there are none).
   Vec3d mean(int f) const {
@@ -47,53 +70,105 @@ class Predictors {
   }
   Vec3d value(int f) const { return rec_.at(f, static_cast<size_t>(to_)); }
 
-  Vec3d predict(Predictor p, int type, int f, int r0, int r1) const {
+  Vec3d predict(Predictor p, int type, int f, int r0, int r1) {
     switch (p) {
       case Predictor::kDelta:
         if (type == 0) return {0, 0, 0};
         if (type == 1) return value(r0);
         return scale(add(value(r0), value(r1)), 0.5);
       case Predictor::kLinear: {
-        const Vec3d m = mean(f);
+        const Vec3d m = keep_mean(mean(f));
         if (type == 0) return m;
         // The order of the operations decides the ties of the lossless rounding; these are
         // the reference's, left to right: m + x0 - m0, and m + (x0 - m0 + x1 - m1) * 0.5.
-        if (type == 1) return sub(add(m, value(r0)), mean(r0));
-        return add(m, scale(sub(add(sub(value(r0), mean(r0)), value(r1)), mean(r1)), 0.5));
+        if (type == 1) return sub(add(m, value(r0)), ref_mean(r0, t0_));
+        return add(
+            m,
+            scale(sub(add(sub(value(r0), ref_mean(r0, t0_)), value(r1)), ref_mean(r1, t1_)), 0.5));
       }
       case Predictor::kNonLinear: {
-        const Vec3d mf = mean(f);
+        const Vec3d mf = keep_mean(mean(f));
         if (type == 0) return mf;
         // This frame's basis serves both references of a B frame.
-        Basis bf;
-        if (from_.size() >= 3)
-          bf = local_basis(mf, rec_.at(f, static_cast<size_t>(from_[0])),
-                           rec_.at(f, static_cast<size_t>(from_[1])));
-        if (type == 1) return rotated(mf, bf, r0);
-        return scale(add(rotated(mf, bf, r0), rotated(mf, bf, r1)), 0.5);
+        if (from_.size() >= 3) {
+          bf_ = local_basis(mf, rec_.at(f, static_cast<size_t>(from_[0])),
+                            rec_.at(f, static_cast<size_t>(from_[1])));
+          has_basis_ = true;
+        }
+        if (type == 1) return rotated(mf, bf_, r0, t0_);
+        return scale(add(rotated(mf, bf_, r0, t0_), rotated(mf, bf_, r1, t1_)), 0.5);
       }
     }
     return {0, 0, 0};
   }
 
+  // After `to` is reconstructed as x in this frame: the terms its prediction computed, for the
+  // frames that predict from this one. Only where the 'from' vertices had their final values.
+  void keep(const Vec3d& x, FrameTerms& own) const {
+    if (!has_mean_) return;
+    ReferenceTerms& e = own.terms[static_cast<size_t>(to_)];
+    e.mean = mean_;
+    uint8_t state = kMeanTerm;
+    if (has_basis_) state = to_local(sub(x, mean_), bf_, e.local) ? kLocalTerm : kOffsetTerm;
+    own.state[static_cast<size_t>(to_)] = state;
+  }
+
  private:
+  Vec3d keep_mean(const Vec3d& m) {
+    mean_ = m;
+    has_mean_ = true;
+    return m;
+  }
+  // The mean in reference frame r, from its terms where they are kept.
+  Vec3d ref_mean(int r, FrameTerms* t) const {
+    if (!t) return mean(r);
+    ReferenceTerms& e = t->terms[static_cast<size_t>(to_)];
+    uint8_t& state = t->state[static_cast<size_t>(to_)];
+    if (state == kNoTerms) {
+      e.mean = mean(r);
+      state = kMeanTerm;
+    }
+    return e.mean;
+  }
+  // The offset in basis b (true), or as it is where b is canonical (false).
+  static bool to_local(const Vec3d& offset, const Basis& b, Vec3d& out) {
+    if (b.canonical) {
+      out = offset;
+      return false;
+    }
+    out = {dot(offset, b.x), dot(offset, b.y), dot(offset, b.z)};
+    return true;
+  }
+  // The offset from mean mr in reference frame r, through r's local basis (see to_local).
+  bool local_offset(int r, const Vec3d& mr, Vec3d& out) const {
+    const size_t u0 = static_cast<size_t>(from_[0]), u1 = static_cast<size_t>(from_[1]);
+    return to_local(sub(value(r), mr), local_basis(mr, rec_.at(r, u0), rec_.at(r, u1)), out);
+  }
+
   // P prediction in the local frame: the reference frame's offset from its neighbourhood
   // mean, expressed in the reference's local basis, mapped back with this frame's basis.
-  Vec3d rotated(const Vec3d& mf, const Basis& bf, int r) const {
-    const Vec3d mr = mean(r);
-    const Vec3d offset = sub(value(r), mr);
+  Vec3d rotated(const Vec3d& mf, const Basis& bf, int r, FrameTerms* t) const {
     if (from_.size() < 3 || bf.canonical) {
       note(from_.size() < 3 ? kLDFewNeighbours : kLDDegenerateFrame);
-      return add(mf, offset);
+      return add(mf, sub(value(r), ref_mean(r, t)));
     }
-    const size_t u0 = static_cast<size_t>(from_[0]), u1 = static_cast<size_t>(from_[1]);
-    const Basis br = local_basis(mr, rec_.at(r, u0), rec_.at(r, u1));
-    if (br.canonical) {
+    Vec3d local;
+    bool rotate;
+    if (t) {
+      ReferenceTerms& e = t->terms[static_cast<size_t>(to_)];
+      uint8_t& state = t->state[static_cast<size_t>(to_)];
+      if (state == kNoTerms) e.mean = mean(r);
+      if (state < kLocalTerm) state = local_offset(r, e.mean, e.local) ? kLocalTerm : kOffsetTerm;
+      local = e.local;
+      rotate = state == kLocalTerm;
+    } else {
+      rotate = local_offset(r, mean(r), local);
+    }
+    if (!rotate) {
       note(kLDDegenerateFrame);
-      return add(mf, offset);
+      return add(mf, local);
     }
     note(kLDRotated);
-    const Vec3d local{dot(offset, br.x), dot(offset, br.y), dot(offset, br.z)};
     return add(mf, add(add(scale(bf.x, local[0]), scale(bf.y, local[1])), scale(bf.z, local[2])));
   }
 
@@ -105,6 +180,10 @@ class Predictors {
   const std::vector<int32_t>& from_;
   int32_t to_;
   unsigned* paths_;
+  FrameTerms *t0_, *t1_;
+  Vec3d mean_{};  // this frame's, as predict computed them
+  Basis bf_;
+  bool has_mean_ = false, has_basis_ = false;
 };
 
 int mode_of(const syntax::LDFrame& f, LDAttribute a) {
@@ -208,6 +287,32 @@ std::vector<bool> independent_layers(const LayeredDecomposition& d, size_t verti
   return out;
 }
 
+// Whether decoding the first `layers` layers in order gives each vertex its final value once,
+// after its 'from' vertices have theirs (or after none, for those no coded layer holds): then
+// the terms a frame's predictions compute are those later frames would compute again.
+bool in_causal_order(const LayeredDecomposition& d, size_t layers, size_t vertices) {
+  constexpr size_t kNone = ~size_t{0};
+  std::vector<size_t> position(vertices, kNone);
+  size_t next = 0;
+  for (size_t l = 0; l < layers && l < d.layers.size(); ++l)
+    for (int32_t v : d.layers[l].vertices) {
+      if (position[static_cast<size_t>(v)] != kNone) return false;
+      position[static_cast<size_t>(v)] = next++;
+    }
+  for (size_t l = 0; l < layers && l < d.layers.size(); ++l) {
+    const LDLayer& layer = d.layers[l];
+    for (size_t i = 0; i < layer.vertices.size() && i < layer.from.size(); ++i) {
+      const size_t at = position[static_cast<size_t>(layer.vertices[i])];
+      for (int32_t u : layer.from[i]) {
+        if (u < 0 || static_cast<size_t>(u) >= vertices) return false;
+        const size_t pu = position[static_cast<size_t>(u)];
+        if (pu != kNone && pu >= at) return false;
+      }
+    }
+  }
+  return true;
+}
+
 // Vertices of a layer below which one thread decodes them all (a thread costs tens of us).
 constexpr size_t kParallelVertices = 1024;
 
@@ -290,15 +395,46 @@ StatusOr<LDSignal> reconstruct_ld_attribute(const syntax::LDSegment& ld,
   const std::vector<int> level = ld_temporal_levels(ld);
   const std::vector<bool> independent =
       threads > 1 ? independent_layers(decomposition, vertices) : std::vector<bool>();
-  for (size_t j = 0; j < ld.frame.size(); ++j) {
+  auto decoded = [&](size_t j) { return temporal_layers < 0 || level[j] < temporal_layers; };
+  // The references of every decoded frame (coding order), and the last frame that uses each.
+  const size_t J = ld.frame.size();
+  std::vector<size_t> ref0(J, 0), ref1(J, 0), last_use(J, 0);
+  for (size_t j = 0; j < J; ++j) {
+    const syntax::LDFrame& fr = ld.frame[j];
+    if (!decoded(j)) continue;
+    if (fr.frameType >= 1) ref0[j] = j - fr.refFrameNumberOffsetDec0;
+    if (fr.frameType == 2) ref1[j] = j - fr.refFrameNumberOffsetDec1;
+    if (fr.frameType >= 1) last_use[ref0[j]] = j;
+    if (fr.frameType == 2) last_use[ref1[j]] = j;
+  }
+  // The terms kept of the frames later ones predict from: a few at a time, reused.
+  std::vector<std::unique_ptr<FrameTerms>> spare;
+  std::vector<std::unique_ptr<FrameTerms>> terms(J);
+  size_t causal_layers = ~size_t{0};
+  bool causal = false;
+  for (size_t j = 0; j < J; ++j) {
     const syntax::LDFrame& fr = ld.frame[j];
     const int f = display[j];
-    if (temporal_layers >= 0 && level[j] >= temporal_layers) continue;  // not decoded
+    if (!decoded(j)) continue;  // not decoded
     const int type = fr.frameType;
-    const int r0 = type >= 1 ? display[j - fr.refFrameNumberOffsetDec0] : 0;
-    const int r1 = type == 2 ? display[j - fr.refFrameNumberOffsetDec1] : 0;
+    const int r0 = type >= 1 ? display[ref0[j]] : 0;
+    const int r1 = type == 2 ? display[ref1[j]] : 0;
+    FrameTerms* t0 = type >= 1 ? terms[ref0[j]].get() : nullptr;
+    FrameTerms* t1 = type == 2 ? terms[ref1[j]].get() : nullptr;
     const int mode = mode_of(fr, attribute);
     const auto& layers = residuals_of(contents[j], attribute);
+    FrameTerms* own = nullptr;
+    if (last_use[j] > j) {
+      if (spare.empty()) spare.push_back(std::make_unique<FrameTerms>());
+      terms[j] = std::move(spare.back());
+      spare.pop_back();
+      terms[j]->reset(vertices);
+      if (causal_layers != layers.size()) {
+        causal_layers = layers.size();
+        causal = in_causal_order(decomposition, causal_layers, vertices);
+      }
+      if (causal) own = terms[j].get();
+    }
     const bool covering = coverage::enabled();
     if (covering) cover_frame(ld, j, attribute, mode, lossless);
     for (size_t l = 0; l < layers.size() && l < decomposition.layers.size(); ++l) {
@@ -321,27 +457,35 @@ StatusOr<LDSignal> reconstruct_ld_attribute(const syntax::LDSegment& ld,
         const int p = ld_vertex_predictor(mode, per_vertex && res.pred_bits[i]);
         const int32_t to = layer.vertices[i];
         unsigned paths = 0;
-        const Vec3d pred = Predictors<true>(rec, layer.from[i], to, &paths)
-                               .predict(static_cast<Predictor>(p), type, f, r0, r1);
+        Predictors<true> predictors(rec, layer.from[i], to, &paths, t0, t1);
+        const Vec3d pred = predictors.predict(static_cast<Predictor>(p), type, f, r0, r1);
         cover_vertex(p, type, lossless, paths, layer.from[i].empty(), per_vertex,
                      per_vertex && res.pred_bits[i]);
-        rec.at(f, static_cast<size_t>(to)) = ld_reconstruct(pred, &res.r[3 * i], step, lossless);
+        Vec3d& x = rec.at(f, static_cast<size_t>(to));
+        x = ld_reconstruct(pred, &res.r[3 * i], step, lossless);
+        if (own) predictors.keep(x, *own);
       }
       if (covering) continue;
       auto decode = [&](size_t begin, size_t end) {
         for (size_t i = begin; i < end; ++i) {
           const int p = ld_vertex_predictor(mode, per_vertex && res.pred_bits[i]);
           const int32_t to = layer.vertices[i];
-          const Vec3d pred = ld_predict(rec, layer.from[i], to, p, type, f, r0, r1);
-          rec.at(f, static_cast<size_t>(to)) = ld_reconstruct(pred, &res.r[3 * i], step, lossless);
+          Predictors<false> predictors(rec, layer.from[i], to, nullptr, t0, t1);
+          const Vec3d pred = predictors.predict(static_cast<Predictor>(p), type, f, r0, r1);
+          Vec3d& x = rec.at(f, static_cast<size_t>(to));
+          x = ld_reconstruct(pred, &res.r[3 * i], step, lossless);
+          if (own) predictors.keep(x, *own);
         }
       };
-      // Each vertex's value is the same whichever thread computes it.
+      // Each vertex's value (and terms) the same whichever thread computes it.
       if (!independent.empty() && independent[l] && layer.vertices.size() >= kParallelVertices)
         decoder::parallel_for(layer.vertices.size(), threads, kParallelVertices / 2, decode);
       else
         decode(0, layer.vertices.size());
     }
+    // The terms no later frame needs go back for reuse.
+    for (size_t r : {ref0[j], ref1[j]})
+      if (type >= 1 && terms[r] && last_use[r] == j) spare.push_back(std::move(terms[r]));
   }
   return rec;
 }
