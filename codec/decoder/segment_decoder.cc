@@ -2,8 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <condition_variable>
 #include <functional>
 #include <memory>
+#include <mutex>
+#include <thread>
 #include <type_traits>
 
 #include "codec/coverage/coverage.h"
@@ -30,6 +33,77 @@ namespace {
 using syntax::AnimationSegment;
 using syntax::CabacBlock;
 using syntax::ScalableResiduals;
+
+// Parses LD frame buffers in order, on a thread of its own (`threaded`) at most `ahead` frames
+// past the last one done with, or else when a frame is asked for.
+class FrameParser {
+ public:
+  FrameParser(size_t frames, size_t ahead, bool threaded, std::function<Status(size_t)> parse)
+      : frames_(frames), ahead_(ahead), parse_(std::move(parse)) {
+    if (threaded) thread_ = std::thread([this] { run(); });
+  }
+  ~FrameParser() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      stop_ = true;
+    }
+    changed_.notify_all();
+    if (thread_.joinable()) thread_.join();
+  }
+  // OK when frame j is parsed; the first error otherwise, if it was at frame j or before.
+  Status ready(size_t j) {
+    if (!thread_.joinable()) {
+      while (parsed_ <= j && error_.ok()) {
+        error_ = parse_(parsed_);
+        if (error_.ok()) ++parsed_;
+      }
+      return parsed_ > j ? Status() : error_;
+    }
+    std::unique_lock<std::mutex> lock(mutex_);
+    changed_.wait(lock, [&] { return parsed_ > j || failed_; });
+    return parsed_ > j ? Status() : error_;
+  }
+  void done(size_t j) {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      released_ = std::max(released_, j + 1);
+    }
+    changed_.notify_all();
+  }
+
+ private:
+  void run() {
+    for (size_t j = 0; j < frames_; ++j) {
+      {
+        std::unique_lock<std::mutex> lock(mutex_);
+        changed_.wait(lock, [&] { return stop_ || j < released_ + ahead_; });
+        if (stop_) return;
+      }
+      Status st = parse_(j);
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (!st.ok()) {
+        error_ = std::move(st);
+        failed_ = true;
+      } else {
+        parsed_ = j + 1;
+      }
+      changed_.notify_all();
+      if (failed_) return;
+    }
+  }
+
+  const size_t frames_, ahead_;
+  std::function<Status(size_t)> parse_;
+  std::mutex mutex_;
+  std::condition_variable changed_;
+  size_t parsed_ = 0, released_ = 0;
+  bool failed_ = false, stop_ = false;
+  Status error_;
+  std::thread thread_;
+};
+
+// Frames the parser may run ahead of the reconstruction: enough to keep it busy.
+constexpr size_t kFramesAhead = 4;
 
 class SegmentDecoder {
  public:
@@ -70,7 +144,8 @@ class SegmentDecoder {
   // motion compensation adds to (after the inverse lifting or DCT of types 3 and 4).
   StatusOr<std::vector<float>> ld_samples(LDAttribute a, size_t count, double step,
                                           const syntax::LiftLDQuant& lift,
-                                          std::vector<LDFrameContent>& contents, bool last);
+                                          std::vector<LDFrameContent>& contents, bool last,
+                                          const LDFrameFeed* feed);
   void compensate_ld(const std::vector<float>& coords, const std::vector<float>& normals,
                      const std::vector<float>& colors);
   Status keep_temporal_layers();
@@ -560,73 +635,84 @@ Status SegmentDecoder::decode_ld() {
                                                std::to_string(at) + ": " +
                                                display.status().message());
   }
-  // The frame buffers do not depend on each other: parsed on the decoder's threads (unless
-  // coverage is recorded or symbols dumped, in order), the first error in frame order
-  // reported as a sequential parse would.
+  // One frame's buffer, parsed and cut to the spatial layers asked for (those above are left
+  // out).
   const size_t J = ld.frame.size();
   std::vector<LDFrameContent> contents(J);
-  std::vector<Status> parse_status(J);
-  auto parse = [&](size_t begin, size_t end) {
-    for (size_t j = begin; j < end; ++j) {
-      auto c = parse_ld_frame_buffer(
-          ld.frame[j], (*in_.ld_buffer_offsets)[j], sizes, ld.numberOfEncodedLayers,
-          {seg_.isCoordAnimated != 0, seg_.isNormalAnimated != 0, seg_.isColorAnimated != 0},
-          nullptr);
-      if (!c.ok()) {
-        parse_status[j] = c.status();
-        return;
-      }
-      contents[j] = std::move(*c);
-    }
-  };
-  if (coverage::enabled() || symbols())
-    parse(0, J);
-  else
-    parallel_for(J, threads_, 2, parse);
-  for (size_t j = 0; j < J; ++j) {
-    FAMC_TRY(parse_status[j]);
-    LDFrameContent* c = &contents[j];
-    if (coverage::enabled()) {
-      const syntax::LDFrame& f = ld.frame[j];
-      for (size_t l = 0; l < c->layers.size(); ++l)
-        coverage::cover_ld_layer(c->layers[l], static_cast<int64_t>(sizes[l]), seg_.isCoordAnimated,
-                                 seg_.isNormalAnimated, seg_.isColorAnimated, f.coordPredMode >= 3,
-                                 f.normalPredMode >= 3, f.colorPredMode >= 3);
-    }
-    // Spatial scalability: the layers above the requested ones are left out.
-    for (auto* list : {&c->coord, &c->normal, &c->color})
+  auto parse = [&](size_t j) -> Status {
+    auto c = parse_ld_frame_buffer(
+        ld.frame[j], (*in_.ld_buffer_offsets)[j], sizes, ld.numberOfEncodedLayers,
+        {seg_.isCoordAnimated != 0, seg_.isNormalAnimated != 0, seg_.isColorAnimated != 0},
+        nullptr);
+    if (!c.ok()) return c.status();
+    contents[j] = std::move(*c);
+    for (auto* list : {&contents[j].coord, &contents[j].normal, &contents[j].color})
       if (list->size() > layers) list->resize(layers);
-    if (symbols())
-      for (size_t l = 0; l < c->layers.size(); ++l) {
-        const std::string prefix =
-            "LD.frame[" + std::to_string(j) + "].layer[" + std::to_string(l) + "].";
-        const int modes[3] = {ld.frame[j].coordPredMode, ld.frame[j].normalPredMode,
-                              ld.frame[j].colorPredMode};
-        const std::vector<LDAttributeResiduals>* lists[3] = {&c->coord, &c->normal, &c->color};
-        const char* names[3] = {"coord", "normal", "color"};
-        for (int a = 0; a < 3; ++a) {
-          if (l >= lists[a]->size()) continue;
-          const LDAttributeResiduals& r = (*lists[a])[l];
-          symbols()->ints(sym(prefix + names[a] + ".r"), r.r);
-          if (modes[a] == 3 || modes[a] == 4)
-            symbols()->ints(sym(prefix + names[a] + ".predBits"),
-                            std::vector<int32_t>(r.pred_bits.begin(), r.pred_bits.end()));
-        }
+    return Status();
+  };
+  const int attributes =
+      (seg_.isCoordAnimated != 0) + (seg_.isNormalAnimated != 0) + (seg_.isColorAnimated != 0);
+  std::unique_ptr<FrameParser> parser;
+  LDFrameFeed feed;
+  if (coverage::enabled() || symbols()) {
+    // In order, every buffer before the reconstruction, recording as it goes.
+    for (size_t j = 0; j < J; ++j) {
+      FAMC_TRY(parse(j));
+      const LDFrameContent* c = &contents[j];
+      if (coverage::enabled()) {
+        const syntax::LDFrame& f = ld.frame[j];
+        for (size_t l = 0; l < c->layers.size(); ++l)
+          coverage::cover_ld_layer(c->layers[l], static_cast<int64_t>(sizes[l]),
+                                   seg_.isCoordAnimated, seg_.isNormalAnimated,
+                                   seg_.isColorAnimated, f.coordPredMode >= 3,
+                                   f.normalPredMode >= 3, f.colorPredMode >= 3);
       }
+      if (symbols())
+        for (size_t l = 0; l < c->layers.size(); ++l) {
+          const std::string prefix =
+              "LD.frame[" + std::to_string(j) + "].layer[" + std::to_string(l) + "].";
+          const int modes[3] = {ld.frame[j].coordPredMode, ld.frame[j].normalPredMode,
+                                ld.frame[j].colorPredMode};
+          const std::vector<LDAttributeResiduals>* lists[3] = {&c->coord, &c->normal, &c->color};
+          const char* names[3] = {"coord", "normal", "color"};
+          for (int a = 0; a < 3; ++a) {
+            if (l >= lists[a]->size()) continue;
+            const LDAttributeResiduals& r = (*lists[a])[l];
+            symbols()->ints(sym(prefix + names[a] + ".r"), r.r);
+            if (modes[a] == 3 || modes[a] == 4)
+              symbols()->ints(sym(prefix + names[a] + ".predBits"),
+                              std::vector<int32_t>(r.pred_bits.begin(), r.pred_bits.end()));
+          }
+        }
+    }
+  } else {
+    // The buffers parsed as the reconstruction comes to them (on a thread of their own, a few
+    // frames ahead, when there are two), the first error in frame order reported as a
+    // sequential parse would; with one attribute each buffer is dropped once its frame is
+    // reconstructed (the peak memory, and the fresh pages the next buffers would fault in).
+    const bool drop = attributes == 1;
+    parser = std::make_unique<FrameParser>(J, drop ? kFramesAhead : J, threads_ > 1, parse);
+    feed.ready = [&parser = *parser](size_t j) { return parser.ready(j); };
+    feed.done = [&parser = *parser, &contents, drop](size_t j) {
+      if (drop) contents[j] = LDFrameContent();
+      parser.done(j);
+    };
   }
+  const LDFrameFeed* f = parser ? &feed : nullptr;
   std::vector<float> coords, normals, colors;
   if (seg_.isCoordAnimated) {
     FAMC_ASSIGN_OR_RETURN(
         coords, ld_samples(LDAttribute::kCoord, V, ld.coordsQuantizationStep, seg_.liftLD.coord,
-                           contents, !seg_.isNormalAnimated && !seg_.isColorAnimated));
+                           contents, !seg_.isNormalAnimated && !seg_.isColorAnimated, f));
   }
   if (seg_.isNormalAnimated) {
-    FAMC_ASSIGN_OR_RETURN(normals, ld_samples(LDAttribute::kNormal, V, ld.normalsQuantizationStep,
-                                              seg_.liftLD.normal, contents, !seg_.isColorAnimated));
+    FAMC_ASSIGN_OR_RETURN(
+        normals, ld_samples(LDAttribute::kNormal, V, ld.normalsQuantizationStep, seg_.liftLD.normal,
+                            contents, !seg_.isColorAnimated, f));
   }
   if (seg_.isColorAnimated) {
     FAMC_ASSIGN_OR_RETURN(colors, ld_samples(LDAttribute::kColor, V, ld.colorsQuantizationStep,
-                                             seg_.liftLD.color, contents, true));
+                                             seg_.liftLD.color, contents, true, f));
   }
   compensate_ld(coords, normals, colors);
   if (opt_.temporal_layers >= 0) FAMC_TRY(keep_temporal_layers());
@@ -664,11 +750,11 @@ Status SegmentDecoder::keep_temporal_layers() {
 StatusOr<std::vector<float>> SegmentDecoder::ld_samples(LDAttribute a, size_t count, double step,
                                                         const syntax::LiftLDQuant& lift,
                                                         std::vector<LDFrameContent>& contents,
-                                                        bool last) {
+                                                        bool last, const LDFrameFeed* feed) {
   const bool lossless = seg_.transformType == 3;
   FAMC_ASSIGN_OR_RETURN(LDSignal rec,
                         reconstruct_ld_attribute(seg_.LD, contents, *ld_, count, a, step, lossless,
-                                                 opt_.temporal_layers, threads_));
+                                                 opt_.temporal_layers, threads_, feed));
   // The residuals of the last attribute are not needed beside its samples (the peak memory).
   if (last) std::vector<LDFrameContent>().swap(contents);
   auto samples = ld_attribute_samples(rec, seg_.transformType, *basis_, lift, threads_);

@@ -377,7 +377,8 @@ StatusOr<LDSignal> reconstruct_ld_attribute(const syntax::LDSegment& ld,
                                             const std::vector<LDFrameContent>& contents,
                                             const LayeredDecomposition& decomposition,
                                             size_t vertices, LDAttribute attribute, double step,
-                                            bool lossless, int temporal_layers, int threads) {
+                                            bool lossless, int temporal_layers, int threads,
+                                            const LDFrameFeed* feed) {
   FAMC_ASSIGN_OR_RETURN(std::vector<int> display, ld_display_order(ld));
   if (contents.size() != ld.frame.size())
     return Status(StatusCode::kInvalidArgument, "one parsed buffer per LD frame is needed");
@@ -413,9 +414,13 @@ StatusOr<LDSignal> reconstruct_ld_attribute(const syntax::LDSegment& ld,
   size_t causal_layers = ~size_t{0};
   bool causal = false;
   for (size_t j = 0; j < J; ++j) {
+    if (feed) FAMC_TRY(feed->ready(j));
     const syntax::LDFrame& fr = ld.frame[j];
     const int f = display[j];
-    if (!decoded(j)) continue;  // not decoded
+    if (!decoded(j)) {
+      if (feed) feed->done(j);
+      continue;
+    }
     const int type = fr.frameType;
     const int r0 = type >= 1 ? display[ref0[j]] : 0;
     const int r1 = type == 2 ? display[ref1[j]] : 0;
@@ -486,6 +491,7 @@ StatusOr<LDSignal> reconstruct_ld_attribute(const syntax::LDSegment& ld,
     // The terms no later frame needs go back for reuse.
     for (size_t r : {ref0[j], ref1[j]})
       if (type >= 1 && terms[r] && last_use[r] == j) spare.push_back(std::move(terms[r]));
+    if (feed) feed->done(j);
   }
   return rec;
 }

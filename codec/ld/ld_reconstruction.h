@@ -8,6 +8,7 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "codec/ld/layered_decomposition.h"
@@ -33,12 +34,19 @@ struct LDSignal {
 // quantisation step (ignored when `lossless`). Vertices of layers that are not coded, or in
 // no layer, stay 0. `threads` > 1: the layers whose vertices do not depend on each other are
 // decoded on that many threads (the same values).
+// `feed`, when given, has the buffers parsed while the frames before them are reconstructed:
+// frame j is reconstructed after feed->ready(j) returned OK (its error otherwise), and
+// feed->done(j) is called after it, when its buffer is not needed any more.
+struct LDFrameFeed {
+  std::function<Status(size_t)> ready;
+  std::function<void(size_t)> done;
+};
 StatusOr<LDSignal> reconstruct_ld_attribute(const syntax::LDSegment& ld,
                                             const std::vector<LDFrameContent>& contents,
                                             const LayeredDecomposition& decomposition,
                                             size_t vertices, LDAttribute attribute, double step,
                                             bool lossless, int temporal_layers = -1,
-                                            int threads = 1);
+                                            int threads = 1, const LDFrameFeed* feed = nullptr);
 
 // The prediction of vertex `to` at display frame `f` from the values already in `rec`
 // (spec §4.3): predictor 0 delta, 1 linear, 2 non-linear (local frame); frame type 0 I,
