@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <type_traits>
+#include <utility>
 
 #include "codec/coverage/coverage.h"
 #include "codec/decoder/normal_prediction.h"
@@ -112,9 +113,10 @@ StatusOr<std::vector<float>> ld_attribute_samples(const LDSignal& rec, int trans
   return out;
 }
 
-void compensate_ld_coords(const std::vector<float>& samples, const MotionContext& m, int frames,
+void compensate_ld_coords(std::vector<float> samples, const MotionContext& m, int frames,
                           std::vector<float>& out) {
   const size_t V = m.centred0->size(), frame_size = V * 3;
+  out = std::move(samples);
   out.resize(frame_size * static_cast<size_t>(frames));
   for (int f = 1; f <= frames; ++f) {
     const size_t k = static_cast<size_t>(f - 1);
@@ -124,7 +126,7 @@ void compensate_ld_coords(const std::vector<float>& samples, const MotionContext
       // Float, as the reference: LD value + skinning prediction, then + global motion.
       const Vec3f p = m.model->predict((*m.centred0)[v], v, f);
       for (int c = 0; c < 3; ++c) {
-        const float x = samples[k * frame_size + v * 3 + c] + p[c];
+        const float x = frame[v * 3 + c] + p[c];
         frame[v * 3 + c] = x + g[c];
       }
     }

@@ -48,8 +48,9 @@ StatusOr<std::vector<float>> ld_attribute_samples(const LDSignal& rec, int trans
                                                   const syntax::LiftLDQuant& lift, int threads);
 
 // LD segments: coordinates = sample + prediction, then + global motion, in float
-// (m.traversal unused: the LD signal is in vertex order).
-void compensate_ld_coords(const std::vector<float>& samples, const MotionContext& m, int frames,
+// (m.traversal unused: the LD signal is in vertex order). In place: `out` takes the samples'
+// memory (no fresh pages to fault in).
+void compensate_ld_coords(std::vector<float> samples, const MotionContext& m, int frames,
                           std::vector<float>& out);
 
 }  // namespace famc::decoder

@@ -146,8 +146,8 @@ class SegmentDecoder {
                                           const syntax::LiftLDQuant& lift,
                                           std::vector<LDFrameContent>& contents, bool last,
                                           const LDFrameFeed* feed);
-  void compensate_ld(const std::vector<float>& coords, const std::vector<float>& normals,
-                     const std::vector<float>& colors);
+  void compensate_ld(std::vector<float> coords, const std::vector<float>& normals,
+                     std::vector<float> colors);
   Status keep_temporal_layers();
   // Normal n at frame f: residual + normalised prediction, normalised; `add(at, p)` sums one
   // component as the mode does.
@@ -714,7 +714,7 @@ Status SegmentDecoder::decode_ld() {
     FAMC_ASSIGN_OR_RETURN(colors, ld_samples(LDAttribute::kColor, V, ld.colorsQuantizationStep,
                                              seg_.liftLD.color, contents, true, f));
   }
-  compensate_ld(coords, normals, colors);
+  compensate_ld(std::move(coords), normals, std::move(colors));
   if (opt_.temporal_layers >= 0) FAMC_TRY(keep_temporal_layers());
   return Status();
 }
@@ -765,13 +765,12 @@ StatusOr<std::vector<float>> SegmentDecoder::ld_samples(LDAttribute a, size_t co
   return samples;
 }
 
-void SegmentDecoder::compensate_ld(const std::vector<float>& coords,
-                                   const std::vector<float>& normals,
-                                   const std::vector<float>& colors) {
+void SegmentDecoder::compensate_ld(std::vector<float> coords, const std::vector<float>& normals,
+                                   std::vector<float> colors) {
   const size_t V = mesh_.num_vertices(), frame_size = V * 3;
   if (seg_.isCoordAnimated) {
     const MotionContext m{&model_, &centred0_, &motion_, nullptr};
-    compensate_ld_coords(coords, m, frames_, out_.coords);
+    compensate_ld_coords(std::move(coords), m, frames_, out_.coords);
   } else {
     out_.coords.resize(frame_size * static_cast<size_t>(frames_));
     for (int f = 0; f < frames_; ++f)
@@ -789,12 +788,11 @@ void SegmentDecoder::compensate_ld(const std::vector<float>& coords,
     else
       FAMC_COVER(kColorsDctLd);
     const size_t C = mesh_.num_colors(), csize = C * 3;
+    out_.color_values = std::move(colors);  // in place
     out_.color_values.resize(csize * static_cast<size_t>(frames_));
     for (size_t k = 0; k < static_cast<size_t>(frames_); ++k)
       for (size_t i = 0; i < C; ++i)
-        for (int c = 0; c < 3; ++c)
-          out_.color_values[k * csize + i * 3 + c] =
-              colors[k * csize + i * 3 + c] + mesh_.colors[i][c];
+        for (int c = 0; c < 3; ++c) out_.color_values[k * csize + i * 3 + c] += mesh_.colors[i][c];
   }
 }
 

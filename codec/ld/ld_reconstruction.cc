@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <memory>
 #include <string>
 
 #include "codec/coverage/coverage.h"
@@ -42,12 +41,8 @@ enum TermState : uint8_t { kNoTerms, kMeanTerm, kLocalTerm, kOffsetTerm };
 // own decoding or when first needed: a B frame's two references and the frames after it that
 // predict from the same reference then cost one local basis per vertex, not one per use.
 struct FrameTerms {
-  std::vector<ReferenceTerms> terms;
-  std::vector<uint8_t> state;  // TermState per vertex
-  void reset(size_t vertices) {
-    terms.resize(vertices);
-    state.assign(vertices, kNoTerms);
-  }
+  ReferenceTerms* terms;
+  uint8_t* state;  // TermState per vertex
 };
 
 // kNote: the ways the non-linear predictor goes are noted in `paths` (coverage); without it
@@ -408,9 +403,23 @@ StatusOr<LDSignal> reconstruct_ld_attribute(const syntax::LDSegment& ld,
     if (fr.frameType >= 1) last_use[ref0[j]] = j;
     if (fr.frameType == 2) last_use[ref1[j]] = j;
   }
-  // The terms kept of the frames later ones predict from: a few at a time, reused.
-  std::vector<std::unique_ptr<FrameTerms>> spare;
-  std::vector<std::unique_ptr<FrameTerms>> terms(J);
+  // The terms kept of the frames later ones predict from: a few at a time, in slots of one
+  // block (a few large pages to fault in, not many small ones), reused.
+  std::vector<size_t> free_slots;
+  size_t slots = 0;
+  for (size_t j = 0, live = 0; j < J; ++j) {
+    if (!decoded(j)) continue;
+    live += last_use[j] > j;
+    slots = std::max(slots, live);
+    const syntax::LDFrame& fr = ld.frame[j];
+    live -= fr.frameType >= 1 && last_use[ref0[j]] == j && ref0[j] < j;
+    live -= fr.frameType == 2 && last_use[ref1[j]] == j && ref1[j] != ref0[j];
+  }
+  std::vector<ReferenceTerms> term_block(slots * vertices);
+  std::vector<uint8_t> state_block(slots * vertices);
+  for (size_t s = slots; s-- > 0;) free_slots.push_back(s);
+  std::vector<FrameTerms> term_views(J, FrameTerms{nullptr, nullptr});
+  std::vector<size_t> slot_of(J, 0);
   size_t causal_layers = ~size_t{0};
   bool causal = false;
   for (size_t j = 0; j < J; ++j) {
@@ -424,21 +433,22 @@ StatusOr<LDSignal> reconstruct_ld_attribute(const syntax::LDSegment& ld,
     const int type = fr.frameType;
     const int r0 = type >= 1 ? display[ref0[j]] : 0;
     const int r1 = type == 2 ? display[ref1[j]] : 0;
-    FrameTerms* t0 = type >= 1 ? terms[ref0[j]].get() : nullptr;
-    FrameTerms* t1 = type == 2 ? terms[ref1[j]].get() : nullptr;
+    FrameTerms* t0 = type >= 1 && term_views[ref0[j]].terms ? &term_views[ref0[j]] : nullptr;
+    FrameTerms* t1 = type == 2 && term_views[ref1[j]].terms ? &term_views[ref1[j]] : nullptr;
     const int mode = mode_of(fr, attribute);
     const auto& layers = residuals_of(contents[j], attribute);
     FrameTerms* own = nullptr;
-    if (last_use[j] > j) {
-      if (spare.empty()) spare.push_back(std::make_unique<FrameTerms>());
-      terms[j] = std::move(spare.back());
-      spare.pop_back();
-      terms[j]->reset(vertices);
+    if (last_use[j] > j && !free_slots.empty()) {
+      const size_t slot = free_slots.back();
+      free_slots.pop_back();
+      slot_of[j] = slot;
+      term_views[j] = {&term_block[slot * vertices], &state_block[slot * vertices]};
+      std::fill_n(term_views[j].state, vertices, uint8_t{kNoTerms});
       if (causal_layers != layers.size()) {
         causal_layers = layers.size();
         causal = in_causal_order(decomposition, causal_layers, vertices);
       }
-      if (causal) own = terms[j].get();
+      if (causal) own = &term_views[j];
     }
     const bool covering = coverage::enabled();
     if (covering) cover_frame(ld, j, attribute, mode, lossless);
@@ -490,7 +500,10 @@ StatusOr<LDSignal> reconstruct_ld_attribute(const syntax::LDSegment& ld,
     }
     // The terms no later frame needs go back for reuse.
     for (size_t r : {ref0[j], ref1[j]})
-      if (type >= 1 && terms[r] && last_use[r] == j) spare.push_back(std::move(terms[r]));
+      if (type >= 1 && term_views[r].terms && last_use[r] == j) {
+        free_slots.push_back(slot_of[r]);
+        term_views[r] = {nullptr, nullptr};
+      }
     if (feed) feed->done(j);
   }
   return rec;
