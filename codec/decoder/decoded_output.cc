@@ -37,9 +37,11 @@ Status CanonicalTextSink::write_vectors(FILE* f, const float* values, size_t cou
   // is written out (in order), the next one is formatted. Formatting is most of the cost.
   constexpr size_t kChunk = 8192;  // vectors, about 300 KB of text
   const size_t per_round = static_cast<size_t>(threads_);
-  bufs_.resize(2 * per_round);
-  lengths_.resize(bufs_.size());
-  for (auto& b : bufs_) b.resize(vectors_text_capacity(kChunk));  // once: no refilling
+  // One block for all (a large page or two to fault in, not hundreds of small ones), once.
+  constexpr size_t kCapacity = vectors_text_capacity(kChunk);
+  lengths_.resize(2 * per_round);
+  bufs_.resize(kCapacity * lengths_.size());
+  auto buffer = [&](size_t i) { return bufs_.data() + i * kCapacity; };
   std::future<bool> writing;
   int set = 0;
   for (size_t start = 0; start < count; start += kChunk * per_round, set ^= 1) {
@@ -48,15 +50,14 @@ Status CanonicalTextSink::write_vectors(FILE* f, const float* values, size_t cou
     parallel_for(chunks, threads_, 1, [&](size_t b, size_t e) {
       for (size_t i = b; i < e; ++i) {
         const size_t first = start + i * kChunk;
-        lengths_[base + i] = format_vectors_text(
-            values + 3 * first, std::min(kChunk, count - first), bufs_[base + i].data());
+        lengths_[base + i] = format_vectors_text(values + 3 * first,
+                                                 std::min(kChunk, count - first), buffer(base + i));
       }
     });
     if (writing.valid() && !writing.get()) return io_error(path_, "cannot write");
-    writing = std::async(std::launch::async, [this, f, base, chunks] {
+    writing = std::async(std::launch::async, [this, f, base, chunks, buffer] {
       for (size_t i = base; i < base + chunks; ++i)
-        if (lengths_[i] && std::fwrite(bufs_[i].data(), 1, lengths_[i], f) != lengths_[i])
-          return false;
+        if (lengths_[i] && std::fwrite(buffer(i), 1, lengths_[i], f) != lengths_[i]) return false;
       return true;
     });
   }

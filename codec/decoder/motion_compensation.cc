@@ -81,11 +81,13 @@ StatusOr<std::vector<float>> ld_attribute_samples(const LDSignal& rec, int trans
   const size_t count = rec.vertices, width = count * 3, F = static_cast<size_t>(rec.frames);
   std::vector<float> out(width * F);
   // The reference keeps the LD result in its float animation before anything else.
-  for (size_t k = 0; k < F; ++k)
-    for (size_t i = 0; i < count; ++i)
-      for (int c = 0; c < 3; ++c)
-        out[k * width + i * 3 + c] =
-            static_cast<float>(rec.at(static_cast<int>(k), i)[static_cast<size_t>(c)]);
+  parallel_for(F, threads, 1, [&](size_t begin, size_t end) {
+    for (size_t k = begin; k < end; ++k)
+      for (size_t i = 0; i < count; ++i)
+        for (int c = 0; c < 3; ++c)
+          out[k * width + i * 3 + c] =
+              static_cast<float>(rec.at(static_cast<int>(k), i)[static_cast<size_t>(c)]);
+  });
   if (transform_type == 4) {  // the LD carried the temporal DCT spectrum: invert it
     std::vector<float> samples(out.size());
     inverse_dct(basis, out.data(), width, samples.data(), {}, threads);
@@ -114,23 +116,26 @@ StatusOr<std::vector<float>> ld_attribute_samples(const LDSignal& rec, int trans
 }
 
 void compensate_ld_coords(std::vector<float> samples, const MotionContext& m, int frames,
-                          std::vector<float>& out) {
+                          std::vector<float>& out, int threads) {
   const size_t V = m.centred0->size(), frame_size = V * 3;
   out = std::move(samples);
   out.resize(frame_size * static_cast<size_t>(frames));
-  for (int f = 1; f <= frames; ++f) {
-    const size_t k = static_cast<size_t>(f - 1);
-    float* frame = &out[k * frame_size];
-    const Vec3f& g = (*m.motion)[k];
-    for (size_t v = 0; v < V; ++v) {
-      // Float, as the reference: LD value + skinning prediction, then + global motion.
-      const Vec3f p = m.model->predict((*m.centred0)[v], v, f);
-      for (int c = 0; c < 3; ++c) {
-        const float x = frame[v * 3 + c] + p[c];
-        frame[v * 3 + c] = x + g[c];
+  // Each frame on its own (the same values on any thread).
+  parallel_for(static_cast<size_t>(frames), threads, 1, [&](size_t begin, size_t end) {
+    for (size_t k = begin; k < end; ++k) {
+      const int f = static_cast<int>(k) + 1;
+      float* frame = &out[k * frame_size];
+      const Vec3f& g = (*m.motion)[k];
+      for (size_t v = 0; v < V; ++v) {
+        // Float, as the reference: LD value + skinning prediction, then + global motion.
+        const Vec3f p = m.model->predict((*m.centred0)[v], v, f);
+        for (int c = 0; c < 3; ++c) {
+          const float x = frame[v * 3 + c] + p[c];
+          frame[v * 3 + c] = x + g[c];
+        }
       }
     }
-  }
+  });
 }
 
 }  // namespace famc::decoder

@@ -51,6 +51,6 @@ StatusOr<std::vector<float>> ld_attribute_samples(const LDSignal& rec, int trans
 // (m.traversal unused: the LD signal is in vertex order). In place: `out` takes the samples'
 // memory (no fresh pages to fault in).
 void compensate_ld_coords(std::vector<float> samples, const MotionContext& m, int frames,
-                          std::vector<float>& out);
+                          std::vector<float>& out, int threads = 1);
 
 }  // namespace famc::decoder

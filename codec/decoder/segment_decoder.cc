@@ -770,7 +770,7 @@ void SegmentDecoder::compensate_ld(std::vector<float> coords, const std::vector<
   const size_t V = mesh_.num_vertices(), frame_size = V * 3;
   if (seg_.isCoordAnimated) {
     const MotionContext m{&model_, &centred0_, &motion_, nullptr};
-    compensate_ld_coords(std::move(coords), m, frames_, out_.coords);
+    compensate_ld_coords(std::move(coords), m, frames_, out_.coords, threads_);
   } else {
     out_.coords.resize(frame_size * static_cast<size_t>(frames_));
     for (int f = 0; f < frames_; ++f)

@@ -689,7 +689,7 @@ StatusOr<EncodedSegment> SegmentEncoder::encode_ld(int transform, const CoordQua
   FAMC_ASSIGN_OR_RETURN(
       std::vector<float> cs,
       decoder::ld_attribute_samples(ld.coord, transform, *basis_, s.liftLD.coord, threads));
-  decoder::compensate_ld_coords(std::move(cs), m, coded, out.coords);
+  decoder::compensate_ld_coords(std::move(cs), m, coded, out.coords, threads);
   if (s.isNormalAnimated) {
     FAMC_ASSIGN_OR_RETURN(
         std::vector<float> ns,
