@@ -1,6 +1,7 @@
 #include "codec/io/file_io.h"
 
 #include <fcntl.h>
+#include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -58,6 +59,31 @@ StatusOr<std::vector<uint8_t>> read_file(const std::string& path) {
   }
   ::close(fd);
   return bytes;
+}
+
+StatusOr<FileBytes> FileBytes::read(const std::string& path) {
+  FileBytes out;
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd >= 0) {
+    struct stat st {};
+    if (::fstat(fd, &st) == 0 && S_ISREG(st.st_mode) && st.st_size > 0) {
+      void* p = ::mmap(nullptr, static_cast<size_t>(st.st_size), PROT_READ,
+                       MAP_PRIVATE | MAP_POPULATE, fd, 0);
+      if (p != MAP_FAILED) {
+        out.map_ = p;
+        out.size_ = static_cast<size_t>(st.st_size);
+      }
+    }
+    ::close(fd);
+  }
+  if (!out.map_) {  // not mappable (or empty, or not there: read_file says why)
+    FAMC_ASSIGN_OR_RETURN(out.bytes_, read_file(path));
+  }
+  return out;
+}
+
+FileBytes::~FileBytes() {
+  if (map_) ::munmap(map_, size_);
 }
 
 namespace {

@@ -14,6 +14,27 @@ namespace famc {
 
 StatusOr<std::vector<uint8_t>> read_file(const std::string& path);
 
+// A whole file's bytes for reading: a regular file mapped read-only with its pages populated
+// (no copy, no zeroed buffer and no page fault a page: most of reading a large static mesh
+// on machines where faults are dear), anything else read into memory.
+class FileBytes {
+ public:
+  static StatusOr<FileBytes> read(const std::string& path);
+  FileBytes(FileBytes&& o) noexcept
+      : map_(std::exchange(o.map_, nullptr)), size_(o.size_), bytes_(std::move(o.bytes_)) {}
+  FileBytes& operator=(FileBytes&&) = delete;
+  FileBytes(const FileBytes&) = delete;
+  ~FileBytes();
+  const uint8_t* data() const { return map_ ? static_cast<const uint8_t*>(map_) : bytes_.data(); }
+  size_t size() const { return map_ ? size_ : bytes_.size(); }
+
+ private:
+  FileBytes() = default;
+  void* map_ = nullptr;
+  size_t size_ = 0;
+  std::vector<uint8_t> bytes_;
+};
+
 // Writes to a temporary file beside `path`, then renames it over `path`: readers see
 // the old file or the whole new one, and a failure removes the temporary file. A device or
 // pipe (/dev/null) is written in place instead (PendingFiles::add alike).

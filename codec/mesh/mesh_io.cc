@@ -84,7 +84,7 @@ StatusOr<std::vector<uint8_t>> encode_static_mesh(MeshFormat format, const Stati
 
 StatusOr<StaticMesh> read_static_mesh(const std::string& path) {
   FAMC_ASSIGN_OR_RETURN(const MeshFormat format, mesh_format_from_path(path));
-  FAMC_ASSIGN_OR_RETURN(const std::vector<uint8_t> bytes, read_file(path));
+  FAMC_ASSIGN_OR_RETURN(const FileBytes bytes, FileBytes::read(path));
   return parse_static_mesh(format, bytes.data(), bytes.size(), path);
 }
 

@@ -106,7 +106,7 @@ int cmd_decode(const Command& c, int argc, char** argv) {
   }
 
   const std::string& stream = a.positional[0];
-  auto bytes = read_file(stream);
+  auto bytes = FileBytes::read(stream);
   if (!bytes.ok()) return report(bytes.status(), "decode");
   auto mesh = find_static_mesh(a, stream, true);
   if (!mesh.ok()) return report(mesh.status(), "decode");
