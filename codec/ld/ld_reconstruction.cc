@@ -51,9 +51,11 @@ struct FrameTerms {
 template <bool kNote>
 class Predictors {
  public:
+  // `at`: where the vertex's terms are kept (its place in the decoding order, so that the
+  // frames' terms are read and written in sequence).
   Predictors(const LDSignal& rec, const std::vector<int32_t>& from, int32_t to, unsigned* paths,
-             FrameTerms* t0 = nullptr, FrameTerms* t1 = nullptr)
-      : rec_(rec), from_(from), to_(to), paths_(paths), t0_(t0), t1_(t1) {}
+             FrameTerms* t0 = nullptr, FrameTerms* t1 = nullptr, size_t at = 0)
+      : rec_(rec), from_(from), to_(to), paths_(paths), t0_(t0), t1_(t1), at_(at) {}
 
   // Mean of the 'from' vertices at frame f (0 when there are none).
   Vec3d mean(int f) const {
@@ -101,11 +103,11 @@ class Predictors {
   // frames that predict from this one. Only where the 'from' vertices had their final values.
   void keep(const Vec3d& x, FrameTerms& own) const {
     if (!has_mean_) return;
-    ReferenceTerms& e = own.terms[static_cast<size_t>(to_)];
+    ReferenceTerms& e = own.terms[at_];
     e.mean = mean_;
     uint8_t state = kMeanTerm;
     if (has_basis_) state = to_local(sub(x, mean_), bf_, e.local) ? kLocalTerm : kOffsetTerm;
-    own.state[static_cast<size_t>(to_)] = state;
+    own.state[at_] = state;
   }
 
  private:
@@ -117,8 +119,8 @@ class Predictors {
   // The mean in reference frame r, from its terms where they are kept.
   Vec3d ref_mean(int r, FrameTerms* t) const {
     if (!t) return mean(r);
-    ReferenceTerms& e = t->terms[static_cast<size_t>(to_)];
-    uint8_t& state = t->state[static_cast<size_t>(to_)];
+    ReferenceTerms& e = t->terms[at_];
+    uint8_t& state = t->state[at_];
     if (state == kNoTerms) {
       e.mean = mean(r);
       state = kMeanTerm;
@@ -150,8 +152,8 @@ class Predictors {
     Vec3d local;
     bool rotate;
     if (t) {
-      ReferenceTerms& e = t->terms[static_cast<size_t>(to_)];
-      uint8_t& state = t->state[static_cast<size_t>(to_)];
+      ReferenceTerms& e = t->terms[at_];
+      uint8_t& state = t->state[at_];
       if (state == kNoTerms) e.mean = mean(r);
       if (state < kLocalTerm) state = local_offset(r, e.mean, e.local) ? kLocalTerm : kOffsetTerm;
       local = e.local;
@@ -176,6 +178,7 @@ class Predictors {
   int32_t to_;
   unsigned* paths_;
   FrameTerms *t0_, *t1_;
+  size_t at_;
   Vec3d mean_{};  // this frame's, as predict computed them
   Basis bf_;
   bool has_mean_ = false, has_basis_ = false;
@@ -415,8 +418,13 @@ StatusOr<LDSignal> reconstruct_ld_attribute(const syntax::LDSegment& ld,
     live -= fr.frameType >= 1 && last_use[ref0[j]] == j && ref0[j] < j;
     live -= fr.frameType == 2 && last_use[ref1[j]] == j && ref1[j] != ref0[j];
   }
-  std::vector<ReferenceTerms> term_block(slots * vertices);
-  std::vector<uint8_t> state_block(slots * vertices);
+  // A vertex's terms at its place in the decoding order (layer by layer).
+  std::vector<size_t> layer_start(decomposition.layers.size() + 1, 0);
+  for (size_t l = 0; l < decomposition.layers.size(); ++l)
+    layer_start[l + 1] = layer_start[l] + decomposition.layers[l].vertices.size();
+  const size_t places = layer_start.back();
+  std::vector<ReferenceTerms> term_block(slots * places);
+  std::vector<uint8_t> state_block(slots * places);
   for (size_t s = slots; s-- > 0;) free_slots.push_back(s);
   std::vector<FrameTerms> term_views(J, FrameTerms{nullptr, nullptr});
   std::vector<size_t> slot_of(J, 0);
@@ -442,8 +450,8 @@ StatusOr<LDSignal> reconstruct_ld_attribute(const syntax::LDSegment& ld,
       const size_t slot = free_slots.back();
       free_slots.pop_back();
       slot_of[j] = slot;
-      term_views[j] = {&term_block[slot * vertices], &state_block[slot * vertices]};
-      std::fill_n(term_views[j].state, vertices, uint8_t{kNoTerms});
+      term_views[j] = {&term_block[slot * places], &state_block[slot * places]};
+      std::fill_n(term_views[j].state, places, uint8_t{kNoTerms});
       if (causal_layers != layers.size()) {
         causal_layers = layers.size();
         causal = in_causal_order(decomposition, causal_layers, vertices);
@@ -472,7 +480,7 @@ StatusOr<LDSignal> reconstruct_ld_attribute(const syntax::LDSegment& ld,
         const int p = ld_vertex_predictor(mode, per_vertex && res.pred_bits[i]);
         const int32_t to = layer.vertices[i];
         unsigned paths = 0;
-        Predictors<true> predictors(rec, layer.from[i], to, &paths, t0, t1);
+        Predictors<true> predictors(rec, layer.from[i], to, &paths, t0, t1, layer_start[l] + i);
         const Vec3d pred = predictors.predict(static_cast<Predictor>(p), type, f, r0, r1);
         cover_vertex(p, type, lossless, paths, layer.from[i].empty(), per_vertex,
                      per_vertex && res.pred_bits[i]);
@@ -485,7 +493,7 @@ StatusOr<LDSignal> reconstruct_ld_attribute(const syntax::LDSegment& ld,
         for (size_t i = begin; i < end; ++i) {
           const int p = ld_vertex_predictor(mode, per_vertex && res.pred_bits[i]);
           const int32_t to = layer.vertices[i];
-          Predictors<false> predictors(rec, layer.from[i], to, nullptr, t0, t1);
+          Predictors<false> predictors(rec, layer.from[i], to, nullptr, t0, t1, layer_start[l] + i);
           const Vec3d pred = predictors.predict(static_cast<Predictor>(p), type, f, r0, r1);
           Vec3d& x = rec.at(f, static_cast<size_t>(to));
           x = ld_reconstruct(pred, &res.r[3 * i], step, lossless);
