@@ -85,6 +85,25 @@ class Lexer {
     return copy.next();
   }
 
+  // The fast path of long index lists: an integer of at most 9 digits, signed or not,
+  // followed by a delimiter or the end, read as next() and parse_int read it (with its
+  // line); false, with nothing read but the space before, for anything else.
+  bool next_int(int32_t& value, int& line) {
+    skip_space();
+    const char* q = p_;
+    const bool negative = q < end_ && *q == '-';
+    if (q < end_ && (*q == '-' || *q == '+')) ++q;
+    const char* digits = q;
+    int32_t v = 0;
+    while (q < end_ && q - digits < 9 && static_cast<unsigned>(*q - '0') < 10)
+      v = v * 10 + (*q++ - '0');
+    if (q == digits || (q < end_ && !is_delimiter(*q))) return false;
+    p_ = q;
+    line = line_;
+    value = negative ? -v : v;
+    return true;
+  }
+
   int bad_string_line() const { return bad_string_line_; }
   size_t remaining() const { return static_cast<size_t>(end_ - p_); }
 
@@ -452,7 +471,16 @@ class Parser {
       if (lines) lines->reserve(lex_.remaining() / 4);
     }
     while (true) {
-      if (!single) t = lex_.next();
+      if (!single) {
+        int32_t v = 0;
+        int line = 0;
+        if (lex_.next_int(v, line)) {
+          out.push_back(v);
+          if (lines) lines->push_back(line);
+          continue;
+        }
+        t = lex_.next();
+      }
       if (t.kind == Tok::kCloseBracket) return Status();
       if (t.kind != Tok::kWord) return unexpected(t, "an integer or ']'");
       int32_t v = 0;
