@@ -101,7 +101,8 @@ class Predictors {
 
   // After `to` is reconstructed as x in this frame: the terms its prediction computed, for the
   // frames that predict from this one. Only where the 'from' vertices had their final values.
-  void keep(const Vec3d& x, FrameTerms& own) const {
+  // (x by value: in registers, not read back from the store just made to it.)
+  void keep(const Vec3d x, FrameTerms& own) const {
     if (!has_mean_) return;
     ReferenceTerms& e = own.terms[at_];
     e.mean = mean_;
@@ -484,8 +485,8 @@ StatusOr<LDSignal> reconstruct_ld_attribute(const syntax::LDSegment& ld,
         const Vec3d pred = predictors.predict(static_cast<Predictor>(p), type, f, r0, r1);
         cover_vertex(p, type, lossless, paths, layer.from[i].empty(), per_vertex,
                      per_vertex && res.pred_bits[i]);
-        Vec3d& x = rec.at(f, static_cast<size_t>(to));
-        x = ld_reconstruct(pred, &res.r[3 * i], step, lossless);
+        const Vec3d x = ld_reconstruct(pred, &res.r[3 * i], step, lossless);
+        rec.at(f, static_cast<size_t>(to)) = x;
         if (own) predictors.keep(x, *own);
       }
       if (covering) continue;
@@ -495,8 +496,8 @@ StatusOr<LDSignal> reconstruct_ld_attribute(const syntax::LDSegment& ld,
           const int32_t to = layer.vertices[i];
           Predictors<false> predictors(rec, layer.from[i], to, nullptr, t0, t1, layer_start[l] + i);
           const Vec3d pred = predictors.predict(static_cast<Predictor>(p), type, f, r0, r1);
-          Vec3d& x = rec.at(f, static_cast<size_t>(to));
-          x = ld_reconstruct(pred, &res.r[3 * i], step, lossless);
+          const Vec3d x = ld_reconstruct(pred, &res.r[3 * i], step, lossless);
+          rec.at(f, static_cast<size_t>(to)) = x;
           if (own) predictors.keep(x, *own);
         }
       };
