@@ -37,11 +37,12 @@ Status CanonicalTextSink::write_vectors(FILE* f, const float* values, size_t cou
   // is written out (in order), the next one is formatted. Formatting is most of the cost.
   constexpr size_t kChunk = 8192;  // vectors, about 300 KB of text
   const size_t per_round = static_cast<size_t>(threads_);
-  // One block for all (a large page or two to fault in, not hundreds of small ones), once.
-  constexpr size_t kCapacity = vectors_text_capacity(kChunk);
-  lengths_.resize(2 * per_round);
-  bufs_.resize(kCapacity * lengths_.size());
-  auto buffer = [&](size_t i) { return bufs_.data() + i * kCapacity; };
+  // Blocks of their own, below the size that gets large pages: only the bytes written become
+  // resident (the capacity is twice the usual text).
+  bufs_.resize(2 * per_round);
+  lengths_.resize(bufs_.size());
+  for (auto& b : bufs_) b.resize(vectors_text_capacity(kChunk));  // once: no refilling
+  auto buffer = [&](size_t i) { return bufs_[i].data(); };
   std::future<bool> writing;
   int set = 0;
   for (size_t start = 0; start < count; start += kChunk * per_round, set ^= 1) {

@@ -35,7 +35,7 @@ class CanonicalTextSink : public FrameSink {
   FILE* out_ = nullptr;
   FILE* normals_ = nullptr;  // the normal lines, appended after the coordinates
   int threads_;
-  TextBuffer bufs_;  // two chunks per thread, reused
+  std::vector<TextBuffer> bufs_;  // two per thread, reused
   std::vector<size_t> lengths_;
 
   Status write_vectors(FILE* f, const float* values, size_t count);
