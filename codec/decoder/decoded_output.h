@@ -37,6 +37,10 @@ class CanonicalTextSink : public FrameSink {
   int threads_;
   std::vector<TextBuffer> bufs_;  // two per thread, reused
   std::vector<size_t> lengths_;
+  // One thread for the sink's life that writes a round of chunks while the next is formatted
+  // (a thread a round cost a thread start each: chicken started 76).
+  class Writer;
+  std::unique_ptr<Writer> writer_;
 
   Status write_vectors(FILE* f, const float* values, size_t count);
 };
