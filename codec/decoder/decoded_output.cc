@@ -33,58 +33,6 @@ Status write_all(FILE* f, const std::string& text, const std::string& path) {
 
 // ---- canonical text ----
 
-// Runs one job at a time on a thread of its own: submit() hands it over (after the previous
-// one is done), wait() returns its result.
-class CanonicalTextSink::Writer {
- public:
-  Writer() : thread_([this] { run(); }) {}
-  ~Writer() {
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      stop_ = true;
-    }
-    changed_.notify_all();
-    thread_.join();
-  }
-  void submit(std::function<bool()> job) {
-    std::unique_lock<std::mutex> lock(mutex_);
-    changed_.wait(lock, [this] { return !job_; });
-    job_ = std::move(job);
-    busy_ = true;
-    lock.unlock();
-    changed_.notify_all();
-  }
-  // The last job's result (true when there was none).
-  bool wait() {
-    std::unique_lock<std::mutex> lock(mutex_);
-    changed_.wait(lock, [this] { return !busy_; });
-    return std::exchange(ok_, true);
-  }
-
- private:
-  void run() {
-    std::unique_lock<std::mutex> lock(mutex_);
-    for (;;) {
-      changed_.wait(lock, [this] { return stop_ || job_; });
-      if (!job_) return;  // stopping, nothing left
-      std::function<bool()> job = std::move(job_);
-      lock.unlock();
-      const bool ok = job();
-      lock.lock();
-      job_ = nullptr;
-      ok_ = ok_ && ok;
-      busy_ = false;
-      changed_.notify_all();
-    }
-  }
-
-  std::mutex mutex_;
-  std::condition_variable changed_;
-  std::function<bool()> job_;
-  bool busy_ = false, ok_ = true, stop_ = false;
-  std::thread thread_;  // last: started once the rest is there
-};
-
 CanonicalTextSink::CanonicalTextSink(std::string path, const StaticMesh& mesh, int threads)
     : path_(std::move(path)), mesh_(mesh), threads_(thread_count(threads)) {}
 
@@ -99,7 +47,7 @@ Status CanonicalTextSink::write_vectors(FILE* f, const float* values, size_t cou
   lengths_.resize(bufs_.size());
   for (auto& b : bufs_) b.resize(vectors_text_capacity(kChunk));  // once: no refilling
   auto buffer = [&](size_t i) { return bufs_[i].data(); };
-  if (!writer_) writer_ = std::make_unique<Writer>();
+  if (!writer_) writer_ = std::make_unique<SerialWorker>();
   int set = 0;
   for (size_t start = 0; start < count; start += kChunk * per_round, set ^= 1) {
     const size_t chunks = std::min(per_round, (count - start + kChunk - 1) / kChunk);

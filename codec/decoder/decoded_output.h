@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "codec/decoder/decoder.h"
+#include "codec/decoder/parallel.h"
 #include "codec/io/file_io.h"
 #include "codec/io/text_buffer.h"
 #include "codec/mesh/mesh_io.h"
@@ -39,8 +40,7 @@ class CanonicalTextSink : public FrameSink {
   std::vector<size_t> lengths_;
   // One thread for the sink's life that writes a round of chunks while the next is formatted
   // (a thread a round cost a thread start each: chicken started 76).
-  class Writer;
-  std::unique_ptr<Writer> writer_;
+  std::unique_ptr<SerialWorker> writer_;
 
   Status write_vectors(FILE* f, const float* values, size_t count);
 };

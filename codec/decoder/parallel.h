@@ -9,6 +9,7 @@
 #include <functional>
 #include <mutex>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "codec/coverage/coverage.h"
@@ -97,6 +98,61 @@ class WorkerPool {
 };
 
 }  // namespace detail
+
+// One thread kept for jobs run one at a time (a thread started for each costs its start, and
+// on the machines famc is measured on the wait for a core): submit() hands a job over once the
+// previous one has started, wait() returns when none is left, with whether all returned true.
+class SerialWorker {
+ public:
+  SerialWorker() : thread_([this] { run(); }) {}
+  ~SerialWorker() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      stop_ = true;
+    }
+    changed_.notify_all();
+    thread_.join();
+  }
+  void submit(std::function<bool()> job) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    changed_.wait(lock, [this] { return !job_; });
+    job_ = std::move(job);
+    ++pending_;
+    lock.unlock();
+    changed_.notify_all();
+  }
+  // When every job submitted has finished: whether all returned true since the last wait().
+  bool wait() {
+    std::unique_lock<std::mutex> lock(mutex_);
+    changed_.wait(lock, [this] { return pending_ == 0; });
+    return std::exchange(ok_, true);
+  }
+
+ private:
+  void run() {
+    std::unique_lock<std::mutex> lock(mutex_);
+    for (;;) {
+      changed_.wait(lock, [this] { return stop_ || job_; });
+      if (!job_) return;  // stopping, nothing left
+      std::function<bool()> job = std::move(job_);
+      job_ = nullptr;  // the slot is free for the next one
+      changed_.notify_all();
+      lock.unlock();
+      const bool ok = job();
+      lock.lock();
+      ok_ = ok_ && ok;
+      --pending_;
+      changed_.notify_all();
+    }
+  }
+
+  std::mutex mutex_;
+  std::condition_variable changed_;
+  std::function<bool()> job_;
+  size_t pending_ = 0;  // submitted, not finished
+  bool ok_ = true, stop_ = false;
+  std::thread thread_;  // last: started once the rest is there
+};
 
 // Calls fn(begin, end) on consecutive pieces of [0, n), at least `grain` items each, on up
 // to `threads` threads (the calling one included); returns when all are done.

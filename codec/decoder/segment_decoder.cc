@@ -34,25 +34,38 @@ using syntax::AnimationSegment;
 using syntax::CabacBlock;
 using syntax::ScalableResiduals;
 
-// Parses LD frame buffers in order, on a thread of its own (`threaded`) at most `ahead` frames
+// The thread LD frame buffers are parsed on, kept for the process (one thread start, not
+// one per LD segment). Parsers on several decoding threads take turns on it.
+SerialWorker& parsing_thread() {
+  static SerialWorker worker;
+  return worker;
+}
+
+// Parses LD frame buffers in order, on the parsing thread (`threaded`) at most `ahead` frames
 // past the last one done with, or else when a frame is asked for.
 class FrameParser {
  public:
   FrameParser(size_t frames, size_t ahead, bool threaded, std::function<Status(size_t)> parse)
-      : frames_(frames), ahead_(ahead), parse_(std::move(parse)) {
-    if (threaded) thread_ = std::thread([this] { run(); });
+      : frames_(frames), ahead_(ahead), threaded_(threaded), parse_(std::move(parse)) {
+    if (threaded_)
+      parsing_thread().submit([this] {
+        run();
+        std::lock_guard<std::mutex> lock(mutex_);
+        finished_ = true;
+        changed_.notify_all();
+        return true;
+      });
   }
   ~FrameParser() {
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      stop_ = true;
-    }
+    if (!threaded_) return;
+    std::unique_lock<std::mutex> lock(mutex_);
+    stop_ = true;
     changed_.notify_all();
-    if (thread_.joinable()) thread_.join();
+    changed_.wait(lock, [this] { return finished_; });  // run() is done with this object
   }
   // OK when frame j is parsed; the first error otherwise, if it was at frame j or before.
   Status ready(size_t j) {
-    if (!thread_.joinable()) {
+    if (!threaded_) {
       while (parsed_ <= j && error_.ok()) {
         error_ = parse_(parsed_);
         if (error_.ok()) ++parsed_;
@@ -93,13 +106,13 @@ class FrameParser {
   }
 
   const size_t frames_, ahead_;
+  const bool threaded_;
   std::function<Status(size_t)> parse_;
   std::mutex mutex_;
   std::condition_variable changed_;
   size_t parsed_ = 0, released_ = 0;
-  bool failed_ = false, stop_ = false;
+  bool failed_ = false, stop_ = false, finished_ = false;
   Status error_;
-  std::thread thread_;
 };
 
 // Frames the parser may run ahead of the reconstruction: enough to keep it busy.
