@@ -78,6 +78,23 @@ TEST(Md5, KnownDigests) {
   EXPECT_EQ(m.hex(), test::md5_hex(text));
 }
 
+TEST(Md5, FourAtOnceGiveEachOnesDigest) {
+  std::mt19937 rng(5);
+  // Lengths that leave the lanes different whole blocks and tails, and none at all.
+  const size_t lengths[][4] = {
+      {0, 0, 0, 0}, {0, 64, 1000, 63}, {128, 128, 128, 128}, {4096, 4000, 4159, 4225}};
+  for (const auto& set : lengths) {
+    std::array<std::string, 4> texts;
+    std::array<std::string_view, 4> views;
+    for (size_t k = 0; k < 4; ++k) {
+      for (size_t i = 0; i < set[k]; ++i) texts[k] += static_cast<char>('0' + rng() % 75);
+      views[k] = texts[k];
+    }
+    const std::array<std::string, 4> digests = decoder::md5_hex_x4(views);
+    for (size_t k = 0; k < 4; ++k) EXPECT_EQ(digests[k], test::md5_hex(texts[k])) << set[k];
+  }
+}
+
 TEST(IntegerLifting, InverseUndoesForward) {
   std::mt19937 rng(3);
   std::vector<int64_t> scratch;

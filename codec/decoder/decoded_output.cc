@@ -203,19 +203,39 @@ Status FrameHashSink::segment(const DecodedSegment& seg) {
   const size_t frames = static_cast<size_t>(seg.frames);
   std::vector<std::string> lines(frames);
   parallel_for(frames, threads_, 1, [&](size_t begin, size_t end) {
-    TextBuffer text;  // one frame's values, one a line
-    auto hash = [&](const float* v, size_t count) {
-      text.resize(values_lines_capacity(count * 3));
-      return md5_hex(std::string_view(text.data(), format_values_lines(v, count * 3, text.data())));
+    TextBuffer text[4];  // frames' values, one a line
+    auto format = [&](int slot, const float* v, size_t count) {
+      text[slot].resize(values_lines_capacity(count * 3));
+      return std::string_view(text[slot].data(),
+                              format_values_lines(v, count * 3, text[slot].data()));
     };
-    for (size_t f = begin; f < end; ++f) {
-      const int frame = static_cast<int>(f);
-      std::string& line = lines[f];
-      line = "frame " + std::to_string(seg.first_frame + f) + " coords " +
-             hash(seg.frame_coords(frame), seg.vertices);
+    auto line = [&](size_t f) -> std::string& {
+      std::string& l = lines[f];
+      l = "frame " + std::to_string(seg.first_frame + f) + " coords ";
+      return l;
+    };
+    auto finish = [&](size_t f) {
       if (!seg.normal_values.empty())
-        line += " normals " + hash(seg.frame_normals(frame), seg.normals);
-      line += '\n';
+        lines[f] +=
+            " normals " + md5_hex(format(0, seg.frame_normals(static_cast<int>(f)), seg.normals));
+      lines[f] += '\n';
+    };
+    size_t f = begin;
+    // Four frames' coordinates hashed side by side.
+    for (; f + 4 <= end; f += 4) {
+      std::array<std::string_view, 4> texts;
+      for (int k = 0; k < 4; ++k)
+        texts[static_cast<size_t>(k)] =
+            format(k, seg.frame_coords(static_cast<int>(f) + k), seg.vertices);
+      const std::array<std::string, 4> hex = md5_hex_x4(texts);
+      for (size_t k = 0; k < 4; ++k) {
+        line(f + k) += hex[k];
+        finish(f + k);
+      }
+    }
+    for (; f < end; ++f) {
+      line(f) += md5_hex(format(0, seg.frame_coords(static_cast<int>(f)), seg.vertices));
+      finish(f);
     }
   });
   for (const std::string& line : lines)

@@ -1,5 +1,9 @@
 #include "codec/decoder/md5.h"
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include <algorithm>
 #include <cstring>
 #include <utility>
@@ -52,9 +56,88 @@ inline void md5_round(uint32_t& a, uint32_t& b, uint32_t& c, uint32_t& d, const 
    ...);
 }
 
+#if defined(__SSE2__)
+// The four-lane step: as step(), in each 32-bit lane.
+template <int R, int S>
+inline __m128i step4(__m128i a, __m128i b, __m128i c, __m128i d, __m128i w, uint32_t k) {
+  __m128i f;
+  if constexpr (R == 0)
+    f = _mm_xor_si128(d, _mm_and_si128(b, _mm_xor_si128(c, d)));
+  else if constexpr (R == 1)
+    f = _mm_xor_si128(c, _mm_and_si128(d, _mm_xor_si128(b, c)));
+  else if constexpr (R == 2)
+    f = _mm_xor_si128(_mm_xor_si128(b, c), d);
+  else
+    f = _mm_xor_si128(c, _mm_or_si128(b, _mm_xor_si128(d, _mm_set1_epi32(-1))));
+  const __m128i x =
+      _mm_add_epi32(_mm_add_epi32(a, f), _mm_add_epi32(_mm_set1_epi32(static_cast<int>(k)), w));
+  return _mm_add_epi32(b, _mm_or_si128(_mm_slli_epi32(x, S), _mm_srli_epi32(x, 32 - S)));
+}
+
+template <int R, int S0, int S1, int S2, int S3, size_t... J>
+inline void md5_round4(__m128i& a, __m128i& b, __m128i& c, __m128i& d, const __m128i* w,
+                       std::index_sequence<J...>) {
+  constexpr auto g = [](int i) {
+    return R == 0 ? i : R == 1 ? (5 * i + 1) & 15 : R == 2 ? (3 * i + 5) & 15 : (7 * i) & 15;
+  };
+  ((a = step4<R, S0>(a, b, c, d, w[g(16 * R + 4 * J)], kSine[16 * R + 4 * J]),
+    d = step4<R, S1>(d, a, b, c, w[g(16 * R + 4 * J + 1)], kSine[16 * R + 4 * J + 1]),
+    c = step4<R, S2>(c, d, a, b, w[g(16 * R + 4 * J + 2)], kSine[16 * R + 4 * J + 2]),
+    b = step4<R, S3>(b, c, d, a, w[g(16 * R + 4 * J + 3)], kSine[16 * R + 4 * J + 3])),
+   ...);
+}
+#endif
+
 }  // namespace
 
+#if !defined(__SSE2__)
+std::array<std::string, 4> md5_hex_x4(const std::array<std::string_view, 4>& texts) {
+  return {md5_hex(texts[0]), md5_hex(texts[1]), md5_hex(texts[2]), md5_hex(texts[3])};
+}
+#else
+std::array<std::string, 4> md5_hex_x4(const std::array<std::string_view, 4>& texts) {
+  size_t blocks = ~size_t{0};
+  for (const std::string_view& t : texts) blocks = std::min(blocks, t.size() / 64);
+  __m128i a = _mm_set1_epi32(0x67452301), b = _mm_set1_epi32(static_cast<int>(0xefcdab89)),
+          c = _mm_set1_epi32(static_cast<int>(0x98badcfe)), d = _mm_set1_epi32(0x10325476);
+  constexpr auto four = std::make_index_sequence<4>();
+  for (size_t k = 0; k < blocks; ++k) {
+    __m128i w[16];
+    for (int i = 0; i < 16; ++i) {
+      uint32_t lane[4];  // the hosts are little-endian, as MD5's words
+      for (int m = 0; m < 4; ++m) std::memcpy(&lane[m], texts[m].data() + 64 * k + 4 * i, 4);
+      w[i] = _mm_set_epi32(static_cast<int>(lane[3]), static_cast<int>(lane[2]),
+                           static_cast<int>(lane[1]), static_cast<int>(lane[0]));
+    }
+    const __m128i a0 = a, b0 = b, c0 = c, d0 = d;
+    md5_round4<0, 7, 12, 17, 22>(a, b, c, d, w, four);
+    md5_round4<1, 5, 9, 14, 20>(a, b, c, d, w, four);
+    md5_round4<2, 4, 11, 16, 23>(a, b, c, d, w, four);
+    md5_round4<3, 6, 10, 15, 21>(a, b, c, d, w, four);
+    a = _mm_add_epi32(a, a0);
+    b = _mm_add_epi32(b, b0);
+    c = _mm_add_epi32(c, c0);
+    d = _mm_add_epi32(d, d0);
+  }
+  uint32_t lanes[4][4];
+  _mm_storeu_si128(reinterpret_cast<__m128i*>(lanes[0]), a);
+  _mm_storeu_si128(reinterpret_cast<__m128i*>(lanes[1]), b);
+  _mm_storeu_si128(reinterpret_cast<__m128i*>(lanes[2]), c);
+  _mm_storeu_si128(reinterpret_cast<__m128i*>(lanes[3]), d);
+  std::array<std::string, 4> out;
+  for (int m = 0; m < 4; ++m) {
+    Md5 rest({lanes[0][m], lanes[1][m], lanes[2][m], lanes[3][m]}, uint64_t{64} * blocks);
+    rest.update(texts[m].data() + 64 * blocks, texts[m].size() - 64 * blocks);
+    out[m] = rest.hex();
+  }
+  return out;
+}
+#endif
+
 Md5::Md5() : s_{0x67452301, 0xefcdab89, 0x98badcfe, 0x10325476} {}
+
+Md5::Md5(const std::array<uint32_t, 4>& state, uint64_t length)
+    : s_{state[0], state[1], state[2], state[3]}, length_(length) {}
 
 void Md5::block(const uint8_t* p) {
   uint32_t w[16];

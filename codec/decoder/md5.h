@@ -13,6 +13,8 @@ namespace famc::decoder {
 class Md5 {
  public:
   Md5();
+  // Resumes a hash whose first `length` bytes (a multiple of 64) left the state `state`.
+  Md5(const std::array<uint32_t, 4>& state, uint64_t length);
   void update(const void* data, size_t size);
   std::array<uint8_t, 16> digest();  // finishes; the object must not be updated afterwards
   std::string hex();                 // lower-case hex of digest()
@@ -26,5 +28,10 @@ class Md5 {
 };
 
 std::string md5_hex(std::string_view text);
+
+// The digests of four texts at once, in the four 32-bit lanes of SSE2 registers while all four
+// have whole blocks left, then each on its own: one hash is a chain of dependent steps, so four
+// side by side take little longer than one. The same digests as md5_hex.
+std::array<std::string, 4> md5_hex_x4(const std::array<std::string_view, 4>& texts);
 
 }  // namespace famc::decoder
