@@ -41,25 +41,10 @@ inline uint32_t step(uint32_t a, uint32_t b, uint32_t c, uint32_t d, uint32_t w,
   return b + ((x << S) | (x >> (32 - S)));
 }
 
-// The 16 steps of round R: message word g(i) of step i = 16 R + j, shifts S0..S3 in turn.
-template <int R, int S0, int S1, int S2, int S3, size_t... J>
-inline void md5_round(uint32_t& a, uint32_t& b, uint32_t& c, uint32_t& d, const uint32_t* w,
-                      std::index_sequence<J...>) {
-  constexpr auto g = [](int i) {
-    return R == 0 ? i : R == 1 ? (5 * i + 1) & 15 : R == 2 ? (3 * i + 5) & 15 : (7 * i) & 15;
-  };
-  // Four steps a time, the registers rotating as in RFC 1321.
-  ((a = step<R, S0>(a, b, c, d, w[g(16 * R + 4 * J)], kSine[16 * R + 4 * J]),
-    d = step<R, S1>(d, a, b, c, w[g(16 * R + 4 * J + 1)], kSine[16 * R + 4 * J + 1]),
-    c = step<R, S2>(c, d, a, b, w[g(16 * R + 4 * J + 2)], kSine[16 * R + 4 * J + 2]),
-    b = step<R, S3>(b, c, d, a, w[g(16 * R + 4 * J + 3)], kSine[16 * R + 4 * J + 3])),
-   ...);
-}
-
 #if defined(__SSE2__)
-// The four-lane step: as step(), in each 32-bit lane.
+// The four-lane step: as the one above, in each 32-bit lane.
 template <int R, int S>
-inline __m128i step4(__m128i a, __m128i b, __m128i c, __m128i d, __m128i w, uint32_t k) {
+inline __m128i step(__m128i a, __m128i b, __m128i c, __m128i d, __m128i w, uint32_t k) {
   __m128i f;
   if constexpr (R == 0)
     f = _mm_xor_si128(d, _mm_and_si128(b, _mm_xor_si128(c, d)));
@@ -73,20 +58,22 @@ inline __m128i step4(__m128i a, __m128i b, __m128i c, __m128i d, __m128i w, uint
       _mm_add_epi32(_mm_add_epi32(a, f), _mm_add_epi32(_mm_set1_epi32(static_cast<int>(k)), w));
   return _mm_add_epi32(b, _mm_or_si128(_mm_slli_epi32(x, S), _mm_srli_epi32(x, 32 - S)));
 }
+#endif
 
-template <int R, int S0, int S1, int S2, int S3, size_t... J>
-inline void md5_round4(__m128i& a, __m128i& b, __m128i& c, __m128i& d, const __m128i* w,
-                       std::index_sequence<J...>) {
+// The 16 steps of round R: message word g(i) of step i = 16 R + j, shifts S0..S3 in turn; on
+// one hash's words (uint32_t) or four's (__m128i).
+template <int R, int S0, int S1, int S2, int S3, class T, size_t... J>
+inline void md5_round(T& a, T& b, T& c, T& d, const T* w, std::index_sequence<J...>) {
   constexpr auto g = [](int i) {
     return R == 0 ? i : R == 1 ? (5 * i + 1) & 15 : R == 2 ? (3 * i + 5) & 15 : (7 * i) & 15;
   };
-  ((a = step4<R, S0>(a, b, c, d, w[g(16 * R + 4 * J)], kSine[16 * R + 4 * J]),
-    d = step4<R, S1>(d, a, b, c, w[g(16 * R + 4 * J + 1)], kSine[16 * R + 4 * J + 1]),
-    c = step4<R, S2>(c, d, a, b, w[g(16 * R + 4 * J + 2)], kSine[16 * R + 4 * J + 2]),
-    b = step4<R, S3>(b, c, d, a, w[g(16 * R + 4 * J + 3)], kSine[16 * R + 4 * J + 3])),
+  // Four steps a time, the registers rotating as in RFC 1321.
+  ((a = step<R, S0>(a, b, c, d, w[g(16 * R + 4 * J)], kSine[16 * R + 4 * J]),
+    d = step<R, S1>(d, a, b, c, w[g(16 * R + 4 * J + 1)], kSine[16 * R + 4 * J + 1]),
+    c = step<R, S2>(c, d, a, b, w[g(16 * R + 4 * J + 2)], kSine[16 * R + 4 * J + 2]),
+    b = step<R, S3>(b, c, d, a, w[g(16 * R + 4 * J + 3)], kSine[16 * R + 4 * J + 3])),
    ...);
 }
-#endif
 
 }  // namespace
 
@@ -110,10 +97,10 @@ std::array<std::string, 4> md5_hex_x4(const std::array<std::string_view, 4>& tex
                            static_cast<int>(lane[1]), static_cast<int>(lane[0]));
     }
     const __m128i a0 = a, b0 = b, c0 = c, d0 = d;
-    md5_round4<0, 7, 12, 17, 22>(a, b, c, d, w, four);
-    md5_round4<1, 5, 9, 14, 20>(a, b, c, d, w, four);
-    md5_round4<2, 4, 11, 16, 23>(a, b, c, d, w, four);
-    md5_round4<3, 6, 10, 15, 21>(a, b, c, d, w, four);
+    md5_round<0, 7, 12, 17, 22>(a, b, c, d, w, four);
+    md5_round<1, 5, 9, 14, 20>(a, b, c, d, w, four);
+    md5_round<2, 4, 11, 16, 23>(a, b, c, d, w, four);
+    md5_round<3, 6, 10, 15, 21>(a, b, c, d, w, four);
     a = _mm_add_epi32(a, a0);
     b = _mm_add_epi32(b, b0);
     c = _mm_add_epi32(c, c0);
