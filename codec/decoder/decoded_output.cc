@@ -6,8 +6,12 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <condition_variable>
 #include <cstring>
-#include <future>
+#include <functional>
+#include <mutex>
+#include <thread>
+#include <utility>
 
 #include "codec/decoder/md5.h"
 #include "codec/decoder/parallel.h"
@@ -37,10 +41,13 @@ Status CanonicalTextSink::write_vectors(FILE* f, const float* values, size_t cou
   // is written out (in order), the next one is formatted. Formatting is most of the cost.
   constexpr size_t kChunk = 8192;  // vectors, about 300 KB of text
   const size_t per_round = static_cast<size_t>(threads_);
+  // Blocks of their own, below the size that gets large pages: only the bytes written become
+  // resident (the capacity is twice the usual text).
   bufs_.resize(2 * per_round);
   lengths_.resize(bufs_.size());
   for (auto& b : bufs_) b.resize(vectors_text_capacity(kChunk));  // once: no refilling
-  std::future<bool> writing;
+  auto buffer = [&](size_t i) { return bufs_[i].data(); };
+  if (!writer_) writer_ = std::make_unique<SerialWorker>();
   int set = 0;
   for (size_t start = 0; start < count; start += kChunk * per_round, set ^= 1) {
     const size_t chunks = std::min(per_round, (count - start + kChunk - 1) / kChunk);
@@ -48,19 +55,18 @@ Status CanonicalTextSink::write_vectors(FILE* f, const float* values, size_t cou
     parallel_for(chunks, threads_, 1, [&](size_t b, size_t e) {
       for (size_t i = b; i < e; ++i) {
         const size_t first = start + i * kChunk;
-        lengths_[base + i] = format_vectors_text(
-            values + 3 * first, std::min(kChunk, count - first), bufs_[base + i].data());
+        lengths_[base + i] = format_vectors_text(values + 3 * first,
+                                                 std::min(kChunk, count - first), buffer(base + i));
       }
     });
-    if (writing.valid() && !writing.get()) return io_error(path_, "cannot write");
-    writing = std::async(std::launch::async, [this, f, base, chunks] {
+    if (!writer_->wait()) return io_error(path_, "cannot write");
+    writer_->submit([this, f, base, chunks, buffer] {
       for (size_t i = base; i < base + chunks; ++i)
-        if (lengths_[i] && std::fwrite(bufs_[i].data(), 1, lengths_[i], f) != lengths_[i])
-          return false;
+        if (lengths_[i] && std::fwrite(buffer(i), 1, lengths_[i], f) != lengths_[i]) return false;
       return true;
     });
   }
-  if (writing.valid() && !writing.get()) return io_error(path_, "cannot write");
+  if (!writer_->wait()) return io_error(path_, "cannot write");
   return Status();
 }
 
@@ -203,19 +209,39 @@ Status FrameHashSink::segment(const DecodedSegment& seg) {
   const size_t frames = static_cast<size_t>(seg.frames);
   std::vector<std::string> lines(frames);
   parallel_for(frames, threads_, 1, [&](size_t begin, size_t end) {
-    TextBuffer text;  // one frame's values, one a line
-    auto hash = [&](const float* v, size_t count) {
-      text.resize(values_lines_capacity(count * 3));
-      return md5_hex(std::string_view(text.data(), format_values_lines(v, count * 3, text.data())));
+    TextBuffer text[4];  // frames' values, one a line
+    auto format = [&](int slot, const float* v, size_t count) {
+      text[slot].resize(values_lines_capacity(count * 3));
+      return std::string_view(text[slot].data(),
+                              format_values_lines(v, count * 3, text[slot].data()));
     };
-    for (size_t f = begin; f < end; ++f) {
-      const int frame = static_cast<int>(f);
-      std::string& line = lines[f];
-      line = "frame " + std::to_string(seg.first_frame + f) + " coords " +
-             hash(seg.frame_coords(frame), seg.vertices);
+    auto line = [&](size_t f) -> std::string& {
+      std::string& l = lines[f];
+      l = "frame " + std::to_string(seg.first_frame + f) + " coords ";
+      return l;
+    };
+    auto finish = [&](size_t f) {
       if (!seg.normal_values.empty())
-        line += " normals " + hash(seg.frame_normals(frame), seg.normals);
-      line += '\n';
+        lines[f] +=
+            " normals " + md5_hex(format(0, seg.frame_normals(static_cast<int>(f)), seg.normals));
+      lines[f] += '\n';
+    };
+    size_t f = begin;
+    // Four frames' coordinates hashed side by side.
+    for (; f + 4 <= end; f += 4) {
+      std::array<std::string_view, 4> texts;
+      for (int k = 0; k < 4; ++k)
+        texts[static_cast<size_t>(k)] =
+            format(k, seg.frame_coords(static_cast<int>(f) + k), seg.vertices);
+      const std::array<std::string, 4> hex = md5_hex_x4(texts);
+      for (size_t k = 0; k < 4; ++k) {
+        line(f + k) += hex[k];
+        finish(f + k);
+      }
+    }
+    for (; f < end; ++f) {
+      line(f) += md5_hex(format(0, seg.frame_coords(static_cast<int>(f)), seg.vertices));
+      finish(f);
     }
   });
   for (const std::string& line : lines)

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "codec/decoder/decoder.h"
+#include "codec/decoder/parallel.h"
 #include "codec/io/file_io.h"
 #include "codec/io/text_buffer.h"
 #include "codec/mesh/mesh_io.h"
@@ -37,6 +38,9 @@ class CanonicalTextSink : public FrameSink {
   int threads_;
   std::vector<TextBuffer> bufs_;  // two per thread, reused
   std::vector<size_t> lengths_;
+  // One thread for the sink's life that writes a round of chunks while the next is formatted
+  // (a thread a round cost a thread start each: chicken started 76).
+  std::unique_ptr<SerialWorker> writer_;
 
   Status write_vectors(FILE* f, const float* values, size_t count);
 };
