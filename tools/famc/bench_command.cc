@@ -261,7 +261,7 @@ int bench_rd(const Command& c, int argc, char** argv) {
     int transform;
   };
   static const ModeCase kModes[] = {{"_t1_q10", 1}, {"_t0_q10", 0}, {"_t2_L1_p1", 2}};
-  constexpr double kTargetLd = 0.9, kTargetAuto = 0.5;
+  constexpr double kTargetLd = 0.85, kTargetAuto = 0.5;
 
   print_rd_header();
   std::fflush(stdout);
@@ -435,14 +435,14 @@ int bench_rd(const Command& c, int argc, char** argv) {
     const std::string model = std::string(sc.shape) + "_v" + std::to_string(sc.vertices) + "_f" +
                               std::to_string(sc.frames);
     std::optional<StatusOr<Animation>> input;
-    for (int t : {1, 0}) {
+    for (int t : {1, 0, 2}) {
       RdRow r;
-      r.name = model + (t == 1 ? "_t1_q10" : "_t0_q10");
+      r.name = model + (t == 1 ? "_t1_q10" : t == 0 ? "_t0_q10" : "_t2_L1_p1");
       if (!common.selected(r.name)) continue;
       r.model = sc.shape;
       r.mode = mode_name(t);
       r.transform = t;
-      r.target = kTargetSynthetic;
+      r.target = t == 2 ? kTargetLd : kTargetSynthetic;
       if (!input) {
         SyntheticOptions so;
         so.vertices = sc.vertices;
@@ -455,9 +455,8 @@ int bench_rd(const Command& c, int argc, char** argv) {
         continue;
       }
       encoder::EncodeOptions ro;
-      if (Status st =
-              encoder::apply_reference_args(t == 1 ? bench::kArgsDct : bench::kArgsLift, ro);
-          !st.ok()) {
+      const char* args = t == 1 ? bench::kArgsDct : t == 0 ? bench::kArgsLift : bench::kArgsLd;
+      if (Status st = encoder::apply_reference_args(args, ro); !st.ok()) {
         r.error = st.message();
         finish_row(r);
         continue;
