@@ -339,6 +339,9 @@ constexpr double kCoarseRefit = 0.5, kFineRefit = 0.125;
 // (CoordQuantisation::ld_window): 16 frames after the I frame, whole groups of up to 7 B
 // frames, so that they code exactly what the whole segment's coding starts with.
 constexpr int kTrialWindow = 17;
+// LD_B's largest value: with the tail closed on a P frame (LDEncodeOptions::close_tail), a
+// segment of up to 64 frames is one group of B frames.
+constexpr int kWholeSegmentB = 63;
 struct LDChoice {
   int layers = 0, b = -1;
   double affine_step_fraction = 0;
@@ -719,6 +722,18 @@ StatusOr<EncodeResult> encode_pass(const Animation& a, const EncodeOptions& o, d
           FAMC_TRY(compare(t, {{m, fine}}, trial));
         }
         FAMC_TRY(attempt(t, trial.model, trial.choice, trial));
+        // Mode 2, on the first segment: the whole segment as one group of B frames (an I
+        // frame, a P frame on the last and B frames between) coded in full as well, kept if
+        // smaller. Smooth motion gains from it (famc synth's jelly at 500 vertices: 11 %
+        // smaller), articulated motion seldom; a quick trial cannot judge it, as its window
+        // holds less than the group.
+        int longest = 0;
+        for (const LDChoice& c : ld_choices) longest = std::max(longest, c.b);
+        if (t == 2 && first_choice && n > longest + 2 && trial.choice.b != kWholeSegmentB) {
+          LDChoice whole = trial.choice;
+          whole.b = kWholeSegmentB;
+          FAMC_TRY(attempt(t, trial.model, whole, trial));
+        }
       }
       if (t == 2) {
         ld_model = trial.model;
