@@ -333,8 +333,9 @@ class ResidualSearch {
 // points' levels this fraction of the LD step apart (CoordQuantisation). The refit pays on
 // short segments with coarse control points, the position fit on long ones with many clusters
 // (where coarse control points add noise at every cluster border); finer refitted points lie
-// between.
-constexpr double kCoarseRefit = 0.5, kFineRefit = 0.125;
+// between (5/16 of the step: of 0.125 to 0.4375 in sixteenths the smallest streams of famc
+// bench rd's LD rows on the whole).
+constexpr double kCoarseRefit = 0.5, kFineRefit = 0.3125;
 // Quick LD trials of segments of twice this many frames or more code the first ones only
 // (CoordQuantisation::ld_window): 16 frames after the I frame, whole groups of up to 7 B
 // frames, so that they code exactly what the whole segment's coding starts with.
