@@ -225,6 +225,37 @@ TEST(Encoder, SameBytesWhateverTheThreadsWithTheLdSearch) {
   EXPECT_EQ(streams[0], streams[2]);
 }
 
+TEST(Encoder, LdSearchCodesASmoothSegmentAsOneGroupOfBFrames) {
+  // A soft body (famc synth's jelly) in one 48-frame segment: the LD search's whole-segment
+  // group of B frames (coded in full after the quick trials) wins; the bound holds, the
+  // decoder outputs the encoder's reconstruction, and the stream does not depend on the
+  // threads.
+  SyntheticOptions so;
+  so.vertices = 500;
+  so.frames = 48;
+  auto a = synthetic_animation("jelly", so);
+  ASSERT_TRUE(a.ok()) << a.status().message();
+  encoder::EncodeOptions o;
+  o.transform = 2;
+  o.max_error = 5e-4 * encoder::bounding_box_diagonal(a->mesh.coords);
+  o.threads = 1;
+  auto one = encoder::encode_animation(*a, o);
+  o.threads = 2;
+  auto two = encoder::encode_animation(*a, o);
+  ASSERT_TRUE(one.ok() && two.ok());
+  EXPECT_EQ(one->stream, two->stream);
+  EXPECT_LE(two->max_error, o.max_error);
+  expect_closed_loop(*a, *two);
+  auto stream = read_stream(two->stream.data(), two->stream.size());
+  ASSERT_TRUE(stream.ok()) << stream.status().message();
+  ASSERT_EQ(stream->segments.size(), 1u);
+  const syntax::LDSegment& ld = stream->segments[0].LD;
+  ASSERT_EQ(ld.frame.size(), 48u);
+  EXPECT_EQ(ld.frame[1].frameType, 1);
+  EXPECT_EQ(ld.frame[1].frameNumberOffsetDis, 47);  // P on the last frame, B frames between
+  for (size_t j = 2; j < ld.frame.size(); ++j) EXPECT_EQ(ld.frame[j].frameType, 2) << j;
+}
+
 TEST(Encoder, BoundedQuantisationClosedLoopAndSameBytesWhateverTheThreads) {
   // Shapes without a skeleton, where the levels chosen within the bound (DCT at coarser
   // spacings, lifting at a finer one) win: the bound holds, the decoder outputs the encoder's

@@ -263,6 +263,58 @@ TEST(LdFrameOrder, ClosedTailEndsOnAPAnchorWithBFramesBetween) {
   }
 }
 
+TEST(LdFrameOrder, LargestLdBMakesASegmentOneGroupOfBFrames) {
+  // LD_B 63 with the tail closed (the LD search's whole-segment trial): I at 0, a P anchor on
+  // the last frame from it, every other frame a B frame between, for any segment of up to 64
+  // frames; each reference offset fits its field.
+  for (int frames : {11, 31, 64}) {
+    auto f = encoder::ld_frame_order(frames, -1, 63, true);
+    ASSERT_TRUE(f.ok()) << frames << ": " << f.status().message();
+    const Order o = order_of(*f);
+    ASSERT_EQ(o.display.size(), static_cast<size_t>(frames));
+    EXPECT_EQ(o.display[0], 0);
+    EXPECT_EQ(o.type[0], 0);
+    EXPECT_EQ(o.display[1], frames - 1) << frames;
+    EXPECT_EQ(o.type[1], 1);
+    const auto refs = encoder::ld_frame_refs(*f);
+    EXPECT_EQ(refs[1].r0, 0);
+    for (size_t j = 2; j < o.type.size(); ++j) {
+      EXPECT_EQ(o.type[j], 2) << frames << " coding " << j;
+      EXPECT_LT(refs[j].r0, refs[j].display);
+      EXPECT_GT(refs[j].r1, refs[j].display);
+    }
+  }
+  // B frames at the midpoint of their references: the first level halves the whole segment.
+  auto f = encoder::ld_frame_order(11, -1, 63, true);
+  ASSERT_TRUE(f.ok());
+  EXPECT_EQ(order_of(*f).display, (std::vector<int>{0, 10, 5, 2, 7, 1, 3, 6, 8, 4, 9}));
+}
+
+TEST(LdEncoder, OneGroupOfBFramesDecodesToTheEncodersValues) {
+  // The whole-segment group (LD_B 63 over 21 frames), lossy and lossless, with the choice
+  // per frame and a fixed mode: the decoder reconstructs the encoder's values.
+  const StaticMesh mesh = icosphere(2);
+  const int frames = 21;
+  for (bool lossless : {false, true}) {
+    const Signals s = signals(mesh, frames, lossless);
+    for (int pred : {-1, 1}) {
+      LDEncodeOptions o;
+      o.layers = 3;
+      o.b_frames = 63;
+      o.close_tail = true;
+      o.pred = pred;
+      o.lossless = lossless;
+      auto enc = encoder::encode_ld_segment(mesh, frames, s.in, o);
+      ASSERT_TRUE(enc.ok()) << enc.status().message();
+      ASSERT_EQ(enc->ld.frame.size(), static_cast<size_t>(frames));
+      EXPECT_EQ(enc->ld.frame[1].frameNumberOffsetDis, frames - 1);
+      check_segment(
+          mesh, *enc, s, lossless,
+          "one group, lossless " + std::to_string(lossless) + " pred " + std::to_string(pred));
+    }
+  }
+}
+
 TEST(LdFrameOrder, PeriodicIFramesEveryPeriod) {
   // LD_P 1, LD_B 1: an I frame every 4 frames, P frames at the other anchors.
   auto f = encoder::ld_frame_order(17, 1, 1);
