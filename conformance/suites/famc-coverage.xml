@@ -53,23 +53,23 @@
     <roundtrip/>
   </case>
   <case name="ld-pred-3" type="decode" purpose="LD, prediction mode 3 for every attribute, normals by delta, 3 layers (famc encode of flag-nc: --transform ld --ld-pred 3 --normal-pred 0 --ld-layers 3)">
-    <stream path="ld-pred-3.famc" md5="77699939e6928e844e18924dc47b1d2d"/>
+    <stream path="ld-pred-3.famc" md5="a722709e456bb80579f816dbff4a3b7b"/>
     <mesh path="ld-pred-3.static.wrl"/>
-    <decoded path="ld-pred-3.decoded.txt" md5="4dc0924f8d20cfc6f4bd4ea2def4e95d" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
+    <decoded path="ld-pred-3.decoded.txt" md5="5f59514574c52a55c14fe54356ff5f4f" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
     <trace path="ld-pred-3.trace.tsv"/>
     <roundtrip/>
   </case>
   <case name="ld-pred-4" type="decode" purpose="LD, prediction mode 4 for every attribute, normals by tangent skinning, one cluster (famc encode of flag-nc: --transform ld --ld-pred 4 --normal-pred 2 --clusters 1 --ld-layers 2)">
-    <stream path="ld-pred-4.famc" md5="6c86597b883ffcb2261f9f36805cd826"/>
+    <stream path="ld-pred-4.famc" md5="7bafb2fc90eb2f3fd63c94001ddcb448"/>
     <mesh path="ld-pred-4.static.wrl"/>
-    <decoded path="ld-pred-4.decoded.txt" md5="6ef4e866a4548b16be24c21b8a8ddd64" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
+    <decoded path="ld-pred-4.decoded.txt" md5="a1007d7f415fa51cc9c243c4ad3f3d8e" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
     <trace path="ld-pred-4.trace.tsv"/>
     <roundtrip/>
   </case>
   <case name="ld-auto-coded-layers" type="decode" purpose="LD, a transmitted decomposition of 3 layers with 2 coded, three clusters, colours (famc encode of twist-c: --transform ld --ld-auto 1 --ld-layers 3 --ld-coded-layers 2 --clusters 3)">
-    <stream path="ld-auto-coded-layers.famc" md5="a7786cc1e325f4786f5f5bb0da421d4e"/>
+    <stream path="ld-auto-coded-layers.famc" md5="0c5d8972350e6d5544d5d562d4b5fd93"/>
     <mesh path="ld-auto-coded-layers.static.wrl"/>
-    <decoded path="ld-auto-coded-layers.decoded.txt" md5="1fe4c44db59e87afd9baf8a599c532f1" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
+    <decoded path="ld-auto-coded-layers.decoded.txt" md5="2b8a82060d209d8487d3161740f87d80" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
     <trace path="ld-auto-coded-layers.trace.tsv"/>
     <roundtrip/>
   </case>
@@ -81,9 +81,9 @@
     <roundtrip/>
   </case>
   <case name="ld-blob" type="decode" purpose="LD on a sphere, 5 layers, normals by skinning (famc encode of blob-n: --transform ld --ld-layers 5 --normal-pred 1)">
-    <stream path="ld-blob.famc" md5="ab242f3a6f3a7470d4a491f8db2c93e1"/>
+    <stream path="ld-blob.famc" md5="80134f1f0f475c2fa1214484bec16c53"/>
     <mesh path="ld-blob.static.wrl"/>
-    <decoded path="ld-blob.decoded.txt" md5="a7fa7d1da5bea4c6f057fc0f54fd12e0" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
+    <decoded path="ld-blob.decoded.txt" md5="c641f706dbc3894825f75041b25e1ee3" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
     <trace path="ld-blob.trace.tsv"/>
     <roundtrip/>
   </case>

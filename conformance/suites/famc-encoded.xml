@@ -33,19 +33,19 @@
     <stream path="blob-n-dct.famc" md5="08e159d3bd7ef942581cd9ab1c140bd7"/>
     <decoded path="blob-n-dct.decoded.txt" md5="b13c222aef0dda0f02d4a4ad98f9f7c5" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
   </case>
-  <!-- blob-n (closed surface, animated normals), transform="ld" ld-layers="3": 3016 bytes, 38.916 bpvf, max error 0.00169188, ld, 1 cluster, 1 segment -->
+  <!-- blob-n (closed surface, animated normals), transform="ld" ld-layers="3": 2783 bytes, 35.910 bpvf, max error 0.00169122, ld, 1 cluster, 1 segment -->
   <case name="blob-n-ld" type="decode">
-    <stream path="blob-n-ld.famc" md5="ad6fbf9180299dd98113b7ff056d8774"/>
+    <stream path="blob-n-ld.famc" md5="68b11a541182a55084c41826dcdb3d06"/>
     <mesh path="blob-n-ld.static.wrl"/>
-    <decoded path="blob-n-ld.decoded.txt" md5="a0b128c6886b1a7aafc5266848e8b254" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
+    <decoded path="blob-n-ld.decoded.txt" md5="498465c9aae67c05cf1d1c6995d458da" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
     <trace path="blob-n-ld.trace.tsv"/>
     <roundtrip/>
   </case>
   <case name="encode-blob-n-ld" type="encode">
     <input path="inputs/blob-n.wrl"/>
     <encoder-options transform="ld" ld-layers="3"/>
-    <stream path="blob-n-ld.famc" md5="ad6fbf9180299dd98113b7ff056d8774"/>
-    <decoded path="blob-n-ld.decoded.txt" md5="a0b128c6886b1a7aafc5266848e8b254" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
+    <stream path="blob-n-ld.famc" md5="68b11a541182a55084c41826dcdb3d06"/>
+    <decoded path="blob-n-ld.decoded.txt" md5="498465c9aae67c05cf1d1c6995d458da" coord-tolerance-bbox="1e-6" normal-tolerance="1e-5"/>
   </case>
   <!-- blob-n (closed surface, animated normals), transform="lift+ld" segment-size="4" ld-layers="1": 4357 bytes, 56.219 bpvf, max error 0.00022164, lift+ld, 1 cluster, 3 segments -->
   <case name="blob-n-lift-ld" type="decode">
