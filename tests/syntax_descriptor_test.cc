@@ -1152,6 +1152,91 @@ TEST(SyntaxLimits, WriterEnforcesTheExtent) {
   }
 }
 
+// Byte-aligned types and payloads need a byte boundary; a table may put them after bit
+// fields, and then the stream (reading) or the caller (writing) is at fault.
+TEST(SyntaxLimits, ByteAlignedElementsMustStartOnAByte) {
+  const struct {
+    int which;
+    const char* read_error;
+    const char* write_error;
+  } cases[] = {
+      {0, "word at byte 0 bit 1: a byte-aligned element is not aligned",
+       "word at byte 0 bit 1: a byte-aligned element is not aligned"},
+      {1, "data at byte 0 bit 7: payload is not byte-aligned",
+       "data at byte 0 bit 7: payload is not byte-aligned"},
+      {2, "coded at byte 0 bit 1: payload is not byte-aligned",
+       "coded at byte 0 bit 1: payload is not byte-aligned"},
+  };
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.which);
+    ts::Unaligned u;
+    const Status read = Read(Bytes{0x80, 0x12, 0x34}, u, c.which);
+    EXPECT_EQ(read.code(), StatusCode::kInvalidStream);
+    EXPECT_EQ(read.message(), c.read_error);
+    ts::Unaligned w;
+    w.size = 0;
+    Bytes out;
+    const Status write = Write(w, out, c.which);
+    EXPECT_EQ(write.code(), StatusCode::kInvalidArgument);
+    EXPECT_EQ(write.message(), c.write_error);
+    EXPECT_TRUE(out.empty());
+  }
+}
+
+// A CABAC stream without a length is as long as its decoder says: without a decoder the reader
+// cannot go on, and a length beyond the bytes left is the stream's fault.
+TEST(SyntaxLimits, UnsizedPayloadIsMeasuredByItsDecoder) {
+  const Bytes bytes = {0x05, 0xA1, 0xA2, 0xA3};
+  ts::Coded c;
+  Status st = Read(bytes, c);
+  EXPECT_EQ(st.code(), StatusCode::kUnsupported);
+  EXPECT_EQ(st.message(),
+            "coded at byte 1: this CABAC stream carries no length and no decoder was given to "
+            "measure it");
+  for (size_t length : {size_t{2}, size_t{4}}) {
+    SCOPED_TRACE(length);
+    rt::SyntaxReader r(bytes.data(), bytes.size());
+    std::vector<int64_t> seen;
+    r.set_measurer([&](const std::string& path, const rt::PayloadDesc&, const uint8_t* data,
+                       size_t avail, const int64_t* args, size_t nargs) -> famc::StatusOr<size_t> {
+      EXPECT_EQ(path, "coded");
+      EXPECT_EQ(data[0], 0xA1);
+      EXPECT_EQ(avail, 3u);
+      seen.assign(args, args + nargs);
+      return length;
+    });
+    ts::Coded m;
+    st = ts::visit(r, m);
+    EXPECT_EQ(seen, (std::vector<int64_t>{5, 7}));
+    if (length == 2) {
+      ASSERT_TRUE(st.ok()) << st.message();
+      EXPECT_EQ(m.coded, (Bytes{0xA1, 0xA2}));
+    } else {
+      EXPECT_EQ(st.code(), StatusCode::kInvalidStream);
+      EXPECT_EQ(st.message(), "coded at byte 1: the decoded stream needs 4 bytes, 3 are left");
+    }
+  }
+}
+
+TEST(SyntaxLimits, AnExtentEndsOnAByteAndInsideTheOneAroundIt) {
+  ts::OddExtent odd;
+  odd.size = 1;
+  Bytes out;
+  Status st = Write(odd, out);
+  EXPECT_EQ(st.code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(st.message(), "size at byte 0: the struct it measures does not end on a byte boundary");
+  // outerSize declares 3 bytes; the inner struct claims 5 from byte 1.
+  ts::Nested n;
+  st = Read(Bytes{0x03, 0x05, 0x07, 0x00, 0x00, 0x00}, n);
+  EXPECT_EQ(st.code(), StatusCode::kInvalidStream);
+  EXPECT_EQ(st.message(),
+            "inner.innerSize at byte 1: 5 bytes from byte 1 run past byte 3, the end that "
+            "outerSize declares");
+  st = Read(Bytes{0x03, 0x02, 0x07}, n);
+  ASSERT_TRUE(st.ok()) << st.message();
+  EXPECT_EQ(n.inner.value, 7);
+}
+
 // ================================================================== the FAMC table
 
 // A minimal segment: nothing animated, transform 0, numberOfFrames 2, timeFrame 40.

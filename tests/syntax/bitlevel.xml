@@ -109,4 +109,33 @@
     <payload name="data" size="size"/>
   </struct>
 
+  <struct name="Unaligned" doc="Byte-aligned elements after a bit field (the caller picks which): refused when read and when written.">
+    <param name="which"/>
+    <field name="bit" type="u(1)"/>
+    <field name="word" type="u8" cond="which == 0"/>
+    <field name="size" type="u(6)" cond="which == 1"/>
+    <payload name="data" size="size" cond="which == 1"/>
+    <cabac name="coded" args="which" cond="which == 2"/>
+  </struct>
+
+  <struct name="Coded" doc="A CABAC stream that carries no length: the reader asks a measurer.">
+    <field name="n" type="u8"/>
+    <cabac name="coded" args="n, 7"/>
+  </struct>
+
+  <struct name="OddExtent" doc="An extent over a struct that ends inside a byte.">
+    <field name="size" type="u8" extent="struct"/>
+    <field name="tail" type="u(3)"/>
+  </struct>
+
+  <struct name="Sized">
+    <field name="innerSize" type="u8" extent="struct"/>
+    <field name="value" type="u8"/>
+  </struct>
+
+  <struct name="Nested" doc="An extent inside an extent.">
+    <field name="outerSize" type="u8" extent="struct"/>
+    <member name="inner" type="Sized"/>
+  </struct>
+
 </syntax>
