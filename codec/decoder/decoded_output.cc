@@ -6,11 +6,7 @@
 
 #include <algorithm>
 #include <cerrno>
-#include <condition_variable>
 #include <cstring>
-#include <functional>
-#include <mutex>
-#include <thread>
 #include <utility>
 
 #include "codec/decoder/md5.h"
@@ -41,12 +37,9 @@ Status CanonicalTextSink::write_vectors(FILE* f, const float* values, size_t cou
   // is written out (in order), the next one is formatted. Formatting is most of the cost.
   constexpr size_t kChunk = 8192;  // vectors, about 300 KB of text
   const size_t per_round = static_cast<size_t>(threads_);
-  // Blocks of their own, below the size that gets large pages: only the bytes written become
-  // resident (the capacity is twice the usual text).
   bufs_.resize(2 * per_round);
   lengths_.resize(bufs_.size());
   for (auto& b : bufs_) b.resize(vectors_text_capacity(kChunk));  // once: no refilling
-  auto buffer = [&](size_t i) { return bufs_[i].data(); };
   if (!writer_) writer_ = std::make_unique<SerialWorker>();
   int set = 0;
   for (size_t start = 0; start < count; start += kChunk * per_round, set ^= 1) {
@@ -55,14 +48,15 @@ Status CanonicalTextSink::write_vectors(FILE* f, const float* values, size_t cou
     parallel_for(chunks, threads_, 1, [&](size_t b, size_t e) {
       for (size_t i = b; i < e; ++i) {
         const size_t first = start + i * kChunk;
-        lengths_[base + i] = format_vectors_text(values + 3 * first,
-                                                 std::min(kChunk, count - first), buffer(base + i));
+        lengths_[base + i] = format_vectors_text(
+            values + 3 * first, std::min(kChunk, count - first), bufs_[base + i].data());
       }
     });
     if (!writer_->wait()) return io_error(path_, "cannot write");
-    writer_->submit([this, f, base, chunks, buffer] {
+    writer_->submit([this, f, base, chunks] {
       for (size_t i = base; i < base + chunks; ++i)
-        if (lengths_[i] && std::fwrite(buffer(i), 1, lengths_[i], f) != lengths_[i]) return false;
+        if (lengths_[i] && std::fwrite(bufs_[i].data(), 1, lengths_[i], f) != lengths_[i])
+          return false;
       return true;
     });
   }
