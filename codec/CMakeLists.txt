@@ -4,7 +4,7 @@ add_library(famc_codec
   trace/trace_tsv.cc
   demo_stream.cc
   invalid_streams.cc
-  io/file_io.cc io/float_text.cc
+  io/file_io.cc io/float_text.cc io/temporary_file.cc
   mesh/static_mesh.cc mesh/animation.cc
   mesh/mesh_io.cc mesh/animation_io.cc mesh/synthetic_animation.cc
   mesh/formats/format_util.cc mesh/formats/point_cache.cc

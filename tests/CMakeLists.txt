@@ -30,6 +30,7 @@ famc_test(motion_model_test SOURCES motion_model_test.cc test_util.cc)
 famc_test(ld_motion_fit_test SOURCES ld_motion_fit_test.cc)
 famc_test(metrics_test SOURCES metrics_test.cc test_util.cc)
 famc_test(baselines_test SOURCES baselines_test.cc)
+famc_test(temporary_file_test SOURCES temporary_file_test.cc test_util.cc)
 target_compile_definitions(metrics_test PRIVATE FAMC_CLI="$<TARGET_FILE:famc>")
 add_dependencies(metrics_test famc)
 

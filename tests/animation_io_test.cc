@@ -23,33 +23,9 @@
 namespace famc {
 namespace {
 
+using test::TempDir;
+
 namespace fs = std::filesystem;
-
-// A fresh directory, removed with everything in it.
-class TempDir {
- public:
-  TempDir() {
-    std::string tmpl = ::testing::TempDir() + "famc_animation_io_XXXXXX";
-    path_ = ::mkdtemp(tmpl.data()) ? tmpl : "";
-  }
-  ~TempDir() {
-    std::error_code ec;
-    if (!path_.empty()) fs::remove_all(path_, ec);
-  }
-  std::string operator/(const std::string& name) const { return path_ + "/" + name; }
-  const std::string& path() const { return path_; }
-  // Every file below the directory, relative to it, sorted.
-  std::vector<std::string> files() const {
-    std::vector<std::string> out;
-    for (const auto& e : fs::recursive_directory_iterator(path_))
-      if (e.is_regular_file()) out.push_back(fs::relative(e.path(), path_).string());
-    std::sort(out.begin(), out.end());
-    return out;
-  }
-
- private:
-  std::string path_;
-};
 
 // A few vertices and frames, with floats that need all 9 digits, a subnormal, a huge value and
 // negative zero. Frame 0 is the static mesh (as for mesh frames, where the first file is both);

@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -164,6 +165,46 @@ TEST(Cli, FailedWritesLeaveNoOutput) {
     EXPECT_EQ(r.exit_code, 1) << args << "\n" << r.err;
     EXPECT_NE(r.err.find("cannot write"), std::string::npos) << args << "\n" << r.err;
     EXPECT_EQ(listing(out), "") << args;
+  }
+}
+
+// Interrupted while it writes (Ctrl-C, SIGTERM), famc removes the temporary file it was
+// writing and still ends as killed by the signal: no partial output is left behind.
+TEST(Cli, InterruptedDecodeLeavesNoOutput) {
+  const std::string shared = test::shared_dir();
+  if (shared.empty()) GTEST_SKIP() << "no ../shared: no stream that takes long enough to decode";
+  const std::string stream = shared + "/bench/bigarm_t2_L3.famc";
+  const std::string mesh = shared + "/bench/bigarm.static.wrl";
+  const std::string dir = temp_dir() + "/interrupt";
+  ASSERT_EQ(::mkdir(dir.c_str(), 0755), 0);
+  const std::string out = dir + "/out.txt";
+  for (int sig : {SIGINT, SIGTERM}) {
+    const pid_t pid = ::fork();
+    ASSERT_GE(pid, 0);
+    if (pid == 0) {
+      ::execl(FAMC_CLI, "famc", "decode", stream.c_str(), "--static-mesh", mesh.c_str(), "-o",
+              out.c_str(), static_cast<char*>(nullptr));
+      ::_exit(127);
+    }
+    // Interrupts it once its temporary file is there.
+    int status = 0;
+    bool writing = false, ended = false;
+    for (int i = 0; i < 100000 && !writing && !ended; ++i) {
+      writing = listing(dir).find("out.txt.famc-tmp-") != std::string::npos;
+      ended = !writing && ::waitpid(pid, &status, WNOHANG) == pid;
+      if (!writing && !ended) ::usleep(100);
+    }
+    if (!ended) {
+      ::kill(pid, sig);
+      ::waitpid(pid, &status, 0);
+    }
+    if (ended || (WIFEXITED(status) && WEXITSTATUS(status) == 0)) {
+      ::unlink(out.c_str());
+      GTEST_SKIP() << "the decode ended before it could be interrupted";
+    }
+    ASSERT_TRUE(WIFSIGNALED(status)) << "signal " << sig << ": status " << status;
+    EXPECT_EQ(WTERMSIG(status), sig);
+    EXPECT_EQ(listing(dir), "") << "signal " << sig;
   }
 }
 

@@ -36,26 +36,10 @@
 namespace famc {
 namespace {
 
+using test::TempDir;
+
 namespace fc = famc::conformance;
 namespace fs = std::filesystem;
-
-// A fresh folder under the build tree, removed at the end of the test.
-class TempDir {
- public:
-  TempDir() {
-    std::string p = std::string(FAMC_BINARY_DIR) + "/conformance-test-XXXXXX";
-    if (::mkdtemp(p.data())) path_ = p;
-  }
-  ~TempDir() {
-    std::error_code ec;
-    if (!path_.empty()) fs::remove_all(path_, ec);
-  }
-  const std::string& path() const { return path_; }
-  std::string file(const std::string& name) const { return path_ + "/" + name; }
-
- private:
-  std::string path_;
-};
 
 void write(const std::string& path, const std::string& text) {
   std::ofstream(path, std::ios::binary) << text;

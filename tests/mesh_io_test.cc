@@ -22,6 +22,8 @@
 namespace famc {
 namespace {
 
+using test::TempDir;
+
 StatusOr<StaticMesh> parse(MeshFormat f, const std::string& text,
                            const std::string& name = "mesh") {
   return parse_static_mesh(f, reinterpret_cast<const uint8_t*>(text.data()), text.size(), name);
@@ -95,25 +97,6 @@ std::vector<std::string> list_dir(const std::string& dir, const std::string& suf
   std::sort(out.begin(), out.end());
   return out;
 }
-
-// A fresh flat directory for files, removed with what is in it.
-class TempDir {
- public:
-  TempDir() {
-    std::string tmpl = ::testing::TempDir() + "famc_mesh_io_XXXXXX";
-    path_ = ::mkdtemp(tmpl.data()) ? tmpl : "";
-  }
-  ~TempDir() {
-    if (path_.empty()) return;
-    for (const std::string& f : files()) ::unlink((path_ + "/" + f).c_str());
-    ::rmdir(path_.c_str());
-  }
-  const std::string& path() const { return path_; }
-  std::vector<std::string> files() const { return list_dir(path_); }
-
- private:
-  std::string path_;
-};
 
 const char* extension(MeshFormat f) {
   switch (f) {

@@ -4,10 +4,35 @@
 #include <sys/stat.h>
 
 #include <algorithm>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
 namespace famc::test {
+
+namespace fs = std::filesystem;
+
+TempDir::TempDir(const std::string& base) {
+  std::error_code ec;
+  std::string p =
+      (base.empty() ? fs::temp_directory_path(ec).string() : base) + "/famc-test-XXXXXX";
+  if (::mkdtemp(p.data())) path_ = p;
+}
+
+TempDir::~TempDir() {
+  std::error_code ec;
+  if (!path_.empty()) fs::remove_all(path_, ec);
+}
+
+std::vector<std::string> TempDir::files() const {
+  std::vector<std::string> out;
+  std::error_code ec;
+  for (auto it = fs::recursive_directory_iterator(path_, ec); !ec && it != fs::end(it);
+       it.increment(ec))
+    if (it->is_regular_file()) out.push_back(fs::relative(it->path(), path_).string());
+  std::sort(out.begin(), out.end());
+  return out;
+}
 
 std::string shared_dir() {
   struct stat st {};

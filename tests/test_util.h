@@ -8,6 +8,24 @@
 
 namespace famc::test {
 
+// A fresh directory (in $TMPDIR or /tmp, or in `base` when given), removed with everything in
+// it at the end of the scope.
+class TempDir {
+ public:
+  explicit TempDir(const std::string& base = "");
+  ~TempDir();
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  const std::string& path() const { return path_; }  // "" when it could not be made
+  std::string file(const std::string& name) const { return path_ + "/" + name; }
+  std::string operator/(const std::string& name) const { return file(name); }
+  // Every file below the directory, relative to it, sorted.
+  std::vector<std::string> files() const;
+
+ private:
+  std::string path_;
+};
+
 // ../shared beside the source tree, or "" when it is not there (tests then skip).
 std::string shared_dir();
 

@@ -2,8 +2,6 @@
 
 #include <unistd.h>
 
-#include <sys/stat.h>
-
 #include <algorithm>
 #include <cerrno>
 #include <cstring>
@@ -74,13 +72,8 @@ Status CanonicalTextSink::begin(const StreamLayout& layout) {
     out_ = std::fopen(path_.c_str(), "wb");
     if (!out_) return io_error(path_, "cannot open");
   } else {
-    tmp_ = path_ + ".famc-tmp-XXXXXX";
-    const int fd = ::mkstemp(tmp_.data());
-    if (fd < 0) {
-      tmp_.clear();
-      return io_error(path_, "cannot create a temporary file beside it");
-    }
-    ::fchmod(fd, 0644);
+    FAMC_ASSIGN_OR_RETURN(tmp_, TemporaryFile::create_beside(path_));
+    const int fd = tmp_.release_fd();
     out_ = ::fdopen(fd, "wb");
     if (!out_) {
       ::close(fd);
@@ -124,19 +117,15 @@ Status CanonicalTextSink::finish() {
   FILE* f = out_;
   out_ = nullptr;
   if (std::fclose(f) != 0) return io_error(path_, "cannot write");
-  if (tmp_.empty()) return Status();  // written in place
-  if (std::rename(tmp_.c_str(), path_.c_str()) != 0)
-    return io_error(path_, "cannot rename the temporary file onto it");
-  tmp_.clear();
-  return Status();
+  if (!tmp_.exists()) return Status();  // written in place
+  return tmp_.commit(path_);
 }
 
 void CanonicalTextSink::abort() {
   if (out_) std::fclose(out_);
   if (normals_) std::fclose(normals_);
   out_ = normals_ = nullptr;
-  if (!tmp_.empty()) ::unlink(tmp_.c_str());
-  tmp_.clear();
+  tmp_.remove();
 }
 
 // ---- one mesh a frame ----

@@ -30,7 +30,8 @@ class CanonicalTextSink : public FrameSink {
   void abort() override;
 
  private:
-  std::string path_, tmp_;
+  std::string path_;
+  TemporaryFile tmp_;  // none when path_ is a device or pipe, written in place
   const StaticMesh& mesh_;
   StreamLayout layout_;
   FILE* out_ = nullptr;

@@ -118,53 +118,40 @@ bool is_special_file(const std::string& path) {
   return ::stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode) && !S_ISDIR(st.st_mode);
 }
 
-StatusOr<std::string> write_temporary_beside(const std::string& path, const uint8_t* data,
-                                             size_t size) {
-  std::string tmp = path + ".famc-tmp-XXXXXX";
-  const int fd = ::mkstemp(tmp.data());
-  if (fd < 0) return io_error(path, "cannot create a temporary file beside it");
-  ::fchmod(fd, 0644);
-  if (Status st = write_and_close(fd, path, data, size); !st.ok()) {
-    ::unlink(tmp.c_str());
-    return st;
-  }
+StatusOr<TemporaryFile> write_temporary_beside(const std::string& path, const uint8_t* data,
+                                               size_t size) {
+  FAMC_ASSIGN_OR_RETURN(TemporaryFile tmp, TemporaryFile::create_beside(path));
+  FAMC_TRY(write_and_close(tmp.release_fd(), path, data, size));  // failed: tmp removes itself
   return tmp;
 }
 
 Status write_file_atomic(const std::string& path, const uint8_t* data, size_t size) {
   if (is_special_file(path)) return write_in_place(path, data, size);
-  FAMC_ASSIGN_OR_RETURN(std::string tmp, write_temporary_beside(path, data, size));
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    Status st = io_error(path, "cannot rename the temporary file onto it");
-    ::unlink(tmp.c_str());
-    return st;
-  }
-  return Status();
+  FAMC_ASSIGN_OR_RETURN(TemporaryFile tmp, write_temporary_beside(path, data, size));
+  return tmp.commit(path);
 }
 
 Status PendingFiles::add(const std::string& path, const uint8_t* data, size_t size) {
   if (is_special_file(path)) return write_in_place(path, data, size);
-  FAMC_ASSIGN_OR_RETURN(std::string tmp, write_temporary_beside(path, data, size));
+  FAMC_ASSIGN_OR_RETURN(TemporaryFile tmp, write_temporary_beside(path, data, size));
   files_.emplace_back(std::move(tmp), path);
   return Status();
 }
 
 Status PendingFiles::commit() {
   for (size_t i = 0; i < files_.size(); ++i) {
-    if (std::rename(files_[i].first.c_str(), files_[i].second.c_str()) == 0) continue;
-    Status st = io_error(files_[i].second, "cannot rename the temporary file onto it");
-    for (size_t j = 0; j < i; ++j) ::unlink(files_[j].second.c_str());
-    files_.erase(files_.begin(), files_.begin() + static_cast<std::ptrdiff_t>(i));
-    discard();
-    return st;
+    if (Status st = files_[i].first.commit(files_[i].second); !st.ok()) {
+      for (size_t j = 0; j < i; ++j) ::unlink(files_[j].second.c_str());
+      discard();
+      return st;
+    }
   }
   files_.clear();
   return Status();
 }
 
 void PendingFiles::discard() {
-  for (const auto& f : files_) ::unlink(f.first.c_str());
-  files_.clear();
+  files_.clear();  // each temporary file removes itself
 }
 
 }  // namespace famc

@@ -8,6 +8,7 @@
 #include <utility>
 #include <vector>
 
+#include "codec/io/temporary_file.h"
 #include "codec/status.h"
 
 namespace famc {
@@ -39,10 +40,10 @@ class FileBytes {
 // the old file or the whole new one, and a failure removes the temporary file. A device or
 // pipe (/dev/null) is written in place instead (PendingFiles::add alike).
 Status write_file_atomic(const std::string& path, const uint8_t* data, size_t size);
-// The bytes in a new temporary file beside `path` (removed again on failure); returns its
-// name, for the caller to rename onto `path` once everything it writes is there.
-StatusOr<std::string> write_temporary_beside(const std::string& path, const uint8_t* data,
-                                             size_t size);
+// The bytes in a new temporary file beside `path` (removed again on failure), for the caller to
+// commit onto `path` once everything it writes is there.
+StatusOr<TemporaryFile> write_temporary_beside(const std::string& path, const uint8_t* data,
+                                               size_t size);
 inline Status write_file_atomic(const std::string& path, std::string_view text) {
   return write_file_atomic(path, reinterpret_cast<const uint8_t*>(text.data()), text.size());
 }
@@ -69,7 +70,7 @@ class PendingFiles {
   void discard();
 
  private:
-  std::vector<std::pair<std::string, std::string>> files_;  // temporary, final
+  std::vector<std::pair<TemporaryFile, std::string>> files_;  // temporary, final
 };
 
 // kIoError "PATH: WHAT: strerror(errno)".

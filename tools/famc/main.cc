@@ -387,6 +387,8 @@ int main(int argc, char** argv) {
   // Past the file size limit (ulimit -f) a write should fail, so that the command reports it
   // and removes its temporary file, rather than kill the process and leave the file behind.
   ::signal(SIGXFSZ, SIG_IGN);
+  // Interrupted (Ctrl-C, SIGTERM, a closed terminal), the output being written is removed.
+  famc::remove_temporary_files_on_interrupt();
   for (const Command& c : kCommands)
     if (cmd == c.name) return c.run(c, argc - 2, argv + 2);
   std::fprintf(stderr, "famc: unknown command '%s'\n\n", cmd.c_str());
