@@ -281,6 +281,46 @@ TEST(Encoder, BoundedQuantisationClosedLoopAndSameBytesWhateverTheThreads) {
     }
 }
 
+TEST(Encoder, SmoothMotionIsCodedInSeveralBands) {
+  // famc synth's noise (a soft deformation, no skeleton) in lifting and DCT: with the band
+  // count left to the encoder (the default), the residuals are coded in several frequency
+  // bands, every one coded; the stream is smaller than in one band, at the same levels (the
+  // same reconstruction, bit for bit), and decodes to the encoder's reconstruction.
+  SyntheticOptions so;
+  so.vertices = 400;
+  so.frames = 64;
+  auto a = synthetic_animation("noise", so);
+  ASSERT_TRUE(a.ok()) << a.status().message();
+  for (int t : {0, 1}) {
+    encoder::EncodeOptions o;
+    o.transform = t;
+    o.q_coord = 11;  // a fixed quantisation: the levels do not depend on the bands
+    o.threads = 2;
+    auto banded = encoder::encode_animation(*a, o);
+    o.snr_layers = 1;
+    auto single = encoder::encode_animation(*a, o);
+    ASSERT_TRUE(banded.ok() && single.ok()) << t;
+    EXPECT_LT(banded->stream.size(), single->stream.size()) << t;
+    EXPECT_EQ(banded->coords, single->coords) << t;
+    expect_closed_loop(*a, *banded);
+    auto stream = read_stream(banded->stream.data(), banded->stream.size());
+    ASSERT_TRUE(stream.ok()) << stream.status().message();
+    const syntax::ScalableResiduals& h = stream->segments[0].coordResiduals;
+    EXPECT_GT(h.NMaxLayers, 1) << t;
+    EXPECT_EQ(h.NLayers, h.NMaxLayers) << t;
+  }
+  // Articulated motion (the tube's bones) and short clips stay in one band, where more cost.
+  encoder::EncodeOptions o;
+  o.transform = 0;
+  o.q_coord = 11;
+  const Animation tube = synthetic("tube", 10, false, false);
+  auto r = encoder::encode_animation(tube, o);
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  auto stream = read_stream(r->stream.data(), r->stream.size());
+  ASSERT_TRUE(stream.ok());
+  EXPECT_EQ(stream->segments[0].coordResiduals.NMaxLayers, 1);
+}
+
 TEST(SegmentEncoder, RateControlErrorIsTheReconstructionsError) {
   // residual_error computes the DCT reconstruction's error without building it (predictions
   // kept from the model): it must be exactly the error of what encode() reconstructs.

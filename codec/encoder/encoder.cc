@@ -753,6 +753,7 @@ StatusOr<EncodeResult> encode_pass(const Animation& a, const EncodeOptions& o, d
     if (best->sized_only)
       return Status(StatusCode::kInvalidArgument,
                     "encoder: a segment sized for comparison only was chosen");
+    FAMC_TRY(recode_bands(*best, state));
     FAMC_TRY(write_segment(best->seg, state, r.stream));
     state.advance(best->seg);
     if (best->seg.transformType >= 2) ld = best->ld;

@@ -37,7 +37,8 @@ struct EncodeOptions {
   int ld_b = -1;             // LD_B; -1 = the better of 1 and 3, chosen on the first segment
   int ld_pred = -1;          // LD_Pred 0..4, -1 = chosen per frame
   // Quality layers of the DCT/lifting residuals: frequency bands, and how many are coded.
-  int snr_layers = 1, snr_coded_layers = 1;
+  // snr_layers 0: every band coded, in the count (1 to 16) that codes each unit smallest.
+  int snr_layers = 0, snr_coded_layers = 1;
   int normal_pred = 1;  // 0 delta, 1 skinning, 2 tangent skinning, 3 chosen per normal
   // Rate control (0 = off): the largest coordinate error allowed over every frame, vertex and
   // axis; or the rate, in bits per vertex per frame.

@@ -99,7 +99,7 @@ StatusOr<NamedOptionsResult> apply_named_options(
       {"ld-coded-layers", 1, 16, &o.ld_coded_layers},
       {"ld-p", -1, 1 << 20, &o.ld_p},
       {"ld-b", 0, 63, &o.ld_b},
-      {"snr-layers", 1, 255, &o.snr_layers},
+      {"snr-layers", 0, 255, &o.snr_layers},
       {"snr-coded-layers", 1, 255, &o.snr_coded_layers},
       {"normal-pred", 0, 3, &o.normal_pred},
       {"threads", 0, 256, &o.threads},

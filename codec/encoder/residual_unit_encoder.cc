@@ -522,7 +522,96 @@ std::vector<VectorPrediction> unit_predictions(const QuantisedUnit& unit) {
   return out;
 }
 
-std::vector<syntax::CabacBlock> encode_unit_layers(const QuantisedUnit& unit) {
+namespace {
+
+// Estimated bits of the unit coded in `count` bands, every one coded, each vector predicted
+// from the one `one_band` names (the prediction chosen for one band) over the part of its
+// predicted prefix in the band: the prediction search is what costs in coding, and the
+// vectors worth predicting from stay the same.
+double estimated_band_bits(const QuantisedUnit& unit,
+                           const std::vector<VectorPrediction>& one_band, int count) {
+  const int nbr = unit.q.nbr, len = unit.q.len;
+  const size_t L = static_cast<size_t>(len);
+  auto q = [&](int v, int k, int c) {
+    return unit.q.q[(static_cast<size_t>(v) * L + static_cast<size_t>(k)) * 3 +
+                    static_cast<size_t>(c)];
+  };
+  double bits = 0;
+  std::vector<int32_t> y(L);
+  std::vector<VectorPrediction> band(one_band.size());
+  for (int l = 0; l < count; ++l) {
+    int first = 0, width = 0;
+    decoder::band_of_layer(len, count, l, first, width);
+    Estimator e;
+    const int cell = cell_of(width);
+    int prev_dim[3] = {1, 1, 1};
+    bits += 8 * sizeof(int32_t) + 16;  // cabac_size, the parameters and the flush
+    for (int v = 0; v < nbr; ++v)
+      for (int c = 0; c < 3; ++c) {
+        const size_t at = static_cast<size_t>(v) * 3 + static_cast<size_t>(c);
+        const VectorPrediction& p = one_band[at];
+        const int predicted = p.pred ? std::min(p.dim - first, width) : 0;  // in the band
+        const VectorPrediction none{}, before = v > 0 ? band[at - 3] : none;
+        // Without prediction, and (where it reaches the band) with that one: the cheaper.
+        for (int k = 0; k < width; ++k) y[static_cast<size_t>(k)] = q(v, first + k, c);
+        Estimator e0 = e;
+        int pd0 = prev_dim[c];
+        float best = vector_bits(e0, y.data(), width, cell);
+        if (v > 0) best += pred_bits(e0, 0, 0, before.pred, before.dim, pd0, width);
+        band[at] = none;
+        if (predicted > 0) {
+          const VectorPrediction b{p.pred, 1 + 4 * ((predicted + 2) / 4)};
+          for (int k = 0; k < predicted; ++k)
+            y[static_cast<size_t>(k)] -= q(v - p.pred, first + k, c);
+          int pd = prev_dim[c];
+          const float with = vector_bits(e, y.data(), width, cell) +
+                             pred_bits(e, b.pred, b.dim, before.pred, before.dim, pd, width);
+          if (with < best) {
+            best = with;
+            e0 = e;
+            pd0 = pd;
+            band[at] = b;
+          }
+        }
+        e = e0;
+        prev_dim[c] = pd0;
+        bits += best;
+      }
+  }
+  return bits;
+}
+
+}  // namespace
+
+std::vector<syntax::CabacBlock> encode_unit_layers_best_bands(
+    QuantisedUnit& unit, int most, std::vector<syntax::CabacBlock> layers,
+    const std::vector<VectorPrediction>& predictions) {
+  if (unit.header.NMaxLayers != 1 || unit.header.NLayers != 1) return layers;
+  // The count the estimate prefers, coded and kept if smaller.
+  int count = 1;
+  double least = estimated_band_bits(unit, predictions, 1);
+  for (int c = 2; c <= std::min({unit.q.len, most, 16}); c *= 2) {
+    const double bits = estimated_band_bits(unit, predictions, c);
+    if (bits < least) {
+      least = bits;
+      count = c;
+    }
+  }
+  if (count == 1) return layers;
+  unit.header.NMaxLayers = unit.header.NLayers = static_cast<uint8_t>(count);
+  std::vector<syntax::CabacBlock> tried = encode_unit_layers(unit);
+  auto size = [](const std::vector<syntax::CabacBlock>& blocks) {
+    size_t bytes = 0;
+    for (const syntax::CabacBlock& b : blocks) bytes += sizeof b.cabac_size + b.bytes.size();
+    return bytes;
+  };
+  if (size(tried) < size(layers)) return tried;
+  unit.header.NMaxLayers = unit.header.NLayers = 1;
+  return layers;
+}
+
+std::vector<syntax::CabacBlock> encode_unit_layers(const QuantisedUnit& unit,
+                                                   std::vector<VectorPrediction>* predictions) {
   std::vector<syntax::CabacBlock> layers;
   const int bands = unit.header.NMaxLayers;
   for (int l = 0; l < unit.header.NLayers; ++l) {
@@ -530,6 +619,10 @@ std::vector<syntax::CabacBlock> encode_unit_layers(const QuantisedUnit& unit) {
     decoder::band_of_layer(unit.q.len, bands, l, first, width);
     cabac::ResidualBlock b = band_block(unit, first, width);
     choose_prediction(b);
+    if (predictions && l == 0) {
+      predictions->resize(b.pred.size());
+      for (size_t i = 0; i < b.pred.size(); ++i) (*predictions)[i] = {b.pred[i], b.dim[i]};
+    }
     // The Exp-Golomb order that codes the escaped levels (above 16) in the fewest bits.
     int64_t best_bits = -1;
     for (int k = 1; k <= 8; ++k) {

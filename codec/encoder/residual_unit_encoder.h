@@ -69,7 +69,16 @@ struct VectorPrediction {
 std::vector<VectorPrediction> unit_predictions(const QuantisedUnit& unit);
 
 // The CABAC block of each coded band, residual coder parameters and inter-vector prediction
-// chosen to keep the blocks small.
-std::vector<syntax::CabacBlock> encode_unit_layers(const QuantisedUnit& unit);
+// chosen to keep the blocks small; with `predictions`, also the prediction chosen in band 0.
+std::vector<syntax::CabacBlock> encode_unit_layers(
+    const QuantisedUnit& unit, std::vector<VectorPrediction>* predictions = nullptr);
+
+// With every band coded, the band count changes only how the levels are coded, not the
+// levels. `layers` is the unit's coding in one band, `predictions` the prediction it chose:
+// the count (up to 16, `most` and the unit's length) whose estimated size is smallest is
+// coded and returned if smaller, its count set in the header; otherwise `layers`.
+std::vector<syntax::CabacBlock> encode_unit_layers_best_bands(
+    QuantisedUnit& unit, int most, std::vector<syntax::CabacBlock> layers,
+    const std::vector<VectorPrediction>& predictions);
 
 }  // namespace famc::encoder

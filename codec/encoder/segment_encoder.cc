@@ -443,6 +443,24 @@ StatusOr<EncodedSegment> SegmentEncoder::encode(int transform, const CoordQuanti
   return done;
 }
 
+namespace {
+
+// The residual layers of transforms 0 and 1: coordinate, normal and colour layer l side by
+// side, for l below the coordinate unit's count.
+void set_residual_layers(syntax::AnimationSegment& s, std::vector<syntax::CabacBlock> coord,
+                         std::vector<syntax::CabacBlock> normal,
+                         std::vector<syntax::CabacBlock> color) {
+  s.residualLayer.clear();
+  s.residualLayer.resize(coord.size());
+  for (size_t l = 0; l < coord.size(); ++l) {
+    s.residualLayer[l].coord = std::move(coord[l]);
+    if (l < normal.size()) s.residualLayer[l].normal = std::move(normal[l]);
+    if (l < color.size()) s.residualLayer[l].color = std::move(color[l]);
+  }
+}
+
+}  // namespace
+
 StatusOr<EncodedSegment> SegmentEncoder::encode_residual_units(int transform,
                                                                const CoordQuantisation& q,
                                                                EncodedSegment out) const {
@@ -454,11 +472,21 @@ StatusOr<EncodedSegment> SegmentEncoder::encode_residual_units(int transform,
     return dct ? quantise_dct_unit(*basis_, values, nbr, uq)
                : quantise_lifting_unit(values, nbr, frames_, uq);
   };
-  const QuantisedUnit cu = coord_unit(transform, q);
+  // With the band count left to the encoder, the units are kept for recode_bands.
+  const bool keep_units = opt_.snr_layers == 0;
+  std::vector<VectorPrediction> predictions;
+  auto encode_layers = [&](const QuantisedUnit& u) {
+    return encode_unit_layers(u, keep_units ? &predictions : nullptr);
+  };
+  auto keep = [&](QuantisedUnit& u) {
+    if (keep_units) out.units.push_back({std::move(u), std::move(predictions)});
+  };
+  QuantisedUnit cu = coord_unit(transform, q);
   s.coordResiduals = cu.header;
-  std::vector<syntax::CabacBlock> coord_layers = encode_unit_layers(cu);
+  std::vector<syntax::CabacBlock> coord_layers = encode_layers(cu);
   const decoder::MotionContext m{&model_, &centred0_, &motion_, &traversal_};
   decoder::compensate_coords(cu.q, cu.header, dct, *basis_, m, threads, out.coords);
+  keep(cu);
 
   std::vector<syntax::CabacBlock> normal_layers, color_layers;
   auto samples = [&](const QuantisedUnit& u) {
@@ -484,35 +512,70 @@ StatusOr<EncodedSegment> SegmentEncoder::encode_residual_units(int transform,
   if (s.isNormalAnimated) {
     std::vector<double> values;
     normal_residuals(values);
-    const QuantisedUnit nu = attribute_unit(values, anim_.mesh.num_normals(), opt_.q_normal);
+    QuantisedUnit nu = attribute_unit(values, anim_.mesh.num_normals(), opt_.q_normal);
     s.normalResiduals = nu.header;
-    normal_layers = encode_unit_layers(nu);
+    normal_layers = encode_layers(nu);
     const std::vector<double> r = samples(nu);
     decoder::compensate_normals(
         anim_.mesh.normals, normal_predictors_, &model_, frames_,
         [&](size_t at, float p) { return static_cast<float>(r[at] + static_cast<double>(p)); },
         out.normals);
+    keep(nu);
   }
   if (s.isColorAnimated) {
     std::vector<double> values;
     color_residuals(values);
     const size_t C = anim_.mesh.num_colors();
-    const QuantisedUnit ku = attribute_unit(values, C, opt_.q_color);
+    QuantisedUnit ku = attribute_unit(values, C, opt_.q_color);
     s.colorResiduals = ku.header;
-    color_layers = encode_unit_layers(ku);
+    color_layers = encode_layers(ku);
     const std::vector<double> r = samples(ku);
     out.colors.resize(r.size());
     for (size_t i = 0; i < r.size(); ++i)
       out.colors[i] =
           static_cast<float>(r[i] + static_cast<double>(anim_.mesh.colors[(i / 3) % C][i % 3]));
+    keep(ku);
   }
-  s.residualLayer.resize(cu.header.NLayers);
-  for (size_t l = 0; l < s.residualLayer.size(); ++l) {
-    s.residualLayer[l].coord = std::move(coord_layers[l]);
-    if (l < normal_layers.size()) s.residualLayer[l].normal = std::move(normal_layers[l]);
-    if (l < color_layers.size()) s.residualLayer[l].color = std::move(color_layers[l]);
-  }
+  set_residual_layers(s, std::move(coord_layers), std::move(normal_layers),
+                      std::move(color_layers));
   return out;
+}
+
+Status recode_bands(EncodedSegment& e, const StreamState& state) {
+  syntax::AnimationSegment& s = e.seg;
+  if (s.transformType > 1 || e.units.empty()) return Status();
+  for (const CodedUnit& u : e.units)
+    if (u.unit.header.NMaxLayers != 1 || u.unit.header.NLayers != 1) return Status();
+  std::vector<syntax::CabacBlock> layers[3];  // coordinate, normal, colour: one each
+  for (int i = 0; i < 3; ++i) layers[i].resize(1);
+  layers[0][0] = std::move(s.residualLayer[0].coord);
+  layers[1][0] = std::move(s.residualLayer[0].normal);
+  layers[2][0] = std::move(s.residualLayer[0].color);
+  size_t next = 0;
+  CodedUnit& cu = e.units[next++];
+  layers[0] = encode_unit_layers_best_bands(cu.unit, 255, std::move(layers[0]), cu.predictions);
+  s.coordResiduals = cu.unit.header;
+  // The other units' layers are read in the coordinate unit's loop: no more of them.
+  const int most = cu.unit.header.NLayers;
+  if (s.isNormalAnimated) {
+    CodedUnit& nu = e.units[next++];
+    layers[1] = encode_unit_layers_best_bands(nu.unit, most, std::move(layers[1]), nu.predictions);
+    s.normalResiduals = nu.unit.header;
+  } else {
+    layers[1].clear();
+  }
+  if (s.isColorAnimated) {
+    CodedUnit& ku = e.units[next++];
+    layers[2] = encode_unit_layers_best_bands(ku.unit, most, std::move(layers[2]), ku.predictions);
+    s.colorResiduals = ku.unit.header;
+  } else {
+    layers[2].clear();
+  }
+  set_residual_layers(s, std::move(layers[0]), std::move(layers[1]), std::move(layers[2]));
+  FAMC_TRY(finalize_sizes(s, state));
+  e.bytes = s.animationSegmentSize;
+  e.units.clear();
+  return Status();
 }
 
 StatusOr<SegmentEncoder::LDFits> SegmentEncoder::ld_fits(const LDFitKey& key,

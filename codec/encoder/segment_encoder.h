@@ -64,6 +64,12 @@ struct CoordQuantisation {
   int ld_threads = 0;
 };
 
+// A residual unit as coded in one band, with the prediction chosen for it (recode_bands).
+struct CodedUnit {
+  QuantisedUnit unit;
+  std::vector<VectorPrediction> predictions;
+};
+
 struct EncodedSegment {
   syntax::AnimationSegment seg;                // sizes set
   std::vector<float> coords, normals, colors;  // the reconstruction, F x count x 3
@@ -73,7 +79,15 @@ struct EncodedSegment {
   size_t bytes = 0;
   SharedDecomposition ld;   // LD modes: the decomposition the decoder will keep
   bool sized_only = false;  // the LD frame buffers are placeholders: never write the segment
+  // DCT and lifting with the band count left to the encoder (snr_layers 0): the coordinate
+  // unit, then the normal and colour units when animated, as quantised (for recode_bands).
+  std::vector<CodedUnit> units;
 };
+
+// DCT and lifting with every band coded: the residual units recoded in the band counts that
+// code them smallest (encode_unit_layers_best_bands), the segment's sizes set again. The
+// levels stay, and with them the reconstruction and its error. Nothing without `units`.
+Status recode_bands(EncodedSegment& e, const StreamState& state);
 
 class SegmentEncoder {
  public:

@@ -104,6 +104,8 @@ const Command kCommands[] = {
      "  --q-normal N, --q-color N  bits of normal and colour residuals (default 8)\n"
      "  --normal-pred P       0 delta, 1 skinning (default), 2 tangent skinning, 3 per normal\n"
      "  --snr-layers N        frequency bands of the residuals; --snr-coded-layers N coded\n"
+     "                        (default 0: every band coded, in the count, 1 to 16, that\n"
+     "                        codes each unit smallest)\n"
      "  --ld-layers N         LD decomposition layers (1..16); --ld-coded-layers N coded\n"
      "  --ld-auto 0|1         transmit the decomposition\n"
      "  --ld-p N              an I frame every (N+1)(LD_B+1) frames (-1: only the first)\n"
