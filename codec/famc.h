@@ -69,7 +69,7 @@ struct EncodeSettings {
   // vertex per frame; both 0: the default quantisation.
   double max_error = 0;
   double target_bpvf = 0;
-  int segment_size = 64;  // keys per segment
+  int segment_size = 0;  // keys per segment; 0: 64, or up to 128 in one when that codes smaller
   int threads = 0;
 };
 

@@ -851,13 +851,31 @@ StatusOr<EncodeResult> encode_animation(const Animation& a, const EncodeOptions&
                       "partition: cluster " + std::to_string(k) +
                           " has no vertex (ids must be 0..K-1, each used)");
   }
-  if (o.target_bpvf <= 0) return encode_pass(a, o, 0);
+  if (o.target_bpvf <= 0) {
+    if (o.segment_size > 0) return encode_pass(a, o, 0);
+    // Left to the encoder: 64 keys, and in DCT and lifting, an animation of 65 to 128 keys
+    // also in one segment, kept if smaller (a longer transform gathers more of a smooth
+    // motion in few coefficients; articulated motion often does better in two).
+    EncodeOptions p = o;
+    p.segment_size = kDefaultSegmentSize;
+    const size_t F = a.frames;
+    if ((o.transform != 0 && o.transform != 1) || F <= kDefaultSegmentSize ||
+        F > 2 * kDefaultSegmentSize)
+      return encode_pass(a, p, 0);
+    p.progress = nullptr;
+    FAMC_ASSIGN_OR_RETURN(EncodeResult two, encode_pass(a, p, 0));
+    p.segment_size = static_cast<int>(F);
+    p.progress = o.progress;
+    FAMC_ASSIGN_OR_RETURN(EncodeResult one, encode_pass(a, p, 0));
+    return one.stream.size() < two.stream.size() ? std::move(one) : std::move(two);
+  }
 
   // Rate target: the largest level spacing (relative to the diagonal) whose stream fits.
   const double budget = o.target_bpvf * double(a.vertices()) * double(a.frames) / 8.0;
   EncodeOptions fixed = o;
   fixed.max_error = 0;
   fixed.progress = nullptr;
+  if (fixed.segment_size <= 0) fixed.segment_size = kDefaultSegmentSize;
   const double diag = std::max(bounding_box_diagonal(a.mesh.coords), 1e-30);
   double lo = diag * 1e-7, hi = diag * 0.5;  // fine ... coarse
   StatusOr<EncodeResult> best = encode_pass(a, fixed, hi);
