@@ -219,20 +219,22 @@ StatusOr<EncodedSegment> encode_within(const SegmentEncoder& se, int t, double e
 }
 
 // Lifting: the samples' levels chosen within the bound (CoordQuantisation::bound) at a
-// spacing finer than twice it, which leaves each sample a choice: kept if smaller. (At 1.25
-// and 2 it was smaller less often than at 1.5 on famc synth's shapes.)
+// spacing finer than twice it, which leaves each sample a choice: kept if smaller. At 1.5
+// times finer, then 1.25 (famc synth's jelly and horse: 1 to 3 % smaller at 1.25, the other
+// shapes at 1.5; 1.75 and 2 seldom won).
 Status try_bounded_lifting(const SegmentEncoder& se, double e, const StreamState& state,
                            const SharedDecomposition& ld, StatusOr<EncodedSegment>& best) {
-  constexpr double kFiner = 1.5;
   const double margin = std::ldexp(se.largest_coordinate(), -23);
-  for (int i = 0; i < 4; ++i) {
-    CoordQuantisation q;
-    q.bound = (e - margin) * (1 - 1e-6 * (std::pow(4.0, i) - 1));
-    q.quantum = 2 * q.bound / kFiner;
-    FAMC_ASSIGN_OR_RETURN(EncodedSegment s, se.encode(0, q, state, ld));
-    if (s.max_error > e) continue;
-    if (!best.ok() || s.bytes < best->bytes) best = std::move(s);
-    break;
+  for (double finer : {1.5, 1.25}) {
+    for (int i = 0; i < 4; ++i) {
+      CoordQuantisation q;
+      q.bound = (e - margin) * (1 - 1e-6 * (std::pow(4.0, i) - 1));
+      q.quantum = 2 * q.bound / finer;
+      FAMC_ASSIGN_OR_RETURN(EncodedSegment s, se.encode(0, q, state, ld));
+      if (s.max_error > e) continue;
+      if (!best.ok() || s.bytes < best->bytes) best = std::move(s);
+      break;
+    }
   }
   return Status();
 }
