@@ -321,6 +321,30 @@ TEST(Encoder, SmoothMotionIsCodedInSeveralBands) {
   EXPECT_EQ(stream->segments[0].coordResiduals.NMaxLayers, 1);
 }
 
+TEST(Encoder, AnimationsOfUpTo128KeysAreAlsoTriedInOneSegment) {
+  // 100 keys of a smooth deformation: with the segment length left to the encoder, DCT and
+  // lifting also code them in one segment and keep it, as it is smaller than two of 64.
+  SyntheticOptions so;
+  so.vertices = 300;
+  so.frames = 100;
+  auto a = synthetic_animation("noise", so);
+  ASSERT_TRUE(a.ok()) << a.status().message();
+  for (int t : {1, 0}) {
+    encoder::EncodeOptions o;
+    o.transform = t;
+    o.max_error = 1e-3 * encoder::bounding_box_diagonal(a->mesh.coords);
+    auto chosen = encoder::encode_animation(*a, o);
+    o.segment_size = 64;
+    auto fixed = encoder::encode_animation(*a, o);
+    ASSERT_TRUE(chosen.ok() && fixed.ok()) << t;
+    EXPECT_EQ(fixed->segments, 2u);
+    EXPECT_EQ(chosen->segments, 1u) << t;
+    EXPECT_LT(chosen->stream.size(), fixed->stream.size()) << t;
+    EXPECT_LE(chosen->max_error, o.max_error);
+    expect_closed_loop(*a, *chosen);
+  }
+}
+
 TEST(SegmentEncoder, RateControlErrorIsTheReconstructionsError) {
   // residual_error computes the DCT reconstruction's error without building it (predictions
   // kept from the model): it must be exactly the error of what encode() reconstructs.
