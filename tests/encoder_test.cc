@@ -23,14 +23,17 @@
 namespace famc {
 namespace {
 
-Animation synthetic(const std::string& shape, size_t frames, bool normals, bool colors) {
+// famc synth's `shape`: its small size, or about `vertices` vertices.
+Animation synthetic(const std::string& shape, size_t frames, bool normals = false,
+                    bool colors = false, size_t vertices = 0) {
   SyntheticOptions o;
   o.frames = frames;
+  o.vertices = vertices;
   o.normals = normals;
   o.colors = colors;
   auto a = synthetic_animation(shape, o);
   EXPECT_TRUE(a.ok()) << a.status().message();
-  return std::move(*a);
+  return a.ok() ? std::move(*a) : Animation();
 }
 
 double max_abs_diff(const std::vector<float>& a, const float* b) {
@@ -203,11 +206,8 @@ TEST(Encoder, SameBytesWhateverTheThreadsWithTheLdSearch) {
   // and segments long enough for the quick trials' window (40 frames, two segments): the side
   // models' trials run beside the segmentation, each stage's trials side by side, a lone
   // coding's trial modes side by side; the stream must not depend on any of it.
-  SyntheticOptions so;
-  so.frames = 40;
-  so.vertices = 600;
-  auto a = synthetic_animation("tube", so);
-  ASSERT_TRUE(a.ok()) << a.status().message();
+  const Animation a = synthetic("tube", 40, false, false, 600);
+  ASSERT_GT(a.frames, 0u);
   encoder::EncodeOptions o;
   o.transform = 2;
   o.segment_size = 36;
@@ -215,11 +215,11 @@ TEST(Encoder, SameBytesWhateverTheThreadsWithTheLdSearch) {
   std::vector<std::vector<uint8_t>> streams;
   for (int threads : {1, 2, 1}) {
     o.threads = threads;
-    auto r = encoder::encode_animation(*a, o);
+    auto r = encoder::encode_animation(a, o);
     ASSERT_TRUE(r.ok()) << r.status().message();
     EXPECT_LE(r->max_error, o.max_error);
     streams.push_back(r->stream);
-    if (threads == 2) expect_closed_loop(*a, *r);
+    if (threads == 2) expect_closed_loop(a, *r);
   }
   EXPECT_EQ(streams[0], streams[1]);
   EXPECT_EQ(streams[0], streams[2]);
@@ -230,22 +230,19 @@ TEST(Encoder, LdSearchCodesASmoothSegmentAsOneGroupOfBFrames) {
   // group of B frames (coded in full after the quick trials) wins; the bound holds, the
   // decoder outputs the encoder's reconstruction, and the stream does not depend on the
   // threads.
-  SyntheticOptions so;
-  so.vertices = 500;
-  so.frames = 48;
-  auto a = synthetic_animation("jelly", so);
-  ASSERT_TRUE(a.ok()) << a.status().message();
+  const Animation a = synthetic("jelly", 48, false, false, 500);
+  ASSERT_GT(a.frames, 0u);
   encoder::EncodeOptions o;
   o.transform = 2;
-  o.max_error = 5e-4 * encoder::bounding_box_diagonal(a->mesh.coords);
+  o.max_error = 5e-4 * encoder::bounding_box_diagonal(a.mesh.coords);
   o.threads = 1;
-  auto one = encoder::encode_animation(*a, o);
+  auto one = encoder::encode_animation(a, o);
   o.threads = 2;
-  auto two = encoder::encode_animation(*a, o);
+  auto two = encoder::encode_animation(a, o);
   ASSERT_TRUE(one.ok() && two.ok());
   EXPECT_EQ(one->stream, two->stream);
   EXPECT_LE(two->max_error, o.max_error);
-  expect_closed_loop(*a, *two);
+  expect_closed_loop(a, *two);
   auto stream = read_stream(two->stream.data(), two->stream.size());
   ASSERT_TRUE(stream.ok()) << stream.status().message();
   ASSERT_EQ(stream->segments.size(), 1u);
@@ -262,22 +259,19 @@ TEST(Encoder, BoundedQuantisationClosedLoopAndSameBytesWhateverTheThreads) {
   // reconstruction, and the stream does not depend on the threads.
   for (const char* name : {"cloth", "noise"})
     for (int t : {1, 0}) {
-      SyntheticOptions so;
-      so.vertices = 400;
-      so.frames = 40;
-      auto a = synthetic_animation(name, so);
-      ASSERT_TRUE(a.ok()) << a.status().message();
+      const Animation a = synthetic(name, 40, false, false, 400);
+      ASSERT_GT(a.frames, 0u);
       encoder::EncodeOptions o;
       o.transform = t;
-      o.max_error = 1e-3 * encoder::bounding_box_diagonal(a->mesh.coords);
+      o.max_error = 1e-3 * encoder::bounding_box_diagonal(a.mesh.coords);
       o.threads = 1;
-      auto one = encoder::encode_animation(*a, o);
+      auto one = encoder::encode_animation(a, o);
       o.threads = 2;
-      auto two = encoder::encode_animation(*a, o);
+      auto two = encoder::encode_animation(a, o);
       ASSERT_TRUE(one.ok() && two.ok()) << name;
       EXPECT_EQ(one->stream, two->stream) << name << " t" << t;
       EXPECT_LE(two->max_error, o.max_error) << name << " t" << t;
-      expect_closed_loop(*a, *two);
+      expect_closed_loop(a, *two);
     }
 }
 
@@ -286,23 +280,20 @@ TEST(Encoder, SmoothMotionIsCodedInSeveralBands) {
   // count left to the encoder (the default), the residuals are coded in several frequency
   // bands, every one coded; the stream is smaller than in one band, at the same levels (the
   // same reconstruction, bit for bit), and decodes to the encoder's reconstruction.
-  SyntheticOptions so;
-  so.vertices = 400;
-  so.frames = 64;
-  auto a = synthetic_animation("noise", so);
-  ASSERT_TRUE(a.ok()) << a.status().message();
+  const Animation a = synthetic("noise", 64, false, false, 400);
+  ASSERT_GT(a.frames, 0u);
   for (int t : {0, 1}) {
     encoder::EncodeOptions o;
     o.transform = t;
     o.q_coord = 11;  // a fixed quantisation: the levels do not depend on the bands
     o.threads = 2;
-    auto banded = encoder::encode_animation(*a, o);
+    auto banded = encoder::encode_animation(a, o);
     o.snr_layers = 1;
-    auto single = encoder::encode_animation(*a, o);
+    auto single = encoder::encode_animation(a, o);
     ASSERT_TRUE(banded.ok() && single.ok()) << t;
     EXPECT_LT(banded->stream.size(), single->stream.size()) << t;
     EXPECT_EQ(banded->coords, single->coords) << t;
-    expect_closed_loop(*a, *banded);
+    expect_closed_loop(a, *banded);
     auto stream = read_stream(banded->stream.data(), banded->stream.size());
     ASSERT_TRUE(stream.ok()) << stream.status().message();
     const syntax::ScalableResiduals& h = stream->segments[0].coordResiduals;
@@ -324,24 +315,21 @@ TEST(Encoder, SmoothMotionIsCodedInSeveralBands) {
 TEST(Encoder, AnimationsOfUpTo128KeysAreAlsoTriedInOneSegment) {
   // 100 keys of a smooth deformation: with the segment length left to the encoder, DCT and
   // lifting also code them in one segment and keep it, as it is smaller than two of 64.
-  SyntheticOptions so;
-  so.vertices = 300;
-  so.frames = 100;
-  auto a = synthetic_animation("noise", so);
-  ASSERT_TRUE(a.ok()) << a.status().message();
+  const Animation a = synthetic("noise", 100, false, false, 300);
+  ASSERT_GT(a.frames, 0u);
   for (int t : {1, 0}) {
     encoder::EncodeOptions o;
     o.transform = t;
-    o.max_error = 1e-3 * encoder::bounding_box_diagonal(a->mesh.coords);
-    auto chosen = encoder::encode_animation(*a, o);
+    o.max_error = 1e-3 * encoder::bounding_box_diagonal(a.mesh.coords);
+    auto chosen = encoder::encode_animation(a, o);
     o.segment_size = 64;
-    auto fixed = encoder::encode_animation(*a, o);
+    auto fixed = encoder::encode_animation(a, o);
     ASSERT_TRUE(chosen.ok() && fixed.ok()) << t;
     EXPECT_EQ(fixed->segments, 2u);
     EXPECT_EQ(chosen->segments, 1u) << t;
     EXPECT_LT(chosen->stream.size(), fixed->stream.size()) << t;
     EXPECT_LE(chosen->max_error, o.max_error);
-    expect_closed_loop(*a, *chosen);
+    expect_closed_loop(a, *chosen);
   }
 }
 

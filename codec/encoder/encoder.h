@@ -20,7 +20,7 @@ struct EncodeOptions {
   // sizeAnimSeg: keys per segment; 0 = 64, and in DCT and lifting an animation of 65 to 128
   // keys also in one segment, kept if smaller.
   int segment_size = 0;
-  int transform = 1;      // 0 lifting, 1 DCT, 2 LD, 3 lifting+LD, 4 DCT+LD; -1 = the smallest
+  int transform = 1;  // 0 lifting, 1 DCT, 2 LD, 3 lifting+LD, 4 DCT+LD; -1 = the smallest
   // Motion model: clusters K (0 = chosen from the motion), or a given partition.
   int clusters = 0;
   std::vector<int32_t> partition;  // one cluster id per vertex; overrides `clusters`
@@ -70,6 +70,5 @@ struct EncodeResult {
 StatusOr<EncodeResult> encode_animation(const Animation& animation, const EncodeOptions& options);
 
 inline constexpr int kDefaultSegmentSize = 64;  // the reference encoder's usual sizeAnimSeg
-
 
 }  // namespace famc::encoder

@@ -528,13 +528,13 @@ namespace {
 // from the one `one_band` names (the prediction chosen for one band) over the part of its
 // predicted prefix in the band: the prediction search is what costs in coding, and the
 // vectors worth predicting from stay the same.
-double estimated_band_bits(const QuantisedUnit& unit,
-                           const std::vector<VectorPrediction>& one_band, int count) {
+double estimated_band_bits(const QuantisedUnit& unit, const std::vector<VectorPrediction>& one_band,
+                           int count) {
   const int nbr = unit.q.nbr, len = unit.q.len;
   const size_t L = static_cast<size_t>(len);
   auto q = [&](int v, int k, int c) {
-    return unit.q.q[(static_cast<size_t>(v) * L + static_cast<size_t>(k)) * 3 +
-                    static_cast<size_t>(c)];
+    return unit.q
+        .q[(static_cast<size_t>(v) * L + static_cast<size_t>(k)) * 3 + static_cast<size_t>(c)];
   };
   double bits = 0;
   std::vector<int32_t> y(L);

@@ -557,20 +557,16 @@ Status recode_bands(EncodedSegment& e, const StreamState& state) {
   s.coordResiduals = cu.unit.header;
   // The other units' layers are read in the coordinate unit's loop: no more of them.
   const int most = cu.unit.header.NLayers;
-  if (s.isNormalAnimated) {
-    CodedUnit& nu = e.units[next++];
-    layers[1] = encode_unit_layers_best_bands(nu.unit, most, std::move(layers[1]), nu.predictions);
-    s.normalResiduals = nu.unit.header;
-  } else {
-    layers[1].clear();
-  }
-  if (s.isColorAnimated) {
-    CodedUnit& ku = e.units[next++];
-    layers[2] = encode_unit_layers_best_bands(ku.unit, most, std::move(layers[2]), ku.predictions);
-    s.colorResiduals = ku.unit.header;
-  } else {
-    layers[2].clear();
-  }
+  auto recode = [&](bool animated, syntax::ScalableResiduals& header,
+                    std::vector<syntax::CabacBlock>& unit_layers) {
+    if (!animated) return unit_layers.clear();
+    CodedUnit& u = e.units[next++];
+    unit_layers =
+        encode_unit_layers_best_bands(u.unit, most, std::move(unit_layers), u.predictions);
+    header = u.unit.header;
+  };
+  recode(s.isNormalAnimated, s.normalResiduals, layers[1]);
+  recode(s.isColorAnimated, s.colorResiduals, layers[2]);
   set_residual_layers(s, std::move(layers[0]), std::move(layers[1]), std::move(layers[2]));
   FAMC_TRY(finalize_sizes(s, state));
   e.bytes = s.animationSegmentSize;
