@@ -19,7 +19,9 @@
 #include "codec/encoder/encoder.h"
 #include "codec/io/file_io.h"
 #include "codec/mesh/animation_io.h"
+#include "codec/mesh/draco_frames.h"
 #include "codec/mesh/mesh_io.h"
+#include "codec/mesh/meshopt_frames.h"
 #include "codec/mesh/synthetic_animation.h"
 #include "codec/metrics/metrics.h"
 #include "tools/famc/bench_util.h"
@@ -117,6 +119,44 @@ StatusOr<Measured> encode_and_measure(const Animation& input, const encoder::Enc
   return m;
 }
 
+// A practical baseline's decoded coordinates measured like a stream: its bytes, errors and
+// coding time.
+StatusOr<Measured> measure_baseline(const Animation& input, const std::vector<float>& coords,
+                                    size_t bytes, double seconds) {
+  Animation decoded = input;
+  decoded.coords = coords;
+  FAMC_ASSIGN_OR_RETURN(metrics::CoordinateErrors e, metrics::coordinate_errors(input, decoded));
+  Measured m;
+  m.bytes = bytes;
+  m.max_abs = e.max_abs;
+  m.rmse = e.rmse;
+  m.kg = e.kg;
+  m.seconds = seconds;
+  const double vf = double(input.vertices()) * double(input.frames);
+  m.vertex_frames_per_second = seconds > 0 ? vf / seconds : 0;
+  return m;
+}
+
+// Draco per frame at the fewest position bits (8 to 20) whose max error is within `e`, and
+// meshopt's morph targets at `e`.
+StatusOr<Measured> draco_within(const Animation& input, double e) {
+  for (int bits = 8; bits <= 20; ++bits) {
+    const auto t0 = std::chrono::steady_clock::now();
+    FAMC_ASSIGN_OR_RETURN(DracoFramesResult d, draco_frames(input, bits));
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    FAMC_ASSIGN_OR_RETURN(Measured m, measure_baseline(input, d.coords, d.bytes, s));
+    if (m.max_abs <= e) return m;
+  }
+  return Status(StatusCode::kInvalidArgument, "Draco: no position bits up to 20 within the error");
+}
+
+StatusOr<Measured> meshopt_within(const Animation& input, double e) {
+  const auto t0 = std::chrono::steady_clock::now();
+  FAMC_ASSIGN_OR_RETURN(MeshoptFramesResult d, meshopt_frames(input, e));
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return measure_baseline(input, d.coords, d.bytes, s);
+}
+
 // A model of the rd table: its input and where its reference streams and cases are.
 struct Model {
   std::string name;
@@ -135,7 +175,7 @@ struct RdRow {
   size_t ref_bytes = 0;
   double ref_max_abs = 0, ref_kg = NAN;
   std::string ref_mode;  // auto rows: the reference compared with
-  double target = 0;
+  double target = 0;     // 0: a baseline's row, for the record (no target)
   std::optional<Measured> ours;
   double ratio = NAN;
   bool pass = false;
@@ -163,9 +203,9 @@ void print_rd_row(const RdRow& r) {
   char ref_kg[32] = "-";
   if (std::isfinite(r.ref_kg)) std::snprintf(ref_kg, sizeof ref_kg, "%.6g", r.ref_kg);
   std::string mode = r.mode;
-  if (r.transform < 0) mode += "=" + std::string(mode_name(m.transform));
-  std::string result = r.pass ? "pass" : "FAIL";
-  if (!r.pass && m.max_abs > r.allowed) result += " (max error)";
+  if (r.transform == -1) mode += "=" + std::string(mode_name(m.transform));
+  std::string result = r.target <= 0 ? "baseline" : r.pass ? "pass" : "FAIL";
+  if (r.target > 0 && !r.pass && m.max_abs > r.allowed) result += " (max error)";
   if (!r.ref_mode.empty()) result += " vs ref " + r.ref_mode;
   if (!m.matches_decoder) result += " [reconstruction != decoder]";
   std::printf("%-18s %-9s %9zu %11.6g %9zu %11.6g %6.3f %6.2f %9.6g %9s %5d %8.2f %7s %8s  %s\n",
@@ -272,8 +312,10 @@ int bench_rd(const Command& c, int argc, char** argv) {
       r.ratio = double(r.ours->bytes) / double(r.ref_bytes);
       r.pass = r.ratio <= r.target && r.ours->max_abs <= r.allowed;
     }
-    if (!r.pass) ++failed;
-    ++run;
+    if (r.target > 0) {
+      if (!r.pass) ++failed;
+      ++run;
+    }
     print_rd_row(r);
     std::fflush(stdout);
     json_rows.push_back(rd_row_json(r));
@@ -314,7 +356,8 @@ int bench_rd(const Command& c, int argc, char** argv) {
     };
     bool any = false;
     for (const Reference& ref : refs) any = any || selected(ref.name);
-    any = any || (model.auto_row && selected(model.name + "_auto"));
+    for (const char* row : {"_auto", "_draco", "_meshopt"})
+      any = any || (model.auto_row && selected(model.name + row));
     for (const std::string& e : errors)
       if (selected(e.substr(0, e.find(':')))) any = true;
     if (!any) continue;
@@ -418,6 +461,34 @@ int bench_rd(const Command& c, int argc, char** argv) {
           r.error = m.status().message();
         finish_row(r);
       }
+    }
+    // The practical baselines at the DCT reference's error, against its bytes (no target).
+    for (const char* baseline : {"draco", "meshopt"}) {
+      RdRow b;
+      b.name = model.name + "_" + baseline;
+      if (!model.auto_row || !selected(b.name)) continue;
+      b.model = model.name;
+      b.mode = baseline;
+      b.transform = -2;
+      b.ref_mode = "dct";
+      const Reference* dct = nullptr;
+      for (const Reference& ref : refs)
+        if (ref.transform == 1) dct = &ref;
+      if (!input || !dct) {
+        b.error = !input ? input_error : model.name + ": no DCT reference case";
+        finish_row(b);
+        continue;
+      }
+      b.allowed = b.ref_max_abs = dct->max_abs;
+      b.ref_bytes = dct->bytes;
+      b.ref_kg = dct->kg;
+      auto m = b.mode == "draco" ? draco_within(*input, dct->max_abs)
+                                 : meshopt_within(*input, dct->max_abs);
+      if (m.ok())
+        b.ours = *m;
+      else
+        b.error = m.status().message();
+      finish_row(b);
     }
   }
   // Animations without articulated motion, which have no reference stream: the reference is
