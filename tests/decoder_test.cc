@@ -67,6 +67,41 @@ TEST(FloatText, MatchesPrintfG9) {
   }
 }
 
+// The loops take a path of their own for the values of fixed notation (binades 2^-13 ..
+// 2^22): every binade around it, densely, both signs, and the values that round up to the
+// next power of ten, against printf, through the vector and the line formats.
+TEST(FloatText, LoopsMatchPrintfG9) {
+  std::mt19937 rng(17);
+  std::vector<float> values;
+  for (uint32_t biased = 100; biased <= 165; ++biased)
+    for (int i = 0; i < 3000; ++i) {
+      const uint32_t frac = i == 0   ? 0
+                            : i == 1 ? 0x7FFFFF
+                                     : static_cast<uint32_t>(rng()) & 0x7FFFFF;
+      const uint32_t u = (i & 2 ? 0x80000000u : 0) | biased << 23 | frac;
+      float f;
+      std::memcpy(&f, &u, 4);
+      values.push_back(f);
+    }
+  for (float f : {9.99999999e-5f, 1e-4f, 1.2207031e-4f, 0.999999999f, 9.9999999f, 99999.9999f,
+                  999999.99f, 8388607.5f, 8388608.0f, 9999999.5f, 0.0f, -0.0f, 1e-30f, 3e38f})
+    values.push_back(f);
+  while (values.size() % 3) values.push_back(0.5f);
+  std::string expected_vectors, expected_lines;
+  for (size_t i = 0; i < values.size(); ++i) {
+    char ref[64];
+    const int n = std::snprintf(ref, sizeof ref, "%.9g", static_cast<double>(values[i]));
+    expected_vectors.append(ref, static_cast<size_t>(n)).push_back(i % 3 == 2 ? '\n' : ' ');
+    expected_lines.append(ref, static_cast<size_t>(n)).push_back('\n');
+  }
+  const size_t count = values.size() / 3;
+  std::vector<char> text(std::max(vectors_text_capacity(count), values_lines_capacity(count * 3)));
+  ASSERT_EQ(std::string(text.data(), format_vectors_text(values.data(), count, text.data())),
+            expected_vectors);
+  ASSERT_EQ(std::string(text.data(), format_values_lines(values.data(), count * 3, text.data())),
+            expected_lines);
+}
+
 TEST(Md5, KnownDigests) {
   EXPECT_EQ(decoder::md5_hex(""), "d41d8cd98f00b204e9800998ecf8427e");
   EXPECT_EQ(decoder::md5_hex("abc"), "900150983cd24fb0d6963f7d28e17f72");

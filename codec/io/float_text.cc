@@ -1,9 +1,14 @@
 #include "codec/io/float_text.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
+
+#if defined(__x86_64__) || defined(__i386__)
+#include <immintrin.h>
+#endif
 
 namespace famc {
 
@@ -228,13 +233,96 @@ __attribute__((always_inline)) inline size_t format_float(float value, char* out
   return format_finite(value, bits, out);
 }
 
-}  // namespace
+#if defined(__x86_64__) || defined(__i386__)
+#define FAMC_FLOAT_TEXT_SSSE3 1
 
-size_t format_float_g9(float value, char* out) {
-  return format_float(value, out);
+// Decoded coordinates are nearly all in fixed notation with a normal exponent: for them, a
+// path with no branch on the layout. The digits d0 .. d8, '.' and '0' sit in one register
+// and a byte shuffle for the count of integer digits k puts them in order ("d0 .. d(k-1) .
+// d(k) .." or "0 . 0.. d0 .."), stored at once. Everything else takes format_finite.
+// Binades 2^-13 .. 2^22: the value is in [1.2e-4, 8.4e6), fixed notation even once rounded
+// up, the decimal exponent x in -4 .. 6, and 2^-s with s = 1 .. 36.
+constexpr uint32_t kFastFirstBiased = 127 - 13, kFastBinades = 36;
+
+// kFixedShuffle.m[k + 3]: output byte i takes register byte m[k + 3][i] (digits 0 .. 8,
+// '.' 9, '0' 10; 0x80: zero, past the text), for k = -3 .. 7. Built at compile time: no
+// guard to check in the loop.
+struct FixedShuffle {
+  alignas(16) uint8_t m[11][16];
+};
+constexpr FixedShuffle make_fixed_shuffle() {
+  FixedShuffle t{};
+  for (int k = -3; k <= 7; ++k) {
+    uint8_t* row = t.m[k + 3];
+    int i = 0;
+    if (k >= 1) {
+      for (int d = 0; d < k; ++d) row[i++] = static_cast<uint8_t>(d);
+      row[i++] = 9;
+      for (int d = k; d < 9; ++d) row[i++] = static_cast<uint8_t>(d);
+    } else {
+      row[i++] = 10;
+      row[i++] = 9;
+      for (int z = 0; z < -k; ++z) row[i++] = 10;
+      for (int d = 0; d < 9; ++d) row[i++] = static_cast<uint8_t>(d);
+    }
+    while (i < 16) row[i++] = 0x80;
+  }
+  return t;
 }
+constexpr FixedShuffle kFixedShuffle = make_fixed_shuffle();
 
-size_t format_vectors_text(const float* values, size_t count, char* out) {
+// `t`: exponent_table(), fetched once per loop (its static's guard costs a call per value
+// where it is not inlined).
+__attribute__((target("ssse3"), always_inline)) inline size_t format_float_ssse3(
+    float value, char* out, const ExponentTable& t) {
+  uint32_t bits;
+  std::memcpy(&bits, &value, 4);
+  const uint32_t biased = (bits >> 23) & 0xFF;
+  if (__builtin_expect(biased - kFastFirstBiased >= kFastBinades, 0))
+    return format_float(value, out);
+  const uint32_t m = (bits & 0x7FFFFF) | 0x800000u;
+  const int s = 150 - static_cast<int>(biased);
+  int x = t.x[biased] + (m >= t.threshold[biased]);
+  const uint64_t n = m * kPow10u64[8 - x];
+  const uint64_t whole = n >> s;
+  // The estimate of x is exact but at the table's rare rounding edges: those go the long way.
+  if (__builtin_expect(whole - kPow10u32[8] >= kPow10u32[9] - kPow10u32[8], 0))
+    return format_float(value, out);
+  // Rounded half to even: the carry out of the fraction, with the last digit's parity.
+  uint32_t d9 = static_cast<uint32_t>((n + (uint64_t{1} << (s - 1)) - 1 + (whole & 1)) >> s);
+  if (d9 == kPow10u32[9]) {  // 999999999.5 rounds to the next power of ten
+    d9 = kPow10u32[8];
+    ++x;
+  }
+  char* p = out;
+  *p = '-';
+  p += bits >> 31;
+  const uint32_t first = d9 / 100000000;
+  const uint64_t rest = eight_digits(d9 - first * 100000000);
+  const uint64_t lo = ('0' + first) | rest << 8;
+  // The last digit kept (trailing zeros dropped), 0 .. 8, without a branch: the highest bit
+  // of d1 .. d8's values (bytes of 0 .. 9) shifted up by one is in byte last - 1 (bits 1 .. 4
+  // of it), and the bit added at 0 stands for d0 when they are all zero.
+  const uint64_t values = rest ^ 0x3030303030303030ull;
+  const int last = (63 - __builtin_clzll(values << 1 | 1) + 7) >> 3;
+  const uint64_t hi = (rest >> 56) | uint64_t{'.'} << 8 | uint64_t{'0'} << 16;
+  const int k = x + 1;  // integer digits, -3 .. 7
+  const __m128i digits = _mm_set_epi64x(static_cast<long long>(hi), static_cast<long long>(lo));
+  const __m128i order = _mm_load_si128(reinterpret_cast<const __m128i*>(kFixedShuffle.m[k + 3]));
+  _mm_storeu_si128(reinterpret_cast<__m128i*>(p), _mm_shuffle_epi8(digits, order));
+  // Without a branch (mispredicted in mixed data): max(k, 1) characters before the point
+  // ("0" when k <= 0), then the point and the fraction, when there is one: -k zeros and the
+  // digits (k <= 0), or the digits d[k] .. d[last] (k >= 1), both last - k + 1 characters.
+  int fraction = last - k + 1;
+  fraction &= ~(fraction >> 31);  // max(fraction, 0), without a branch
+  const int length = (k > 0 ? k : 1) + (fraction > 0) + fraction;
+  return static_cast<size_t>(p - out) + static_cast<size_t>(length);
+}
+#endif
+
+// The loops, for format_float and, where the processor has it, format_float_ssse3 (written
+// out twice: a template would not take the target attribute).
+size_t vectors_text_generic(const float* values, size_t count, char* out) {
   char* p = out;
   for (size_t i = 0; i < count; ++i) {
     p += format_float(values[3 * i], p);
@@ -247,13 +335,73 @@ size_t format_vectors_text(const float* values, size_t count, char* out) {
   return static_cast<size_t>(p - out);
 }
 
-size_t format_values_lines(const float* values, size_t count, char* out) {
+size_t values_lines_generic(const float* values, size_t count, char* out) {
   char* p = out;
   for (size_t i = 0; i < count; ++i) {
     p += format_float(values[i], p);
     *p++ = '\n';
   }
   return static_cast<size_t>(p - out);
+}
+
+#if FAMC_FLOAT_TEXT_SSSE3
+__attribute__((target("ssse3"))) size_t vectors_text_ssse3(const float* values, size_t count,
+                                                           char* out) {
+  const ExponentTable& t = exponent_table();
+  char* p = out;
+  for (size_t i = 0; i < count; ++i) {
+    p += format_float_ssse3(values[3 * i], p, t);
+    *p++ = ' ';
+    p += format_float_ssse3(values[3 * i + 1], p, t);
+    *p++ = ' ';
+    p += format_float_ssse3(values[3 * i + 2], p, t);
+    *p++ = '\n';
+  }
+  return static_cast<size_t>(p - out);
+}
+
+__attribute__((target("ssse3"))) size_t values_lines_ssse3(const float* values, size_t count,
+                                                           char* out) {
+  const ExponentTable& t = exponent_table();
+  char* p = out;
+  for (size_t i = 0; i < count; ++i) {
+    p += format_float_ssse3(values[i], p, t);
+    *p++ = '\n';
+  }
+  return static_cast<size_t>(p - out);
+}
+
+__attribute__((target("ssse3"))) size_t float_ssse3(float value, char* out) {
+  return format_float_ssse3(value, out, exponent_table());
+}
+
+bool has_ssse3() {
+  static const bool yes = __builtin_cpu_supports("ssse3");
+  return yes;
+}
+#endif
+
+}  // namespace
+
+size_t format_float_g9(float value, char* out) {
+#if FAMC_FLOAT_TEXT_SSSE3
+  if (has_ssse3()) return float_ssse3(value, out);
+#endif
+  return format_float(value, out);
+}
+
+size_t format_vectors_text(const float* values, size_t count, char* out) {
+#if FAMC_FLOAT_TEXT_SSSE3
+  if (has_ssse3()) return vectors_text_ssse3(values, count, out);
+#endif
+  return vectors_text_generic(values, count, out);
+}
+
+size_t format_values_lines(const float* values, size_t count, char* out) {
+#if FAMC_FLOAT_TEXT_SSSE3
+  if (has_ssse3()) return values_lines_ssse3(values, count, out);
+#endif
+  return values_lines_generic(values, count, out);
 }
 
 void append_vectors_text(const float* values, size_t count, std::string& out) {
