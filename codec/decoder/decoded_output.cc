@@ -202,7 +202,10 @@ FrameHashSink::FrameHashSink(FILE* out, int threads) : out_(out), threads_(threa
 Status FrameHashSink::segment(const DecodedSegment& seg) {
   const size_t frames = static_cast<size_t>(seg.frames);
   std::vector<std::string> lines(frames);
-  parallel_for(frames, threads_, 1, [&](size_t begin, size_t end) {
+  // Split in whole groups of four frames, which hash side by side (a piece of 30 frames
+  // would hash its last two one at a time).
+  parallel_for((frames + 3) / 4, threads_, 1, [&](size_t first_group, size_t end_group) {
+    const size_t begin = 4 * first_group, end = std::min(frames, 4 * end_group);
     TextBuffer text[4];  // frames' values, one a line
     auto format = [&](int slot, const float* v, size_t count) {
       text[slot].resize(values_lines_capacity(count * 3));
