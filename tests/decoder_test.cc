@@ -113,21 +113,34 @@ TEST(Md5, KnownDigests) {
   EXPECT_EQ(m.hex(), test::md5_hex(text));
 }
 
-TEST(Md5, FourAtOnceGiveEachOnesDigest) {
-  std::mt19937 rng(5);
-  // Lengths that leave the lanes different whole blocks and tails, and none at all.
-  const size_t lengths[][4] = {
-      {0, 0, 0, 0}, {0, 64, 1000, 63}, {128, 128, 128, 128}, {4096, 4000, 4159, 4225}};
-  for (const auto& set : lengths) {
-    std::array<std::string, 4> texts;
-    std::array<std::string_view, 4> views;
-    for (size_t k = 0; k < 4; ++k) {
-      for (size_t i = 0; i < set[k]; ++i) texts[k] += static_cast<char>('0' + rng() % 75);
-      views[k] = texts[k];
-    }
-    const std::array<std::string, 4> digests = decoder::md5_hex_x4(views);
-    for (size_t k = 0; k < 4; ++k) EXPECT_EQ(digests[k], test::md5_hex(texts[k])) << set[k];
-  }
+TEST(Md5, PiecesGiveEachTextsDigest) {
+  std::mt19937 rng(9);
+  // Four lanes and eight (where AVX2 is); counts of texts that fill no group, one, and
+  // leave one short; lengths from nothing to several pieces, so that lanes run out at
+  // different blocks.
+  for (int lanes : {4, 8})
+    for (size_t texts : {size_t{1}, size_t{3}, size_t{8}, size_t{11}})
+      for (size_t piece : {size_t{1}, size_t{64}, size_t{100}, size_t{4096}}) {
+        std::vector<std::string> all(texts);
+        for (std::string& t : all) {
+          const size_t n = rng() % 3 == 0 ? rng() % 70 : rng() % 20000;
+          for (size_t i = 0; i < n; ++i) t += static_cast<char>('0' + rng() % 75);
+        }
+        std::vector<size_t> given(texts, 0);
+        const std::vector<std::string> digests = decoder::md5_hex_pieces(
+            texts, piece,
+            [&](size_t k, char* out) -> size_t {
+              const size_t n = std::min<size_t>(piece, all[k].size() - given[k]);
+              std::memcpy(out, all[k].data() + given[k], n);
+              given[k] += n;
+              return n;
+            },
+            lanes);
+        ASSERT_EQ(digests.size(), texts);
+        for (size_t k = 0; k < texts; ++k)
+          EXPECT_EQ(digests[k], test::md5_hex(all[k]))
+              << lanes << " lanes, " << texts << " texts, pieces of " << piece << ": " << k;
+      }
 }
 
 TEST(IntegerLifting, InverseUndoesForward) {

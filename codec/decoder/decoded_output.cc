@@ -202,43 +202,34 @@ FrameHashSink::FrameHashSink(FILE* out, int threads) : out_(out), threads_(threa
 Status FrameHashSink::segment(const DecodedSegment& seg) {
   const size_t frames = static_cast<size_t>(seg.frames);
   std::vector<std::string> lines(frames);
-  // Split in whole groups of four frames, which hash side by side (a piece of 30 frames
-  // would hash its last two one at a time).
-  parallel_for((frames + 3) / 4, threads_, 1, [&](size_t first_group, size_t end_group) {
-    const size_t begin = 4 * first_group, end = std::min(frames, 4 * end_group);
-    TextBuffer text[4];  // frames' values, one a line
-    auto format = [&](int slot, const float* v, size_t count) {
-      text[slot].resize(values_lines_capacity(count * 3));
-      return std::string_view(text[slot].data(),
-                              format_values_lines(v, count * 3, text[slot].data()));
-    };
-    auto line = [&](size_t f) -> std::string& {
+  // The digests of frames [begin, end) of an attribute (`values(f)` its `count` vectors at
+  // frame f), side by side, each frame's text made a piece at a time: it stays in the cache,
+  // and no frame's text is whole in memory.
+  auto hashes = [](size_t begin, size_t end, size_t count, auto values) {
+    constexpr size_t kPiece = 1024;  // values a piece
+    std::vector<size_t> done(end - begin, 0);
+    return md5_hex_pieces(end - begin, values_lines_capacity(kPiece),
+                          [&](size_t k, char* out) -> size_t {
+                            const size_t n = std::min(kPiece, 3 * count - done[k]);
+                            const float* v = values(begin + k) + done[k];
+                            done[k] += n;
+                            return n ? format_values_lines(v, n, out) : 0;
+                          });
+  };
+  // Split in whole groups of eight frames, as many as hash side by side.
+  parallel_for((frames + 7) / 8, threads_, 1, [&](size_t first_group, size_t end_group) {
+    const size_t begin = 8 * first_group, end = std::min(frames, 8 * end_group);
+    const std::vector<std::string> coords = hashes(
+        begin, end, seg.vertices, [&](size_t f) { return seg.frame_coords(static_cast<int>(f)); });
+    std::vector<std::string> normals;
+    if (!seg.normal_values.empty())
+      normals = hashes(begin, end, seg.normals,
+                       [&](size_t f) { return seg.frame_normals(static_cast<int>(f)); });
+    for (size_t f = begin; f < end; ++f) {
       std::string& l = lines[f];
-      l = "frame " + std::to_string(seg.first_frame + f) + " coords ";
-      return l;
-    };
-    auto finish = [&](size_t f) {
-      if (!seg.normal_values.empty())
-        lines[f] +=
-            " normals " + md5_hex(format(0, seg.frame_normals(static_cast<int>(f)), seg.normals));
-      lines[f] += '\n';
-    };
-    size_t f = begin;
-    // Four frames' coordinates hashed side by side.
-    for (; f + 4 <= end; f += 4) {
-      std::array<std::string_view, 4> texts;
-      for (int k = 0; k < 4; ++k)
-        texts[static_cast<size_t>(k)] =
-            format(k, seg.frame_coords(static_cast<int>(f) + k), seg.vertices);
-      const std::array<std::string, 4> hex = md5_hex_x4(texts);
-      for (size_t k = 0; k < 4; ++k) {
-        line(f + k) += hex[k];
-        finish(f + k);
-      }
-    }
-    for (; f < end; ++f) {
-      line(f) += md5_hex(format(0, seg.frame_coords(static_cast<int>(f)), seg.vertices));
-      finish(f);
+      l = "frame " + std::to_string(seg.first_frame + f) + " coords " + coords[f - begin];
+      if (!normals.empty()) l += " normals " + normals[f - begin];
+      l += '\n';
     }
   });
   for (const std::string& line : lines)

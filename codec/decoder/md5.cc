@@ -3,6 +3,10 @@
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
+#if defined(__x86_64__) || defined(__i386__)
+#include <immintrin.h>
+#define FAMC_MD5_AVX2 1
+#endif
 
 #include <algorithm>
 #include <cstring>
@@ -62,11 +66,12 @@ inline __m128i step(__m128i a, __m128i b, __m128i c, __m128i d, __m128i w, uint3
 
 // The 16 steps of round R: message word g(i) of step i = 16 R + j, shifts S0..S3 in turn; on
 // one hash's words (uint32_t) or four's (__m128i).
+constexpr int message_word(int r, int i) {
+  return r == 0 ? i : r == 1 ? (5 * i + 1) & 15 : r == 2 ? (3 * i + 5) & 15 : (7 * i) & 15;
+}
 template <int R, int S0, int S1, int S2, int S3, class T, size_t... J>
 inline void md5_round(T& a, T& b, T& c, T& d, const T* w, std::index_sequence<J...>) {
-  constexpr auto g = [](int i) {
-    return R == 0 ? i : R == 1 ? (5 * i + 1) & 15 : R == 2 ? (3 * i + 5) & 15 : (7 * i) & 15;
-  };
+  constexpr auto g = [](int i) { return message_word(R, i); };
   // Four steps a time, the registers rotating as in RFC 1321.
   ((a = step<R, S0>(a, b, c, d, w[g(16 * R + 4 * J)], kSine[16 * R + 4 * J]),
     d = step<R, S1>(d, a, b, c, w[g(16 * R + 4 * J + 1)], kSine[16 * R + 4 * J + 1]),
@@ -75,24 +80,41 @@ inline void md5_round(T& a, T& b, T& c, T& d, const T* w, std::index_sequence<J.
    ...);
 }
 
+// One block into one hash's state.
+void compress(uint32_t (&s)[4], const uint8_t* p) {
+  uint32_t w[16];
+  for (int i = 0; i < 16; ++i)
+    w[i] = static_cast<uint32_t>(p[4 * i]) | static_cast<uint32_t>(p[4 * i + 1]) << 8 |
+           static_cast<uint32_t>(p[4 * i + 2]) << 16 | static_cast<uint32_t>(p[4 * i + 3]) << 24;
+  uint32_t a = s[0], b = s[1], c = s[2], d = s[3];
+  constexpr auto four = std::make_index_sequence<4>();
+  md5_round<0, 7, 12, 17, 22>(a, b, c, d, w, four);
+  md5_round<1, 5, 9, 14, 20>(a, b, c, d, w, four);
+  md5_round<2, 4, 11, 16, 23>(a, b, c, d, w, four);
+  md5_round<3, 6, 10, 15, 21>(a, b, c, d, w, four);
+  s[0] += a;
+  s[1] += b;
+  s[2] += c;
+  s[3] += d;
+}
+
 }  // namespace
 
-#if !defined(__SSE2__)
-std::array<std::string, 4> md5_hex_x4(const std::array<std::string_view, 4>& texts) {
-  return {md5_hex(texts[0]), md5_hex(texts[1]), md5_hex(texts[2]), md5_hex(texts[3])};
-}
-#else
-std::array<std::string, 4> md5_hex_x4(const std::array<std::string_view, 4>& texts) {
-  size_t blocks = ~size_t{0};
-  for (const std::string_view& t : texts) blocks = std::min(blocks, t.size() / 64);
-  __m128i a = _mm_set1_epi32(0x67452301), b = _mm_set1_epi32(static_cast<int>(0xefcdab89)),
-          c = _mm_set1_epi32(static_cast<int>(0x98badcfe)), d = _mm_set1_epi32(0x10325476);
+namespace {
+
+// `blocks` consecutive 64-byte blocks of each lane's data, the state s[word][lane] updated.
+#if defined(__SSE2__)
+void md5_blocks_x4(uint32_t (*s)[8], const uint8_t* const* data, size_t blocks) {
+  __m128i a = _mm_loadu_si128(reinterpret_cast<const __m128i*>(s[0])),
+          b = _mm_loadu_si128(reinterpret_cast<const __m128i*>(s[1])),
+          c = _mm_loadu_si128(reinterpret_cast<const __m128i*>(s[2])),
+          d = _mm_loadu_si128(reinterpret_cast<const __m128i*>(s[3]));
   constexpr auto four = std::make_index_sequence<4>();
   for (size_t k = 0; k < blocks; ++k) {
     __m128i w[16];
     for (int i = 0; i < 16; ++i) {
-      uint32_t lane[4];  // the hosts are little-endian, as MD5's words
-      for (int m = 0; m < 4; ++m) std::memcpy(&lane[m], texts[m].data() + 64 * k + 4 * i, 4);
+      uint32_t lane[4];
+      for (int m = 0; m < 4; ++m) std::memcpy(&lane[m], data[m] + 64 * k + 4 * i, 4);
       w[i] = _mm_set_epi32(static_cast<int>(lane[3]), static_cast<int>(lane[2]),
                            static_cast<int>(lane[1]), static_cast<int>(lane[0]));
     }
@@ -106,20 +128,174 @@ std::array<std::string, 4> md5_hex_x4(const std::array<std::string_view, 4>& tex
     c = _mm_add_epi32(c, c0);
     d = _mm_add_epi32(d, d0);
   }
-  uint32_t lanes[4][4];
-  _mm_storeu_si128(reinterpret_cast<__m128i*>(lanes[0]), a);
-  _mm_storeu_si128(reinterpret_cast<__m128i*>(lanes[1]), b);
-  _mm_storeu_si128(reinterpret_cast<__m128i*>(lanes[2]), c);
-  _mm_storeu_si128(reinterpret_cast<__m128i*>(lanes[3]), d);
-  std::array<std::string, 4> out;
+  _mm_storeu_si128(reinterpret_cast<__m128i*>(s[0]), a);
+  _mm_storeu_si128(reinterpret_cast<__m128i*>(s[1]), b);
+  _mm_storeu_si128(reinterpret_cast<__m128i*>(s[2]), c);
+  _mm_storeu_si128(reinterpret_cast<__m128i*>(s[3]), d);
+}
+#else
+void md5_blocks_x4(uint32_t (*s)[8], const uint8_t* const* data, size_t blocks) {
   for (int m = 0; m < 4; ++m) {
-    Md5 rest({lanes[0][m], lanes[1][m], lanes[2][m], lanes[3][m]}, uint64_t{64} * blocks);
-    rest.update(texts[m].data() + 64 * blocks, texts[m].size() - 64 * blocks);
-    out[m] = rest.hex();
+    uint32_t one[4] = {s[0][m], s[1][m], s[2][m], s[3][m]};
+    for (size_t k = 0; k < blocks; ++k) compress(one, data[m] + 64 * k);
+    for (int i = 0; i < 4; ++i) s[i][m] = one[i];
+  }
+}
+#endif
+
+#if FAMC_MD5_AVX2
+// Eight lanes with AVX2, in a region of that target: md5_round and step for __m256i over
+// again, since a template instantiated outside it would not take the target (nor inline).
+#pragma GCC push_options
+#pragma GCC target("avx2")
+template <int R, int S>
+inline __m256i step8(__m256i a, __m256i b, __m256i c, __m256i d, __m256i w, uint32_t k) {
+  __m256i f;
+  if constexpr (R == 0)
+    f = _mm256_xor_si256(d, _mm256_and_si256(b, _mm256_xor_si256(c, d)));
+  else if constexpr (R == 1)
+    f = _mm256_xor_si256(c, _mm256_and_si256(d, _mm256_xor_si256(b, c)));
+  else if constexpr (R == 2)
+    f = _mm256_xor_si256(_mm256_xor_si256(b, c), d);
+  else
+    f = _mm256_xor_si256(c, _mm256_or_si256(b, _mm256_xor_si256(d, _mm256_set1_epi32(-1))));
+  const __m256i x = _mm256_add_epi32(_mm256_add_epi32(a, f),
+                                     _mm256_add_epi32(_mm256_set1_epi32(static_cast<int>(k)), w));
+  return _mm256_add_epi32(b,
+                          _mm256_or_si256(_mm256_slli_epi32(x, S), _mm256_srli_epi32(x, 32 - S)));
+}
+
+template <int R, int S0, int S1, int S2, int S3, size_t... J>
+inline void round8(__m256i& a, __m256i& b, __m256i& c, __m256i& d, const __m256i* w,
+                   std::index_sequence<J...>) {
+  constexpr auto g = [](int i) { return message_word(R, i); };
+  ((a = step8<R, S0>(a, b, c, d, w[g(16 * R + 4 * J)], kSine[16 * R + 4 * J]),
+    d = step8<R, S1>(d, a, b, c, w[g(16 * R + 4 * J + 1)], kSine[16 * R + 4 * J + 1]),
+    c = step8<R, S2>(c, d, a, b, w[g(16 * R + 4 * J + 2)], kSine[16 * R + 4 * J + 2]),
+    b = step8<R, S3>(b, c, d, a, w[g(16 * R + 4 * J + 3)], kSine[16 * R + 4 * J + 3])),
+   ...);
+}
+
+void md5_blocks_x8(uint32_t (*s)[8], const uint8_t* const* data, size_t blocks) {
+  __m256i a = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(s[0])),
+          b = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(s[1])),
+          c = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(s[2])),
+          d = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(s[3]));
+  constexpr auto four = std::make_index_sequence<4>();
+  for (size_t k = 0; k < blocks; ++k) {
+    __m256i w[16];
+    for (int i = 0; i < 16; ++i) {
+      int lane[8];
+      for (int m = 0; m < 8; ++m) std::memcpy(&lane[m], data[m] + 64 * k + 4 * i, 4);
+      w[i] =
+          _mm256_setr_epi32(lane[0], lane[1], lane[2], lane[3], lane[4], lane[5], lane[6], lane[7]);
+    }
+    const __m256i a0 = a, b0 = b, c0 = c, d0 = d;
+    round8<0, 7, 12, 17, 22>(a, b, c, d, w, four);
+    round8<1, 5, 9, 14, 20>(a, b, c, d, w, four);
+    round8<2, 4, 11, 16, 23>(a, b, c, d, w, four);
+    round8<3, 6, 10, 15, 21>(a, b, c, d, w, four);
+    a = _mm256_add_epi32(a, a0);
+    b = _mm256_add_epi32(b, b0);
+    c = _mm256_add_epi32(c, c0);
+    d = _mm256_add_epi32(d, d0);
+  }
+  _mm256_storeu_si256(reinterpret_cast<__m256i*>(s[0]), a);
+  _mm256_storeu_si256(reinterpret_cast<__m256i*>(s[1]), b);
+  _mm256_storeu_si256(reinterpret_cast<__m256i*>(s[2]), c);
+  _mm256_storeu_si256(reinterpret_cast<__m256i*>(s[3]), d);
+}
+#pragma GCC pop_options
+#endif
+
+// Blocks a call hashes at most: a lane with none left reads as many from kZeros.
+constexpr size_t kBatch = 64;
+const uint8_t kZeros[64 * kBatch] = {};
+
+}  // namespace
+
+std::vector<std::string> md5_hex_pieces(size_t texts, size_t piece,
+                                        const std::function<size_t(size_t, char*)>& next,
+                                        int lanes) {
+#if FAMC_MD5_AVX2
+  static const bool avx2 = __builtin_cpu_supports("avx2");
+#else
+  constexpr bool avx2 = false;
+#endif
+  const bool eight = avx2 && lanes >= 8;
+  const size_t width = eight ? 8 : 4;
+  std::vector<std::string> out(texts);
+  struct Lane {
+    std::vector<uint8_t> buf;
+    size_t start = 0, end = 0;  // the bytes not hashed yet
+    uint64_t hashed = 0;
+    bool more = true;
+  };
+  std::vector<Lane> lane(width);
+  for (Lane& l : lane) l.buf.resize(63 + piece);
+  for (size_t first = 0; first < texts; first += width) {
+    const size_t n = std::min(width, texts - first);
+    uint32_t s[4][8];
+    for (size_t m = 0; m < 8; ++m) {
+      s[0][m] = 0x67452301;
+      s[1][m] = 0xefcdab89;
+      s[2][m] = 0x98badcfe;
+      s[3][m] = 0x10325476;
+    }
+    for (size_t m = 0; m < width; ++m) lane[m] = {std::move(lane[m].buf), 0, 0, 0, m < n};
+    for (;;) {
+      // Every lane with less than a block gets its next pieces, its rest moved first.
+      size_t blocks = kBatch;
+      bool any = false;
+      for (size_t m = 0; m < n; ++m) {
+        Lane& l = lane[m];
+        while (l.more && l.end - l.start < 64) {
+          const size_t rest = l.end - l.start;
+          std::memmove(l.buf.data(), l.buf.data() + l.start, rest);
+          const size_t got = next(first + m, reinterpret_cast<char*>(l.buf.data()) + rest);
+          l.start = 0;
+          l.end = rest + got;
+          l.more = got > 0;
+        }
+        if (l.end - l.start >= 64) {
+          blocks = std::min(blocks, (l.end - l.start) / 64);
+          any = true;
+        }
+      }
+      if (!any) break;
+      // The lanes with less than a block hash zeros, their state kept aside.
+      const uint8_t* data[8];
+      uint32_t kept[4][8];
+      std::memcpy(kept, s, sizeof s);
+      for (size_t m = 0; m < width; ++m) {
+        const Lane& l = lane[m];
+        data[m] = m < n && l.end - l.start >= 64 ? l.buf.data() + l.start : kZeros;
+      }
+#if FAMC_MD5_AVX2
+      if (eight)
+        md5_blocks_x8(s, data, blocks);
+      else
+#endif
+        md5_blocks_x4(s, data, blocks);
+      for (size_t m = 0; m < width; ++m) {
+        Lane& l = lane[m];
+        if (data[m] == kZeros) {
+          for (int i = 0; i < 4; ++i) s[i][m] = kept[i][m];
+          continue;
+        }
+        l.start += 64 * blocks;
+        l.hashed += 64 * blocks;
+      }
+    }
+    for (size_t m = 0; m < n; ++m) {
+      const Lane& l = lane[m];
+      Md5 rest({s[0][m], s[1][m], s[2][m], s[3][m]}, l.hashed);
+      rest.update(l.buf.data() + l.start, l.end - l.start);
+      out[first + m] = rest.hex();
+    }
   }
   return out;
 }
-#endif
 
 Md5::Md5() : s_{0x67452301, 0xefcdab89, 0x98badcfe, 0x10325476} {}
 
@@ -127,20 +303,7 @@ Md5::Md5(const std::array<uint32_t, 4>& state, uint64_t length)
     : s_{state[0], state[1], state[2], state[3]}, length_(length) {}
 
 void Md5::block(const uint8_t* p) {
-  uint32_t w[16];
-  for (int i = 0; i < 16; ++i)
-    w[i] = static_cast<uint32_t>(p[4 * i]) | static_cast<uint32_t>(p[4 * i + 1]) << 8 |
-           static_cast<uint32_t>(p[4 * i + 2]) << 16 | static_cast<uint32_t>(p[4 * i + 3]) << 24;
-  uint32_t a = s_[0], b = s_[1], c = s_[2], d = s_[3];
-  constexpr auto four = std::make_index_sequence<4>();
-  md5_round<0, 7, 12, 17, 22>(a, b, c, d, w, four);
-  md5_round<1, 5, 9, 14, 20>(a, b, c, d, w, four);
-  md5_round<2, 4, 11, 16, 23>(a, b, c, d, w, four);
-  md5_round<3, 6, 10, 15, 21>(a, b, c, d, w, four);
-  s_[0] += a;
-  s_[1] += b;
-  s_[2] += c;
-  s_[3] += d;
+  compress(s_, p);
 }
 
 void Md5::update(const void* data, size_t size) {

@@ -5,8 +5,10 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace famc::decoder {
 
@@ -29,9 +31,13 @@ class Md5 {
 
 std::string md5_hex(std::string_view text);
 
-// The digests of four texts at once, in the four 32-bit lanes of SSE2 registers while all four
-// have whole blocks left, then each on its own: one hash is a chain of dependent steps, so four
-// side by side take little longer than one. The same digests as md5_hex.
-std::array<std::string, 4> md5_hex_x4(const std::array<std::string_view, 4>& texts);
+// The digests of `texts` texts made piece by piece, side by side in the lanes of vector
+// registers (eight with AVX2, else four), so that no text need be whole in memory:
+// next(text, out) writes the next piece of that text to `out` (at most `piece` bytes) and
+// returns its length, 0 once the text is done. The same digests as md5_hex. `lanes` 4 keeps
+// to four lanes (for the tests of that path).
+std::vector<std::string> md5_hex_pieces(size_t texts, size_t piece,
+                                        const std::function<size_t(size_t, char*)>& next,
+                                        int lanes = 8);
 
 }  // namespace famc::decoder
