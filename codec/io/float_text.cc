@@ -297,17 +297,29 @@ __attribute__((target("ssse3"), always_inline)) inline size_t format_float_ssse3
   char* p = out;
   *p = '-';
   p += bits >> 31;
-  const uint32_t first = d9 / 100000000;
-  const uint64_t rest = eight_digits(d9 - first * 100000000);
-  const uint64_t lo = ('0' + first) | rest << 8;
+  const uint32_t first = d9 / 100000000, rest = d9 - first * 100000000;
+  // The eight digits of `rest` in 16-bit lanes: its halves abcd and efgh four times each,
+  // divided by 1000, 100, 10 (multiplications by 2^-16-scaled inverses, then by 2^(16-s),
+  // exact below 10^4), the fourth lane the half itself; less ten times the lane before it.
+  const uint32_t abcd = rest / 10000, efgh = rest - abcd * 10000;
+  __m128i v = _mm_cvtsi32_si128(static_cast<int>(abcd | efgh << 16));
+  v = _mm_unpacklo_epi16(v, v);
+  v = _mm_unpacklo_epi32(v, v);  // abcd x4, efgh x4
+  __m128i q = _mm_mulhi_epu16(v, _mm_setr_epi16(8389, 5243, -13107, 0, 8389, 5243, -13107, 0));
+  q = _mm_mulhi_epu16(q, _mm_setr_epi16(1 << 9, 1 << 13, 1 << 13, 0, 1 << 9, 1 << 13, 1 << 13, 0));
+  q = _mm_or_si128(q, _mm_and_si128(v, _mm_setr_epi16(0, 0, 0, -1, 0, 0, 0, -1)));
+  const __m128i tens = _mm_slli_epi64(_mm_mullo_epi16(q, _mm_set1_epi16(10)), 16);
+  const __m128i digits8 = _mm_packus_epi16(_mm_sub_epi16(q, tens), _mm_setzero_si128());
   // The last digit kept (trailing zeros dropped), 0 .. 8, without a branch: the highest bit
-  // of d1 .. d8's values (bytes of 0 .. 9) shifted up by one is in byte last - 1 (bits 1 .. 4
-  // of it), and the bit added at 0 stands for d0 when they are all zero.
-  const uint64_t values = rest ^ 0x3030303030303030ull;
+  // of d1 .. d8 (bytes of 0 .. 9) shifted up by one is in byte last - 1 (bits 1 .. 4 of
+  // it), and the bit added at 0 stands for d0 when they are all zero.
+  const uint64_t values = static_cast<uint64_t>(_mm_cvtsi128_si64(digits8));
   const int last = (63 - __builtin_clzll(values << 1 | 1) + 7) >> 3;
-  const uint64_t hi = (rest >> 56) | uint64_t{'.'} << 8 | uint64_t{'0'} << 16;
+  // d0 .. d8 as characters, '.', '0'.
+  const __m128i digits = _mm_or_si128(
+      _mm_or_si128(_mm_slli_si128(digits8, 1), _mm_cvtsi32_si128(static_cast<int>(first))),
+      _mm_setr_epi8('0', '0', '0', '0', '0', '0', '0', '0', '0', '.', '0', 0, 0, 0, 0, 0));
   const int k = x + 1;  // integer digits, -3 .. 7
-  const __m128i digits = _mm_set_epi64x(static_cast<long long>(hi), static_cast<long long>(lo));
   const __m128i order = _mm_load_si128(reinterpret_cast<const __m128i*>(kFixedShuffle.m[k + 3]));
   _mm_storeu_si128(reinterpret_cast<__m128i*>(p), _mm_shuffle_epi8(digits, order));
   // Without a branch (mispredicted in mixed data): max(k, 1) characters before the point
