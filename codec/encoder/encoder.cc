@@ -415,6 +415,8 @@ StatusOr<EncodeResult> encode_pass(const Animation& a, const EncodeOptions& o, d
       bool ld_only = false, coarse = false;
       std::unique_ptr<EncodeOptions> options;  // when not o or coarse (enc refers to them)
     };
+    // The segmentations, shared by the models of this segment (on either thread).
+    SegmentationMemo memo;
     std::vector<Model> models;
     models.push_back({std::make_unique<SegmentEncoder>(a, affine_pick == 1 ? coarse : o, first, n),
                       false, affine_pick == 1, nullptr});
@@ -515,8 +517,8 @@ StatusOr<EncodeResult> encode_pass(const Animation& a, const EncodeOptions& o, d
           }
         } handover{first_found};
         for (Model& m : side)
-          FAMC_TRY(m.enc->design_motion_model(m.options ? std::vector<int32_t>()
-                                                        : std::vector<int32_t>(a.vertices(), 0)));
+          FAMC_TRY(m.enc->design_motion_model(
+              m.options ? std::vector<int32_t>() : std::vector<int32_t>(a.vertices(), 0), &memo));
         if (!side[0].options && !side[0].ld_only) {
           side_searches = searches_of(*side[0].enc, o);
           Found found;
@@ -541,7 +543,7 @@ StatusOr<EncodeResult> encode_pass(const Animation& a, const EncodeOptions& o, d
       first_found.set_value({});
     }
     const Status main_designed = models.back().enc->design_motion_model(
-        one_cluster_won ? std::vector<int32_t>(a.vertices(), 0) : o.partition);
+        one_cluster_won ? std::vector<int32_t>(a.vertices(), 0) : o.partition, &memo);
     // In sequence (one thread) the side's work runs here, all of it.
     Status side_status;
     if (side_done.valid() && !threaded) side_status = side_done.get();
@@ -580,8 +582,14 @@ StatusOr<EncodeResult> encode_pass(const Animation& a, const EncodeOptions& o, d
     if (side_done.valid() && threaded) side_status = side_done.get();
     FAMC_TRY(side_status);
     FAMC_TRY(main_designed);
+    // A side model with the count chosen is left out; when it also has the same clusters and
+    // options it codes exactly as the main model, whose trials it has then run already.
+    const SegmentEncoder* twin = nullptr;
     for (Model& m : side) {
-      if (m.enc->clusters() == models[0].enc->clusters()) continue;  // the count chosen
+      if (m.enc->clusters() == models[0].enc->clusters()) {  // the count chosen
+        if (!models[0].coarse && m.enc->labels() == models[0].enc->labels()) twin = m.enc.get();
+        continue;
+      }
       models.push_back(std::move(m));
     }
     if (!one_cluster_kept) side_searches.clear();
@@ -599,25 +607,34 @@ StatusOr<EncodeResult> encode_pass(const Animation& a, const EncodeOptions& o, d
       size_t model = SIZE_MAX;
       LDChoice choice;
     };
-    auto attempt = [&](int t, size_t m, const LDChoice& choice, Trial& trial) -> Status {
+    // The encode of an attempt (`threads` for its LD coding, 0: the options'), then what it
+    // decides, taken in order.
+    auto attempt_encode = [&](int t, size_t m, const LDChoice& choice, int threads) {
       CoordQuantisation q;
       q.quantum = quantum;
       q.ld_layers = choice.layers;
       q.ld_b = choice.b;
       q.ld_affine_step_fraction = choice.affine_step_fraction;
+      q.ld_threads = threads;
       const SegmentEncoder& se = *models[m].enc;
-      StatusOr<EncodedSegment> s =
-          searched ? encode_within(se, t, o.max_error, q, state, ld) : se.encode(t, q, state, ld);
+      return searched ? encode_within(se, t, o.max_error, q, state, ld)
+                      : se.encode(t, q, state, ld);
+    };
+    auto attempt_take = [&](int t, size_t m, const LDChoice& choice, StatusOr<EncodedSegment> s,
+                            Trial& trial) -> Status {
       if (!s.ok()) return modes.size() == 1 ? s.status() : Status();
       if (s->bytes < trial.bytes) trial = {s->bytes, m, choice};
       if (!best.ok() || s->bytes < best->bytes) {
         best = std::move(s);
-        best_clusters = se.clusters();
+        best_clusters = models[m].enc->clusters();
         best_coarse = models[m].coarse;
         best_many = models[m].options != nullptr;
         if (t >= 2) best_ld = choice;
       }
       return Status();
+    };
+    auto attempt = [&](int t, size_t m, const LDChoice& choice, Trial& trial) -> Status {
+      return attempt_take(t, m, choice, attempt_encode(t, m, choice, 0), trial);
     };
     // Quick trials (the LD configurations compared), side by side on the threads.
     // (None to compare: nothing runs.)
@@ -631,8 +648,11 @@ StatusOr<EncodeResult> encode_pass(const Animation& a, const EncodeOptions& o, d
       for (size_t k = 0; k < cands.size(); ++k) {
         const Candidate& c = cands[k];
         auto it = side_trials.end();
-        if (c.choice.layers == middle.layers && c.choice.b == middle.b && t == *ld_first)
+        if (c.choice.layers == middle.layers && c.choice.b == middle.b && t == *ld_first) {
           it = side_trials.find({models[c.model].enc.get(), c.choice.affine_step_fraction});
+          if (it == side_trials.end() && c.model == 0 && twin)
+            it = side_trials.find({twin, c.choice.affine_step_fraction});
+        }
         if (it != side_trials.end())
           bytes[k] = it->second;
         else
@@ -722,19 +742,26 @@ StatusOr<EncodeResult> encode_pass(const Animation& a, const EncodeOptions& o, d
           fine.affine_step_fraction = kFineRefit;
           FAMC_TRY(compare(t, {{m, fine}}, trial));
         }
-        FAMC_TRY(attempt(t, trial.model, trial.choice, trial));
         // Mode 2, on the first segment: the whole segment as one group of B frames (an I
         // frame, a P frame on the last and B frames between) coded in full as well, kept if
         // smaller. Smooth motion gains from it (famc synth's jelly at 500 vertices: 11 %
         // smaller), articulated motion seldom; a quick trial cannot judge it, as its window
-        // holds less than the group.
+        // holds less than the group. The two encodes are independent: side by side, one
+        // thread each, taken in order.
         int longest = 0;
         for (const LDChoice& c : ld_choices) longest = std::max(longest, c.b);
+        std::vector<LDChoice> finals{trial.choice};
         if (t == 2 && first_choice && n > longest + 2 && trial.choice.b != kWholeSegmentB) {
-          LDChoice whole = trial.choice;
-          whole.b = kWholeSegmentB;
-          FAMC_TRY(attempt(t, trial.model, whole, trial));
+          finals.push_back(trial.choice);
+          finals.back().b = kWholeSegmentB;
         }
+        const size_t chosen = trial.model;
+        std::vector<StatusOr<EncodedSegment>> encoded(finals.size(), Status());
+        for_each_parallel(finals.size(), decoder::thread_count(o.threads), [&](size_t k) {
+          encoded[k] = attempt_encode(t, chosen, finals[k], finals.size() > 1 ? 1 : 0);
+        });
+        for (size_t k = 0; k < finals.size(); ++k)
+          FAMC_TRY(attempt_take(t, chosen, finals[k], std::move(encoded[k]), trial));
       }
       if (t == 2) {
         ld_model = trial.model;

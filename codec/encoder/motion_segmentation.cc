@@ -6,6 +6,8 @@
 #include <limits>
 #include <numeric>
 #include <string>
+#include <system_error>
+#include <utility>
 
 namespace famc::encoder {
 
@@ -655,12 +657,18 @@ StatusOr<ClusterChoice> choose_cluster_count(const std::vector<Vec3f>& x0c, cons
   SegmentationOptions quick = options.segmentation;
   quick.max_iterations = std::min(quick.max_iterations, 8);
   quick.max_swaps = std::min(quick.max_swaps, 2);
-  for (int k = 1;; k = std::min(2 * k, max_k)) {
-    FAMC_ASSIGN_OR_RETURN(std::vector<int32_t> labels,
-                          segment_by_motion(x0c, y, frames, faces, k, quick));
+  struct Trial {
+    StatusOr<std::vector<int32_t>> labels = std::vector<int32_t>();
+    ClusterCountTrial t;
+  };
+  auto trial = [&](int k) {
+    Trial r;
+    r.labels = segment_by_motion(x0c, y, frames, faces, k, quick);
+    if (!r.labels.ok()) return r;
+    const std::vector<int32_t>& labels = *r.labels;
     const std::vector<AffineFit> fits = fit_affines(x0c, y, frames, labels, k);
     std::vector<double> e;
-    ClusterCountTrial t;
+    ClusterCountTrial& t = r.t;
     t.clusters = k;
     t.energy = motion_residual_energy(x0c, y, frames, labels, k, fits, &e);
     for (double ev : e) {
@@ -675,20 +683,81 @@ StatusOr<ClusterChoice> choose_cluster_count(const std::vector<Vec3f>& x0c, cons
       t.partition_bits += id_bits + ueg2_bins(static_cast<uint32_t>(end - v - 1));
       v = end;
     }
+    return r;
+  };
+  // K = 1, 2, 4, ... up to max_k, while the estimate drops: taken in that order whatever ran
+  // where.
+  std::vector<int> counts{1};
+  while (counts.back() < max_k) counts.push_back(std::min(2 * counts.back(), max_k));
+  // Returns whether the next count is to be looked at.
+  auto take = [&](Trial r) -> StatusOr<bool> {
+    FAMC_TRY(r.labels.status());
+    const ClusterCountTrial& t = r.t;
     out.trials.push_back(t);
-    const bool better = t.total_bits() < best_bits;
-    if (better) {
-      best_bits = t.total_bits();
-      out.clusters = k;
-      out.labels = std::move(labels);
+    if (!(t.total_bits() < best_bits)) return false;
+    best_bits = t.total_bits();
+    out.clusters = t.clusters;
+    out.labels = std::move(*r.labels);
+    return t.clusters < max_k;
+  };
+  for (size_t i = 0; i < counts.size(); i += 2) {
+    std::future<Trial> next;
+    if (i + 1 < counts.size()) {
+      const int k = counts[i + 1];
+      try {
+        next = std::async(options.threads > 1 ? std::launch::async : std::launch::deferred,
+                          [&trial, k] { return trial(k); });
+      } catch (const std::system_error&) {  // no thread to be had: in sequence
+        next = std::async(std::launch::deferred, [&trial, k] { return trial(k); });
+      }
     }
-    if (!better || k == max_k) break;
+    Trial first = trial(counts[i]);
+    StatusOr<bool> go_on = take(std::move(first));
+    // The second trial is waited for even when not looked at (it uses what is here).
+    if (next.valid() && (!go_on.ok() || !*go_on)) next.wait();
+    if (!go_on.ok()) return go_on.status();
+    if (!*go_on || !next.valid()) break;
+    FAMC_ASSIGN_OR_RETURN(go_on, take(next.get()));
+    if (!*go_on) break;
   }
   if (out.clusters > 1) {
     FAMC_ASSIGN_OR_RETURN(
-        out.labels, segment_by_motion(x0c, y, frames, faces, out.clusters, options.segmentation));
+        out.labels,
+        options.memo
+            ? options.memo->segment(x0c, y, frames, faces, out.clusters, options.segmentation)
+            : segment_by_motion(x0c, y, frames, faces, out.clusters, options.segmentation));
   }
   return out;
+}
+
+StatusOr<std::vector<int32_t>> SegmentationMemo::segment(const std::vector<Vec3f>& x0c,
+                                                         const float* y, int frames,
+                                                         const std::vector<Face>& faces,
+                                                         int clusters,
+                                                         const SegmentationOptions& options) {
+  const Key key{clusters,
+                options.max_iterations,
+                options.min_changes_fraction,
+                options.init_iterations,
+                options.max_swaps,
+                options.swap_threshold,
+                options.smoothing_tolerance,
+                options.seed};
+  std::promise<StatusOr<std::vector<int32_t>>> mine;
+  std::shared_future<StatusOr<std::vector<int32_t>>> theirs;
+  {
+    const std::lock_guard<std::mutex> lock(mu_);
+    auto it = done_.find(key);
+    if (it != done_.end())
+      theirs = it->second;
+    else
+      done_.emplace(key, mine.get_future().share());
+  }
+  if (theirs.valid()) return theirs.get();  // computed, or being computed, by another model
+  StatusOr<std::vector<int32_t>> labels =
+      segment_by_motion(x0c, y, frames, faces, clusters, options);
+  mine.set_value(labels);
+  return labels;
 }
 
 }  // namespace famc::encoder

@@ -13,6 +13,10 @@
 #pragma once
 
 #include <cstdint>
+#include <future>
+#include <map>
+#include <mutex>
+#include <tuple>
 #include <vector>
 
 #include "codec/mesh/static_mesh.h"
@@ -76,6 +80,22 @@ StatusOr<std::vector<int32_t>> segment_by_motion(const std::vector<Vec3f>& x0c, 
                                                  int clusters,
                                                  const SegmentationOptions& options = {});
 
+// segment_by_motion of one segment's motion, shared by the models of that segment that ask for
+// the same count (the automatic choice and a fixed count, designed on two threads): the
+// first to ask computes it, the others wait for its result. Every call on one memo must pass
+// the same x0c, y, frames and faces.
+class SegmentationMemo {
+ public:
+  StatusOr<std::vector<int32_t>> segment(const std::vector<Vec3f>& x0c, const float* y, int frames,
+                                         const std::vector<Face>& faces, int clusters,
+                                         const SegmentationOptions& options = {});
+
+ private:
+  using Key = std::tuple<int, int, double, int, int, double, double, uint64_t>;
+  std::mutex mu_;
+  std::map<Key, std::shared_future<StatusOr<std::vector<int32_t>>>> done_;
+};
+
 // `--clusters auto`. The cost of a segmentation is estimated in bits as
 //   residual: per vertex, 3F * max(0, 0.5 log2(2 pi e sigma_v^2 / step^2)), sigma_v^2 the
 //             vertex's mean squared residual per coordinate (high-rate entropy of a Gaussian
@@ -93,6 +113,11 @@ struct ClusterCountOptions {
   double residual_step = 0.0;
   double bits_per_control_coordinate = 4.0;
   SegmentationOptions segmentation;
+  // Up to 2: the trials of K and 2K side by side (the choice is the same: the second is only
+  // looked at when the first improved).
+  int threads = 1;
+  // The final segmentation of the count chosen through this memo (null: computed here).
+  SegmentationMemo* memo = nullptr;
 };
 
 struct ClusterCountTrial {

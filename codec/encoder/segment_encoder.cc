@@ -60,7 +60,7 @@ SegmentEncoder::SegmentEncoder(const Animation& animation, const EncodeOptions& 
   diagonal_ = bounding_box_diagonal(anim_.mesh.coords);
 }
 
-Status SegmentEncoder::design_motion_model(std::vector<int32_t> labels) {
+Status SegmentEncoder::design_motion_model(std::vector<int32_t> labels, SegmentationMemo* memo) {
   const StaticMesh& mesh = anim_.mesh;
   const size_t V = mesh.num_vertices();
   const int F = frames_;
@@ -124,11 +124,14 @@ Status SegmentEncoder::design_motion_model(std::vector<int32_t> labels) {
     if (opt_.clusters == 1 || V < 8) {
       labels.assign(V, 0);
     } else if (opt_.clusters > 1) {
-      FAMC_ASSIGN_OR_RETURN(labels, segment_by_motion(centred0_, ys.data(), Fs, mesh.faces,
-                                                      std::min<int>(opt_.clusters, int(V))));
+      const int K = std::min<int>(opt_.clusters, int(V));
+      FAMC_ASSIGN_OR_RETURN(labels, memo ? memo->segment(centred0_, ys.data(), Fs, mesh.faces, K)
+                                         : segment_by_motion(centred0_, ys.data(), Fs, mesh.faces, K));
     } else {
       ClusterCountOptions co;
       if (opt_.max_error > 0) co.residual_step = 2 * opt_.max_error;
+      co.threads = decoder::thread_count(opt_.threads);
+      co.memo = memo;
       FAMC_ASSIGN_OR_RETURN(ClusterChoice choice,
                             choose_cluster_count(centred0_, ys.data(), Fs, mesh.faces, co));
       labels = std::move(choice.labels);

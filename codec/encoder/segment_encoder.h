@@ -82,8 +82,9 @@ class SegmentEncoder {
                  int frames);
 
   // The clusters: `labels` (one per vertex, ids below K), or chosen from the motion when
-  // empty (options.clusters, 0 = automatic).
-  Status design_motion_model(std::vector<int32_t> labels);
+  // empty (options.clusters, 0 = automatic). `memo`: shared with the other models of the same
+  // segment (their segmentations computed once).
+  Status design_motion_model(std::vector<int32_t> labels, SegmentationMemo* memo = nullptr);
 
   int clusters() const { return clusters_; }
   const std::vector<int32_t>& labels() const { return labels_; }
