@@ -8,6 +8,7 @@
 #include <future>
 #include <map>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <system_error>
 #include <thread>
@@ -402,9 +403,47 @@ StatusOr<EncodeResult> encode_pass(const Animation& a, const EncodeOptions& o, d
   // Per mode, the level spacing the last search ended on (without a dead zone): where the
   // next one starts.
   std::array<double, 5> hints{};
+  // The next segment's main model is designed on a second thread while this one is coded. What
+  // designs it (the first segment's picks: 12-bit control points, one cluster) is settled
+  // from the second segment on; during the first it is foreseen where that is sure (in the LD
+  // modes alone neither is ever picked) and otherwise not designed ahead. A model designed
+  // ahead for other picks than those made is left unused: the same model wherever designed.
+  struct Designed {
+    std::unique_ptr<SegmentEncoder> enc;
+    std::shared_ptr<SegmentationMemo> memo;
+    Status status;
+    bool coarse_points = false, one_cluster = false;
+  };
+  auto design_main = [&a, &o, &coarse, size, F](size_t segment, bool coarse_points,
+                                                bool one_cluster) {
+    const size_t first = segment * size;
+    const int n = static_cast<int>(std::min(size, F - first));
+    Designed d{std::make_unique<SegmentEncoder>(a, coarse_points ? coarse : o, first, n),
+               std::make_shared<SegmentationMemo>(), Status(), coarse_points, one_cluster};
+    d.status = d.enc->design_motion_model(
+        one_cluster ? std::vector<int32_t>(a.vertices(), 0) : o.partition, d.memo.get());
+    return d;
+  };
+  const bool ld_only = std::all_of(modes.begin(), modes.end(), [](int t) { return t >= 2; });
+  std::future<Designed> next_main;
   for (size_t i = 0; i < segments; ++i) {
     const size_t first = i * size;
     const int n = static_cast<int>(std::min(size, F - first));
+    const bool one_cluster_picked = one_cluster_pick == 1 && o.partition.empty() && o.clusters == 0;
+    std::optional<Designed> prefetched;
+    if (next_main.valid()) {
+      prefetched = next_main.get();
+      if (prefetched->coarse_points != (affine_pick == 1) ||
+          prefetched->one_cluster != one_cluster_picked)
+        prefetched.reset();
+    }
+    if ((i >= 1 || ld_only) && i + 1 < segments && decoder::thread_count(o.threads) > 1) {
+      try {
+        next_main = std::async(std::launch::async, design_main, i + 1, affine_pick == 1,
+                               one_cluster_picked);
+      } catch (const std::system_error&) {  // no thread to be had: designed in its turn
+      }
+    }
     // The motion model: the clusters given, or chosen from the motion; in the LD modes, where
     // the frames' spatial prediction already takes much of the motion, also one cluster.
     // With an error bound, the control points are quantised finer than 12 bits where the
@@ -416,11 +455,14 @@ StatusOr<EncodeResult> encode_pass(const Animation& a, const EncodeOptions& o, d
       std::unique_ptr<EncodeOptions> options;  // when not o or coarse (enc refers to them)
     };
     // The segmentations, shared by the models of this segment (on either thread).
-    SegmentationMemo memo;
+    const std::shared_ptr<SegmentationMemo> memo =
+        prefetched ? prefetched->memo : std::make_shared<SegmentationMemo>();
     std::vector<Model> models;
-    models.push_back({std::make_unique<SegmentEncoder>(a, affine_pick == 1 ? coarse : o, first, n),
-                      false, affine_pick == 1, nullptr});
-    const bool one_cluster_won = one_cluster_pick == 1 && o.partition.empty() && o.clusters == 0;
+    models.push_back(
+        {prefetched ? std::move(prefetched->enc)
+                    : std::make_unique<SegmentEncoder>(a, affine_pick == 1 ? coarse : o, first, n),
+         false, affine_pick == 1, nullptr});
+    const bool one_cluster_won = one_cluster_picked;
     const bool any_ld = std::any_of(modes.begin(), modes.end(), [](int t) { return t >= 2; });
     // One cluster as well: in the LD modes always (their spatial prediction already takes
     // much of the motion); in DCT and lifting on the first segment, in case the motion model
@@ -518,7 +560,8 @@ StatusOr<EncodeResult> encode_pass(const Animation& a, const EncodeOptions& o, d
         } handover{first_found};
         for (Model& m : side)
           FAMC_TRY(m.enc->design_motion_model(
-              m.options ? std::vector<int32_t>() : std::vector<int32_t>(a.vertices(), 0), &memo));
+              m.options ? std::vector<int32_t>() : std::vector<int32_t>(a.vertices(), 0),
+              memo.get()));
         if (!side[0].options && !side[0].ld_only) {
           side_searches = searches_of(*side[0].enc, o);
           Found found;
@@ -542,8 +585,11 @@ StatusOr<EncodeResult> encode_pass(const Animation& a, const EncodeOptions& o, d
     } else {
       first_found.set_value({});
     }
-    const Status main_designed = models.back().enc->design_motion_model(
-        one_cluster_won ? std::vector<int32_t>(a.vertices(), 0) : o.partition, &memo);
+    const Status main_designed =
+        prefetched ? prefetched->status
+                   : models.back().enc->design_motion_model(
+                         one_cluster_won ? std::vector<int32_t>(a.vertices(), 0) : o.partition,
+                         memo.get());
     // In sequence (one thread) the side's work runs here, all of it.
     Status side_status;
     if (side_done.valid() && !threaded) side_status = side_done.get();

@@ -125,8 +125,9 @@ Status SegmentEncoder::design_motion_model(std::vector<int32_t> labels, Segmenta
       labels.assign(V, 0);
     } else if (opt_.clusters > 1) {
       const int K = std::min<int>(opt_.clusters, int(V));
-      FAMC_ASSIGN_OR_RETURN(labels, memo ? memo->segment(centred0_, ys.data(), Fs, mesh.faces, K)
-                                         : segment_by_motion(centred0_, ys.data(), Fs, mesh.faces, K));
+      FAMC_ASSIGN_OR_RETURN(labels,
+                            memo ? memo->segment(centred0_, ys.data(), Fs, mesh.faces, K)
+                                 : segment_by_motion(centred0_, ys.data(), Fs, mesh.faces, K));
     } else {
       ClusterCountOptions co;
       if (opt_.max_error > 0) co.residual_step = 2 * opt_.max_error;
