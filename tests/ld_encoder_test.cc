@@ -422,6 +422,48 @@ TEST(LdFramePrediction, MatchesTheDecodersPredictor) {
   }
 }
 
+// With the references kept over a coding order (each reference frame's part computed once,
+// dropped after the last frame that uses it), every frame of the order still predicts as
+// ld_predict does: a dyadic order of B frames, where anchors serve several frames.
+TEST(LdFramePrediction, KeptReferencesMatchTheDecodersPredictor) {
+  const StaticMesh mesh = icosphere(2);
+  const size_t V = mesh.num_vertices();
+  auto d = decompose_from_connectivity(mesh, 3);
+  ASSERT_TRUE(d.ok()) << d.status().message();
+  auto headers = encoder::ld_frame_order(13, -1, 3, true);
+  ASSERT_TRUE(headers.ok()) << headers.status().message();
+  const std::vector<encoder::LDFrameRef> order = encoder::ld_frame_refs(*headers);
+  LDSignal rec;
+  rec.frames = 13;
+  rec.vertices = V;
+  rec.values = smooth_signal(mesh, 13, 0.3, 1, false);
+  const unsigned all = encoder::kLDDelta | encoder::kLDLinear | encoder::kLDNonLinear;
+  for (unsigned wanted : {encoder::kLDDelta | 0u, encoder::kLDLinear | 0u, all}) {
+    encoder::LDFramePredictor p;
+    p.keep_references(order);
+    size_t b_frames = 0;
+    for (const encoder::LDFrameRef& fr : order) {
+      b_frames += fr.type == 2;
+      p.prepare(rec, *d, d->layers.size(), fr, wanted);
+      const Vec3d* cur = &rec.values[static_cast<size_t>(fr.display) * V];
+      size_t k = 0;
+      for (const LDLayer& layer : d->layers)
+        for (size_t i = 0; i < layer.vertices.size(); ++i, ++k) {
+          Vec3d got[3];
+          p.predict(k, wanted, cur, got);
+          for (int predictor = 0; predictor < 3; ++predictor) {
+            if (!(wanted & (1u << predictor))) continue;
+            const Vec3d want = ld_predict(rec, layer.from[i], layer.vertices[i], predictor, fr.type,
+                                          fr.display, fr.r0, fr.r1);
+            ASSERT_EQ(got[predictor], want)
+                << "frame " << fr.display << " predictor " << predictor << " vertex " << k;
+          }
+        }
+    }
+    EXPECT_GE(b_frames, 8u);
+  }
+}
+
 TEST(LdEncoder, InitValuesChainLikeTheReference) {
   if (test::shared_dir().empty()) GTEST_SKIP() << "no shared material";
   const std::string base = test::shared_dir() + "/conformance/streams/dance_t2_L3_p2";

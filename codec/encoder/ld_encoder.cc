@@ -139,6 +139,10 @@ class AttributeCoder {
     rec_.values.assign(static_cast<size_t>(frames) * vertices, Vec3d{0, 0, 0});
   }
 
+  // prepare will be called for the frames of `order` in turn: what they take from each
+  // reference frame is computed once (LDFramePredictor::keep_references).
+  void keep_references(const std::vector<LDFrameRef>& order) { predictor_.keep_references(order); }
+
   // The next frame of the coding order: what its predictions take from its references, for
   // the predictors in `wanted` (LDPredictor bits).
   void prepare(const LDFrameRef& fr, unsigned wanted) {
@@ -436,6 +440,8 @@ StatusOr<CodedFrames> code_frames(std::vector<syntax::LDFrame> headers,
   CodedFrames out;
   InitChains chains;
   const std::vector<LDFrameRef> refs = ld_frame_refs(headers);
+  for (size_t a = 0; a < 3; ++a)
+    if (coder[a]) coder[a]->keep_references(refs);
   // Every candidate mode of every attribute, each from the same decoder state (the buffers
   // serve every frame). They are independent: coded, and sized, side by side on `threads`.
   std::array<std::vector<Candidate>, 3> cand;

@@ -26,6 +26,12 @@ enum LDPredictor : unsigned { kLDDelta = 1, kLDLinear = 2, kLDNonLinear = 4 };
 
 class LDFramePredictor {
  public:
+  // What a vertex's predictors take from a reference frame depends on that frame alone, and
+  // a frame is the reference of several (an anchor of every B frame between it and the next):
+  // kept, from the first frame of `order` that references it to the last, when prepare is
+  // then called for the frames of `order` in turn (with the same `rec`, `d` and layers).
+  void keep_references(const std::vector<LDFrameRef>& order);
+
   // The reference parts of every vertex of the first `coded_layers` layers of `d` for frame
   // `fr`, from `rec` (the reference frames as the decoder has reconstructed them), for the
   // predictors in `wanted` (LDPredictor bits; predict asks for no others).
@@ -44,13 +50,26 @@ class LDFramePredictor {
     Vec3d local;                // offset in the reference's local frame (when `rotated`)
     bool rotated = false;       // 3 or more neighbours and a local frame that is not canonical
   };
+  // Every coded vertex's part of one reference frame, in coding order; `wanted`: for which
+  // predictors.
+  struct Table {
+    unsigned wanted = 0;
+    std::vector<Reference> refs;
+  };
   struct Vertex {
     const std::vector<int32_t>* from = nullptr;
-    Reference ref[2];
+    const Reference* ref[2] = {nullptr, nullptr};
     Vec3d delta, linear_b;  // B frames: the delta prediction and the linear one's reference half
   };
+  void fill(Table& t, const LDSignal& rec, const LayeredDecomposition& d, size_t coded_layers,
+            int frame, unsigned wanted) const;
   int type_ = 0;
   std::vector<Vertex> vertices_;
+  bool keep_ = false;
+  std::vector<Table> kept_;     // by display frame (keep_references)
+  std::vector<int> uses_left_;  // by display frame: the frames still to reference it
+  std::vector<int> release_;    // kept tables no longer needed after the frame prepared last
+  Table scratch_[2];            // the tables when not kept
 };
 
 }  // namespace famc::encoder
