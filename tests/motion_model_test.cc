@@ -245,6 +245,35 @@ TEST(MotionSegmentation, Deterministic) {
   for (size_t c : count) EXPECT_GT(c, 0u);
 }
 
+// choose_cluster_count's final segmentation goes on from its shorter trial of the count
+// chosen, its trials of K and 2K side by side, and a memo shares it: the labels are those of
+// segment_by_motion from scratch, on one thread or two, through a memo or not.
+TEST(ClusterCount, ChosenLabelsAreTheFullSegmentation) {
+  for (double noise : {0.0, 0.15}) {
+    const Tube tube = make_tube(24, noise);
+    const Segment s = make_segment(tube.frames, tube.faces);
+    for (int threads : {1, 2}) {
+      encoder::SegmentationMemo memo;
+      for (encoder::SegmentationMemo* m :
+           {static_cast<encoder::SegmentationMemo*>(nullptr), &memo}) {
+        encoder::ClusterCountOptions o;
+        o.threads = threads;
+        o.memo = m;
+        auto choice = encoder::choose_cluster_count(s.x0c, s.y.data(), s.frames, s.faces, o);
+        ASSERT_TRUE(choice.ok()) << choice.status().message();
+        ASSERT_GT(choice->clusters, 1);
+        auto scratch =
+            encoder::segment_by_motion(s.x0c, s.y.data(), s.frames, s.faces, choice->clusters);
+        ASSERT_TRUE(scratch.ok());
+        EXPECT_EQ(choice->labels, *scratch) << "noise " << noise << " threads " << threads;
+        auto again = memo.segment(s.x0c, s.y.data(), s.frames, s.faces, choice->clusters);
+        ASSERT_TRUE(again.ok());
+        EXPECT_EQ(*again, *scratch);
+      }
+    }
+  }
+}
+
 TEST(MotionSegmentation, EveryClusterNonEmptyAndErrors) {
   const Tube tube = make_tube(4, 0.0);
   const Segment s = make_segment(tube.frames, tube.faces);
@@ -471,6 +500,10 @@ TEST(MotionModelRealData, ChickenFirstSegment) {
                 t.clusters, t.energy, t.residual_bits, t.motion_bits, t.partition_bits,
                 t.total_bits());
   std::printf("  auto chose K=%d in %.3f s\n", choice->clusters, seconds_since(t0));
+  // Its final segmentation went on from the trial of that count: the same labels as afresh.
+  auto afresh = encoder::segment_by_motion(s.x0c, s.y.data(), s.frames, s.faces, choice->clusters);
+  ASSERT_TRUE(afresh.ok());
+  EXPECT_EQ(choice->labels, *afresh);
 
   // Weights on top of K = 16.
   auto labels = encoder::segment_by_motion(s.x0c, s.y.data(), s.frames, s.faces, 16);

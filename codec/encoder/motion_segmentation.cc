@@ -443,18 +443,25 @@ size_t assign_local(const Problem& p, const std::vector<AffineFit>& fits, int cl
 // Lloyd iterations from `labels`: fit, re-assign (all clusters for the first
 // `full_iterations`, then neighbours only), until few labels change. Returns the energy
 // of the final labels under their own refitted transforms, which are left in `fits`.
+// From iteration `first` on (the earlier ones done); `ran` and `converged`, when given, get
+// the iterations done in all and whether they stopped as converged.
 double lloyd(const Problem& p, std::vector<int32_t>& labels, int clusters, int iterations,
-             int full_iterations, std::vector<AffineFit>& fits) {
+             int full_iterations, std::vector<AffineFit>& fits, int first = 0, int* ran = nullptr,
+             bool* converged = nullptr) {
   std::vector<double> own(p.V);
   const size_t min_changes =
       static_cast<size_t>(p.options.min_changes_fraction * static_cast<double>(p.V));
-  for (int it = 0; it < iterations; ++it) {
+  int it = first;
+  bool done = false;
+  for (; it < iterations && !done; ++it) {
     fits = fit_affines(p.x, p.y, p.frames, labels, clusters);
     const size_t changes = it < full_iterations ? assign_full(p, fits, clusters, labels, own)
                                                 : assign_local(p, fits, clusters, labels, own);
     fill_empty_clusters(labels, own, clusters);
-    if (changes <= min_changes) break;
+    done = changes <= min_changes;
   }
+  if (ran) *ran = it;
+  if (converged) *converged = done;
   fits = fit_affines(p.x, p.y, p.frames, labels, clusters);
   return motion_residual_energy(p.x, p.y, p.frames, labels, clusters, fits);
 }
@@ -501,11 +508,24 @@ double split_cluster(const Problem& p, const std::vector<int32_t>& labels, int32
 // vertices to their next-best cluster) and split the one with the largest energy, when the
 // split gains enough against the removal; keep the result when the energy is lower after
 // Lloyd, stop at the first swap that does not help.
+// `cp`, when given, gets the state after the swaps that a search with more Lloyd iterations
+// would take alike (SegmentationCheckpoint).
 double refine_by_swaps(const Problem& p, std::vector<int32_t>& labels, int clusters,
-                       std::vector<AffineFit>& fits, double energy, int swaps) {
+                       std::vector<AffineFit>& fits, double energy, int swaps,
+                       SegmentationCheckpoint* cp = nullptr) {
   const size_t K = static_cast<size_t>(clusters);
   std::vector<size_t> members;
   std::vector<int32_t> part;
+  bool alike = cp != nullptr;  // so far as a longer search
+  auto record = [&](int done, bool final) {
+    if (!alike) return;
+    cp->labels = labels;
+    cp->fits = fits;
+    cp->energy = energy;
+    cp->swaps = done;
+    cp->swaps_final = final;
+  };
+  record(0, false);
   for (int swap = 0; swap < swaps; ++swap) {
     assignment_costs(p.x, p.traj, p.traj_norm2, p.frames, fits, clusters, p.z, p.cost);
     const MatrixXd& cost = p.cost;
@@ -531,18 +551,29 @@ double refine_by_swaps(const Problem& p, std::vector<int32_t>& labels, int clust
       if (k != s && removal[static_cast<size_t>(k)] < removal[static_cast<size_t>(j)]) j = k;
     // The removal estimate leaves out the refit, so it is pessimistic: try anyway when the
     // gain comes close, Lloyd decides.
-    if (!(gain > p.options.swap_threshold * removal[static_cast<size_t>(j)])) break;
+    if (!(gain > p.options.swap_threshold * removal[static_cast<size_t>(j)])) {
+      record(swap, true);
+      break;
+    }
     std::vector<int32_t> trial = labels;
     for (size_t v = 0; v < p.V; ++v)
       if (labels[v] == j) trial[v] = next[v];
     for (size_t i = 0; i < members.size(); ++i)
       if (part[i] == 1) trial[members[i]] = j;
     std::vector<AffineFit> trial_fits;
-    const double e2 = lloyd(p, trial, clusters, p.options.max_iterations, 0, trial_fits);
-    if (!(e2 < energy * (1.0 - 1e-4))) break;
+    bool converged = false;
+    const double e2 =
+        lloyd(p, trial, clusters, p.options.max_iterations, 0, trial_fits, 0, nullptr, &converged);
+    // Cut short, the longer search's Lloyd would go on: from here the two differ.
+    alike = alike && converged;
+    if (!(e2 < energy * (1.0 - 1e-4))) {
+      record(swap, true);
+      break;
+    }
     labels = std::move(trial);
     fits = std::move(trial_fits);
     energy = e2;
+    record(swap + 1, false);
   }
   return energy;
 }
@@ -597,9 +628,23 @@ double motion_residual_energy(const std::vector<Vec3f>& x0c, const float* y, int
   return total;
 }
 
-StatusOr<std::vector<int32_t>> segment_by_motion(const std::vector<Vec3f>& x0c, const float* y,
-                                                 int frames, const std::vector<Face>& faces,
-                                                 int clusters, const SegmentationOptions& options) {
+namespace {
+
+// Whether a search with options `o` for `clusters` can go on from `cp` (SegmentationCheckpoint).
+bool goes_on_from(const SegmentationCheckpoint& cp, int clusters, const SegmentationOptions& o) {
+  const SegmentationOptions& c = cp.options;
+  return cp.clusters == clusters && c.min_changes_fraction == o.min_changes_fraction &&
+         c.init_iterations == o.init_iterations && c.swap_threshold == o.swap_threshold &&
+         c.seed == o.seed && c.max_iterations <= o.max_iterations && c.max_swaps <= o.max_swaps &&
+         !cp.lloyd_labels.empty();
+}
+
+// segment_by_motion, going on from `from` where it can; `cp` gets where this search stood.
+StatusOr<std::vector<int32_t>> segment(const std::vector<Vec3f>& x0c, const float* y, int frames,
+                                       const std::vector<Face>& faces, int clusters,
+                                       const SegmentationOptions& options,
+                                       const SegmentationCheckpoint* from,
+                                       SegmentationCheckpoint* cp) {
   FAMC_TRY(check_common(x0c, y, frames, clusters));
   FAMC_TRY(check_faces(faces, x0c.size()));
   const size_t V = x0c.size();
@@ -613,16 +658,53 @@ StatusOr<std::vector<int32_t>> segment_by_motion(const std::vector<Vec3f>& x0c, 
   p.traj_norm2 = p.traj.colwise().squaredNorm().transpose();
   vertex_neighbours(faces, V, p.nb_start, p.nb);
 
-  std::vector<int32_t> labels = initial_labels(p.traj, p.traj_norm2, clusters, options);
+  const int iterations = std::max(1, options.max_iterations);
+  if (from && !goes_on_from(*from, clusters, options)) from = nullptr;
+  std::vector<int32_t> labels;
   std::vector<AffineFit> fits;
-  const double energy = lloyd(p, labels, clusters, std::max(1, options.max_iterations), 2, fits);
-  if (options.max_swaps > 0) refine_by_swaps(p, labels, clusters, fits, energy, options.max_swaps);
+  double energy = 0;
+  int swaps = options.max_swaps;
+  if (from && from->lloyd_converged && !from->labels.empty()) {
+    // The first Lloyd run, and the swaps the shorter search took alike, are done.
+    labels = from->labels;
+    fits = from->fits;
+    energy = from->energy;
+    swaps = from->swaps_final ? 0 : options.max_swaps - from->swaps;
+  } else {
+    labels = from ? from->lloyd_labels : initial_labels(p.traj, p.traj_norm2, clusters, options);
+    if (cp) {
+      *cp = SegmentationCheckpoint();
+      cp->clusters = clusters;
+      cp->options = options;
+    }
+    int ran = 0;
+    bool converged = false;
+    // Going on from a run that converged: only its last fit is left to make.
+    const int first = !from ? 0 : from->lloyd_converged ? iterations : from->lloyd_iterations;
+    energy = lloyd(p, labels, clusters, iterations, 2, fits, first, &ran, &converged);
+    if (cp) {
+      // The labels the loop left (the last fit is made from them again on going on).
+      cp->lloyd_labels = labels;
+      cp->lloyd_iterations = ran;
+      cp->lloyd_converged = converged;
+    }
+    if (!(cp && converged)) cp = nullptr;
+  }
+  if (swaps > 0) refine_by_swaps(p, labels, clusters, fits, energy, swaps, cp);
   if (options.smoothing_tolerance > 0.0) {
     assignment_costs(x0c, p.traj, p.traj_norm2, frames, fits, clusters, p.z, p.cost);
     const MatrixXd& cost = p.cost;
     smooth_labels(labels, cost, p.nb_start, p.nb, clusters, options.smoothing_tolerance);
   }
   return labels;
+}
+
+}  // namespace
+
+StatusOr<std::vector<int32_t>> segment_by_motion(const std::vector<Vec3f>& x0c, const float* y,
+                                                 int frames, const std::vector<Face>& faces,
+                                                 int clusters, const SegmentationOptions& options) {
+  return segment(x0c, y, frames, faces, clusters, options, nullptr, nullptr);
 }
 
 StatusOr<ClusterChoice> choose_cluster_count(const std::vector<Vec3f>& x0c, const float* y,
@@ -660,10 +742,11 @@ StatusOr<ClusterChoice> choose_cluster_count(const std::vector<Vec3f>& x0c, cons
   struct Trial {
     StatusOr<std::vector<int32_t>> labels = std::vector<int32_t>();
     ClusterCountTrial t;
+    SegmentationCheckpoint checkpoint;  // the final segmentation goes on from the count's
   };
   auto trial = [&](int k) {
     Trial r;
-    r.labels = segment_by_motion(x0c, y, frames, faces, k, quick);
+    r.labels = segment(x0c, y, frames, faces, k, quick, nullptr, &r.checkpoint);
     if (!r.labels.ok()) return r;
     const std::vector<int32_t>& labels = *r.labels;
     const std::vector<AffineFit> fits = fit_affines(x0c, y, frames, labels, k);
@@ -689,6 +772,7 @@ StatusOr<ClusterChoice> choose_cluster_count(const std::vector<Vec3f>& x0c, cons
   // where.
   std::vector<int> counts{1};
   while (counts.back() < max_k) counts.push_back(std::min(2 * counts.back(), max_k));
+  SegmentationCheckpoint best_checkpoint;
   // Returns whether the next count is to be looked at.
   auto take = [&](Trial r) -> StatusOr<bool> {
     FAMC_TRY(r.labels.status());
@@ -698,6 +782,7 @@ StatusOr<ClusterChoice> choose_cluster_count(const std::vector<Vec3f>& x0c, cons
     best_bits = t.total_bits();
     out.clusters = t.clusters;
     out.labels = std::move(*r.labels);
+    best_checkpoint = std::move(r.checkpoint);
     return t.clusters < max_k;
   };
   for (size_t i = 0; i < counts.size(); i += 2) {
@@ -722,19 +807,17 @@ StatusOr<ClusterChoice> choose_cluster_count(const std::vector<Vec3f>& x0c, cons
   }
   if (out.clusters > 1) {
     FAMC_ASSIGN_OR_RETURN(
-        out.labels,
-        options.memo
-            ? options.memo->segment(x0c, y, frames, faces, out.clusters, options.segmentation)
-            : segment_by_motion(x0c, y, frames, faces, out.clusters, options.segmentation));
+        out.labels, options.memo ? options.memo->segment(x0c, y, frames, faces, out.clusters,
+                                                         options.segmentation, &best_checkpoint)
+                                 : segment(x0c, y, frames, faces, out.clusters,
+                                           options.segmentation, &best_checkpoint, nullptr));
   }
   return out;
 }
 
-StatusOr<std::vector<int32_t>> SegmentationMemo::segment(const std::vector<Vec3f>& x0c,
-                                                         const float* y, int frames,
-                                                         const std::vector<Face>& faces,
-                                                         int clusters,
-                                                         const SegmentationOptions& options) {
+StatusOr<std::vector<int32_t>> SegmentationMemo::segment(
+    const std::vector<Vec3f>& x0c, const float* y, int frames, const std::vector<Face>& faces,
+    int clusters, const SegmentationOptions& options, const SegmentationCheckpoint* from) {
   const Key key{clusters,
                 options.max_iterations,
                 options.min_changes_fraction,
@@ -755,7 +838,7 @@ StatusOr<std::vector<int32_t>> SegmentationMemo::segment(const std::vector<Vec3f
   }
   if (theirs.valid()) return theirs.get();  // computed, or being computed, by another model
   StatusOr<std::vector<int32_t>> labels =
-      segment_by_motion(x0c, y, frames, faces, clusters, options);
+      famc::encoder::segment(x0c, y, frames, faces, clusters, options, from, nullptr);
   mine.set_value(labels);
   return labels;
 }

@@ -80,15 +80,37 @@ StatusOr<std::vector<int32_t>> segment_by_motion(const std::vector<Vec3f>& x0c, 
                                                  int clusters,
                                                  const SegmentationOptions& options = {});
 
+// Where a shorter search (fewer Lloyd iterations and swaps, the same other options) stood, for
+// a longer one from the same start to go on from: both take the same steps until the shorter
+// one's limits cut a step short, and the state there is the same bit for bit.
+struct SegmentationCheckpoint {
+  int clusters = 0;
+  SegmentationOptions options;  // the shorter search's
+  // After the first Lloyd run's iterations (before its last fit): `lloyd_iterations` of
+  // them, and whether it stopped as converged (else at its limit).
+  std::vector<int32_t> lloyd_labels;
+  int lloyd_iterations = 0;
+  bool lloyd_converged = false;
+  // When it converged: after the first `swaps` swaps (each one's Lloyd run converged), and
+  // whether the swaps stopped there for good.
+  std::vector<int32_t> labels;
+  std::vector<AffineFit> fits;
+  double energy = 0;
+  int swaps = 0;
+  bool swaps_final = false;
+};
+
 // segment_by_motion of one segment's motion, shared by the models of that segment that ask for
 // the same count (the automatic choice and a fixed count, designed on two threads): the
 // first to ask computes it, the others wait for its result. Every call on one memo must pass
 // the same x0c, y, frames and faces.
 class SegmentationMemo {
  public:
+  // `from`: where a shorter search of the same inputs stood (may be null).
   StatusOr<std::vector<int32_t>> segment(const std::vector<Vec3f>& x0c, const float* y, int frames,
                                          const std::vector<Face>& faces, int clusters,
-                                         const SegmentationOptions& options = {});
+                                         const SegmentationOptions& options = {},
+                                         const SegmentationCheckpoint* from = nullptr);
 
  private:
   using Key = std::tuple<int, int, double, int, int, double, double, uint64_t>;
