@@ -247,7 +247,7 @@ TEST(MotionSegmentation, Deterministic) {
 
 // choose_cluster_count's final segmentation goes on from its shorter trial of the count
 // chosen, its trials of K and 2K side by side, and a memo shares it: the labels are those of
-// segment_by_motion from scratch, on one thread or two, through a memo or not.
+// segment_by_motion from scratch on one thread, on one thread or two, through a memo or not.
 TEST(ClusterCount, ChosenLabelsAreTheFullSegmentation) {
   for (double noise : {0.0, 0.15}) {
     const Tube tube = make_tube(24, noise);
@@ -258,6 +258,7 @@ TEST(ClusterCount, ChosenLabelsAreTheFullSegmentation) {
            {static_cast<encoder::SegmentationMemo*>(nullptr), &memo}) {
         encoder::ClusterCountOptions o;
         o.threads = threads;
+        o.segmentation.threads = threads;  // its per-vertex and per-frame steps split too
         o.memo = m;
         auto choice = encoder::choose_cluster_count(s.x0c, s.y.data(), s.frames, s.faces, o);
         ASSERT_TRUE(choice.ok()) << choice.status().message();

@@ -3,11 +3,14 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <numeric>
 #include <string>
 #include <system_error>
 #include <utility>
+
+#include "codec/decoder/parallel.h"
 
 namespace famc::encoder {
 
@@ -72,7 +75,8 @@ double mean_squared_radius(const std::vector<Vec3f>& x) {
 // cluster, since H does not depend on the frame. Empty clusters get the identity; vertices
 // labelled -1 are left out.
 std::vector<AffineFit> fit_affines(const std::vector<Vec3f>& x, const float* y, int frames,
-                                   const std::vector<int32_t>& labels, int clusters) {
+                                   const std::vector<int32_t>& labels, int clusters,
+                                   int threads = 1) {
   const size_t V = x.size(), K = static_cast<size_t>(clusters), F = static_cast<size_t>(frames);
   std::vector<double> count(K, 0.0), mean(3 * K, 0.0);
   for (size_t v = 0; v < V; ++v) {
@@ -93,22 +97,25 @@ std::vector<AffineFit> fit_affines(const std::vector<Vec3f>& x, const float* y, 
     for (size_t i = 0; i < 3; ++i)
       for (size_t j = 0; j < 3; ++j) cov[9 * k + 3 * i + j] += p[i] * p[j];
   }
-  // Frame-major so that y is read in order.
+  // Frame-major so that y is read in order; the frames' sums are apart (split over threads
+  // alike).
   std::vector<double> cross(9 * K * F, 0.0), sum(3 * K * F, 0.0);
-  for (size_t f = 0; f < F; ++f) {
-    const float* yf = y + f * V * 3;
-    for (size_t v = 0; v < V; ++v) {
-      if (labels[v] < 0) continue;
-      const size_t k = static_cast<size_t>(labels[v]);
-      const double* p = &xc[3 * v];
-      const double q[3] = {yf[3 * v], yf[3 * v + 1], yf[3 * v + 2]};
-      double* d = &cross[(f * K + k) * 9];
-      double* s = &sum[(f * K + k) * 3];
-      for (size_t i = 0; i < 3; ++i)
-        for (size_t j = 0; j < 3; ++j) d[3 * i + j] += p[i] * q[j];
-      for (size_t j = 0; j < 3; ++j) s[j] += q[j];
+  decoder::parallel_for(F, threads, 4, [&](size_t f0, size_t f1) {
+    for (size_t f = f0; f < f1; ++f) {
+      const float* yf = y + f * V * 3;
+      for (size_t v = 0; v < V; ++v) {
+        if (labels[v] < 0) continue;
+        const size_t k = static_cast<size_t>(labels[v]);
+        const double* p = &xc[3 * v];
+        const double q[3] = {yf[3 * v], yf[3 * v + 1], yf[3 * v + 2]};
+        double* d = &cross[(f * K + k) * 9];
+        double* s = &sum[(f * K + k) * 3];
+        for (size_t i = 0; i < 3; ++i)
+          for (size_t j = 0; j < 3; ++j) d[3 * i + j] += p[i] * q[j];
+        for (size_t j = 0; j < 3; ++j) s[j] += q[j];
+      }
     }
-  }
+  });
   const double floor = kRidgeFloor * mean_squared_radius(x);
   std::vector<AffineFit> out(F * K);
   for (size_t k = 0; k < K; ++k) {
@@ -162,9 +169,12 @@ MatrixXd trajectories(const float* y, size_t V, int frames) {
 // `z` and `cost` are reused from call to call (at thousands of vertices and tens of clusters
 // they are tens of megabytes, which fresh every time cost more in page faults than the
 // product).
+// The vertices split over `threads` in blocks of whole 64 columns: each column of the product
+// is summed the same way in any block (its k-loop is not split: 3F is below Eigen's depth
+// blocking), so the costs are the same on any number of threads.
 void assignment_costs(const std::vector<Vec3f>& x, const MatrixXd& traj, const VectorXd& traj_norm2,
                       int frames, const std::vector<AffineFit>& fits, int clusters, MatrixXd& z,
-                      MatrixXd& cost) {
+                      MatrixXd& cost, int threads = 1) {
   const Eigen::Index K = clusters, V = traj.cols();
   MatrixXd w(3 * frames, 4 * K);
   for (int f = 0; f < frames; ++f)
@@ -174,20 +184,26 @@ void assignment_costs(const std::vector<Vec3f>& x, const MatrixXd& traj, const V
         for (int c = 0; c < 4; ++c) w(3 * f + r, 4 * k + c) = m[4 * r + c];
     }
   z.resize(4 * K, V);
-  z.noalias() = w.transpose() * traj;
   std::vector<Eigen::Matrix4d> gram(static_cast<size_t>(K));
   for (Eigen::Index k = 0; k < K; ++k)
     gram[static_cast<size_t>(k)] = w.middleCols(4 * k, 4).transpose() * w.middleCols(4 * k, 4);
   cost.resize(K, V);
-  for (Eigen::Index v = 0; v < V; ++v) {
-    const Vec3f& p = x[static_cast<size_t>(v)];
-    const Eigen::Vector4d xh(p[0], p[1], p[2], 1.0);
-    for (Eigen::Index k = 0; k < K; ++k) {
-      const double c = xh.dot(gram[static_cast<size_t>(k)] * xh) -
-                       2.0 * xh.dot(z.block<4, 1>(4 * k, v)) + traj_norm2[v];
-      cost(k, v) = c > 0.0 ? c : 0.0;
+  constexpr Eigen::Index kBlock = 64;
+  const size_t blocks = static_cast<size_t>((V + kBlock - 1) / kBlock);
+  decoder::parallel_for(blocks, threads, 8, [&](size_t b0, size_t b1) {
+    const Eigen::Index c0 = static_cast<Eigen::Index>(b0) * kBlock;
+    const Eigen::Index c1 = std::min<Eigen::Index>(V, static_cast<Eigen::Index>(b1) * kBlock);
+    z.middleCols(c0, c1 - c0).noalias() = w.transpose() * traj.middleCols(c0, c1 - c0);
+    for (Eigen::Index v = c0; v < c1; ++v) {
+      const Vec3f& p = x[static_cast<size_t>(v)];
+      const Eigen::Vector4d xh(p[0], p[1], p[2], 1.0);
+      for (Eigen::Index k = 0; k < K; ++k) {
+        const double c = xh.dot(gram[static_cast<size_t>(k)] * xh) -
+                         2.0 * xh.dot(z.block<4, 1>(4 * k, v)) + traj_norm2[v];
+        cost(k, v) = c > 0.0 ? c : 0.0;
+      }
     }
-  }
+  });
 }
 
 // splitmix64: a fixed, portable generator (the standard distributions are not portable).
@@ -386,22 +402,35 @@ double direct_cost(const Problem& p, size_t v, const std::vector<AffineFit>& fit
   return e;
 }
 
+// How many vertices `changed(v)` is true of, each vertex on its own (split over the threads).
+size_t count_over_vertices(const Problem& p, const std::function<bool(size_t)>& changed) {
+  std::vector<size_t> counts(static_cast<size_t>(std::max(1, p.options.threads)), 0);
+  const size_t step = (p.V + counts.size() - 1) / counts.size();
+  decoder::parallel_for(counts.size(), p.options.threads, 1, [&](size_t i0, size_t i1) {
+    for (size_t i = i0; i < i1; ++i)
+      for (size_t v = i * step; v < std::min(p.V, (i + 1) * step); ++v) counts[i] += changed(v);
+  });
+  size_t total = 0;
+  for (size_t c : counts) total += c;
+  return total;
+}
+
 // Every vertex to its cheapest cluster, all clusters tried (one matrix product). Returns how
 // many labels changed; `own` gets each vertex's cost.
 size_t assign_full(const Problem& p, const std::vector<AffineFit>& fits, int clusters,
                    std::vector<int32_t>& labels, std::vector<double>& own) {
-  assignment_costs(p.x, p.traj, p.traj_norm2, p.frames, fits, clusters, p.z, p.cost);
+  assignment_costs(p.x, p.traj, p.traj_norm2, p.frames, fits, clusters, p.z, p.cost,
+                   p.options.threads);
   const MatrixXd& cost = p.cost;
-  size_t changes = 0;
-  for (size_t v = 0; v < p.V; ++v) {
+  return count_over_vertices(p, [&](size_t v) {
     Eigen::Index arg = 0;
     cost.col(static_cast<Eigen::Index>(v)).minCoeff(&arg);
     // The expanded form loses precision; the chosen cost is recomputed directly.
     own[v] = direct_cost(p, v, fits, clusters, static_cast<int>(arg));
-    if (arg != labels[v]) ++changes;
+    const bool changed = arg != labels[v];
     labels[v] = static_cast<int32_t>(arg);
-  }
-  return changes;
+    return changed;
+  });
 }
 
 // Every vertex to the cheapest of its own cluster and those of its mesh and index
@@ -410,9 +439,8 @@ size_t assign_full(const Problem& p, const std::vector<AffineFit>& fits, int clu
 size_t assign_local(const Problem& p, const std::vector<AffineFit>& fits, int clusters,
                     std::vector<int32_t>& labels, std::vector<double>& own) {
   const std::vector<int32_t> before = labels;
-  size_t changes = 0;
-  int32_t cand[64];
-  for (size_t v = 0; v < p.V; ++v) {
+  return count_over_vertices(p, [&](size_t v) {
+    int32_t cand[64];
     int n = 0;
     const auto add = [&](int32_t l) {
       for (int i = 0; i < n; ++i)
@@ -434,10 +462,9 @@ size_t assign_local(const Problem& p, const std::vector<AffineFit>& fits, int cl
       }
     }
     own[v] = best;
-    if (arg != before[v]) ++changes;
     labels[v] = arg;
-  }
-  return changes;
+    return arg != before[v];
+  });
 }
 
 // Lloyd iterations from `labels`: fit, re-assign (all clusters for the first
@@ -454,7 +481,7 @@ double lloyd(const Problem& p, std::vector<int32_t>& labels, int clusters, int i
   int it = first;
   bool done = false;
   for (; it < iterations && !done; ++it) {
-    fits = fit_affines(p.x, p.y, p.frames, labels, clusters);
+    fits = fit_affines(p.x, p.y, p.frames, labels, clusters, p.options.threads);
     const size_t changes = it < full_iterations ? assign_full(p, fits, clusters, labels, own)
                                                 : assign_local(p, fits, clusters, labels, own);
     fill_empty_clusters(labels, own, clusters);
@@ -462,7 +489,7 @@ double lloyd(const Problem& p, std::vector<int32_t>& labels, int clusters, int i
   }
   if (ran) *ran = it;
   if (converged) *converged = done;
-  fits = fit_affines(p.x, p.y, p.frames, labels, clusters);
+  fits = fit_affines(p.x, p.y, p.frames, labels, clusters, p.options.threads);
   return motion_residual_energy(p.x, p.y, p.frames, labels, clusters, fits);
 }
 
@@ -527,7 +554,8 @@ double refine_by_swaps(const Problem& p, std::vector<int32_t>& labels, int clust
   };
   record(0, false);
   for (int swap = 0; swap < swaps; ++swap) {
-    assignment_costs(p.x, p.traj, p.traj_norm2, p.frames, fits, clusters, p.z, p.cost);
+    assignment_costs(p.x, p.traj, p.traj_norm2, p.frames, fits, clusters, p.z, p.cost,
+                     p.options.threads);
     const MatrixXd& cost = p.cost;
     // Per vertex, the best cluster but its own; per cluster, its energy and removal cost.
     std::vector<int32_t> next(p.V, 0);
@@ -692,7 +720,8 @@ StatusOr<std::vector<int32_t>> segment(const std::vector<Vec3f>& x0c, const floa
   }
   if (swaps > 0) refine_by_swaps(p, labels, clusters, fits, energy, swaps, cp);
   if (options.smoothing_tolerance > 0.0) {
-    assignment_costs(x0c, p.traj, p.traj_norm2, frames, fits, clusters, p.z, p.cost);
+    assignment_costs(x0c, p.traj, p.traj_norm2, frames, fits, clusters, p.z, p.cost,
+                     options.threads);
     const MatrixXd& cost = p.cost;
     smooth_labels(labels, cost, p.nb_start, p.nb, clusters, options.smoothing_tolerance);
   }
@@ -744,9 +773,12 @@ StatusOr<ClusterChoice> choose_cluster_count(const std::vector<Vec3f>& x0c, cons
     ClusterCountTrial t;
     SegmentationCheckpoint checkpoint;  // the final segmentation goes on from the count's
   };
-  auto trial = [&](int k) {
+  // `alone`: no other trial beside it, the threads are its own.
+  auto trial = [&](int k, bool alone) {
     Trial r;
-    r.labels = segment(x0c, y, frames, faces, k, quick, nullptr, &r.checkpoint);
+    SegmentationOptions o = quick;
+    if (!alone) o.threads = 1;
+    r.labels = segment(x0c, y, frames, faces, k, o, nullptr, &r.checkpoint);
     if (!r.labels.ok()) return r;
     const std::vector<int32_t>& labels = *r.labels;
     const std::vector<AffineFit> fits = fit_affines(x0c, y, frames, labels, k);
@@ -787,16 +819,19 @@ StatusOr<ClusterChoice> choose_cluster_count(const std::vector<Vec3f>& x0c, cons
   };
   for (size_t i = 0; i < counts.size(); i += 2) {
     std::future<Trial> next;
+    bool paired = false;
     if (i + 1 < counts.size()) {
       const int k = counts[i + 1];
+      paired = options.threads > 1;
       try {
-        next = std::async(options.threads > 1 ? std::launch::async : std::launch::deferred,
-                          [&trial, k] { return trial(k); });
+        next = std::async(paired ? std::launch::async : std::launch::deferred,
+                          [&trial, k, paired] { return trial(k, !paired); });
       } catch (const std::system_error&) {  // no thread to be had: in sequence
-        next = std::async(std::launch::deferred, [&trial, k] { return trial(k); });
+        paired = false;
+        next = std::async(std::launch::deferred, [&trial, k] { return trial(k, true); });
       }
     }
-    Trial first = trial(counts[i]);
+    Trial first = trial(counts[i], !paired);
     StatusOr<bool> go_on = take(std::move(first));
     // The second trial is waited for even when not looked at (it uses what is here).
     if (next.valid() && (!go_on.ok() || !*go_on)) next.wait();

@@ -71,6 +71,8 @@ struct SegmentationOptions {
   double smoothing_tolerance = 0.05;
   // Seeds the k-means++ initialisation (a fixed generator, so results are reproducible).
   uint64_t seed = 0x9E3779B97F4A7C15ull;
+  // Threads for the per-vertex and per-frame steps: the same labels on any number.
+  int threads = 1;
 };
 
 // A label in [0, K) per vertex; every cluster non-empty; deterministic. Fails on

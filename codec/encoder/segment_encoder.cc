@@ -125,13 +125,16 @@ Status SegmentEncoder::design_motion_model(std::vector<int32_t> labels, Segmenta
       labels.assign(V, 0);
     } else if (opt_.clusters > 1) {
       const int K = std::min<int>(opt_.clusters, int(V));
+      SegmentationOptions so;
+      so.threads = decoder::thread_count(opt_.threads);
       FAMC_ASSIGN_OR_RETURN(labels,
-                            memo ? memo->segment(centred0_, ys.data(), Fs, mesh.faces, K)
-                                 : segment_by_motion(centred0_, ys.data(), Fs, mesh.faces, K));
+                            memo ? memo->segment(centred0_, ys.data(), Fs, mesh.faces, K, so)
+                                 : segment_by_motion(centred0_, ys.data(), Fs, mesh.faces, K, so));
     } else {
       ClusterCountOptions co;
       if (opt_.max_error > 0) co.residual_step = 2 * opt_.max_error;
       co.threads = decoder::thread_count(opt_.threads);
+      co.segmentation.threads = co.threads;
       co.memo = memo;
       FAMC_ASSIGN_OR_RETURN(ClusterChoice choice,
                             choose_cluster_count(centred0_, ys.data(), Fs, mesh.faces, co));
