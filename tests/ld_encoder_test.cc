@@ -372,6 +372,27 @@ TEST(LdFrameOrder, MatchesTheReferenceStreams) {
   }
 }
 
+// Every prediction `p` (prepared for `fr`) gives of frame fr.display's vertices, against
+// ld_predict's.
+void expect_predicts_as_the_decoder(const encoder::LDFramePredictor& p, const LDSignal& rec,
+                                    const LayeredDecomposition& d, const encoder::LDFrameRef& fr,
+                                    unsigned wanted) {
+  const Vec3d* cur = &rec.values[static_cast<size_t>(fr.display) * rec.vertices];
+  size_t k = 0;
+  for (const LDLayer& layer : d.layers)
+    for (size_t i = 0; i < layer.vertices.size(); ++i, ++k) {
+      Vec3d got[3];
+      p.predict(k, wanted, cur, got);
+      for (int predictor = 0; predictor < 3; ++predictor) {
+        if (!(wanted & (1u << predictor))) continue;
+        const Vec3d want = ld_predict(rec, layer.from[i], layer.vertices[i], predictor, fr.type,
+                                      fr.display, fr.r0, fr.r1);
+        ASSERT_EQ(got[predictor], want) << "frame " << fr.display << " type " << fr.type
+                                        << " predictor " << predictor << " vertex " << k;
+      }
+    }
+}
+
 // The reference encoder starts every Vx3 stream from the final context state of the previous
 // stream of the same kind, across layers, attributes and frames: re-encoding the decoded
 // residuals of a three-layer reference stream reproduces its bytes and each next init value.
@@ -403,20 +424,7 @@ TEST(LdFramePrediction, MatchesTheDecodersPredictor) {
       for (unsigned wanted = 1; wanted < 8; ++wanted) {
         encoder::LDFramePredictor p;
         p.prepare(rec, *d, d->layers.size(), fr, wanted);
-        const Vec3d* cur = &rec.values[static_cast<size_t>(fr.display) * V];
-        size_t k = 0;
-        for (const LDLayer& layer : d->layers)
-          for (size_t i = 0; i < layer.vertices.size(); ++i, ++k) {
-            Vec3d got[3];
-            p.predict(k, wanted, cur, got);
-            for (int predictor = 0; predictor < 3; ++predictor) {
-              if (!(wanted & (1u << predictor))) continue;
-              const Vec3d want = ld_predict(rec, layer.from[i], layer.vertices[i], predictor,
-                                            fr.type, fr.display, fr.r0, fr.r1);
-              EXPECT_EQ(got[predictor], want)
-                  << "type " << fr.type << " predictor " << predictor << " vertex " << k;
-            }
-          }
+        expect_predicts_as_the_decoder(p, rec, *d, fr, wanted);
       }
     }
   }
@@ -445,20 +453,7 @@ TEST(LdFramePrediction, KeptReferencesMatchTheDecodersPredictor) {
     for (const encoder::LDFrameRef& fr : order) {
       b_frames += fr.type == 2;
       p.prepare(rec, *d, d->layers.size(), fr, wanted);
-      const Vec3d* cur = &rec.values[static_cast<size_t>(fr.display) * V];
-      size_t k = 0;
-      for (const LDLayer& layer : d->layers)
-        for (size_t i = 0; i < layer.vertices.size(); ++i, ++k) {
-          Vec3d got[3];
-          p.predict(k, wanted, cur, got);
-          for (int predictor = 0; predictor < 3; ++predictor) {
-            if (!(wanted & (1u << predictor))) continue;
-            const Vec3d want = ld_predict(rec, layer.from[i], layer.vertices[i], predictor, fr.type,
-                                          fr.display, fr.r0, fr.r1);
-            ASSERT_EQ(got[predictor], want)
-                << "frame " << fr.display << " predictor " << predictor << " vertex " << k;
-          }
-        }
+      expect_predicts_as_the_decoder(p, rec, *d, fr, wanted);
     }
     EXPECT_GE(b_frames, 8u);
   }
