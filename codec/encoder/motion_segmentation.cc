@@ -3,9 +3,14 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <numeric>
 #include <string>
+#include <system_error>
+#include <utility>
+
+#include "codec/decoder/parallel.h"
 
 namespace famc::encoder {
 
@@ -70,7 +75,8 @@ double mean_squared_radius(const std::vector<Vec3f>& x) {
 // cluster, since H does not depend on the frame. Empty clusters get the identity; vertices
 // labelled -1 are left out.
 std::vector<AffineFit> fit_affines(const std::vector<Vec3f>& x, const float* y, int frames,
-                                   const std::vector<int32_t>& labels, int clusters) {
+                                   const std::vector<int32_t>& labels, int clusters,
+                                   int threads = 1) {
   const size_t V = x.size(), K = static_cast<size_t>(clusters), F = static_cast<size_t>(frames);
   std::vector<double> count(K, 0.0), mean(3 * K, 0.0);
   for (size_t v = 0; v < V; ++v) {
@@ -91,22 +97,25 @@ std::vector<AffineFit> fit_affines(const std::vector<Vec3f>& x, const float* y, 
     for (size_t i = 0; i < 3; ++i)
       for (size_t j = 0; j < 3; ++j) cov[9 * k + 3 * i + j] += p[i] * p[j];
   }
-  // Frame-major so that y is read in order.
+  // Frame-major so that y is read in order; the frames' sums are apart (split over threads
+  // alike).
   std::vector<double> cross(9 * K * F, 0.0), sum(3 * K * F, 0.0);
-  for (size_t f = 0; f < F; ++f) {
-    const float* yf = y + f * V * 3;
-    for (size_t v = 0; v < V; ++v) {
-      if (labels[v] < 0) continue;
-      const size_t k = static_cast<size_t>(labels[v]);
-      const double* p = &xc[3 * v];
-      const double q[3] = {yf[3 * v], yf[3 * v + 1], yf[3 * v + 2]};
-      double* d = &cross[(f * K + k) * 9];
-      double* s = &sum[(f * K + k) * 3];
-      for (size_t i = 0; i < 3; ++i)
-        for (size_t j = 0; j < 3; ++j) d[3 * i + j] += p[i] * q[j];
-      for (size_t j = 0; j < 3; ++j) s[j] += q[j];
+  decoder::parallel_for(F, threads, 4, [&](size_t f0, size_t f1) {
+    for (size_t f = f0; f < f1; ++f) {
+      const float* yf = y + f * V * 3;
+      for (size_t v = 0; v < V; ++v) {
+        if (labels[v] < 0) continue;
+        const size_t k = static_cast<size_t>(labels[v]);
+        const double* p = &xc[3 * v];
+        const double q[3] = {yf[3 * v], yf[3 * v + 1], yf[3 * v + 2]};
+        double* d = &cross[(f * K + k) * 9];
+        double* s = &sum[(f * K + k) * 3];
+        for (size_t i = 0; i < 3; ++i)
+          for (size_t j = 0; j < 3; ++j) d[3 * i + j] += p[i] * q[j];
+        for (size_t j = 0; j < 3; ++j) s[j] += q[j];
+      }
     }
-  }
+  });
   const double floor = kRidgeFloor * mean_squared_radius(x);
   std::vector<AffineFit> out(F * K);
   for (size_t k = 0; k < K; ++k) {
@@ -160,9 +169,12 @@ MatrixXd trajectories(const float* y, size_t V, int frames) {
 // `z` and `cost` are reused from call to call (at thousands of vertices and tens of clusters
 // they are tens of megabytes, which fresh every time cost more in page faults than the
 // product).
+// The vertices split over `threads` in blocks of whole 64 columns: each column of the product
+// is summed the same way in any block (its k-loop is not split: 3F is below Eigen's depth
+// blocking), so the costs are the same on any number of threads.
 void assignment_costs(const std::vector<Vec3f>& x, const MatrixXd& traj, const VectorXd& traj_norm2,
                       int frames, const std::vector<AffineFit>& fits, int clusters, MatrixXd& z,
-                      MatrixXd& cost) {
+                      MatrixXd& cost, int threads = 1) {
   const Eigen::Index K = clusters, V = traj.cols();
   MatrixXd w(3 * frames, 4 * K);
   for (int f = 0; f < frames; ++f)
@@ -172,20 +184,26 @@ void assignment_costs(const std::vector<Vec3f>& x, const MatrixXd& traj, const V
         for (int c = 0; c < 4; ++c) w(3 * f + r, 4 * k + c) = m[4 * r + c];
     }
   z.resize(4 * K, V);
-  z.noalias() = w.transpose() * traj;
   std::vector<Eigen::Matrix4d> gram(static_cast<size_t>(K));
   for (Eigen::Index k = 0; k < K; ++k)
     gram[static_cast<size_t>(k)] = w.middleCols(4 * k, 4).transpose() * w.middleCols(4 * k, 4);
   cost.resize(K, V);
-  for (Eigen::Index v = 0; v < V; ++v) {
-    const Vec3f& p = x[static_cast<size_t>(v)];
-    const Eigen::Vector4d xh(p[0], p[1], p[2], 1.0);
-    for (Eigen::Index k = 0; k < K; ++k) {
-      const double c = xh.dot(gram[static_cast<size_t>(k)] * xh) -
-                       2.0 * xh.dot(z.block<4, 1>(4 * k, v)) + traj_norm2[v];
-      cost(k, v) = c > 0.0 ? c : 0.0;
+  constexpr Eigen::Index kBlock = 64;
+  const size_t blocks = static_cast<size_t>((V + kBlock - 1) / kBlock);
+  decoder::parallel_for(blocks, threads, 8, [&](size_t b0, size_t b1) {
+    const Eigen::Index c0 = static_cast<Eigen::Index>(b0) * kBlock;
+    const Eigen::Index c1 = std::min<Eigen::Index>(V, static_cast<Eigen::Index>(b1) * kBlock);
+    z.middleCols(c0, c1 - c0).noalias() = w.transpose() * traj.middleCols(c0, c1 - c0);
+    for (Eigen::Index v = c0; v < c1; ++v) {
+      const Vec3f& p = x[static_cast<size_t>(v)];
+      const Eigen::Vector4d xh(p[0], p[1], p[2], 1.0);
+      for (Eigen::Index k = 0; k < K; ++k) {
+        const double c = xh.dot(gram[static_cast<size_t>(k)] * xh) -
+                         2.0 * xh.dot(z.block<4, 1>(4 * k, v)) + traj_norm2[v];
+        cost(k, v) = c > 0.0 ? c : 0.0;
+      }
     }
-  }
+  });
 }
 
 // splitmix64: a fixed, portable generator (the standard distributions are not portable).
@@ -384,22 +402,35 @@ double direct_cost(const Problem& p, size_t v, const std::vector<AffineFit>& fit
   return e;
 }
 
+// How many vertices `changed(v)` is true of, each vertex on its own (split over the threads).
+size_t count_over_vertices(const Problem& p, const std::function<bool(size_t)>& changed) {
+  std::vector<size_t> counts(static_cast<size_t>(std::max(1, p.options.threads)), 0);
+  const size_t step = (p.V + counts.size() - 1) / counts.size();
+  decoder::parallel_for(counts.size(), p.options.threads, 1, [&](size_t i0, size_t i1) {
+    for (size_t i = i0; i < i1; ++i)
+      for (size_t v = i * step; v < std::min(p.V, (i + 1) * step); ++v) counts[i] += changed(v);
+  });
+  size_t total = 0;
+  for (size_t c : counts) total += c;
+  return total;
+}
+
 // Every vertex to its cheapest cluster, all clusters tried (one matrix product). Returns how
 // many labels changed; `own` gets each vertex's cost.
 size_t assign_full(const Problem& p, const std::vector<AffineFit>& fits, int clusters,
                    std::vector<int32_t>& labels, std::vector<double>& own) {
-  assignment_costs(p.x, p.traj, p.traj_norm2, p.frames, fits, clusters, p.z, p.cost);
+  assignment_costs(p.x, p.traj, p.traj_norm2, p.frames, fits, clusters, p.z, p.cost,
+                   p.options.threads);
   const MatrixXd& cost = p.cost;
-  size_t changes = 0;
-  for (size_t v = 0; v < p.V; ++v) {
+  return count_over_vertices(p, [&](size_t v) {
     Eigen::Index arg = 0;
     cost.col(static_cast<Eigen::Index>(v)).minCoeff(&arg);
     // The expanded form loses precision; the chosen cost is recomputed directly.
     own[v] = direct_cost(p, v, fits, clusters, static_cast<int>(arg));
-    if (arg != labels[v]) ++changes;
+    const bool changed = arg != labels[v];
     labels[v] = static_cast<int32_t>(arg);
-  }
-  return changes;
+    return changed;
+  });
 }
 
 // Every vertex to the cheapest of its own cluster and those of its mesh and index
@@ -408,9 +439,8 @@ size_t assign_full(const Problem& p, const std::vector<AffineFit>& fits, int clu
 size_t assign_local(const Problem& p, const std::vector<AffineFit>& fits, int clusters,
                     std::vector<int32_t>& labels, std::vector<double>& own) {
   const std::vector<int32_t> before = labels;
-  size_t changes = 0;
-  int32_t cand[64];
-  for (size_t v = 0; v < p.V; ++v) {
+  return count_over_vertices(p, [&](size_t v) {
+    int32_t cand[64];
     int n = 0;
     const auto add = [&](int32_t l) {
       for (int i = 0; i < n; ++i)
@@ -432,28 +462,34 @@ size_t assign_local(const Problem& p, const std::vector<AffineFit>& fits, int cl
       }
     }
     own[v] = best;
-    if (arg != before[v]) ++changes;
     labels[v] = arg;
-  }
-  return changes;
+    return arg != before[v];
+  });
 }
 
 // Lloyd iterations from `labels`: fit, re-assign (all clusters for the first
 // `full_iterations`, then neighbours only), until few labels change. Returns the energy
 // of the final labels under their own refitted transforms, which are left in `fits`.
+// From iteration `first` on (the earlier ones done); `ran` and `converged`, when given, get
+// the iterations done in all and whether they stopped as converged.
 double lloyd(const Problem& p, std::vector<int32_t>& labels, int clusters, int iterations,
-             int full_iterations, std::vector<AffineFit>& fits) {
+             int full_iterations, std::vector<AffineFit>& fits, int first = 0, int* ran = nullptr,
+             bool* converged = nullptr) {
   std::vector<double> own(p.V);
   const size_t min_changes =
       static_cast<size_t>(p.options.min_changes_fraction * static_cast<double>(p.V));
-  for (int it = 0; it < iterations; ++it) {
-    fits = fit_affines(p.x, p.y, p.frames, labels, clusters);
+  int it = first;
+  bool done = false;
+  for (; it < iterations && !done; ++it) {
+    fits = fit_affines(p.x, p.y, p.frames, labels, clusters, p.options.threads);
     const size_t changes = it < full_iterations ? assign_full(p, fits, clusters, labels, own)
                                                 : assign_local(p, fits, clusters, labels, own);
     fill_empty_clusters(labels, own, clusters);
-    if (changes <= min_changes) break;
+    done = changes <= min_changes;
   }
-  fits = fit_affines(p.x, p.y, p.frames, labels, clusters);
+  if (ran) *ran = it;
+  if (converged) *converged = done;
+  fits = fit_affines(p.x, p.y, p.frames, labels, clusters, p.options.threads);
   return motion_residual_energy(p.x, p.y, p.frames, labels, clusters, fits);
 }
 
@@ -499,13 +535,27 @@ double split_cluster(const Problem& p, const std::vector<int32_t>& labels, int32
 // vertices to their next-best cluster) and split the one with the largest energy, when the
 // split gains enough against the removal; keep the result when the energy is lower after
 // Lloyd, stop at the first swap that does not help.
+// `cp`, when given, gets the state after the swaps that a search with more Lloyd iterations
+// would take alike (SegmentationCheckpoint).
 double refine_by_swaps(const Problem& p, std::vector<int32_t>& labels, int clusters,
-                       std::vector<AffineFit>& fits, double energy, int swaps) {
+                       std::vector<AffineFit>& fits, double energy, int swaps,
+                       SegmentationCheckpoint* cp = nullptr) {
   const size_t K = static_cast<size_t>(clusters);
   std::vector<size_t> members;
   std::vector<int32_t> part;
+  bool alike = cp != nullptr;  // so far as a longer search
+  auto record = [&](int done, bool final) {
+    if (!alike) return;
+    cp->labels = labels;
+    cp->fits = fits;
+    cp->energy = energy;
+    cp->swaps = done;
+    cp->swaps_final = final;
+  };
+  record(0, false);
   for (int swap = 0; swap < swaps; ++swap) {
-    assignment_costs(p.x, p.traj, p.traj_norm2, p.frames, fits, clusters, p.z, p.cost);
+    assignment_costs(p.x, p.traj, p.traj_norm2, p.frames, fits, clusters, p.z, p.cost,
+                     p.options.threads);
     const MatrixXd& cost = p.cost;
     // Per vertex, the best cluster but its own; per cluster, its energy and removal cost.
     std::vector<int32_t> next(p.V, 0);
@@ -529,18 +579,29 @@ double refine_by_swaps(const Problem& p, std::vector<int32_t>& labels, int clust
       if (k != s && removal[static_cast<size_t>(k)] < removal[static_cast<size_t>(j)]) j = k;
     // The removal estimate leaves out the refit, so it is pessimistic: try anyway when the
     // gain comes close, Lloyd decides.
-    if (!(gain > p.options.swap_threshold * removal[static_cast<size_t>(j)])) break;
+    if (!(gain > p.options.swap_threshold * removal[static_cast<size_t>(j)])) {
+      record(swap, true);
+      break;
+    }
     std::vector<int32_t> trial = labels;
     for (size_t v = 0; v < p.V; ++v)
       if (labels[v] == j) trial[v] = next[v];
     for (size_t i = 0; i < members.size(); ++i)
       if (part[i] == 1) trial[members[i]] = j;
     std::vector<AffineFit> trial_fits;
-    const double e2 = lloyd(p, trial, clusters, p.options.max_iterations, 0, trial_fits);
-    if (!(e2 < energy * (1.0 - 1e-4))) break;
+    bool converged = false;
+    const double e2 =
+        lloyd(p, trial, clusters, p.options.max_iterations, 0, trial_fits, 0, nullptr, &converged);
+    // Cut short, the longer search's Lloyd would go on: from here the two differ.
+    alike = alike && converged;
+    if (!(e2 < energy * (1.0 - 1e-4))) {
+      record(swap, true);
+      break;
+    }
     labels = std::move(trial);
     fits = std::move(trial_fits);
     energy = e2;
+    record(swap + 1, false);
   }
   return energy;
 }
@@ -595,9 +656,23 @@ double motion_residual_energy(const std::vector<Vec3f>& x0c, const float* y, int
   return total;
 }
 
-StatusOr<std::vector<int32_t>> segment_by_motion(const std::vector<Vec3f>& x0c, const float* y,
-                                                 int frames, const std::vector<Face>& faces,
-                                                 int clusters, const SegmentationOptions& options) {
+namespace {
+
+// Whether a search with options `o` for `clusters` can go on from `cp` (SegmentationCheckpoint).
+bool goes_on_from(const SegmentationCheckpoint& cp, int clusters, const SegmentationOptions& o) {
+  const SegmentationOptions& c = cp.options;
+  return cp.clusters == clusters && c.min_changes_fraction == o.min_changes_fraction &&
+         c.init_iterations == o.init_iterations && c.swap_threshold == o.swap_threshold &&
+         c.seed == o.seed && c.max_iterations <= o.max_iterations && c.max_swaps <= o.max_swaps &&
+         !cp.lloyd_labels.empty();
+}
+
+// segment_by_motion, going on from `from` where it can; `cp` gets where this search stood.
+StatusOr<std::vector<int32_t>> segment(const std::vector<Vec3f>& x0c, const float* y, int frames,
+                                       const std::vector<Face>& faces, int clusters,
+                                       const SegmentationOptions& options,
+                                       const SegmentationCheckpoint* from,
+                                       SegmentationCheckpoint* cp) {
   FAMC_TRY(check_common(x0c, y, frames, clusters));
   FAMC_TRY(check_faces(faces, x0c.size()));
   const size_t V = x0c.size();
@@ -611,16 +686,54 @@ StatusOr<std::vector<int32_t>> segment_by_motion(const std::vector<Vec3f>& x0c, 
   p.traj_norm2 = p.traj.colwise().squaredNorm().transpose();
   vertex_neighbours(faces, V, p.nb_start, p.nb);
 
-  std::vector<int32_t> labels = initial_labels(p.traj, p.traj_norm2, clusters, options);
+  const int iterations = std::max(1, options.max_iterations);
+  if (from && !goes_on_from(*from, clusters, options)) from = nullptr;
+  std::vector<int32_t> labels;
   std::vector<AffineFit> fits;
-  const double energy = lloyd(p, labels, clusters, std::max(1, options.max_iterations), 2, fits);
-  if (options.max_swaps > 0) refine_by_swaps(p, labels, clusters, fits, energy, options.max_swaps);
+  double energy = 0;
+  int swaps = options.max_swaps;
+  if (from && from->lloyd_converged && !from->labels.empty()) {
+    // The first Lloyd run, and the swaps the shorter search took alike, are done.
+    labels = from->labels;
+    fits = from->fits;
+    energy = from->energy;
+    swaps = from->swaps_final ? 0 : options.max_swaps - from->swaps;
+  } else {
+    labels = from ? from->lloyd_labels : initial_labels(p.traj, p.traj_norm2, clusters, options);
+    if (cp) {
+      *cp = SegmentationCheckpoint();
+      cp->clusters = clusters;
+      cp->options = options;
+    }
+    int ran = 0;
+    bool converged = false;
+    // Going on from a run that converged: only its last fit is left to make.
+    const int first = !from ? 0 : from->lloyd_converged ? iterations : from->lloyd_iterations;
+    energy = lloyd(p, labels, clusters, iterations, 2, fits, first, &ran, &converged);
+    if (cp) {
+      // The labels the loop left (the last fit is made from them again on going on).
+      cp->lloyd_labels = labels;
+      cp->lloyd_iterations = ran;
+      cp->lloyd_converged = converged;
+    }
+    if (!(cp && converged)) cp = nullptr;
+  }
+  if (swaps > 0) refine_by_swaps(p, labels, clusters, fits, energy, swaps, cp);
   if (options.smoothing_tolerance > 0.0) {
-    assignment_costs(x0c, p.traj, p.traj_norm2, frames, fits, clusters, p.z, p.cost);
+    assignment_costs(x0c, p.traj, p.traj_norm2, frames, fits, clusters, p.z, p.cost,
+                     options.threads);
     const MatrixXd& cost = p.cost;
     smooth_labels(labels, cost, p.nb_start, p.nb, clusters, options.smoothing_tolerance);
   }
   return labels;
+}
+
+}  // namespace
+
+StatusOr<std::vector<int32_t>> segment_by_motion(const std::vector<Vec3f>& x0c, const float* y,
+                                                 int frames, const std::vector<Face>& faces,
+                                                 int clusters, const SegmentationOptions& options) {
+  return segment(x0c, y, frames, faces, clusters, options, nullptr, nullptr);
 }
 
 StatusOr<ClusterChoice> choose_cluster_count(const std::vector<Vec3f>& x0c, const float* y,
@@ -655,12 +768,22 @@ StatusOr<ClusterChoice> choose_cluster_count(const std::vector<Vec3f>& x0c, cons
   SegmentationOptions quick = options.segmentation;
   quick.max_iterations = std::min(quick.max_iterations, 8);
   quick.max_swaps = std::min(quick.max_swaps, 2);
-  for (int k = 1;; k = std::min(2 * k, max_k)) {
-    FAMC_ASSIGN_OR_RETURN(std::vector<int32_t> labels,
-                          segment_by_motion(x0c, y, frames, faces, k, quick));
+  struct Trial {
+    StatusOr<std::vector<int32_t>> labels = std::vector<int32_t>();
+    ClusterCountTrial t;
+    SegmentationCheckpoint checkpoint;  // the final segmentation goes on from the count's
+  };
+  // `alone`: no other trial beside it, the threads are its own.
+  auto trial = [&](int k, bool alone) {
+    Trial r;
+    SegmentationOptions o = quick;
+    if (!alone) o.threads = 1;
+    r.labels = segment(x0c, y, frames, faces, k, o, nullptr, &r.checkpoint);
+    if (!r.labels.ok()) return r;
+    const std::vector<int32_t>& labels = *r.labels;
     const std::vector<AffineFit> fits = fit_affines(x0c, y, frames, labels, k);
     std::vector<double> e;
-    ClusterCountTrial t;
+    ClusterCountTrial& t = r.t;
     t.clusters = k;
     t.energy = motion_residual_energy(x0c, y, frames, labels, k, fits, &e);
     for (double ev : e) {
@@ -675,20 +798,84 @@ StatusOr<ClusterChoice> choose_cluster_count(const std::vector<Vec3f>& x0c, cons
       t.partition_bits += id_bits + ueg2_bins(static_cast<uint32_t>(end - v - 1));
       v = end;
     }
+    return r;
+  };
+  // K = 1, 2, 4, ... up to max_k, while the estimate drops: taken in that order whatever ran
+  // where.
+  std::vector<int> counts{1};
+  while (counts.back() < max_k) counts.push_back(std::min(2 * counts.back(), max_k));
+  SegmentationCheckpoint best_checkpoint;
+  // Returns whether the next count is to be looked at.
+  auto take = [&](Trial r) -> StatusOr<bool> {
+    FAMC_TRY(r.labels.status());
+    const ClusterCountTrial& t = r.t;
     out.trials.push_back(t);
-    const bool better = t.total_bits() < best_bits;
-    if (better) {
-      best_bits = t.total_bits();
-      out.clusters = k;
-      out.labels = std::move(labels);
+    if (!(t.total_bits() < best_bits)) return false;
+    best_bits = t.total_bits();
+    out.clusters = t.clusters;
+    out.labels = std::move(*r.labels);
+    best_checkpoint = std::move(r.checkpoint);
+    return t.clusters < max_k;
+  };
+  for (size_t i = 0; i < counts.size(); i += 2) {
+    std::future<Trial> next;
+    bool paired = false;
+    if (i + 1 < counts.size()) {
+      const int k = counts[i + 1];
+      paired = options.threads > 1;
+      try {
+        next = std::async(paired ? std::launch::async : std::launch::deferred,
+                          [&trial, k, paired] { return trial(k, !paired); });
+      } catch (const std::system_error&) {  // no thread to be had: in sequence
+        paired = false;
+        next = std::async(std::launch::deferred, [&trial, k] { return trial(k, true); });
+      }
     }
-    if (!better || k == max_k) break;
+    Trial first = trial(counts[i], !paired);
+    StatusOr<bool> go_on = take(std::move(first));
+    // The second trial is waited for even when not looked at (it uses what is here).
+    if (next.valid() && (!go_on.ok() || !*go_on)) next.wait();
+    if (!go_on.ok()) return go_on.status();
+    if (!*go_on || !next.valid()) break;
+    FAMC_ASSIGN_OR_RETURN(go_on, take(next.get()));
+    if (!*go_on) break;
   }
   if (out.clusters > 1) {
     FAMC_ASSIGN_OR_RETURN(
-        out.labels, segment_by_motion(x0c, y, frames, faces, out.clusters, options.segmentation));
+        out.labels, options.memo ? options.memo->segment(x0c, y, frames, faces, out.clusters,
+                                                         options.segmentation, &best_checkpoint)
+                                 : segment(x0c, y, frames, faces, out.clusters,
+                                           options.segmentation, &best_checkpoint, nullptr));
   }
   return out;
+}
+
+StatusOr<std::vector<int32_t>> SegmentationMemo::segment(
+    const std::vector<Vec3f>& x0c, const float* y, int frames, const std::vector<Face>& faces,
+    int clusters, const SegmentationOptions& options, const SegmentationCheckpoint* from) {
+  const Key key{clusters,
+                options.max_iterations,
+                options.min_changes_fraction,
+                options.init_iterations,
+                options.max_swaps,
+                options.swap_threshold,
+                options.smoothing_tolerance,
+                options.seed};
+  std::promise<StatusOr<std::vector<int32_t>>> mine;
+  std::shared_future<StatusOr<std::vector<int32_t>>> theirs;
+  {
+    const std::lock_guard<std::mutex> lock(mu_);
+    auto it = done_.find(key);
+    if (it != done_.end())
+      theirs = it->second;
+    else
+      done_.emplace(key, mine.get_future().share());
+  }
+  if (theirs.valid()) return theirs.get();  // computed, or being computed, by another model
+  StatusOr<std::vector<int32_t>> labels =
+      famc::encoder::segment(x0c, y, frames, faces, clusters, options, from, nullptr);
+  mine.set_value(labels);
+  return labels;
 }
 
 }  // namespace famc::encoder

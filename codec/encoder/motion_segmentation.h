@@ -13,6 +13,10 @@
 #pragma once
 
 #include <cstdint>
+#include <future>
+#include <map>
+#include <mutex>
+#include <tuple>
 #include <vector>
 
 #include "codec/mesh/static_mesh.h"
@@ -67,6 +71,8 @@ struct SegmentationOptions {
   double smoothing_tolerance = 0.05;
   // Seeds the k-means++ initialisation (a fixed generator, so results are reproducible).
   uint64_t seed = 0x9E3779B97F4A7C15ull;
+  // Threads for the per-vertex and per-frame steps: the same labels on any number.
+  int threads = 1;
 };
 
 // A label in [0, K) per vertex; every cluster non-empty; deterministic. Fails on
@@ -75,6 +81,44 @@ StatusOr<std::vector<int32_t>> segment_by_motion(const std::vector<Vec3f>& x0c, 
                                                  int frames, const std::vector<Face>& faces,
                                                  int clusters,
                                                  const SegmentationOptions& options = {});
+
+// Where a shorter search (fewer Lloyd iterations and swaps, the same other options) stood, for
+// a longer one from the same start to go on from: both take the same steps until the shorter
+// one's limits cut a step short, and the state there is the same bit for bit.
+struct SegmentationCheckpoint {
+  int clusters = 0;
+  SegmentationOptions options;  // the shorter search's
+  // After the first Lloyd run's iterations (before its last fit): `lloyd_iterations` of
+  // them, and whether it stopped as converged (else at its limit).
+  std::vector<int32_t> lloyd_labels;
+  int lloyd_iterations = 0;
+  bool lloyd_converged = false;
+  // When it converged: after the first `swaps` swaps (each one's Lloyd run converged), and
+  // whether the swaps stopped there for good.
+  std::vector<int32_t> labels;
+  std::vector<AffineFit> fits;
+  double energy = 0;
+  int swaps = 0;
+  bool swaps_final = false;
+};
+
+// segment_by_motion of one segment's motion, shared by the models of that segment that ask for
+// the same count (the automatic choice and a fixed count, designed on two threads): the
+// first to ask computes it, the others wait for its result. Every call on one memo must pass
+// the same x0c, y, frames and faces.
+class SegmentationMemo {
+ public:
+  // `from`: where a shorter search of the same inputs stood (may be null).
+  StatusOr<std::vector<int32_t>> segment(const std::vector<Vec3f>& x0c, const float* y, int frames,
+                                         const std::vector<Face>& faces, int clusters,
+                                         const SegmentationOptions& options = {},
+                                         const SegmentationCheckpoint* from = nullptr);
+
+ private:
+  using Key = std::tuple<int, int, double, int, int, double, double, uint64_t>;
+  std::mutex mu_;
+  std::map<Key, std::shared_future<StatusOr<std::vector<int32_t>>>> done_;
+};
 
 // `--clusters auto`. The cost of a segmentation is estimated in bits as
 //   residual: per vertex, 3F * max(0, 0.5 log2(2 pi e sigma_v^2 / step^2)), sigma_v^2 the
@@ -93,6 +137,11 @@ struct ClusterCountOptions {
   double residual_step = 0.0;
   double bits_per_control_coordinate = 4.0;
   SegmentationOptions segmentation;
+  // Up to 2: the trials of K and 2K side by side (the choice is the same: the second is only
+  // looked at when the first improved).
+  int threads = 1;
+  // The final segmentation of the count chosen through this memo (null: computed here).
+  SegmentationMemo* memo = nullptr;
 };
 
 struct ClusterCountTrial {
