@@ -313,11 +313,11 @@ TEST(Encoder, SmoothMotionIsCodedInSeveralBands) {
 }
 
 TEST(Encoder, AnimationsOfUpTo128KeysAreAlsoTriedInOneSegment) {
-  // 100 keys of a smooth deformation: with the segment length left to the encoder, DCT and
-  // lifting also code them in one segment and keep it, as it is smaller than two of 64.
+  // 100 keys of a smooth deformation: with the segment length left to the encoder, they are
+  // also coded in one segment, kept when smaller than two of 64 (in DCT and lifting it is).
   const Animation a = synthetic("noise", 100, false, false, 300);
   ASSERT_GT(a.frames, 0u);
-  for (int t : {1, 0}) {
+  for (int t : {1, 0, 2}) {
     encoder::EncodeOptions o;
     o.transform = t;
     o.max_error = 1e-3 * encoder::bounding_box_diagonal(a.mesh.coords);
@@ -326,8 +326,11 @@ TEST(Encoder, AnimationsOfUpTo128KeysAreAlsoTriedInOneSegment) {
     auto fixed = encoder::encode_animation(a, o);
     ASSERT_TRUE(chosen.ok() && fixed.ok()) << t;
     EXPECT_EQ(fixed->segments, 2u);
-    EXPECT_EQ(chosen->segments, 1u) << t;
-    EXPECT_LT(chosen->stream.size(), fixed->stream.size()) << t;
+    EXPECT_LE(chosen->stream.size(), fixed->stream.size()) << t;
+    if (t != 2) {
+      EXPECT_EQ(chosen->segments, 1u) << t;
+      EXPECT_LT(chosen->stream.size(), fixed->stream.size()) << t;
+    }
     EXPECT_LE(chosen->max_error, o.max_error);
     expect_closed_loop(a, *chosen);
   }

@@ -928,15 +928,13 @@ StatusOr<EncodeResult> encode_animation(const Animation& a, const EncodeOptions&
   }
   if (o.target_bpvf <= 0) {
     if (o.segment_size > 0) return encode_pass(a, o, 0);
-    // Left to the encoder: 64 keys, and in DCT and lifting, an animation of 65 to 128 keys
-    // also in one segment, kept if smaller (a longer transform gathers more of a smooth
-    // motion in few coefficients; articulated motion often does better in two).
+    // Left to the encoder: 64 keys, and an animation of 65 to 128 keys also in one segment,
+    // kept if smaller (a longer transform, or LD group of frames, gathers more of a smooth
+    // motion; articulated motion often does better in two).
     EncodeOptions p = o;
     p.segment_size = kDefaultSegmentSize;
     const size_t F = a.frames;
-    if ((o.transform != 0 && o.transform != 1) || F <= kDefaultSegmentSize ||
-        F > 2 * kDefaultSegmentSize)
-      return encode_pass(a, p, 0);
+    if (F <= kDefaultSegmentSize || F > 2 * kDefaultSegmentSize) return encode_pass(a, p, 0);
     p.progress = nullptr;
     FAMC_ASSIGN_OR_RETURN(EncodeResult two, encode_pass(a, p, 0));
     p.segment_size = static_cast<int>(F);

@@ -17,8 +17,8 @@
 namespace famc::encoder {
 
 struct EncodeOptions {
-  // sizeAnimSeg: keys per segment; 0 = 64, and in DCT and lifting an animation of 65 to 128
-  // keys also in one segment, kept if smaller.
+  // sizeAnimSeg: keys per segment; 0 = 64, and an animation of 65 to 128 keys also in one
+  // segment, kept if smaller.
   int segment_size = 0;
   int transform = 1;  // 0 lifting, 1 DCT, 2 LD, 3 lifting+LD, 4 DCT+LD; -1 = the smallest
   // Motion model: clusters K (0 = chosen from the motion), or a given partition.
