@@ -98,31 +98,9 @@ struct Measured {
   bool matches_decoder = true;  // the encoder's reconstruction is what the decoder outputs
 };
 
-StatusOr<Measured> encode_and_measure(const Animation& input, const encoder::EncodeOptions& o) {
-  const auto t0 = std::chrono::steady_clock::now();
-  FAMC_ASSIGN_OR_RETURN(encoder::EncodeResult r, encoder::encode_animation(input, o));
-  Measured m;
-  m.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  const double vf = double(input.vertices()) * double(input.frames);
-  m.vertex_frames_per_second = m.seconds > 0 ? vf / m.seconds : 0;
-  m.bytes = r.stream.size();
-  m.transform = r.transform;
-  m.clusters = r.clusters;
-  FAMC_ASSIGN_OR_RETURN(
-      Animation decoded,
-      metrics::decode_animation(r.stream.data(), r.stream.size(), input.mesh, o.threads));
-  FAMC_ASSIGN_OR_RETURN(metrics::CoordinateErrors e, metrics::coordinate_errors(input, decoded));
-  m.max_abs = e.max_abs;
-  m.rmse = e.rmse;
-  m.kg = e.kg;
-  m.matches_decoder = r.coords == decoded.coords;
-  return m;
-}
-
-// A practical baseline's decoded coordinates measured like a stream: its bytes, errors and
-// coding time.
-StatusOr<Measured> measure_baseline(const Animation& input, const std::vector<float>& coords,
-                                    size_t bytes, double seconds) {
+// Decoded coordinates measured against the input: their bytes, errors and coding time.
+StatusOr<Measured> measure_coords(const Animation& input, const std::vector<float>& coords,
+                                  size_t bytes, double seconds) {
   Animation decoded = input;
   decoded.coords = coords;
   FAMC_ASSIGN_OR_RETURN(metrics::CoordinateErrors e, metrics::coordinate_errors(input, decoded));
@@ -137,6 +115,22 @@ StatusOr<Measured> measure_baseline(const Animation& input, const std::vector<fl
   return m;
 }
 
+StatusOr<Measured> encode_and_measure(const Animation& input, const encoder::EncodeOptions& o) {
+  const auto t0 = std::chrono::steady_clock::now();
+  FAMC_ASSIGN_OR_RETURN(encoder::EncodeResult r, encoder::encode_animation(input, o));
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  FAMC_ASSIGN_OR_RETURN(
+      Animation decoded,
+      metrics::decode_animation(r.stream.data(), r.stream.size(), input.mesh, o.threads));
+  FAMC_ASSIGN_OR_RETURN(Measured m,
+                        measure_coords(input, decoded.coords, r.stream.size(), seconds));
+  m.transform = r.transform;
+  m.clusters = r.clusters;
+  m.matches_decoder = r.coords == decoded.coords;
+  return m;
+}
+
 // Draco per frame at the fewest position bits (8 to 20) whose max error is within `e`, and
 // meshopt's morph targets at `e`.
 StatusOr<Measured> draco_within(const Animation& input, double e) {
@@ -144,7 +138,7 @@ StatusOr<Measured> draco_within(const Animation& input, double e) {
     const auto t0 = std::chrono::steady_clock::now();
     FAMC_ASSIGN_OR_RETURN(DracoFramesResult d, draco_frames(input, bits));
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    FAMC_ASSIGN_OR_RETURN(Measured m, measure_baseline(input, d.coords, d.bytes, s));
+    FAMC_ASSIGN_OR_RETURN(Measured m, measure_coords(input, d.coords, d.bytes, s));
     if (m.max_abs <= e) return m;
   }
   return Status(StatusCode::kInvalidArgument, "Draco: no position bits up to 20 within the error");
@@ -154,7 +148,7 @@ StatusOr<Measured> meshopt_within(const Animation& input, double e) {
   const auto t0 = std::chrono::steady_clock::now();
   FAMC_ASSIGN_OR_RETURN(MeshoptFramesResult d, meshopt_frames(input, e));
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  return measure_baseline(input, d.coords, d.bytes, s);
+  return measure_coords(input, d.coords, d.bytes, s);
 }
 
 // A model of the rd table: its input and where its reference streams and cases are.
