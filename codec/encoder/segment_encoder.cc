@@ -551,8 +551,11 @@ StatusOr<EncodedSegment> SegmentEncoder::encode_residual_units(int transform,
 Status recode_bands(EncodedSegment& e, const StreamState& state) {
   syntax::AnimationSegment& s = e.seg;
   if (s.transformType > 1 || e.units.empty()) return Status();
-  for (const CodedUnit& u : e.units)
-    if (u.unit.header.NMaxLayers != 1 || u.unit.header.NLayers != 1) return Status();
+  for (const CodedUnit& u : e.units) {
+    const syntax::ScalableResiduals& h = u.unit.header;
+    if (h.NLayers == 0 && &u != &e.units[0]) continue;  // an attribute unit without data
+    if (h.NMaxLayers != 1 || h.NLayers != 1) return Status();
+  }
   std::vector<syntax::CabacBlock> layers[3];  // coordinate, normal, colour: one each
   for (int i = 0; i < 3; ++i) layers[i].resize(1);
   layers[0][0] = std::move(s.residualLayer[0].coord);
@@ -568,6 +571,7 @@ Status recode_bands(EncodedSegment& e, const StreamState& state) {
                     std::vector<syntax::CabacBlock>& unit_layers) {
     if (!animated) return unit_layers.clear();
     CodedUnit& u = e.units[next++];
+    if (u.unit.header.NLayers == 0) return unit_layers.clear();
     unit_layers =
         encode_unit_layers_best_bands(u.unit, most, std::move(unit_layers), u.predictions);
     header = u.unit.header;
