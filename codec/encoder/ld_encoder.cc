@@ -684,7 +684,7 @@ StatusOr<LDEncoded> encode_ld_segment(const StaticMesh& mesh, int frames,
     size_t total = 0;
     for (size_t n : greedy->chosen) total += n;
     for (int m = 0; m < kModes; ++m)
-      if (o.every_fixed_mode || m == 0 || 2 * greedy->chosen[static_cast<size_t>(m)] > total)
+      if (o.every_fixed_mode || 2 * greedy->chosen[static_cast<size_t>(m)] > total)
         fixed.push_back(m);
   }
   // The fixed-mode passes are independent: side by side, the smallest (the earliest of

@@ -39,10 +39,11 @@ struct LDEncodeOptions {
   // With pred -1: also code the segment with each fixed mode and keep the smallest; only the
   // choice per frame runs when false.
   bool fixed_mode_passes = true;
-  // The fixed modes tried: all five, or (false) delta and the mode chosen for most frames
-  // only. For the motion residual's frames (transformType 2) those are the only ones that won
-  // on the test animations; for the lifted or DCT signals of transformType 3 and 4 the others
-  // win too (horse, DCT+LD: 115,159 bytes with them, 132,891 without).
+  // The fixed modes tried: all five, or (false) the mode chosen for most frames only. For the
+  // motion residual's frames (transformType 2) that is the only one that won on the test
+  // animations (delta, tried always before, only where most frames chose it; elsewhere it
+  // coded 1.5 to 3.5 times the bytes); for the lifted or DCT signals of transformType 3 and 4
+  // the others win too (horse, DCT+LD: 115,159 bytes with them, 132,891 without).
   bool every_fixed_mode = true;
   // transformType 3: the signal is integer-valued and coded without loss, x = round(pred) + r.
   bool lossless = false;
