@@ -20,12 +20,13 @@ namespace famc::encoder {
 
 // x0c, y, frames, labels and clusters as for fit_cluster_affines (motion_segmentation.h),
 // y's frame f - 1 being LD display frame f - 1. `coded_layers` of `d` are coded; `order` is
-// the coding order (ld_frame_refs). Returns fits[f * K + k] as fit_cluster_affines does.
-StatusOr<std::vector<AffineFit>> fit_affines_for_ld(const std::vector<Vec3f>& x0c, const float* y,
-                                                    int frames, const std::vector<int32_t>& labels,
-                                                    int clusters, const LayeredDecomposition& d,
-                                                    size_t coded_layers,
-                                                    const std::vector<LDFrameRef>& order,
-                                                    double robust_scale = 0);
+// the coding order (ld_frame_refs). Returns fits[f * K + k] as fit_cluster_affines does, the
+// same on any number of `threads`. `window` > 0: the display frames from it on (those a quick
+// trial does not code) are fitted in plain least squares, not reweighted: about as costly to
+// code, at a fraction of the work.
+StatusOr<std::vector<AffineFit>> fit_affines_for_ld(
+    const std::vector<Vec3f>& x0c, const float* y, int frames, const std::vector<int32_t>& labels,
+    int clusters, const LayeredDecomposition& d, size_t coded_layers,
+    const std::vector<LDFrameRef>& order, double robust_scale = 0, int threads = 1, int window = 0);
 
 }  // namespace famc::encoder

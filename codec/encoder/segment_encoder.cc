@@ -581,18 +581,19 @@ Status recode_bands(EncodedSegment& e, const StreamState& state) {
   return Status();
 }
 
-StatusOr<SegmentEncoder::LDFits> SegmentEncoder::ld_fits(const LDFitKey& key,
-                                                         const LDPlan& plan) const {
+StatusOr<SegmentEncoder::LDFits> SegmentEncoder::ld_fits(const LDFitKey& key, const LDPlan& plan,
+                                                         int threads) const {
   {
     const std::lock_guard<std::mutex> lock(ld_fits_mutex_);
     auto it = ld_fits_.find(key);
     if (it != ld_fits_.end()) return it->second;
   }
   // Computed outside the lock (two threads asking at once both compute the same fits).
-  FAMC_ASSIGN_OR_RETURN(std::vector<AffineFit> fits,
-                        fit_affines_for_ld(centred0_, targets_.data(), frames_, labels_, clusters_,
-                                           *plan.decomposition, plan.coded_layers,
-                                           ld_frame_refs(plan.headers), key.step));
+  FAMC_ASSIGN_OR_RETURN(
+      std::vector<AffineFit> fits,
+      fit_affines_for_ld(centred0_, targets_.data(), frames_, labels_, clusters_,
+                         *plan.decomposition, plan.coded_layers, ld_frame_refs(plan.headers),
+                         key.step, threads, key.window));
   auto shared = std::make_shared<const std::vector<AffineFit>>(std::move(fits));
   const std::lock_guard<std::mutex> lock(ld_fits_mutex_);
   return ld_fits_.emplace(key, std::move(shared)).first->second;
@@ -678,10 +679,10 @@ StatusOr<EncodedSegment> SegmentEncoder::encode_ld(int transform, const CoordQua
     const LDFitKey key{lo.layers,         static_cast<int>(plan.coded_layers),
                        lo.b_frames,       lo.periodic_i,
                        lo.reuse_previous, lo.transmit,
-                       0.5 * coord_step};
+                       0.5 * coord_step,  window ? coded : 0};
     LDPlan whole = plan;
     if (window) whole.headers = all_headers;
-    FAMC_ASSIGN_OR_RETURN(LDFits fits, ld_fits(key, whole));
+    FAMC_ASSIGN_OR_RETURN(LDFits fits, ld_fits(key, whole, threads));
     refitted = decoder::SkinningModel(labels_, clusters_, frames_);
     set_affine_transforms(*fits, s.affineTransforms, refitted,
                           q.ld_affine_step_fraction * coord_step);

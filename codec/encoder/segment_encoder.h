@@ -145,19 +145,21 @@ class SegmentEncoder {
   // also every sample's signed error (SignalErrors' layout, the unit's vector order).
   double dct_error(const QuantisedUnit& u, std::vector<double>* errors = nullptr) const;
 
-  // fit_affines_for_ld of one LD configuration, for the trials and the coding that share it.
+  // fit_affines_for_ld of one LD configuration, for the trials and the coding that share it
+  // (on `threads`: the same fits on any number).
   struct LDFitKey {
     int layers, coded_layers, b_frames, periodic_i;
     bool reuse, transmit;
     double step;
+    int window;  // fit_affines_for_ld's: a quick trial's, or 0
     bool operator<(const LDFitKey& o) const {
-      return std::tie(layers, coded_layers, b_frames, periodic_i, reuse, transmit, step) <
+      return std::tie(layers, coded_layers, b_frames, periodic_i, reuse, transmit, step, window) <
              std::tie(o.layers, o.coded_layers, o.b_frames, o.periodic_i, o.reuse, o.transmit,
-                      o.step);
+                      o.step, o.window);
     }
   };
   using LDFits = std::shared_ptr<const std::vector<AffineFit>>;
-  StatusOr<LDFits> ld_fits(const LDFitKey& key, const LDPlan& plan) const;
+  StatusOr<LDFits> ld_fits(const LDFitKey& key, const LDPlan& plan, int threads) const;
   // plan_ld_segment, once per configuration (`previous` is the same for every call).
   StatusOr<LDPlan> ld_plan(const LDEncodeOptions& lo, const SharedDecomposition& previous) const;
 
