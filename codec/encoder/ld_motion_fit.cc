@@ -139,10 +139,10 @@ StatusOr<std::vector<AffineFit>> fit_affines_for_ld(const std::vector<Vec3f>& x0
       }
     }
     const int passes = window > 0 && fr.display >= window ? 1 : iterations;
+    Eigen::MatrixXd N;  // reweighted, factored in place
     for (int iteration = 0; iteration < passes; ++iteration) {
       const bool weighted = iteration > 0;
-      Eigen::MatrixXd N;
-      if (weighted) N = Eigen::MatrixXd::Zero(n, n);
+      if (weighted) N.setZero(n, n);
       Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(n, 3);
       for (size_t ri = 0; ri < rows.size(); ++ri) {
         const Row& r = rows[ri];
@@ -179,11 +179,17 @@ StatusOr<std::vector<AffineFit>> fit_affines_for_ld(const std::vector<Vec3f>& x0
           const Eigen::Index i = static_cast<Eigen::Index>(4 * k) + p;
           for (Eigen::Index c = 0; c < 3; ++c) rhs(i, c) += mu(i) * fits[f * K + k].m[4 * c + p];
         }
-      std::unique_ptr<Eigen::LLT<Eigen::MatrixXd>> solver;
-      if (weighted) solver = std::make_unique<Eigen::LLT<Eigen::MatrixXd>>(N);
-      const Eigen::LLT<Eigen::MatrixXd>& llt = weighted ? *solver : unweighted;
-      const Eigen::MatrixXd theta = llt.solve(rhs);
-      if (llt.info() == Eigen::Success && theta.allFinite())  // else the position fit stays
+      Eigen::MatrixXd theta;
+      bool solved = false;
+      if (weighted) {
+        const Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>> llt(N);
+        theta = llt.solve(rhs);
+        solved = llt.info() == Eigen::Success;
+      } else {
+        theta = unweighted.solve(rhs);
+        solved = unweighted.info() == Eigen::Success;
+      }
+      if (solved && theta.allFinite())  // else the position fit stays
         for (size_t k = 0; k < K; ++k)
           for (Eigen::Index c = 0; c < 3; ++c)
             for (Eigen::Index p = 0; p < 4; ++p)
