@@ -512,14 +512,23 @@ double estimated_level_bits(const QuantisedUnit& unit) {
   return bits;
 }
 
+namespace {
+
+// The prediction `choose_prediction` set in `b`, per (v, c).
+std::vector<VectorPrediction> predictions_of(const cabac::ResidualBlock& b) {
+  std::vector<VectorPrediction> out(b.pred.size());
+  for (size_t i = 0; i < out.size(); ++i) out[i] = {b.pred[i], b.dim[i]};
+  return out;
+}
+
+}  // namespace
+
 std::vector<VectorPrediction> unit_predictions(const QuantisedUnit& unit) {
   int first = 0, width = 0;
   decoder::band_of_layer(unit.q.len, unit.header.NMaxLayers, 0, first, width);
   cabac::ResidualBlock b = band_block(unit, first, width);
   choose_prediction(b);
-  std::vector<VectorPrediction> out(b.pred.size());
-  for (size_t i = 0; i < out.size(); ++i) out[i] = {b.pred[i], b.dim[i]};
-  return out;
+  return predictions_of(b);
 }
 
 namespace {
@@ -531,17 +540,14 @@ namespace {
 double estimated_band_bits(const QuantisedUnit& unit, const std::vector<VectorPrediction>& one_band,
                            int count) {
   const int nbr = unit.q.nbr, len = unit.q.len;
-  const size_t L = static_cast<size_t>(len);
-  auto q = [&](int v, int k, int c) {
-    return unit.q
-        .q[(static_cast<size_t>(v) * L + static_cast<size_t>(k)) * 3 + static_cast<size_t>(c)];
-  };
   double bits = 0;
-  std::vector<int32_t> y(L);
+  std::vector<int32_t> y(static_cast<size_t>(len));
   std::vector<VectorPrediction> band(one_band.size());
   for (int l = 0; l < count; ++l) {
     int first = 0, width = 0;
     decoder::band_of_layer(len, count, l, first, width);
+    const cabac::ResidualBlock values = band_block(unit, first, width);
+    auto q = [&](int v, int k, int c) { return values.values[values.index(v, k, c)]; };
     Estimator e;
     const int cell = cell_of(width);
     int prev_dim[3] = {1, 1, 1};
@@ -553,7 +559,7 @@ double estimated_band_bits(const QuantisedUnit& unit, const std::vector<VectorPr
         const int predicted = p.pred ? std::min(p.dim - first, width) : 0;  // in the band
         const VectorPrediction none{}, before = v > 0 ? band[at - 3] : none;
         // Without prediction, and (where it reaches the band) with that one: the cheaper.
-        for (int k = 0; k < width; ++k) y[static_cast<size_t>(k)] = q(v, first + k, c);
+        for (int k = 0; k < width; ++k) y[static_cast<size_t>(k)] = q(v, k, c);
         Estimator e0 = e;
         int pd0 = prev_dim[c];
         float best = vector_bits(e0, y.data(), width, cell);
@@ -561,8 +567,7 @@ double estimated_band_bits(const QuantisedUnit& unit, const std::vector<VectorPr
         band[at] = none;
         if (predicted > 0) {
           const VectorPrediction b{p.pred, 1 + 4 * ((predicted + 2) / 4)};
-          for (int k = 0; k < predicted; ++k)
-            y[static_cast<size_t>(k)] -= q(v - p.pred, first + k, c);
+          for (int k = 0; k < predicted; ++k) y[static_cast<size_t>(k)] -= q(v - p.pred, k, c);
           int pd = prev_dim[c];
           const float with = vector_bits(e, y.data(), width, cell) +
                              pred_bits(e, b.pred, b.dim, before.pred, before.dim, pd, width);
@@ -619,10 +624,7 @@ std::vector<syntax::CabacBlock> encode_unit_layers(const QuantisedUnit& unit,
     decoder::band_of_layer(unit.q.len, bands, l, first, width);
     cabac::ResidualBlock b = band_block(unit, first, width);
     choose_prediction(b);
-    if (predictions && l == 0) {
-      predictions->resize(b.pred.size());
-      for (size_t i = 0; i < b.pred.size(); ++i) (*predictions)[i] = {b.pred[i], b.dim[i]};
-    }
+    if (predictions && l == 0) *predictions = predictions_of(b);
     // The Exp-Golomb order that codes the escaped levels (above 16) in the fewest bits.
     int64_t best_bits = -1;
     for (int k = 1; k <= 8; ++k) {

@@ -30,15 +30,16 @@ class TemporaryFile {
   int fd() const { return fd_; }
   // Hands the descriptor over (to fdopen): the caller closes it.
   int release_fd() { return std::exchange(fd_, -1); }
-  // Closes the descriptor if still held, reporting a failed close (a late write error)
-  // against `path`.
-  Status close(const std::string& path);
   // Closes it and renames it onto `path`; on failure it is removed.
   Status commit(const std::string& path);
   // Closes and removes it (nothing when already committed or removed).
   void remove();
 
  private:
+  // Closes the descriptor if still held, reporting a failed close (a late write error)
+  // against `path`.
+  Status close(const std::string& path);
+
   std::string name_;
   int fd_ = -1;
   int slot_ = -1;  // in the registry; -1 once committed or removed
