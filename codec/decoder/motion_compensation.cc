@@ -15,8 +15,8 @@ namespace famc::decoder {
 namespace {
 
 template <class Signal, class T>
-void compensate(const Signal& signal, T /*sample type*/, int frames, const MotionContext& m,
-                int threads, std::vector<float>& out) {
+void add_residuals(const Signal& signal, T /*sample type*/, int frames, const MotionContext& m,
+                   int threads, std::vector<float>& out) {
   const size_t V = m.centred0->size(), frame_size = V * 3;
   // Per block of residual vectors: their samples in a small buffer, then every frame.
   parallel_for(V, threads, kSignalBlock, [&](size_t begin, size_t end) {
@@ -25,16 +25,13 @@ void compensate(const Signal& signal, T /*sample type*/, int frames, const Motio
     for (size_t p0 = begin; p0 < end; p0 += kSignalBlock) {
       const size_t n = std::min(kSignalBlock, end - p0), stride = n * 3;
       signal.block(p0, n, buf.data(), stride, scratch);
-      for (int f = 1; f <= frames; ++f) {  // frame-major: each frame's writes stay close
-        const size_t k = static_cast<size_t>(f - 1);
+      for (size_t k = 0; k < static_cast<size_t>(frames); ++k) {  // each frame's writes close
         const Vec3f& g = (*m.motion)[k];
         float* frame = &out[k * frame_size];
         const T* r = &buf[k * stride];
         for (size_t i = 0; i < n; ++i) {
-          const size_t v = static_cast<size_t>((*m.traversal)[p0 + i]);
-          const Vec3f p = m.model->predict((*m.centred0)[v], v, f);
-          for (int c = 0; c < 3; ++c)
-            frame[v * 3 + c] = static_cast<float>(r[i * 3 + c] + p[c]) + g[c];
+          float* x = &frame[static_cast<size_t>((*m.traversal)[p0 + i]) * 3];
+          for (int c = 0; c < 3; ++c) x[c] = static_cast<float>(r[i * 3 + c] + x[c]) + g[c];
         }
       }
     }
@@ -43,15 +40,35 @@ void compensate(const Signal& signal, T /*sample type*/, int frames, const Motio
 
 }  // namespace
 
+void predict_coords(const MotionContext& m, int frames, std::vector<float>& out, int threads) {
+  const size_t V = m.centred0->size(), frame_size = V * 3;
+  out.resize(frame_size * static_cast<size_t>(frames));
+  parallel_for(static_cast<size_t>(frames), threads, 1, [&](size_t begin, size_t end) {
+    for (size_t k = begin; k < end; ++k) {
+      float* frame = &out[k * frame_size];
+      for (size_t v = 0; v < V; ++v) {
+        const Vec3f p = m.model->predict((*m.centred0)[v], v, static_cast<int>(k) + 1);
+        for (int c = 0; c < 3; ++c) frame[v * 3 + c] = p[c];
+      }
+    }
+  });
+}
+
+void add_coord_residuals(const UnitCoefficients& q, const syntax::ScalableResiduals& h, bool dct,
+                         const DctBasis& basis, const MotionContext& m, int threads,
+                         std::vector<float>& out) {
+  const int frames = basis.size();
+  if (dct)
+    add_residuals(DctSignal(q, h, basis), 0.0f, frames, m, threads, out);
+  else
+    add_residuals(LiftingSignal(q, h), 0.0, frames, m, threads, out);
+}
+
 void compensate_coords(const UnitCoefficients& q, const syntax::ScalableResiduals& h, bool dct,
                        const DctBasis& basis, const MotionContext& m, int threads,
                        std::vector<float>& out) {
-  const int frames = basis.size();
-  out.resize(m.centred0->size() * 3 * static_cast<size_t>(frames));
-  if (dct)
-    compensate(DctSignal(q, h, basis), 0.0f, frames, m, threads, out);
-  else
-    compensate(LiftingSignal(q, h), 0.0, frames, m, threads, out);
+  predict_coords(m, basis.size(), out, threads);
+  add_coord_residuals(q, h, dct, basis, m, threads, out);
 }
 
 void compensate_normals(const std::vector<Vec3f>& normals0, const std::vector<int32_t>& predictors,
@@ -113,6 +130,22 @@ StatusOr<std::vector<float>> ld_attribute_samples(const LDSignal& rec, int trans
     for (size_t i = 0; i < out.size(); ++i) out[i] = static_cast<float>(samples[i]);
   }
   return out;
+}
+
+void add_ld_coords(const LDSignal& rec, const MotionContext& m, std::vector<float>& out,
+                   int threads) {
+  const size_t V = m.centred0->size(), frame_size = V * 3;
+  parallel_for(static_cast<size_t>(rec.frames), threads, 1, [&](size_t begin, size_t end) {
+    for (size_t k = begin; k < end; ++k) {
+      float* frame = &out[k * frame_size];
+      const Vec3d* x = &rec.values[k * rec.vertices];
+      const Vec3f& g = (*m.motion)[k];
+      for (size_t v = 0; v < V; ++v)
+        for (int c = 0; c < 3; ++c)
+          frame[v * 3 + c] =
+              (static_cast<float>(x[v][static_cast<size_t>(c)]) + frame[v * 3 + c]) + g[c];
+    }
+  });
 }
 
 void compensate_ld_coords(std::vector<float> samples, const MotionContext& m, int frames,

@@ -26,12 +26,22 @@ struct MotionContext {
 };
 
 // Frames 1..F of the coordinates from a residual unit, out[(f-1) * V * 3 + v * 3 + c]
-// (resized). DCT: a float sum; lifting: the double residual plus the prediction, rounded
-// once (as the reference's LiftCodec). Each vertex is one vector, so threads write disjoint
-// vertices.
+// (resized): predict_coords, then add_coord_residuals.
 void compensate_coords(const UnitCoefficients& q, const syntax::ScalableResiduals& h, bool dct,
                        const DctBasis& basis, const MotionContext& m, int threads,
                        std::vector<float>& out);
+
+// The skinning prediction of frames 1..F, out[(f-1) * V * 3 + v * 3 + c] (resized). It needs
+// the model alone: the decoder computes it while the residuals are decoded.
+void predict_coords(const MotionContext& m, int frames, std::vector<float>& out, int threads = 1);
+
+// `out` holding predict_coords' values, adds the residual unit's samples and the global
+// motion in place. DCT: a float sum; lifting: the double residual plus the prediction,
+// rounded once (as the reference's LiftCodec); then + g in float. Each vertex is one vector,
+// so threads write disjoint vertices.
+void add_coord_residuals(const UnitCoefficients& q, const syntax::ScalableResiduals& h, bool dct,
+                         const DctBasis& basis, const MotionContext& m, int threads,
+                         std::vector<float>& out);
 
 // Normal n at frame f (1..F): the residual added to the normalised prediction component by
 // component through `add(index into out, predicted component)`, normalised. `model` may be
@@ -46,6 +56,12 @@ void compensate_normals(const std::vector<Vec3f>& normals0, const std::vector<in
 StatusOr<std::vector<float>> ld_attribute_samples(const LDSignal& rec, int transform_type,
                                                   const DctBasis& basis,
                                                   const syntax::LiftLDQuant& lift, int threads);
+
+// LD segments of transformType 2, `out` holding predict_coords' values: coordinates = the LD
+// value as float + prediction, then + global motion, in float, in place (as
+// ld_attribute_samples, then compensate_ld_coords).
+void add_ld_coords(const LDSignal& rec, const MotionContext& m, std::vector<float>& out,
+                   int threads = 1);
 
 // LD segments: coordinates = sample + prediction, then + global motion, in float
 // (m.traversal unused: the LD signal is in vertex order). In place: `out` takes the samples'

@@ -7,6 +7,7 @@
 #include <cstddef>
 #include <deque>
 #include <functional>
+#include <memory>
 #include <mutex>
 #include <thread>
 #include <utility>
@@ -42,6 +43,15 @@ class WorkerPool {
     }
     wake_.notify_all();
     for (std::thread& t : workers_) t.join();
+  }
+
+  // Queues a task for the next free worker (or a waiting caller) and returns.
+  void post(std::function<void()> task) {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      queue_.push_back(std::move(task));
+    }
+    wake_.notify_one();
   }
 
   // Runs the pieces, `first` on the calling thread, and returns when all are done.
@@ -152,6 +162,59 @@ class SerialWorker {
   size_t pending_ = 0;  // submitted, not finished
   bool ok_ = true, stop_ = false;
   std::thread thread_;  // last: started once the rest is there
+};
+
+// A job that runs on a worker of the pool while its caller goes on with other work, for work
+// that does not depend on it. wait() returns once it has run: on the calling thread, if no
+// worker had taken it yet (so that a busy pool never makes it wait). With one thread the job
+// runs in the constructor.
+class BackgroundJob {
+ public:
+  BackgroundJob() = default;
+  BackgroundJob(std::function<void()> job, int threads) {
+    if (threads <= 1) {
+      job();
+      return;
+    }
+    state_ = std::make_shared<State>();
+    state_->job = [job = std::move(job), recorder = coverage::active()] {
+      coverage::Scope scope(recorder);  // the workers record coverage where their caller does
+      job();
+    };
+    detail::WorkerPool::instance().post([state = state_] { state->run(); });
+  }
+  BackgroundJob(const BackgroundJob&) = delete;
+  BackgroundJob& operator=(const BackgroundJob&) = delete;
+  ~BackgroundJob() { wait(); }  // the job may use what its caller owns
+  void wait() {
+    if (!state_) return;
+    state_->run();  // unless a worker has taken it
+    std::unique_lock<std::mutex> lock(state_->mutex);
+    state_->changed.wait(lock, [this] { return state_->done; });
+    state_.reset();
+  }
+
+ private:
+  struct State {
+    std::mutex mutex;
+    std::condition_variable changed;
+    std::function<void()> job;  // empty once taken
+    bool done = false;
+    void run() {
+      std::function<void()> taken;
+      {
+        std::lock_guard<std::mutex> lock(mutex);
+        taken = std::move(job);
+        job = nullptr;
+      }
+      if (!taken) return;
+      taken();
+      std::lock_guard<std::mutex> lock(mutex);
+      done = true;
+      changed.notify_all();
+    }
+  };
+  std::shared_ptr<State> state_;
 };
 
 // Calls fn(begin, end) on consecutive pieces of [0, n), at least `grain` items each, on up

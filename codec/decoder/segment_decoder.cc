@@ -6,6 +6,7 @@
 #include <functional>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <thread>
 #include <type_traits>
 
@@ -155,12 +156,16 @@ class SegmentDecoder {
   Status decode_ld();
   // The LD signal of one attribute as floats, sample-major [k][i * 3 + c], in the domain the
   // motion compensation adds to (after the inverse lifting or DCT of types 3 and 4).
+  // `predicted`, given for the coordinates of transformType 2, holds predict_coords' values:
+  // the result is then the compensated coordinates, made in place.
   StatusOr<std::vector<float>> ld_samples(LDAttribute a, size_t count, double step,
                                           const syntax::LiftLDQuant& lift,
                                           std::vector<LDFrameContent>& contents, bool last,
-                                          const LDFrameFeed* feed);
-  void compensate_ld(std::vector<float> coords, const std::vector<float>& normals,
-                     std::vector<float> colors);
+                                          const LDFrameFeed* feed,
+                                          BackgroundJob* predicting = nullptr,
+                                          std::vector<float>* predicted = nullptr);
+  void compensate_ld(std::vector<float> coords, bool coords_compensated,
+                     const std::vector<float>& normals, std::vector<float> colors);
   Status keep_temporal_layers();
   // Normal n at frame f: residual + normalised prediction, normalised; `add(at, p)` sums one
   // component as the mode does.
@@ -253,7 +258,15 @@ StatusOr<DecodedSegment> SegmentDecoder::run() {
   if (seg_.transformType >= 2) {
     FAMC_TRY(decode_ld());
   } else {
+    // The skinning prediction needs the model alone: it is computed (and the output's pages
+    // faulted in) on a second thread while this one decodes the residuals, whose entropy
+    // decoding cannot be split.
+    const MotionContext m{&model_, &centred0_, &motion_, &traversal_};
+    std::optional<BackgroundJob> predicted;
+    if (seg_.isCoordAnimated)
+      predicted.emplace([this, m] { predict_coords(m, frames_, out_.coords); }, threads_);
     FAMC_TRY(decode_residuals());
+    if (predicted) predicted->wait();
     FAMC_TRY(reconstruct_coords());
     if (seg_.isNormalAnimated) FAMC_TRY(reconstruct_normals());
     if (seg_.isColorAnimated) FAMC_TRY(reconstruct_colors());
@@ -548,7 +561,7 @@ Status SegmentDecoder::reconstruct_coords() {
     return Status();
   }
   const MotionContext m{&model_, &centred0_, &motion_, &traversal_};
-  compensate_coords(coefficients_[0], *units_[0].header, dct_, *basis_, m, threads_, out_.coords);
+  add_coord_residuals(coefficients_[0], *units_[0].header, dct_, *basis_, m, threads_, out_.coords);
   coefficients_[0] = UnitCoefficients();
   return Status();
 }
@@ -602,6 +615,16 @@ Status SegmentDecoder::decode_ld() {
     return rule_error(rule::kMeshLdOnePerVertex, "mask at byte " +
                                                      std::to_string(offset_of("mask")) +
                                                      ": an LD segment needs one colour per vertex");
+  // transformType 2: the skinning prediction needs the model alone. It is computed on a
+  // second thread while this one derives the decomposition and reconstructs the LD signal,
+  // which then goes into it in place.
+  const bool predict_ahead = seg_.isCoordAnimated && seg_.transformType == 2;
+  std::vector<float> predicted;
+  std::optional<BackgroundJob> predicting;
+  if (predict_ahead) {
+    const MotionContext m{&model_, &centred0_, &motion_, nullptr};
+    predicting.emplace([this, m, &predicted] { predict_coords(m, frames_, predicted); }, threads_);
+  }
   SharedDecomposition previous =
       in_.ld_decomposition ? *in_.ld_decomposition : SharedDecomposition();
   auto decomposition = ld_segment_decomposition(
@@ -716,7 +739,8 @@ Status SegmentDecoder::decode_ld() {
   if (seg_.isCoordAnimated) {
     FAMC_ASSIGN_OR_RETURN(
         coords, ld_samples(LDAttribute::kCoord, V, ld.coordsQuantizationStep, seg_.liftLD.coord,
-                           contents, !seg_.isNormalAnimated && !seg_.isColorAnimated, f));
+                           contents, !seg_.isNormalAnimated && !seg_.isColorAnimated, f,
+                           predicting ? &*predicting : nullptr, &predicted));
   }
   if (seg_.isNormalAnimated) {
     FAMC_ASSIGN_OR_RETURN(
@@ -727,7 +751,7 @@ Status SegmentDecoder::decode_ld() {
     FAMC_ASSIGN_OR_RETURN(colors, ld_samples(LDAttribute::kColor, V, ld.colorsQuantizationStep,
                                              seg_.liftLD.color, contents, true, f));
   }
-  compensate_ld(std::move(coords), normals, std::move(colors));
+  compensate_ld(std::move(coords), predict_ahead, normals, std::move(colors));
   if (opt_.temporal_layers >= 0) FAMC_TRY(keep_temporal_layers());
   return Status();
 }
@@ -763,13 +787,21 @@ Status SegmentDecoder::keep_temporal_layers() {
 StatusOr<std::vector<float>> SegmentDecoder::ld_samples(LDAttribute a, size_t count, double step,
                                                         const syntax::LiftLDQuant& lift,
                                                         std::vector<LDFrameContent>& contents,
-                                                        bool last, const LDFrameFeed* feed) {
+                                                        bool last, const LDFrameFeed* feed,
+                                                        BackgroundJob* predicting,
+                                                        std::vector<float>* predicted) {
   const bool lossless = seg_.transformType == 3;
   FAMC_ASSIGN_OR_RETURN(LDSignal rec,
                         reconstruct_ld_attribute(seg_.LD, contents, *ld_, count, a, step, lossless,
                                                  opt_.temporal_layers, threads_, feed));
   // The residuals of the last attribute are not needed beside its samples (the peak memory).
   if (last) std::vector<LDFrameContent>().swap(contents);
+  if (predicting) {
+    predicting->wait();
+    const MotionContext m{&model_, &centred0_, &motion_, nullptr};
+    add_ld_coords(rec, m, *predicted, threads_);
+    return std::move(*predicted);
+  }
   auto samples = ld_attribute_samples(rec, seg_.transformType, *basis_, lift, threads_);
   if (!samples.ok())  // the values of the whole LD segment
     return Status(samples.status().code(), "LD.mask at byte " +
@@ -778,10 +810,12 @@ StatusOr<std::vector<float>> SegmentDecoder::ld_samples(LDAttribute a, size_t co
   return samples;
 }
 
-void SegmentDecoder::compensate_ld(std::vector<float> coords, const std::vector<float>& normals,
-                                   std::vector<float> colors) {
+void SegmentDecoder::compensate_ld(std::vector<float> coords, bool coords_compensated,
+                                   const std::vector<float>& normals, std::vector<float> colors) {
   const size_t V = mesh_.num_vertices(), frame_size = V * 3;
-  if (seg_.isCoordAnimated) {
+  if (coords_compensated) {
+    out_.coords = std::move(coords);
+  } else if (seg_.isCoordAnimated) {
     const MotionContext m{&model_, &centred0_, &motion_, nullptr};
     compensate_ld_coords(std::move(coords), m, frames_, out_.coords, threads_);
   } else {

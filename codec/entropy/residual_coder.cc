@@ -31,6 +31,39 @@ struct Contexts {
   }
 };
 
+// The significant coefficients of a block in coding order (v, c, k), kept small: the k of
+// each in 2 bytes where the length allows (4 otherwise) and a count per (v, c), not a
+// 4-byte position each (the decoder's peak memory holds them beside the block's values).
+class SignificantList {
+ public:
+  SignificantList(int nbr, int len) : wide_(len > 65536), count_(static_cast<size_t>(nbr) * 3) {}
+  void add(int v, int c, int k) {
+    ++count_[static_cast<size_t>(v) * 3 + static_cast<size_t>(c)];
+    if (wide_)
+      k32_.push_back(static_cast<uint32_t>(k));
+    else
+      k16_.push_back(static_cast<uint16_t>(k));
+  }
+  size_t size() const { return wide_ ? k32_.size() : k16_.size(); }
+  // fn(position in the block) for each, in coding order; stops at the first false.
+  template <class Fn>
+  bool each(const ResidualBlock& b, Fn&& fn) const {
+    size_t i = 0;
+    for (int v = 0; v < b.nbr; ++v)
+      for (int c = 0; c < 3; ++c)
+        for (uint32_t j = count_[static_cast<size_t>(v) * 3 + static_cast<size_t>(c)]; j > 0;
+             --j, ++i)
+          if (!fn(b.index(v, static_cast<int>(wide_ ? k32_[i] : k16_[i]), c))) return false;
+    return true;
+  }
+
+ private:
+  bool wide_;
+  std::vector<uint32_t> count_;
+  std::vector<uint16_t> k16_;
+  std::vector<uint32_t> k32_;
+};
+
 // How the bins of a block ended before its terminate bin.
 enum class Stop { kDone, kOverrun, kError };
 
@@ -79,11 +112,8 @@ StatusOr<ResidualBlock> decode_residual_block(const uint8_t* data, size_t size, 
       error = std::move(st);
       return Stop::kError;
     };
-    // 1. Significance map; positions kept in coding order v, c, k.
-    // Room for all n (address space; the pages are touched as far as used), so that it is
-    // never copied to a larger block.
-    std::vector<uint32_t> significant;
-    significant.reserve(n);
+    // 1. Significance map.
+    SignificantList significant(nbr, len);
     for (int v = 0; v < nbr; ++v) {
       for (int c = 0; c < 3; ++c) {
         if (!bins.decision(cx.cbp)) {
@@ -92,7 +122,7 @@ StatusOr<ResidualBlock> decode_residual_block(const uint8_t* data, size_t size, 
         }
         for (int k = 0; k < len; ++k) {
           if (!bins.decision(cx.sig[k / cell])) continue;
-          significant.push_back(static_cast<uint32_t>(b.index(v, k, c)));
+          significant.add(v, c, k);
           if (k + 1 >= len) {
             FAMC_COVER(kResidualToEnd);
             break;
@@ -103,7 +133,7 @@ StatusOr<ResidualBlock> decode_residual_block(const uint8_t* data, size_t size, 
           }
           if (k + 2 == len) {  // the final coefficient is inferred significant
             FAMC_COVER(kResidualInferred);
-            significant.push_back(static_cast<uint32_t>(b.index(v, k + 1, c)));
+            significant.add(v, c, k + 1);
             break;
           }
         }
@@ -133,7 +163,9 @@ StatusOr<ResidualBlock> decode_residual_block(const uint8_t* data, size_t size, 
 
     // 3. Absolute levels.
     bool overflow = false;
-    for (size_t i = 0; i < significant.size(); ++i) {
+    Status level_error;
+    size_t i = 0;
+    const bool complete = significant.each(b, [&](size_t at) {
       int level = 1;
       int bin = 0;
       while (bin < kUnaryLength && bins.decision(cx.unary[std::min(bin, b.cut_off - 1)])) ++bin;
@@ -141,22 +173,30 @@ StatusOr<ResidualBlock> decode_residual_block(const uint8_t* data, size_t size, 
         level = 1 + bin;
       } else {
         const uint32_t rest = decode_eg_bypass(bins, b.gol_par, overflow);
-        if (overflow || rest > static_cast<uint32_t>(INT32_MAX - kUnaryLength - 1))
-          return stop(
-              rule_error(rule::kResidualLevelSuffix, "a level's Exp-Golomb suffix is too long"));
+        if (overflow || rest > static_cast<uint32_t>(INT32_MAX - kUnaryLength - 1)) {
+          level_error =
+              rule_error(rule::kResidualLevelSuffix, "a level's Exp-Golomb suffix is too long");
+          return false;
+        }
         FAMC_COVER(kResidualEscape);
         if (rest >= (1u << b.gol_par)) FAMC_COVER(kResidualEscapeLong);
         level = kUnaryLength + 1 + static_cast<int>(rest);
       }
-      b.residual[significant[i]] = level;
-      if ((i & 1023) == 0 && bins.overrun()) return Stop::kOverrun;
-    }
+      b.residual[at] = level;
+      return (i++ & 1023) != 0 || !bins.overrun();
+    });
+    if (!level_error.ok()) return stop(std::move(level_error));
+    if (!complete) return Stop::kOverrun;
     // 4. Signs.
-    for (uint32_t at : significant)
+    significant.each(b, [&](size_t at) {
       if (bins.bypass()) b.residual[at] = -b.residual[at];
+      return true;
+    });
     if (coverage::enabled())
-      for (uint32_t at : significant)
+      significant.each(b, [&](size_t at) {
         if (b.residual[at] < 0) FAMC_COVER(kResidualNegative);
+        return true;
+      });
 
     // 5. Inter-vector prediction parameters.
     const size_t pairs = static_cast<size_t>(nbr) * 3;
