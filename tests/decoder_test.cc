@@ -11,17 +11,22 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <condition_variable>
 #include <cstdio>
 #include <cstring>
 #include <functional>
 #include <map>
+#include <mutex>
 #include <random>
 #include <sstream>
+#include <thread>
 
 #include "codec/decoder/decoded_output.h"
 #include "codec/decoder/integer_lifting.h"
 #include "codec/decoder/md5.h"
+#include "codec/decoder/parallel.h"
 #include "codec/decoder/temporal_dct.h"
 #include "codec/decoder/vertex_traversal.h"
 #include "codec/entropy/partition_coder.h"
@@ -722,6 +727,57 @@ TEST_F(DecoderRules, FrameHashesAreTheDumpsMd5s) {
 namespace famc {
 namespace {
 
+TEST(BackgroundJob, RunsBesideItsCallerAndIsWaitedFor) {
+  std::atomic<int> runs{0};
+  {
+    decoder::BackgroundJob job([&] { ++runs; }, 2);
+    job.wait();
+    EXPECT_EQ(runs, 1);
+    job.wait();  // once only
+  }
+  EXPECT_EQ(runs, 1);
+  {
+    decoder::BackgroundJob job([&] { ++runs; }, 2);
+  }  // the destructor waits
+  EXPECT_EQ(runs, 2);
+  // One thread: it has run when the constructor returns, on the calling thread.
+  std::thread::id where;
+  decoder::BackgroundJob inline_job([&] { where = std::this_thread::get_id(); }, 1);
+  EXPECT_EQ(where, std::this_thread::get_id());
+}
+
+TEST(BackgroundJob, ItsWaiterRunsItWhenNoWorkerIsFree) {
+  if (decoder::thread_count(0) != 2)
+    GTEST_SKIP() << "the pool has one worker on 2 hardware threads";
+  // The pool's one worker (two hardware threads) held by a first job: the second job's wait
+  // runs it on the calling thread instead of waiting for the worker.
+  std::mutex m;
+  std::condition_variable cv;
+  bool release = false, holding = false;
+  decoder::BackgroundJob hold(
+      [&] {
+        std::unique_lock<std::mutex> lock(m);
+        holding = true;
+        cv.notify_all();
+        cv.wait(lock, [&] { return release; });
+      },
+      2);
+  {
+    std::unique_lock<std::mutex> lock(m);
+    cv.wait(lock, [&] { return holding; });
+  }
+  std::thread::id where;
+  decoder::BackgroundJob second([&] { where = std::this_thread::get_id(); }, 2);
+  second.wait();
+  EXPECT_EQ(where, std::this_thread::get_id());
+  {
+    std::lock_guard<std::mutex> lock(m);
+    release = true;
+  }
+  cv.notify_all();
+  hold.wait();
+}
+
 TEST(DecoderThreads, ThreadCountDoesNotChangeTheResult) {
   if (test::shared_dir().empty()) GTEST_SKIP() << "../shared/conformance is not here";
   // The bench's LD stream has layers of thousands of vertices, decoded on several threads.
@@ -730,6 +786,7 @@ TEST(DecoderThreads, ThreadCountDoesNotChangeTheResult) {
        {std::pair<std::string, std::string>{base_of("dog_t0_q12_snr2") + ".famc",
                                             base_of("dog_t0_q12_snr2") + ".static.wrl"},
         {base_of("eagle_t1_np2") + ".famc", base_of("eagle_t1_np2") + ".static.wrl"},
+        {bench + "bigarm_t1.famc", bench + "bigarm.static.wrl"},
         {bench + "bigarm_t2_L3.famc", bench + "bigarm.static.wrl"}}) {
     const std::string& name = stream;
     auto mesh = read_static_mesh(static_mesh);
