@@ -2,13 +2,14 @@
 
 #include "codec/mesh/animation_io.h"
 
-#include <future>
+#include <functional>
 #include <memory>
 #include <string>
 #include <utility>
 
 #include "codec/coverage/coverage.h"
 #include "codec/coverage/syntax_coverage.h"
+#include "codec/decoder/parallel.h"
 #include "codec/famc_stream.h"
 #include "codec/ld/ld_reconstruction.h"
 #include "codec/mesh/mesh_io.h"
@@ -102,8 +103,20 @@ Status run(const uint8_t* data, size_t size, const StaticMesh& mesh, const Decod
   // options.overlap_sink: the segment the sink has, and its call (waited for before the next
   // one, and by the future's destructor on an early return).
   std::unique_ptr<DecodedSegment> in_sink;
-  std::future<Status> sinking;
-  auto sink_done = [&sinking]() { return sinking.valid() ? sinking.get() : Status(); };
+  Status sink_status;
+  bool sinking = false;
+  // The sink's thread, kept for the process (its memory reused from one segment to the next).
+  static SerialWorker sink_thread;
+  auto sink_done = [&]() {
+    if (std::exchange(sinking, false)) sink_thread.wait();
+    return std::exchange(sink_status, Status());
+  };
+  struct WaitOnExit {
+    std::function<void()> wait;
+    ~WaitOnExit() { wait(); }
+  } wait_on_exit{[&] {  // on an early return: the sink's call is done with what it uses
+    if (sinking) sink_thread.wait();
+  }};
   for (size_t s = 0; s < parsed.size(); ++s) {
     Diagnostics diag(options.lenient, s);
     SegmentInput in{&parsed[s].segment,    s,
@@ -117,18 +130,22 @@ Status run(const uint8_t* data, size_t size, const StaticMesh& mesh, const Decod
     first_frame += static_cast<size_t>(decoded.frames);
     ++report.segments;
     report.frames += static_cast<size_t>(decoded.frames);
-    if (!options.overlap_sink || s + 1 == parsed.size()) {
+    // Not while an LD segment is decoded: its double-precision signal beside the frames the
+    // sink holds would take the peak memory above the decoder's before issue 15.
+    if (!options.overlap_sink || s + 1 == parsed.size() ||
+        parsed[s + 1].segment.transformType >= 2) {
       FAMC_TRY(sink_done());
       FAMC_TRY(sink.segment(decoded));
       continue;
     }
     FAMC_TRY(sink_done());
     in_sink = std::make_unique<DecodedSegment>(std::move(decoded));
-    sinking =
-        std::async(std::launch::async, [&sink, seg = in_sink.get(), recorder = coverage::active()] {
-          coverage::Scope scope(recorder);
-          return sink.segment(*seg);
-        });
+    sinking = true;
+    sink_thread.submit([&sink, &sink_status, seg = in_sink.get(), recorder = coverage::active()] {
+      coverage::Scope scope(recorder);
+      sink_status = sink.segment(*seg);
+      return true;
+    });
   }
   FAMC_TRY(sink_done());
   return sink.finish();

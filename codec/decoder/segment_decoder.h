@@ -36,7 +36,8 @@ struct DecodeOptions {
   // result does not depend on it.
   int threads = 0;
   // decode_stream: hand each segment to the sink on a thread of its own while the next one is
-  // decoded (the sink is still called in stream order, one call at a time).
+  // decoded, unless that one is an LD segment (the sink is still called in stream order, one
+  // call at a time).
   bool overlap_sink = false;
   // Caps on frames, clusters, layers, mesh and stream size and working memory, checked before
   // anything is allocated from a stream value (codec/decoder/limits.h).

@@ -61,8 +61,10 @@ int cmd_decode(const Command& c, int argc, char** argv) {
 
   decoder::DecodeOptions opt;
   opt.lenient = lenient;
-  // Not opt.overlap_sink: it takes chicken's wall time down by 15-25 %, but holds a second
-  // segment's frames (peak +1.4 to +2.7 MiB), and issue 15 keeps the peak where it was.
+  // The next segment decoded while the sink takes one (DCT and lifting; decoder.cc): it holds
+  // a second segment's frames (chicken DCT: peak +3 MiB, still below the decoder's before
+  // issue 15), for 15-25 % less wall time.
+  opt.overlap_sink = true;
   if (!parse_limit_options(c, a, opt.limits, rc)) return rc;
   if (!a.option("--snr-layers").empty()) {
     char* end = nullptr;
