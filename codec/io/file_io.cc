@@ -89,26 +89,35 @@ FileBytes::~FileBytes() {
 namespace {
 
 // All of data to `fd`, then closes it; the error names `path`.
-Status write_and_close(int fd, const std::string& path, const uint8_t* data, size_t size) {
-  size_t done = 0;
-  while (done < size) {
-    const ssize_t n = ::write(fd, data + done, size - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      Status st = io_error(path, "cannot write");
-      ::close(fd);
-      return st;
+Status write_and_close(int fd, const std::string& path, const std::vector<BytePiece>& pieces) {
+  for (const BytePiece& piece : pieces) {
+    size_t done = 0;
+    while (done < piece.size) {
+      const ssize_t n = ::write(fd, piece.data + done, piece.size - done);
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) {
+        Status st = io_error(path, "cannot write");
+        ::close(fd);
+        return st;
+      }
+      done += static_cast<size_t>(n);
     }
-    done += static_cast<size_t>(n);
   }
   if (::close(fd) != 0) return io_error(path, "cannot write");
   return Status();
 }
 
-Status write_in_place(const std::string& path, const uint8_t* data, size_t size) {
+Status write_in_place(const std::string& path, const std::vector<BytePiece>& pieces) {
   const int fd = ::open(path.c_str(), O_WRONLY | O_CLOEXEC);
   if (fd < 0) return io_error(path, "cannot open");
-  return write_and_close(fd, path, data, size);
+  return write_and_close(fd, path, pieces);
+}
+
+StatusOr<TemporaryFile> write_temporary_beside(const std::string& path,
+                                               const std::vector<BytePiece>& pieces) {
+  FAMC_ASSIGN_OR_RETURN(TemporaryFile tmp, TemporaryFile::create_beside(path));
+  FAMC_TRY(write_and_close(tmp.release_fd(), path, pieces));  // failed: tmp removes itself
+  return tmp;
 }
 
 }  // namespace
@@ -120,19 +129,21 @@ bool is_special_file(const std::string& path) {
 
 StatusOr<TemporaryFile> write_temporary_beside(const std::string& path, const uint8_t* data,
                                                size_t size) {
-  FAMC_ASSIGN_OR_RETURN(TemporaryFile tmp, TemporaryFile::create_beside(path));
-  FAMC_TRY(write_and_close(tmp.release_fd(), path, data, size));  // failed: tmp removes itself
-  return tmp;
+  return write_temporary_beside(path, {{data, size}});
 }
 
-Status write_file_atomic(const std::string& path, const uint8_t* data, size_t size) {
-  if (is_special_file(path)) return write_in_place(path, data, size);
-  FAMC_ASSIGN_OR_RETURN(TemporaryFile tmp, write_temporary_beside(path, data, size));
+Status write_file_atomic(const std::string& path, const std::vector<BytePiece>& pieces) {
+  if (is_special_file(path)) return write_in_place(path, pieces);
+  FAMC_ASSIGN_OR_RETURN(TemporaryFile tmp, write_temporary_beside(path, pieces));
   return tmp.commit(path);
 }
 
+Status write_file_atomic(const std::string& path, const uint8_t* data, size_t size) {
+  return write_file_atomic(path, std::vector<BytePiece>{{data, size}});
+}
+
 Status PendingFiles::add(const std::string& path, const uint8_t* data, size_t size) {
-  if (is_special_file(path)) return write_in_place(path, data, size);
+  if (is_special_file(path)) return write_in_place(path, {{data, size}});
   FAMC_ASSIGN_OR_RETURN(TemporaryFile tmp, write_temporary_beside(path, data, size));
   files_.emplace_back(std::move(tmp), path);
   return Status();

@@ -40,6 +40,12 @@ class FileBytes {
 // the old file or the whole new one, and a failure removes the temporary file. A device or
 // pipe (/dev/null) is written in place instead (PendingFiles::add alike).
 Status write_file_atomic(const std::string& path, const uint8_t* data, size_t size);
+// The same with the file's bytes in pieces, written in order (no copy of them into one).
+struct BytePiece {
+  const uint8_t* data;
+  size_t size;
+};
+Status write_file_atomic(const std::string& path, const std::vector<BytePiece>& pieces);
 // The bytes in a new temporary file beside `path` (removed again on failure), for the caller to
 // commit onto `path` once everything it writes is there.
 StatusOr<TemporaryFile> write_temporary_beside(const std::string& path, const uint8_t* data,

@@ -75,6 +75,17 @@ class Builder {
     return add(v.data(), v.size() * 4, v.size() / 3, "VEC3", kFloat,
                vertex_attribute ? kArrayBuffer : 0, min_max ? bounds(v.data(), v.size(), 3) : "");
   }
+  // A vertex attribute of `count` vectors that fill(values) writes in place, in the buffer
+  // (no copy of each morph target through a vector of its own).
+  template <class Fill>
+  size_t add_vec3_in_place(size_t count, bool min_max, Fill fill) {
+    const size_t offset = bin.size(), bytes = count * 12;
+    bin.resize(offset + bytes);
+    float* values = reinterpret_cast<float*>(bin.data() + offset);  // 4-byte aligned offset
+    fill(values);
+    return describe(offset, bytes, count, "VEC3", kFloat, kArrayBuffer,
+                    min_max ? bounds(values, count * 3, 3) : "");
+  }
   size_t add_scalars(const std::vector<float>& v, bool min_max) {
     return add(v.data(), v.size() * 4, v.size(), "SCALAR", kFloat, 0,
                min_max ? bounds(v.data(), v.size(), 1) : "");
@@ -107,6 +118,10 @@ class Builder {
     const size_t offset = bin.size();
     bin.resize(offset + bytes);
     if (bytes) std::memcpy(bin.data() + offset, data, bytes);
+    return describe(offset, bytes, count, type, component, target, min_max);
+  }
+  size_t describe(size_t offset, size_t bytes, size_t count, const char* type, int component,
+                  int target, const std::string& min_max) {
     const size_t index = count_++;
     views +=
         fmt::format("{}{{\"buffer\":0,\"byteOffset\":{},\"byteLength\":{}{}}}", index ? "," : "",
@@ -127,7 +142,17 @@ bool is_gltf_path(const std::string& path) {
   return ext == "gltf" || ext == "glb";
 }
 
-StatusOr<std::vector<uint8_t>> encode_gltf(const Animation& a, const GltfOptions& options) {
+namespace {
+
+// A GLB file in the pieces it is written in: the header with the JSON chunk's, the JSON (padded
+// with spaces), the BIN chunk's header, the buffer (padded with zeros); or, for .gltf, the JSON
+// text alone.
+struct GltfParts {
+  std::vector<uint8_t> head, bin_head, bin;
+  std::string json;
+};
+
+StatusOr<GltfParts> build_gltf(const Animation& a, const GltfOptions& options) {
   FAMC_TRY(validate_animation(a));
   const size_t v = a.vertices(), frames = a.frames;
   // glTF attributes are per vertex: normals and colours only when there is one per vertex.
@@ -174,11 +199,12 @@ StatusOr<std::vector<uint8_t>> encode_gltf(const Animation& a, const GltfOptions
   }
 
   std::string targets, weights, names;
-  std::vector<float> delta(v * 3), normal(v * 3), color(v * 3);
+  std::vector<float> normal(v * 3), color(v * 3);
   for (size_t f = 0; f < frames; ++f) {
     const float* key = a.frame_coords(f);
-    for (size_t i = 0; i < v * 3; ++i) delta[i] = exact_delta(base[i], key[i]);
-    std::string t = fmt::format("\"POSITION\":{}", b.add_vec3(delta, true, true));
+    std::string t = fmt::format("\"POSITION\":{}", b.add_vec3_in_place(v, true, [&](float* delta) {
+      for (size_t i = 0; i < v * 3; ++i) delta[i] = exact_delta(base[i], key[i]);
+    }));
     if (animated_normals) {
       std::memcpy(normal.data(), a.frame_normals(f), v * 3 * sizeof(float));
       for (size_t i = 0; i < v; ++i) unit(&normal[i * 3]);
@@ -223,9 +249,11 @@ StatusOr<std::vector<uint8_t>> encode_gltf(const Animation& a, const GltfOptions
       input, output, options.interpolation == GltfInterpolation::kStep ? "STEP" : "LINEAR",
       b.accessors, b.views, bin_size);
 
+  GltfParts parts;
   if (!options.binary) {
     json += ",\"uri\":\"data:application/octet-stream;base64," + base64(b.bin) + "\"}]}\n";
-    return std::vector<uint8_t>(json.begin(), json.end());
+    parts.json = std::move(json);
+    return parts;
   }
   json += "}]}";
   // GLB: header, JSON chunk padded with spaces, BIN chunk padded with zeros (4-byte aligned).
@@ -234,20 +262,35 @@ StatusOr<std::vector<uint8_t>> encode_gltf(const Animation& a, const GltfOptions
   const size_t total = 12 + 8 + json.size() + 8 + b.bin.size();
   if (total > std::numeric_limits<uint32_t>::max())
     return Status(StatusCode::kInvalidArgument, "the animation is too large for a GLB file");
-  std::vector<uint8_t> out;
-  out.reserve(total);
-  auto u32 = [&out](size_t x) {
+  auto u32 = [](std::vector<uint8_t>& out, size_t x) {
     for (int s = 0; s < 32; s += 8) out.push_back(static_cast<uint8_t>(x >> s));
   };
-  u32(0x46546C67);  // "glTF"
-  u32(2);
-  u32(total);
-  u32(json.size());
-  u32(0x4E4F534A);  // "JSON"
-  out.insert(out.end(), json.begin(), json.end());
-  u32(b.bin.size());
-  u32(0x004E4942);  // "BIN\0"
-  out.insert(out.end(), b.bin.begin(), b.bin.end());
+  u32(parts.head, 0x46546C67);  // "glTF"
+  u32(parts.head, 2);
+  u32(parts.head, total);
+  u32(parts.head, json.size());
+  u32(parts.head, 0x4E4F534A);  // "JSON"
+  u32(parts.bin_head, b.bin.size());
+  u32(parts.bin_head, 0x004E4942);  // "BIN\0"
+  parts.json = std::move(json);
+  parts.bin = std::move(b.bin);
+  return parts;
+}
+
+std::vector<BytePiece> pieces_of(const GltfParts& p) {
+  return {{p.head.data(), p.head.size()},
+          {reinterpret_cast<const uint8_t*>(p.json.data()), p.json.size()},
+          {p.bin_head.data(), p.bin_head.size()},
+          {p.bin.data(), p.bin.size()}};
+}
+
+}  // namespace
+
+StatusOr<std::vector<uint8_t>> encode_gltf(const Animation& a, const GltfOptions& options) {
+  FAMC_ASSIGN_OR_RETURN(GltfParts parts, build_gltf(a, options));
+  std::vector<uint8_t> out;
+  for (const BytePiece& piece : pieces_of(parts))
+    out.insert(out.end(), piece.data, piece.data + piece.size);
   return out;
 }
 
@@ -260,9 +303,10 @@ Status write_gltf(const std::string& path, const Animation& a, GltfInterpolation
   std::string stem = path.substr(slash == std::string::npos ? 0 : slash + 1);
   stem = stem.substr(0, stem.find_last_of('.'));
   if (!stem.empty()) o.name = stem;
-  auto bytes = encode_gltf(a, o);
-  if (!bytes.ok()) return Status(bytes.status().code(), path + ": " + bytes.status().message());
-  return write_file_atomic(path, *bytes);
+  // Written in its pieces: the frames are not copied once more into one block.
+  auto parts = build_gltf(a, o);
+  if (!parts.ok()) return Status(parts.status().code(), path + ": " + parts.status().message());
+  return write_file_atomic(path, pieces_of(*parts));
 }
 
 }  // namespace famc
