@@ -203,7 +203,8 @@ class SegmentDecoder {
   std::vector<Vec3f> motion_;  // g[f - 1], f = 1..F
   SkinningModel model_;
   bool has_model_ = false;
-  std::vector<int32_t> traversal_;
+  std::vector<int32_t> labels_;     // the partition: each vertex's cluster
+  std::vector<int32_t> traversal_;  // the vertex of each residual vector
   std::vector<int32_t> predictors_;
   SharedDecomposition ld_;
   DecodedSegment out_;
@@ -258,13 +259,18 @@ StatusOr<DecodedSegment> SegmentDecoder::run() {
   if (seg_.transformType >= 2) {
     FAMC_TRY(decode_ld());
   } else {
-    // The skinning prediction needs the model alone: it is computed (and the output's pages
-    // faulted in) on a second thread while this one decodes the residuals, whose entropy
-    // decoding cannot be split.
+    // The residual vectors' order and the skinning prediction need the mesh and the model
+    // alone: they are made (and the output's pages faulted in) on a second thread while this
+    // one decodes the residuals, whose entropy decoding cannot be split.
     const MotionContext m{&model_, &centred0_, &motion_, &traversal_};
     std::optional<BackgroundJob> predicted;
     if (seg_.isCoordAnimated)
-      predicted.emplace([this, m] { predict_coords(m, frames_, out_.coords); }, threads_);
+      predicted.emplace(
+          [this, m] {
+            if (traversal_.empty()) traversal_ = vertex_traversal(mesh_.faces, labels_);
+            predict_coords(m, frames_, out_.coords);
+          },
+          threads_);
     FAMC_TRY(decode_residuals());
     if (predicted) predicted->wait();
     FAMC_TRY(reconstruct_coords());
@@ -438,8 +444,13 @@ Status SegmentDecoder::decode_skinning() {
     symbols()->floats(sym("weights.w"), model_.weights());
   }
 
-  traversal_ = vertex_traversal(mesh_.faces, partition.labels);
-  if (symbols()) symbols()->ints(sym("coordTraversal"), traversal_);
+  // The order of the residual vectors (DCT and lifting): needed from the motion compensation
+  // on, so made beside the residuals' decoding (run()), here only for the symbol dump's order.
+  labels_ = std::move(partition.labels);
+  if (symbols()) {
+    traversal_ = vertex_traversal(mesh_.faces, labels_);
+    symbols()->ints(sym("coordTraversal"), traversal_);
+  }
   return Status();
 }
 
