@@ -2,8 +2,8 @@
 
 #include "codec/mesh/animation_io.h"
 
-#include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <utility>
 
@@ -100,23 +100,16 @@ Status run(const uint8_t* data, size_t size, const StaticMesh& mesh, const Decod
   if (coverage::enabled()) cover_stream(parsed);
   size_t first_frame = 0;
   SharedDecomposition decomposition;  // LD segments may keep the previous one
-  // options.overlap_sink: the segment the sink has, and its call (waited for before the next
-  // one, and by the future's destructor on an early return).
+  // options.overlap_sink: the segment the sink has, its call's result, and the thread it runs
+  // on, one for the whole stream (its memory reused from segment to segment). Declared last:
+  // on an early return its destructor waits for the call before what the call uses goes.
   std::unique_ptr<DecodedSegment> in_sink;
   Status sink_status;
-  bool sinking = false;
-  // The sink's thread, kept for the process (its memory reused from one segment to the next).
-  static SerialWorker sink_thread;
-  auto sink_done = [&]() {
-    if (std::exchange(sinking, false)) sink_thread.wait();
+  std::optional<SerialWorker> sink_thread;
+  auto sink_done = [&] {
+    if (sink_thread) sink_thread->wait();
     return std::exchange(sink_status, Status());
   };
-  struct WaitOnExit {
-    std::function<void()> wait;
-    ~WaitOnExit() { wait(); }
-  } wait_on_exit{[&] {  // on an early return: the sink's call is done with what it uses
-    if (sinking) sink_thread.wait();
-  }};
   for (size_t s = 0; s < parsed.size(); ++s) {
     Diagnostics diag(options.lenient, s);
     SegmentInput in{&parsed[s].segment,    s,
@@ -140,8 +133,8 @@ Status run(const uint8_t* data, size_t size, const StaticMesh& mesh, const Decod
     }
     FAMC_TRY(sink_done());
     in_sink = std::make_unique<DecodedSegment>(std::move(decoded));
-    sinking = true;
-    sink_thread.submit([&sink, &sink_status, seg = in_sink.get(), recorder = coverage::active()] {
+    if (!sink_thread) sink_thread.emplace();
+    sink_thread->submit([&sink, &sink_status, seg = in_sink.get(), recorder = coverage::active()] {
       coverage::Scope scope(recorder);
       sink_status = sink.segment(*seg);
       return true;
