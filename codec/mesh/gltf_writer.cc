@@ -3,11 +3,13 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <iterator>
 #include <limits>
 
+#include "codec/decoder/parallel.h"
 #include "codec/io/base64.h"
 #include "codec/io/file_io.h"
 
@@ -75,23 +77,25 @@ class Builder {
     return add(v.data(), v.size() * 4, v.size() / 3, "VEC3", kFloat,
                vertex_attribute ? kArrayBuffer : 0, min_max ? bounds(v.data(), v.size(), 3) : "");
   }
-  // A vertex attribute of `count` vectors that fill(values) writes in place, in the buffer
-  // (no copy of each morph target through a vector of its own).
-  template <class Fill>
-  size_t add_vec3_in_place(size_t count, bool min_max, Fill fill) {
-    const size_t offset = bin.size(), bytes = count * 12;
-    bin.resize(offset + bytes);
-    float* values = reinterpret_cast<float*>(bin.data() + offset);  // 4-byte aligned offset
-    fill(values);
-    return describe(offset, bytes, count, "VEC3", kFloat, kArrayBuffer,
-                    min_max ? bounds(values, count * 3, 3) : "");
-  }
   size_t add_scalars(const std::vector<float>& v, bool min_max) {
     return add(v.data(), v.size() * 4, v.size(), "SCALAR", kFloat, 0,
                min_max ? bounds(v.data(), v.size(), 1) : "");
   }
   size_t add_indices(const std::vector<uint32_t>& v) {
     return add(v.data(), v.size() * 4, v.size(), "SCALAR", kUnsignedInt, kElementArrayBuffer, "");
+  }
+
+  // An accessor of `count` vectors already in the buffer at `offset`.
+  size_t describe_vec3(size_t offset, size_t count, const std::string& min_max) {
+    return describe(offset, count * 12, count, "VEC3", kFloat, kArrayBuffer, min_max);
+  }
+  static std::string bounds_text(const std::vector<float>& lo, const std::vector<float>& hi) {
+    auto list = [](const std::vector<float>& x) {
+      std::string s = "[";
+      for (size_t k = 0; k < x.size(); ++k) s += (k ? "," : "") + json_float(x[k]);
+      return s + "]";
+    };
+    return fmt::format(",\"min\":{},\"max\":{}", list(lo), list(hi));
   }
 
   std::vector<uint8_t> bin;
@@ -105,12 +109,7 @@ class Builder {
       lo[i % width] = std::min(lo[i % width], v[i]);
       hi[i % width] = std::max(hi[i % width], v[i]);
     }
-    auto list = [](const std::vector<float>& x) {
-      std::string s = "[";
-      for (size_t k = 0; k < x.size(); ++k) s += (k ? "," : "") + json_float(x[k]);
-      return s + "]";
-    };
-    return fmt::format(",\"min\":{},\"max\":{}", list(lo), list(hi));
+    return bounds_text(lo, hi);
   }
 
   size_t add(const void* data, size_t bytes, size_t count, const char* type, int component,
@@ -198,25 +197,48 @@ StatusOr<GltfParts> build_gltf(const Animation& a, const GltfOptions& options) {
     indices = fmt::format(",\"indices\":{}", b.add_indices(idx));
   }
 
+  // The morph targets' deltas, frame after frame and in each frame POSITION, NORMAL, COLOR_0,
+  // made in place in the buffer on the decoder's threads (each frame on its own: the same
+  // bytes on any thread count), then described in that order.
+  const size_t slot = v * 12, frame_bytes = (1 + animated_normals + animated_colors) * slot;
+  const size_t first = b.bin.size();
+  b.bin.resize(first + frames * frame_bytes);
+  std::vector<std::array<float, 3>> lo(frames), hi(frames);
+  decoder::parallel_for(
+      frames, decoder::thread_count(options.threads), 1, [&](size_t f0, size_t f1) {
+        for (size_t f = f0; f < f1; ++f) {
+          float* out = reinterpret_cast<float*>(b.bin.data() + first + f * frame_bytes);
+          const float* key = a.frame_coords(f);
+          lo[f].fill(std::numeric_limits<float>::infinity());
+          hi[f].fill(-std::numeric_limits<float>::infinity());
+          for (size_t i = 0; i < v * 3; ++i) {
+            out[i] = exact_delta(base[i], key[i]);
+            lo[f][i % 3] = std::min(lo[f][i % 3], out[i]);
+            hi[f][i % 3] = std::max(hi[f][i % 3], out[i]);
+          }
+          out += v * 3;
+          if (animated_normals) {
+            std::memcpy(out, a.frame_normals(f), v * 3 * sizeof(float));
+            for (size_t i = 0; i < v; ++i) unit(&out[i * 3]);
+            for (size_t i = 0; i < v * 3; ++i) out[i] = exact_delta(base_normals[i], out[i]);
+            out += v * 3;
+          }
+          if (animated_colors) {
+            const float* key_colors = a.frame_colors(f);
+            for (size_t i = 0; i < v * 3; ++i)
+              out[i] = exact_delta(base_colors[i], std::clamp(key_colors[i], 0.0f, 1.0f));
+          }
+        }
+      });
   std::string targets, weights, names;
-  std::vector<float> normal(v * 3), color(v * 3);
   for (size_t f = 0; f < frames; ++f) {
-    const float* key = a.frame_coords(f);
-    std::string t = fmt::format("\"POSITION\":{}", b.add_vec3_in_place(v, true, [&](float* delta) {
-      for (size_t i = 0; i < v * 3; ++i) delta[i] = exact_delta(base[i], key[i]);
-    }));
-    if (animated_normals) {
-      std::memcpy(normal.data(), a.frame_normals(f), v * 3 * sizeof(float));
-      for (size_t i = 0; i < v; ++i) unit(&normal[i * 3]);
-      for (size_t i = 0; i < v * 3; ++i) normal[i] = exact_delta(base_normals[i], normal[i]);
-      t += fmt::format(",\"NORMAL\":{}", b.add_vec3(normal, false, true));
-    }
-    if (animated_colors) {
-      const float* key_colors = a.frame_colors(f);
-      for (size_t i = 0; i < v * 3; ++i)
-        color[i] = exact_delta(base_colors[i], std::clamp(key_colors[i], 0.0f, 1.0f));
-      t += fmt::format(",\"COLOR_0\":{}", b.add_vec3(color, false, true));
-    }
+    size_t at = first + f * frame_bytes;
+    std::string t = fmt::format(
+        "\"POSITION\":{}", b.describe_vec3(at, v,
+                                           Builder::bounds_text({lo[f].begin(), lo[f].end()},
+                                                                {hi[f].begin(), hi[f].end()})));
+    if (animated_normals) t += fmt::format(",\"NORMAL\":{}", b.describe_vec3(at += slot, v, ""));
+    if (animated_colors) t += fmt::format(",\"COLOR_0\":{}", b.describe_vec3(at += slot, v, ""));
     targets += fmt::format("{}{{{}}}", f ? "," : "", t);
     weights += f ? ",0" : "0";
     names += fmt::format("{}\"key {}\"", f ? "," : "", f);

@@ -38,6 +38,7 @@ struct GltfOptions {
   bool binary = false;  // .glb rather than .gltf
   GltfInterpolation interpolation = GltfInterpolation::kLinear;
   std::string name = "famc";  // of the node, mesh and animation
+  int threads = 0;            // for the morph targets (0: one a hardware thread); same bytes
 };
 
 // True for a path ending in .gltf or .glb (case-insensitive).
