@@ -237,6 +237,10 @@ Status TeeSink::segment(const DecodedSegment& seg) {
   for (FrameSink* s : sinks_) FAMC_TRY(s->segment(seg));
   return Status();
 }
+Status TeeSink::take_segment(DecodedSegment&& seg) {
+  for (size_t i = 0; i + 1 < sinks_.size(); ++i) FAMC_TRY(sinks_[i]->segment(seg));
+  return sinks_.empty() ? Status() : sinks_.back()->take_segment(std::move(seg));
+}
 Status TeeSink::finish() {
   for (FrameSink* s : sinks_) FAMC_TRY(s->finish());
   return Status();

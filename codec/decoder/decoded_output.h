@@ -91,6 +91,7 @@ class TeeSink : public FrameSink {
   void add(FrameSink* s) { sinks_.push_back(s); }
   Status begin(const StreamLayout& layout) override;
   Status segment(const DecodedSegment& seg) override;
+  Status take_segment(DecodedSegment&& seg) override;  // the last sink may take it
   Status finish() override;
   void abort() override;
 

@@ -128,7 +128,7 @@ Status run(const uint8_t* data, size_t size, const StaticMesh& mesh, const Decod
     if (!options.overlap_sink || s + 1 == parsed.size() ||
         parsed[s + 1].segment.transformType >= 2) {
       FAMC_TRY(sink_done());
-      FAMC_TRY(sink.segment(decoded));
+      FAMC_TRY(sink.take_segment(std::move(decoded)));
       continue;
     }
     FAMC_TRY(sink_done());
@@ -163,6 +163,16 @@ Status AnimationCollector::begin(const StreamLayout& l) {
   normals.clear();
   colors.clear();
   coords.reserve(l.frames * l.vertices * 3);
+  return Status();
+}
+
+Status AnimationCollector::take_segment(DecodedSegment&& seg) {
+  if (!coords.empty() || static_cast<size_t>(seg.frames) != layout.frames) return segment(seg);
+  // The coordinates taken; the rest filled as segment() does.
+  std::vector<float> taken = std::move(seg.coords);
+  seg.coords = {};
+  FAMC_TRY(segment(seg));
+  coords = std::move(taken);
   return Status();
 }
 

@@ -37,6 +37,9 @@ class FrameSink {
   virtual Status begin(const StreamLayout& /*layout*/) { return Status(); }
   // The segments in stream order; `seg` is only valid during the call.
   virtual Status segment(const DecodedSegment& seg) = 0;
+  // The same for a segment the decoder has no further use for: a sink may take its frames
+  // rather than copy them.
+  virtual Status take_segment(DecodedSegment&& seg) { return segment(seg); }
   // After the last segment: make the output final (e.g. rename temporary files).
   virtual Status finish() { return Status(); }
   // Decoding failed after begin(): discard whatever was written.
@@ -59,6 +62,8 @@ class AnimationCollector : public FrameSink {
  public:
   Status begin(const StreamLayout& layout) override;
   Status segment(const DecodedSegment& seg) override;
+  // The frames of a stream of one segment are taken, not copied.
+  Status take_segment(DecodedSegment&& seg) override;
 
   StreamLayout layout;
   const StaticMesh* mesh = nullptr;  // set it to fill frames without animated normals
