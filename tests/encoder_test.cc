@@ -225,6 +225,35 @@ TEST(Encoder, SameBytesWhateverTheThreadsWithTheLdSearch) {
   EXPECT_EQ(streams[0], streams[2]);
 }
 
+TEST(Encoder, LdSearchOnAShortAnimationCodesEachModelInFull) {
+  // A short animation (one segment of 12 frames, which the quick trials code whole): the LD
+  // search runs for each motion model on its own, 8 clusters among them, and codes each
+  // one's best configuration in full; the smallest is kept. The bound holds, the decoder
+  // outputs the encoder's reconstruction, the stream does not depend on the threads, and it
+  // is no larger than the one of each count given alone.
+  for (const char* name : {"tube", "twist"}) {
+    const Animation a = synthetic(name, 12, false, false, 600);
+    ASSERT_GT(a.frames, 0u);
+    encoder::EncodeOptions o;
+    o.transform = 2;
+    o.max_error = 1e-3 * encoder::bounding_box_diagonal(a.mesh.coords);
+    o.threads = 1;
+    auto one = encoder::encode_animation(a, o);
+    o.threads = 2;
+    auto two = encoder::encode_animation(a, o);
+    ASSERT_TRUE(one.ok() && two.ok()) << name;
+    EXPECT_EQ(one->stream, two->stream) << name;
+    EXPECT_LE(two->max_error, o.max_error) << name;
+    expect_closed_loop(a, *two);
+    for (int k : {8, 16}) {
+      o.clusters = k;
+      auto given = encoder::encode_animation(a, o);
+      ASSERT_TRUE(given.ok()) << name;
+      EXPECT_LE(two->stream.size(), given->stream.size()) << name << ", " << k << " clusters";
+    }
+  }
+}
+
 TEST(Encoder, LdSearchCodesASmoothSegmentAsOneGroupOfBFrames) {
   // A soft body (famc synth's jelly) in one 48-frame segment: the LD search's whole-segment
   // group of B frames (coded in full after the quick trials) wins; the bound holds, the

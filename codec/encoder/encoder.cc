@@ -476,12 +476,23 @@ StatusOr<EncodeResult> encode_pass(const Animation& a, const EncodeOptions& o, d
                       false, nullptr});
     // Mode 2 fits the transforms to what the LD predictors leave (ld_motion_fit.h), where more
     // clusters pay than the count chosen for the positions: on the first segment also 16,
-    // and on the others if they won there. Kept unless the count chosen is 16.
+    // and on the others if they won there; on a short animation also 8. Each kept unless it
+    // is the count chosen.
     constexpr int kLDClusters = 16;
+    const bool short_animation = segments == 1 && n < 2 * (kTrialWindow - 1) + 1;
+    std::vector<int> ld_counts;
     if (std::find(modes.begin(), modes.end(), 2) != modes.end() && (i == 0 || many_won) &&
-        o.partition.empty() && o.clusters == 0 && a.vertices() >= 8 * kLDClusters) {
+        o.partition.empty() && o.clusters == 0) {
+      ld_counts.push_back(kLDClusters);
+      // A short animation (one segment whose quick trials code all of it): the control
+      // points of every cluster in every frame weigh more there, and half as many clusters
+      // sometimes pay (famc bench rd's handstand: 14,639 -> 14,399 bytes).
+      if (short_animation) ld_counts.push_back(kLDClusters / 2);
+    }
+    for (int count : ld_counts) {
+      if (a.vertices() < 8 * static_cast<size_t>(count)) continue;
       auto many = std::make_unique<EncodeOptions>(o);
-      many->clusters = kLDClusters;
+      many->clusters = count;
       auto enc = std::make_unique<SegmentEncoder>(a, *many, first, n);
       side.push_back({std::move(enc), true, false, std::move(many)});
     }
@@ -719,6 +730,58 @@ StatusOr<EncodeResult> encode_pass(const Animation& a, const EncodeOptions& o, d
       }
       return Status();
     };
+    // The configuration search of mode t from the trials of `stage` (the models at the middle
+    // configuration): the best of them, then the other configurations with it, then the
+    // finals coded in full; `trial` gets the smallest.
+    auto search_ld = [&](int t, const std::vector<Candidate>& stage_one, Trial& trial) -> Status {
+      FAMC_TRY(compare(t, stage_one, trial));
+      if (trial.model == SIZE_MAX) return Status();
+      std::vector<Candidate> stage;
+      // The layers first, then the B frames with them (on the test animations the best of
+      // all six combinations every time, in three trials instead of five).
+      const size_t m = trial.model;
+      const double fit = trial.choice.affine_step_fraction;
+      for (bool layers : {true, false}) {
+        const LDChoice from = trial.choice;
+        stage.clear();
+        for (LDChoice c : ld_choices) {
+          c.affine_step_fraction = fit;
+          if (layers ? c.b == from.b && c.layers != from.layers
+                     : c.layers == from.layers && c.b != from.b)
+            stage.push_back({m, c});
+        }
+        FAMC_TRY(compare(t, stage, trial));
+      }
+      // The finer refit only where the refit beat the position fit (on the test animations
+      // it never won elsewhere).
+      if (t == 2 && first_choice && fit > 0) {
+        LDChoice fine = trial.choice;
+        fine.affine_step_fraction = kFineRefit;
+        FAMC_TRY(compare(t, {{m, fine}}, trial));
+      }
+      // Mode 2, on the first segment: the whole segment as one group of B frames (an I
+      // frame, a P frame on the last and B frames between) coded in full as well, kept if
+      // smaller. Smooth motion gains from it (famc synth's jelly at 500 vertices: 11 %
+      // smaller), articulated motion seldom; a quick trial cannot judge it, as its window
+      // holds less than the group. The two encodes are independent: side by side, one
+      // thread each, taken in order.
+      int longest = 0;
+      for (const LDChoice& c : ld_choices) longest = std::max(longest, c.b);
+      const size_t chosen = trial.model;
+      std::vector<Candidate> finals{{chosen, trial.choice}};
+      if (t == 2 && first_choice && n > longest + 2 && trial.choice.b != kWholeSegmentB) {
+        finals.push_back(finals[0]);
+        finals.back().choice.b = kWholeSegmentB;
+      }
+      std::vector<StatusOr<EncodedSegment>> encoded(finals.size(), Status());
+      for_each_parallel(finals.size(), decoder::thread_count(o.threads), [&](size_t k) {
+        encoded[k] =
+            attempt_encode(t, finals[k].model, finals[k].choice, finals.size() > 1 ? 1 : 0);
+      });
+      for (size_t k = 0; k < finals.size(); ++k)
+        FAMC_TRY(attempt_take(t, finals[k].model, finals[k].choice, std::move(encoded[k]), trial));
+      return Status();
+    };
     for (int t : modes) {
       Trial trial;
       if (t <= 1) {
@@ -766,50 +829,26 @@ StatusOr<EncodeResult> encode_pass(const Animation& a, const EncodeOptions& o, d
         // Nothing to compare: straight to the coding.
         FAMC_TRY(attempt(t, stage[0].model, stage[0].choice, trial));
       } else {
-        FAMC_TRY(compare(t, stage, trial));
-        if (trial.model == SIZE_MAX) continue;
-        // The layers first, then the B frames with them (on the test animations the best of
-        // all six combinations every time, in three trials instead of five).
-        const size_t m = trial.model;
-        const double fit = trial.choice.affine_step_fraction;
-        for (bool layers : {true, false}) {
-          const LDChoice from = trial.choice;
-          stage.clear();
-          for (LDChoice c : ld_choices) {
-            c.affine_step_fraction = fit;
-            if (layers ? c.b == from.b && c.layers != from.layers
-                       : c.layers == from.layers && c.b != from.b)
-              stage.push_back({m, c});
+        // A short animation: each model's configuration searched on its own and coded in
+        // full (its quick trials size the frames without the fixed-mode passes, and the
+        // models' bytes are close: the one whose trials win is not always the smaller stream).
+        std::vector<std::vector<Candidate>> groups;
+        if (t == 2 && short_animation) {
+          for (const Candidate& c : stage) {
+            if (groups.empty() || groups.back().front().model != c.model) groups.emplace_back();
+            groups.back().push_back(c);
           }
-          FAMC_TRY(compare(t, stage, trial));
+        } else {
+          groups.push_back(stage);
         }
-        // The finer refit only where the refit beat the position fit (on the test animations
-        // it never won elsewhere).
-        if (t == 2 && first_choice && fit > 0) {
-          LDChoice fine = trial.choice;
-          fine.affine_step_fraction = kFineRefit;
-          FAMC_TRY(compare(t, {{m, fine}}, trial));
+        Trial mode_best;
+        for (const std::vector<Candidate>& group : groups) {
+          Trial found;
+          FAMC_TRY(search_ld(t, group, found));
+          if (found.model != SIZE_MAX && found.bytes < mode_best.bytes) mode_best = found;
         }
-        // Mode 2, on the first segment: the whole segment as one group of B frames (an I
-        // frame, a P frame on the last and B frames between) coded in full as well, kept if
-        // smaller. Smooth motion gains from it (famc synth's jelly at 500 vertices: 11 %
-        // smaller), articulated motion seldom; a quick trial cannot judge it, as its window
-        // holds less than the group. The two encodes are independent: side by side, one
-        // thread each, taken in order.
-        int longest = 0;
-        for (const LDChoice& c : ld_choices) longest = std::max(longest, c.b);
-        std::vector<LDChoice> finals{trial.choice};
-        if (t == 2 && first_choice && n > longest + 2 && trial.choice.b != kWholeSegmentB) {
-          finals.push_back(trial.choice);
-          finals.back().b = kWholeSegmentB;
-        }
-        const size_t chosen = trial.model;
-        std::vector<StatusOr<EncodedSegment>> encoded(finals.size(), Status());
-        for_each_parallel(finals.size(), decoder::thread_count(o.threads), [&](size_t k) {
-          encoded[k] = attempt_encode(t, chosen, finals[k], finals.size() > 1 ? 1 : 0);
-        });
-        for (size_t k = 0; k < finals.size(); ++k)
-          FAMC_TRY(attempt_take(t, chosen, finals[k], std::move(encoded[k]), trial));
+        trial = mode_best;
+        if (trial.model == SIZE_MAX) continue;
       }
       if (t == 2) {
         ld_model = trial.model;
