@@ -66,6 +66,22 @@ void expect_closed_loop(const Animation& a, const encoder::EncodeResult& r) {
   EXPECT_TRUE(v.conforms()) << (v.violations.empty() ? "" : v.violations.front().message);
 }
 
+// `a` encoded with `o` on 1 and 2 threads: the same bytes, within the bound, and decoded to
+// the encoder's reconstruction; the 2-thread result (its stream empty if either failed).
+encoder::EncodeResult encode_on_1_and_2_threads(const Animation& a, encoder::EncodeOptions o,
+                                                const std::string& what) {
+  o.threads = 1;
+  auto one = encoder::encode_animation(a, o);
+  o.threads = 2;
+  auto two = encoder::encode_animation(a, o);
+  EXPECT_TRUE(one.ok() && two.ok()) << what;
+  if (!one.ok() || !two.ok()) return encoder::EncodeResult();
+  EXPECT_EQ(one->stream, two->stream) << what;
+  EXPECT_LE(two->max_error, o.max_error) << what;
+  expect_closed_loop(a, *two);
+  return std::move(*two);
+}
+
 struct ModeCase {
   int transform;
   int clusters;
@@ -237,19 +253,13 @@ TEST(Encoder, LdSearchOnAShortAnimationCodesEachModelInFull) {
     encoder::EncodeOptions o;
     o.transform = 2;
     o.max_error = 1e-3 * encoder::bounding_box_diagonal(a.mesh.coords);
-    o.threads = 1;
-    auto one = encoder::encode_animation(a, o);
-    o.threads = 2;
-    auto two = encoder::encode_animation(a, o);
-    ASSERT_TRUE(one.ok() && two.ok()) << name;
-    EXPECT_EQ(one->stream, two->stream) << name;
-    EXPECT_LE(two->max_error, o.max_error) << name;
-    expect_closed_loop(a, *two);
+    const encoder::EncodeResult searched = encode_on_1_and_2_threads(a, o, name);
+    ASSERT_FALSE(searched.stream.empty()) << name;
     for (int k : {8, 16}) {
       o.clusters = k;
       auto given = encoder::encode_animation(a, o);
       ASSERT_TRUE(given.ok()) << name;
-      EXPECT_LE(two->stream.size(), given->stream.size()) << name << ", " << k << " clusters";
+      EXPECT_LE(searched.stream.size(), given->stream.size()) << name << ", " << k << " clusters";
     }
   }
 }
@@ -264,15 +274,9 @@ TEST(Encoder, LdSearchCodesASmoothSegmentAsOneGroupOfBFrames) {
   encoder::EncodeOptions o;
   o.transform = 2;
   o.max_error = 5e-4 * encoder::bounding_box_diagonal(a.mesh.coords);
-  o.threads = 1;
-  auto one = encoder::encode_animation(a, o);
-  o.threads = 2;
-  auto two = encoder::encode_animation(a, o);
-  ASSERT_TRUE(one.ok() && two.ok());
-  EXPECT_EQ(one->stream, two->stream);
-  EXPECT_LE(two->max_error, o.max_error);
-  expect_closed_loop(a, *two);
-  auto stream = read_stream(two->stream.data(), two->stream.size());
+  const encoder::EncodeResult two = encode_on_1_and_2_threads(a, o, "jelly");
+  ASSERT_FALSE(two.stream.empty());
+  auto stream = read_stream(two.stream.data(), two.stream.size());
   ASSERT_TRUE(stream.ok()) << stream.status().message();
   ASSERT_EQ(stream->segments.size(), 1u);
   const syntax::LDSegment& ld = stream->segments[0].LD;
@@ -293,14 +297,7 @@ TEST(Encoder, BoundedQuantisationClosedLoopAndSameBytesWhateverTheThreads) {
       encoder::EncodeOptions o;
       o.transform = t;
       o.max_error = 1e-3 * encoder::bounding_box_diagonal(a.mesh.coords);
-      o.threads = 1;
-      auto one = encoder::encode_animation(a, o);
-      o.threads = 2;
-      auto two = encoder::encode_animation(a, o);
-      ASSERT_TRUE(one.ok() && two.ok()) << name;
-      EXPECT_EQ(one->stream, two->stream) << name << " t" << t;
-      EXPECT_LE(two->max_error, o.max_error) << name << " t" << t;
-      expect_closed_loop(a, *two);
+      encode_on_1_and_2_threads(a, o, std::string(name) + " t" + std::to_string(t));
     }
 }
 
