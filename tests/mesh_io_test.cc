@@ -9,13 +9,16 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <random>
+#include <string>
 
 #include "codec/io/file_io.h"
+#include "codec/mesh/formats/text_numbers.h"
 #include "codec/mesh/formats/vrml_reader.h"
 #include "tests/test_util.h"
 
@@ -645,6 +648,43 @@ TEST(ReferenceMeshes, BenchMeshParsesFast) {
   }
   RecordProperty("bigarm_parse_ms", std::to_string(best_ms));
   std::printf("bigarm.static.wrl (%zu bytes) parsed in %.2f ms\n", bytes.size(), best_ms);
+}
+
+}  // namespace
+}  // namespace famc
+
+namespace famc {
+namespace {
+
+// The plain-decimal fast path gives from_chars' float on every string it takes, and leaves
+// the rest to it (exponents, more digits than 2^24 holds, more than 10 after the point).
+TEST(TextNumbers, PlainDecimalsReadAsFromCharsReadsThem) {
+  std::mt19937 rng(17);
+  auto check = [](const std::string& s) {
+    float fast = 0, exact = 0;
+    const char* b = s.data() + (s[0] == '+');
+    const auto r = std::from_chars(b, s.data() + s.size(), exact);
+    ASSERT_TRUE(r.ec == std::errc() && r.ptr == s.data() + s.size()) << s;
+    ASSERT_TRUE(formats::parse_float(s, fast)) << s;
+    uint32_t a, c;
+    std::memcpy(&a, &fast, 4);
+    std::memcpy(&c, &exact, 4);
+    EXPECT_EQ(a, c) << s;  // bit for bit, the sign of zero too
+  };
+  for (const char* s : {"0", "-0", "-0.000000", "16777216", "16777217", "1677721.6", "0.5", ".5",
+                        "-.5", "5.", "0.0000000001", "0.00000000001", "1.0000000000", "12345678",
+                        "0.701517", "-3.58229208", "+2.5", "1e3", "8388608.5"})
+    check(s);
+  for (int i = 0; i < 200000; ++i) {
+    const uint32_t m = static_cast<uint32_t>(rng() % (i % 3 == 0 ? (1u << 24) + 2 : 100000000u));
+    std::string digits = std::to_string(m);
+    const int k = static_cast<int>(rng() % 12);
+    while (static_cast<int>(digits.size()) <= k) digits.insert(digits.begin(), '0');
+    std::string s = digits.substr(0, digits.size() - static_cast<size_t>(k));
+    if (k > 0) s += "." + digits.substr(digits.size() - static_cast<size_t>(k));
+    if (rng() % 2) s.insert(s.begin(), '-');
+    check(s);
+  }
 }
 
 }  // namespace
