@@ -97,22 +97,35 @@ std::vector<AffineFit> fit_affines(const std::vector<Vec3f>& x, const float* y, 
     for (size_t i = 0; i < 3; ++i)
       for (size_t j = 0; j < 3; ++j) cov[9 * k + 3 * i + j] += p[i] * p[j];
   }
-  // Frame-major so that y is read in order; the frames' sums are apart (split over threads
-  // alike).
+  // Each cluster's members in vertex order: its sums are kept in registers, and the
+  // vertices left out (a split's outsiders, most of them) cost nothing per frame.
+  std::vector<size_t> start(K + 1, 0), members;
+  for (size_t v = 0; v < V; ++v)
+    if (labels[v] >= 0) ++start[static_cast<size_t>(labels[v]) + 1];
+  for (size_t k = 0; k < K; ++k) start[k + 1] += start[k];
+  members.resize(start[K]);
+  {
+    std::vector<size_t> at(start.begin(), start.end() - 1);
+    for (size_t v = 0; v < V; ++v)
+      if (labels[v] >= 0) members[at[static_cast<size_t>(labels[v])]++] = v;
+  }
+  // The frames' sums are apart (split over threads alike).
   std::vector<double> cross(9 * K * F, 0.0), sum(3 * K * F, 0.0);
   decoder::parallel_for(F, threads, 4, [&](size_t f0, size_t f1) {
     for (size_t f = f0; f < f1; ++f) {
       const float* yf = y + f * V * 3;
-      for (size_t v = 0; v < V; ++v) {
-        if (labels[v] < 0) continue;
-        const size_t k = static_cast<size_t>(labels[v]);
-        const double* p = &xc[3 * v];
-        const double q[3] = {yf[3 * v], yf[3 * v + 1], yf[3 * v + 2]};
-        double* d = &cross[(f * K + k) * 9];
-        double* s = &sum[(f * K + k) * 3];
-        for (size_t i = 0; i < 3; ++i)
-          for (size_t j = 0; j < 3; ++j) d[3 * i + j] += p[i] * q[j];
-        for (size_t j = 0; j < 3; ++j) s[j] += q[j];
+      for (size_t k = 0; k < K; ++k) {
+        double d[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0}, s[3] = {0, 0, 0};
+        for (size_t i = start[k]; i < start[k + 1]; ++i) {
+          const size_t v = members[i];
+          const double* p = &xc[3 * v];
+          const double q[3] = {yf[3 * v], yf[3 * v + 1], yf[3 * v + 2]};
+          for (size_t a = 0; a < 3; ++a)
+            for (size_t b = 0; b < 3; ++b) d[3 * a + b] += p[a] * q[b];
+          for (size_t b = 0; b < 3; ++b) s[b] += q[b];
+        }
+        std::copy_n(d, 9, &cross[(f * K + k) * 9]);
+        std::copy_n(s, 3, &sum[(f * K + k) * 3]);
       }
     }
   });
