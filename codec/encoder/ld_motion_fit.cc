@@ -1,7 +1,9 @@
 #include "codec/encoder/ld_motion_fit.h"
 
 #include <Eigen/Dense>
+#include <Eigen/SparseCholesky>
 #include <algorithm>
+#include <map>
 #include <memory>
 #include <string>
 
@@ -72,42 +74,100 @@ StatusOr<std::vector<AffineFit>> fit_affines_for_ld(const std::vector<Vec3f>& x0
   }
   for (const LDFrameRef& fr : order)
     if (fr.display < 0 || static_cast<size_t>(fr.display) >= F) return invalid("bad frame order");
-  // Row ri's entries times rw added to the normal matrix's lower triangle (all that the
-  // Cholesky factorisation reads).
-  auto add_normal = [&](Eigen::MatrixXd& N, const Row& r, double rw) {
+  // The normal matrix is sparse in 4x4 blocks: cluster a's with cluster b's where a row holds
+  // both (clusters that meet across the coded vertices' neighbourhoods), and every diagonal
+  // block. Its lower triangle (all the Cholesky factorisation reads), compressed by columns:
+  // slot[4 * block + q] is where column 4 b + q of block (a, b) starts (at row 4 a, or 4 a + q
+  // on the diagonal); row_blocks lists each row's entry pairs' blocks in add_normal's order.
+  struct Block {
+    int32_t a, b;
+  };
+  std::vector<Block> blocks;
+  std::vector<uint32_t> row_blocks;
+  {
+    std::map<std::pair<int32_t, int32_t>, uint32_t> id;
+    auto block = [&](int32_t a, int32_t b) {
+      const auto it = id.emplace(std::make_pair(b, a), static_cast<uint32_t>(blocks.size()));
+      if (it.second) blocks.push_back({a, b});
+      return it.first->second;
+    };
+    for (int32_t k = 0; k < clusters; ++k) block(k, k);
+    for (const Row& r : rows)
+      for (size_t ai = 0; ai < r.count; ++ai)
+        for (size_t bi = 0; bi < r.count; ++bi) {
+          const int32_t a = entries[r.first + ai].k, b = entries[r.first + bi].k;
+          if (b <= a) row_blocks.push_back(block(a, b));
+        }
+  }
+  Eigen::SparseMatrix<double> pattern(n, n);
+  std::vector<Eigen::Index> slot(4 * blocks.size()), diagonal(static_cast<size_t>(n));
+  {
+    std::vector<Eigen::Triplet<double>> t;
+    for (const Block& bl : blocks)
+      for (int p = 0; p < 4; ++p)
+        for (int q = 0; q < (bl.a == bl.b ? p + 1 : 4); ++q)
+          t.emplace_back(4 * bl.a + p, 4 * bl.b + q, 0.0);
+    pattern.setFromTriplets(t.begin(), t.end());
+    pattern.makeCompressed();
+    auto at = [&](Eigen::Index i, Eigen::Index j) {
+      const int* inner = pattern.innerIndexPtr();
+      return static_cast<Eigen::Index>(std::lower_bound(inner + pattern.outerIndexPtr()[j],
+                                                        inner + pattern.outerIndexPtr()[j + 1],
+                                                        static_cast<int>(i)) -
+                                       inner);
+    };
+    for (size_t bi = 0; bi < blocks.size(); ++bi)
+      for (int q = 0; q < 4; ++q)
+        slot[4 * bi + static_cast<size_t>(q)] =
+            at(4 * blocks[bi].a + (blocks[bi].a == blocks[bi].b ? q : 0), 4 * blocks[bi].b + q);
+    for (Eigen::Index i = 0; i < n; ++i) diagonal[static_cast<size_t>(i)] = at(i, i);
+  }
+  std::vector<size_t> row_block_start(rows.size() + 1, 0);
+  for (size_t ri = 0; ri < rows.size(); ++ri)
+    row_block_start[ri + 1] = row_block_start[ri] + rows[ri].count * (rows[ri].count + 1) / 2;
+  // Row ri's entries times rw added to the normal matrix's values.
+  auto add_normal = [&](double* values, size_t ri, double rw) {
+    const Row& r = rows[ri];
     const RowEntry* row = &entries[r.first];
+    const uint32_t* pair = &row_blocks[row_block_start[ri]];
     for (size_t ai = 0; ai < r.count; ++ai) {
       const RowEntry& a = row[ai];
-      const Eigen::Index ia = 4 * a.k;
       for (size_t bi = 0; bi < r.count; ++bi) {
         const RowEntry& b = row[bi];
-        const Eigen::Index ib = 4 * b.k;
-        if (ib > ia) continue;
-        for (int p = 0; p < 4; ++p)
-          for (int q = 0; q < (ib == ia ? p + 1 : 4); ++q)
-            N(ia + p, ib + q) += rw * a.phi[p] * b.phi[q];
+        if (b.k > a.k) continue;
+        const Eigen::Index* column = &slot[4 * *pair++];
+        if (a.k == b.k) {
+          for (int p = 0; p < 4; ++p)
+            for (int q = 0; q <= p; ++q) values[column[q] + p - q] += rw * a.phi[p] * b.phi[q];
+        } else {
+          for (int p = 0; p < 4; ++p)
+            for (int q = 0; q < 4; ++q) values[column[q] + p] += rw * a.phi[p] * b.phi[q];
+        }
       }
     }
   };
   // The neighbour means cancel a translation common to the clusters (and a cluster's whole
   // transform where no coded vertex sees it): a tiny pull towards the position fit decides
   // those directions and leaves the others as they are.
-  auto add_pull = [n](Eigen::MatrixXd& N) {
+  auto add_pull = [&](double* values) {
     Eigen::VectorXd mu(n);
-    const double mean_diag = std::max(N.diagonal().mean(), 1e-30);
+    double sum = 0;
+    for (Eigen::Index at : diagonal) sum += values[at];
+    const double mean_diag = std::max(sum / static_cast<double>(n), 1e-30);
     for (Eigen::Index i = 0; i < n; ++i) {
-      mu(i) = 1e-7 * N(i, i) + 1e-10 * mean_diag;
-      N(i, i) += mu(i);
+      double& nii = values[diagonal[static_cast<size_t>(i)]];
+      mu(i) = 1e-7 * nii + 1e-10 * mean_diag;
+      nii += mu(i);
     }
     return mu;
   };
-  // Without reweighting the normal matrix is the same in every frame: factored once.
-  // Positive definite with the pull: Cholesky (blocked, several times faster than LDLT at
-  // 64 clusters).
-  Eigen::MatrixXd unweighted_n = Eigen::MatrixXd::Zero(n, n);
-  for (const Row& r : rows) add_normal(unweighted_n, r, 1.0);
-  const Eigen::VectorXd unweighted_mu = add_pull(unweighted_n);
-  const Eigen::LLT<Eigen::MatrixXd> unweighted(unweighted_n);
+  // Positive definite with the pull: sparse Cholesky, its ordering (minimum degree) found once
+  // per frame. Without reweighting the normal matrix is the same in every frame: factored once.
+  using Cholesky = Eigen::SimplicialLLT<Eigen::SparseMatrix<double>, Eigen::Lower>;
+  Eigen::SparseMatrix<double> unweighted_n = pattern;
+  for (size_t ri = 0; ri < rows.size(); ++ri) add_normal(unweighted_n.valuePtr(), ri, 1.0);
+  const Eigen::VectorXd unweighted_mu = add_pull(unweighted_n.valuePtr());
+  const Cholesky unweighted(unweighted_n);
 
   std::vector<double> e(F * V * 3, 0.0);  // each fitted frame's residual y - model
   // One frame's fit, against its references' residuals (fitted before).
@@ -139,10 +199,17 @@ StatusOr<std::vector<AffineFit>> fit_affines_for_ld(const std::vector<Vec3f>& x0
       }
     }
     const int passes = window > 0 && fr.display >= window ? 1 : iterations;
-    Eigen::MatrixXd N;  // reweighted, factored in place
+    Eigen::SparseMatrix<double> N;  // reweighted
+    Cholesky llt;
     for (int iteration = 0; iteration < passes; ++iteration) {
       const bool weighted = iteration > 0;
-      if (weighted) N.setZero(n, n);
+      if (weighted) {
+        if (iteration == 1) {
+          N = pattern;
+          llt.analyzePattern(N);
+        }
+        std::fill_n(N.valuePtr(), N.nonZeros(), 0.0);
+      }
       Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(n, 3);
       for (size_t ri = 0; ri < rows.size(); ++ri) {
         const Row& r = rows[ri];
@@ -171,9 +238,9 @@ StatusOr<std::vector<AffineFit>> fit_affines_for_ld(const std::vector<Vec3f>& x0
             for (size_t c = 0; c < 3; ++c)
               rhs(ia + p, static_cast<Eigen::Index>(c)) += rw * a.phi[p] * target[c];
         }
-        if (weighted) add_normal(N, r, rw);
+        if (weighted) add_normal(N.valuePtr(), ri, rw);
       }
-      const Eigen::VectorXd mu = weighted ? add_pull(N) : unweighted_mu;
+      const Eigen::VectorXd mu = weighted ? add_pull(N.valuePtr()) : unweighted_mu;
       for (size_t k = 0; k < K; ++k)
         for (Eigen::Index p = 0; p < 4; ++p) {
           const Eigen::Index i = static_cast<Eigen::Index>(4 * k) + p;
@@ -182,7 +249,7 @@ StatusOr<std::vector<AffineFit>> fit_affines_for_ld(const std::vector<Vec3f>& x0
       Eigen::MatrixXd theta;
       bool solved = false;
       if (weighted) {
-        const Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>> llt(N);
+        llt.factorize(N);
         theta = llt.solve(rhs);
         solved = llt.info() == Eigen::Success;
       } else {
