@@ -178,16 +178,17 @@ MatrixXd trajectories(const float* y, size_t V, int frames) {
 
 // cost(k, v) = sum_f |M_k(f) xh_v - y_f(v)|^2 for every cluster and vertex, expanded as
 // xh^T G_k xh - 2 xh . (M_k^T Y_v) + |Y_v|^2 with G_k = sum_f M_k(f)^T M_k(f): the middle term
-// for all pairs is one matrix product, 12 K F V multiply-adds.
-// `z` and `cost` are reused from call to call (at thousands of vertices and tens of clusters
-// they are tens of megabytes, which fresh every time cost more in page faults than the
-// product).
-// The vertices split over `threads` in blocks of whole 64 columns: each column of the product
-// is summed the same way in any block (its k-loop is not split: 3F is below Eigen's depth
-// blocking), so the costs are the same on any number of threads.
+// for all pairs is a matrix product, 12 K F V multiply-adds, made 64 vertices at a time into a
+// buffer that stays in cache (the whole product is 4K x V: tens of megabytes written and read
+// back). `cost` is reused from call to call (fresh every time it costs more in page faults
+// than the product).
+// The vertices split over `threads` in blocks of whole 64 columns (the last one takes the rest,
+// so that no block is small enough for Eigen's coefficient-wise product): each column of the
+// product is summed the same way in any block (its k-loop is not split: 3F is below Eigen's
+// depth blocking), so the costs are the same on any number of threads.
 void assignment_costs(const std::vector<Vec3f>& x, const MatrixXd& traj, const VectorXd& traj_norm2,
-                      int frames, const std::vector<AffineFit>& fits, int clusters, MatrixXd& z,
-                      MatrixXd& cost, int threads = 1) {
+                      int frames, const std::vector<AffineFit>& fits, int clusters, MatrixXd& cost,
+                      int threads = 1) {
   const Eigen::Index K = clusters, V = traj.cols();
   MatrixXd w(3 * frames, 4 * K);
   for (int f = 0; f < frames; ++f)
@@ -196,24 +197,26 @@ void assignment_costs(const std::vector<Vec3f>& x, const MatrixXd& traj, const V
       for (int r = 0; r < 3; ++r)
         for (int c = 0; c < 4; ++c) w(3 * f + r, 4 * k + c) = m[4 * r + c];
     }
-  z.resize(4 * K, V);
   std::vector<Eigen::Matrix4d> gram(static_cast<size_t>(K));
   for (Eigen::Index k = 0; k < K; ++k)
     gram[static_cast<size_t>(k)] = w.middleCols(4 * k, 4).transpose() * w.middleCols(4 * k, 4);
   cost.resize(K, V);
   constexpr Eigen::Index kBlock = 64;
-  const size_t blocks = static_cast<size_t>((V + kBlock - 1) / kBlock);
+  const size_t blocks = static_cast<size_t>(std::max<Eigen::Index>(1, V / kBlock));
   decoder::parallel_for(blocks, threads, 8, [&](size_t b0, size_t b1) {
-    const Eigen::Index c0 = static_cast<Eigen::Index>(b0) * kBlock;
-    const Eigen::Index c1 = std::min<Eigen::Index>(V, static_cast<Eigen::Index>(b1) * kBlock);
-    z.middleCols(c0, c1 - c0).noalias() = w.transpose() * traj.middleCols(c0, c1 - c0);
-    for (Eigen::Index v = c0; v < c1; ++v) {
-      const Vec3f& p = x[static_cast<size_t>(v)];
-      const Eigen::Vector4d xh(p[0], p[1], p[2], 1.0);
-      for (Eigen::Index k = 0; k < K; ++k) {
-        const double c = xh.dot(gram[static_cast<size_t>(k)] * xh) -
-                         2.0 * xh.dot(z.block<4, 1>(4 * k, v)) + traj_norm2[v];
-        cost(k, v) = c > 0.0 ? c : 0.0;
+    MatrixXd z(4 * K, std::min<Eigen::Index>(V, 2 * kBlock));
+    for (size_t b = b0; b < b1; ++b) {
+      const Eigen::Index c0 = static_cast<Eigen::Index>(b) * kBlock;
+      const Eigen::Index c1 = b + 1 == blocks ? V : c0 + kBlock;
+      z.leftCols(c1 - c0).noalias() = w.transpose() * traj.middleCols(c0, c1 - c0);
+      for (Eigen::Index v = c0; v < c1; ++v) {
+        const Vec3f& p = x[static_cast<size_t>(v)];
+        const Eigen::Vector4d xh(p[0], p[1], p[2], 1.0);
+        for (Eigen::Index k = 0; k < K; ++k) {
+          const double c = xh.dot(gram[static_cast<size_t>(k)] * xh) -
+                           2.0 * xh.dot(z.block<4, 1>(4 * k, v - c0)) + traj_norm2[v];
+          cost(k, v) = c > 0.0 ? c : 0.0;
+        }
       }
     }
   });
@@ -395,7 +398,7 @@ struct Problem {
   std::vector<uint32_t> nb_start;  // mesh neighbours, CSR
   std::vector<int32_t> nb;
   const SegmentationOptions& options;
-  mutable MatrixXd z, cost;  // assignment_costs' buffers
+  mutable MatrixXd cost;  // assignment_costs' buffer
 };
 
 // sum_f |M_k(f) xh_v - y_f(v)|^2, directly (no cancellation).
@@ -432,8 +435,7 @@ size_t count_over_vertices(const Problem& p, const std::function<bool(size_t)>& 
 // many labels changed; `own` gets each vertex's cost.
 size_t assign_full(const Problem& p, const std::vector<AffineFit>& fits, int clusters,
                    std::vector<int32_t>& labels, std::vector<double>& own) {
-  assignment_costs(p.x, p.traj, p.traj_norm2, p.frames, fits, clusters, p.z, p.cost,
-                   p.options.threads);
+  assignment_costs(p.x, p.traj, p.traj_norm2, p.frames, fits, clusters, p.cost, p.options.threads);
   const MatrixXd& cost = p.cost;
   return count_over_vertices(p, [&](size_t v) {
     Eigen::Index arg = 0;
@@ -567,7 +569,7 @@ double refine_by_swaps(const Problem& p, std::vector<int32_t>& labels, int clust
   };
   record(0, false);
   for (int swap = 0; swap < swaps; ++swap) {
-    assignment_costs(p.x, p.traj, p.traj_norm2, p.frames, fits, clusters, p.z, p.cost,
+    assignment_costs(p.x, p.traj, p.traj_norm2, p.frames, fits, clusters, p.cost,
                      p.options.threads);
     const MatrixXd& cost = p.cost;
     // Per vertex, the best cluster but its own; per cluster, its energy and removal cost.
@@ -695,7 +697,7 @@ StatusOr<std::vector<int32_t>> segment(const std::vector<Vec3f>& x0c, const floa
     for (size_t v = 0; v < V; ++v) labels[v] = static_cast<int32_t>(v);
     return labels;
   }
-  Problem p{x0c, y, frames, V, trajectories(y, V, frames), {}, {}, {}, options, {}, {}};
+  Problem p{x0c, y, frames, V, trajectories(y, V, frames), {}, {}, {}, options, {}};
   p.traj_norm2 = p.traj.colwise().squaredNorm().transpose();
   vertex_neighbours(faces, V, p.nb_start, p.nb);
 
@@ -733,8 +735,7 @@ StatusOr<std::vector<int32_t>> segment(const std::vector<Vec3f>& x0c, const floa
   }
   if (swaps > 0) refine_by_swaps(p, labels, clusters, fits, energy, swaps, cp);
   if (options.smoothing_tolerance > 0.0) {
-    assignment_costs(x0c, p.traj, p.traj_norm2, frames, fits, clusters, p.z, p.cost,
-                     options.threads);
+    assignment_costs(x0c, p.traj, p.traj_norm2, frames, fits, clusters, p.cost, options.threads);
     const MatrixXd& cost = p.cost;
     smooth_labels(labels, cost, p.nb_start, p.nb, clusters, options.smoothing_tolerance);
   }
