@@ -210,7 +210,9 @@ StatusOr<std::vector<AffineFit>> fit_affines_for_ld(const std::vector<Vec3f>& x0
         }
         std::fill_n(N.valuePtr(), N.nonZeros(), 0.0);
       }
-      Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(n, 3);
+      // Row-major: a row's three coordinates are added side by side.
+      Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> rhs =
+          Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>::Zero(n, 3);
       for (size_t ri = 0; ri < rows.size(); ++ri) {
         const Row& r = rows[ri];
         const RowEntry* row = &entries[r.first];
