@@ -3,6 +3,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <functional>
 #include <limits>
 #include <numeric>
@@ -399,7 +400,23 @@ struct Problem {
   std::vector<int32_t> nb;
   const SegmentationOptions& options;
   mutable MatrixXd cost;  // assignment_costs' buffer
+  // The transforms `cost` was made from: the swaps stop on the transforms they started from,
+  // and the smoothing after them needs the same costs.
+  mutable std::vector<AffineFit> cost_fits;
 };
+
+// p.cost for `fits`, made unless it holds them already.
+const MatrixXd& costs_of(const Problem& p, const std::vector<AffineFit>& fits, int clusters) {
+  const bool same =
+      p.cost.rows() == clusters && p.cost_fits.size() == fits.size() &&
+      std::memcmp(p.cost_fits.data(), fits.data(), fits.size() * sizeof(AffineFit)) == 0;
+  if (!same) {
+    assignment_costs(p.x, p.traj, p.traj_norm2, p.frames, fits, clusters, p.cost,
+                     p.options.threads);
+    p.cost_fits = fits;
+  }
+  return p.cost;
+}
 
 // sum_f |M_k(f) xh_v - y_f(v)|^2, directly (no cancellation).
 double direct_cost(const Problem& p, size_t v, const std::vector<AffineFit>& fits, int clusters,
@@ -435,8 +452,7 @@ size_t count_over_vertices(const Problem& p, const std::function<bool(size_t)>& 
 // many labels changed; `own` gets each vertex's cost.
 size_t assign_full(const Problem& p, const std::vector<AffineFit>& fits, int clusters,
                    std::vector<int32_t>& labels, std::vector<double>& own) {
-  assignment_costs(p.x, p.traj, p.traj_norm2, p.frames, fits, clusters, p.cost, p.options.threads);
-  const MatrixXd& cost = p.cost;
+  const MatrixXd& cost = costs_of(p, fits, clusters);
   return count_over_vertices(p, [&](size_t v) {
     Eigen::Index arg = 0;
     cost.col(static_cast<Eigen::Index>(v)).minCoeff(&arg);
@@ -569,9 +585,7 @@ double refine_by_swaps(const Problem& p, std::vector<int32_t>& labels, int clust
   };
   record(0, false);
   for (int swap = 0; swap < swaps; ++swap) {
-    assignment_costs(p.x, p.traj, p.traj_norm2, p.frames, fits, clusters, p.cost,
-                     p.options.threads);
-    const MatrixXd& cost = p.cost;
+    const MatrixXd& cost = costs_of(p, fits, clusters);
     // Per vertex, the best cluster but its own; per cluster, its energy and removal cost.
     std::vector<int32_t> next(p.V, 0);
     std::vector<double> e(K, 0.0), removal(K, 0.0);
@@ -697,7 +711,7 @@ StatusOr<std::vector<int32_t>> segment(const std::vector<Vec3f>& x0c, const floa
     for (size_t v = 0; v < V; ++v) labels[v] = static_cast<int32_t>(v);
     return labels;
   }
-  Problem p{x0c, y, frames, V, trajectories(y, V, frames), {}, {}, {}, options, {}};
+  Problem p{x0c, y, frames, V, trajectories(y, V, frames), {}, {}, {}, options, {}, {}};
   p.traj_norm2 = p.traj.colwise().squaredNorm().transpose();
   vertex_neighbours(faces, V, p.nb_start, p.nb);
 
@@ -735,8 +749,7 @@ StatusOr<std::vector<int32_t>> segment(const std::vector<Vec3f>& x0c, const floa
   }
   if (swaps > 0) refine_by_swaps(p, labels, clusters, fits, energy, swaps, cp);
   if (options.smoothing_tolerance > 0.0) {
-    assignment_costs(x0c, p.traj, p.traj_norm2, frames, fits, clusters, p.cost, options.threads);
-    const MatrixXd& cost = p.cost;
+    const MatrixXd& cost = costs_of(p, fits, clusters);
     smooth_labels(labels, cost, p.nb_start, p.nb, clusters, options.smoothing_tolerance);
   }
   return labels;
