@@ -3,6 +3,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <functional>
 #include <limits>
 #include <numeric>
@@ -97,22 +98,35 @@ std::vector<AffineFit> fit_affines(const std::vector<Vec3f>& x, const float* y, 
     for (size_t i = 0; i < 3; ++i)
       for (size_t j = 0; j < 3; ++j) cov[9 * k + 3 * i + j] += p[i] * p[j];
   }
-  // Frame-major so that y is read in order; the frames' sums are apart (split over threads
-  // alike).
+  // Each cluster's members in vertex order: its sums are kept in registers, and the
+  // vertices left out (a split's outsiders, most of them) cost nothing per frame.
+  std::vector<size_t> start(K + 1, 0), members;
+  for (size_t v = 0; v < V; ++v)
+    if (labels[v] >= 0) ++start[static_cast<size_t>(labels[v]) + 1];
+  for (size_t k = 0; k < K; ++k) start[k + 1] += start[k];
+  members.resize(start[K]);
+  {
+    std::vector<size_t> at(start.begin(), start.end() - 1);
+    for (size_t v = 0; v < V; ++v)
+      if (labels[v] >= 0) members[at[static_cast<size_t>(labels[v])]++] = v;
+  }
+  // The frames' sums are apart (split over threads alike).
   std::vector<double> cross(9 * K * F, 0.0), sum(3 * K * F, 0.0);
   decoder::parallel_for(F, threads, 4, [&](size_t f0, size_t f1) {
     for (size_t f = f0; f < f1; ++f) {
       const float* yf = y + f * V * 3;
-      for (size_t v = 0; v < V; ++v) {
-        if (labels[v] < 0) continue;
-        const size_t k = static_cast<size_t>(labels[v]);
-        const double* p = &xc[3 * v];
-        const double q[3] = {yf[3 * v], yf[3 * v + 1], yf[3 * v + 2]};
-        double* d = &cross[(f * K + k) * 9];
-        double* s = &sum[(f * K + k) * 3];
-        for (size_t i = 0; i < 3; ++i)
-          for (size_t j = 0; j < 3; ++j) d[3 * i + j] += p[i] * q[j];
-        for (size_t j = 0; j < 3; ++j) s[j] += q[j];
+      for (size_t k = 0; k < K; ++k) {
+        double d[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0}, s[3] = {0, 0, 0};
+        for (size_t i = start[k]; i < start[k + 1]; ++i) {
+          const size_t v = members[i];
+          const double* p = &xc[3 * v];
+          const double q[3] = {yf[3 * v], yf[3 * v + 1], yf[3 * v + 2]};
+          for (size_t a = 0; a < 3; ++a)
+            for (size_t b = 0; b < 3; ++b) d[3 * a + b] += p[a] * q[b];
+          for (size_t b = 0; b < 3; ++b) s[b] += q[b];
+        }
+        std::copy_n(d, 9, &cross[(f * K + k) * 9]);
+        std::copy_n(s, 3, &sum[(f * K + k) * 3]);
       }
     }
   });
@@ -165,16 +179,17 @@ MatrixXd trajectories(const float* y, size_t V, int frames) {
 
 // cost(k, v) = sum_f |M_k(f) xh_v - y_f(v)|^2 for every cluster and vertex, expanded as
 // xh^T G_k xh - 2 xh . (M_k^T Y_v) + |Y_v|^2 with G_k = sum_f M_k(f)^T M_k(f): the middle term
-// for all pairs is one matrix product, 12 K F V multiply-adds.
-// `z` and `cost` are reused from call to call (at thousands of vertices and tens of clusters
-// they are tens of megabytes, which fresh every time cost more in page faults than the
-// product).
-// The vertices split over `threads` in blocks of whole 64 columns: each column of the product
-// is summed the same way in any block (its k-loop is not split: 3F is below Eigen's depth
-// blocking), so the costs are the same on any number of threads.
+// for all pairs is a matrix product, 12 K F V multiply-adds, made 64 vertices at a time into a
+// buffer that stays in cache (the whole product is 4K x V: tens of megabytes written and read
+// back). `cost` is reused from call to call (fresh every time it costs more in page faults
+// than the product).
+// The vertices split over `threads` in blocks of whole 64 columns (the last one takes the rest,
+// so that no block is small enough for Eigen's coefficient-wise product): each column of the
+// product is summed the same way in any block (its k-loop is not split: 3F is below Eigen's
+// depth blocking), so the costs are the same on any number of threads.
 void assignment_costs(const std::vector<Vec3f>& x, const MatrixXd& traj, const VectorXd& traj_norm2,
-                      int frames, const std::vector<AffineFit>& fits, int clusters, MatrixXd& z,
-                      MatrixXd& cost, int threads = 1) {
+                      int frames, const std::vector<AffineFit>& fits, int clusters, MatrixXd& cost,
+                      int threads = 1) {
   const Eigen::Index K = clusters, V = traj.cols();
   MatrixXd w(3 * frames, 4 * K);
   for (int f = 0; f < frames; ++f)
@@ -183,24 +198,26 @@ void assignment_costs(const std::vector<Vec3f>& x, const MatrixXd& traj, const V
       for (int r = 0; r < 3; ++r)
         for (int c = 0; c < 4; ++c) w(3 * f + r, 4 * k + c) = m[4 * r + c];
     }
-  z.resize(4 * K, V);
   std::vector<Eigen::Matrix4d> gram(static_cast<size_t>(K));
   for (Eigen::Index k = 0; k < K; ++k)
     gram[static_cast<size_t>(k)] = w.middleCols(4 * k, 4).transpose() * w.middleCols(4 * k, 4);
   cost.resize(K, V);
   constexpr Eigen::Index kBlock = 64;
-  const size_t blocks = static_cast<size_t>((V + kBlock - 1) / kBlock);
+  const size_t blocks = static_cast<size_t>(std::max<Eigen::Index>(1, V / kBlock));
   decoder::parallel_for(blocks, threads, 8, [&](size_t b0, size_t b1) {
-    const Eigen::Index c0 = static_cast<Eigen::Index>(b0) * kBlock;
-    const Eigen::Index c1 = std::min<Eigen::Index>(V, static_cast<Eigen::Index>(b1) * kBlock);
-    z.middleCols(c0, c1 - c0).noalias() = w.transpose() * traj.middleCols(c0, c1 - c0);
-    for (Eigen::Index v = c0; v < c1; ++v) {
-      const Vec3f& p = x[static_cast<size_t>(v)];
-      const Eigen::Vector4d xh(p[0], p[1], p[2], 1.0);
-      for (Eigen::Index k = 0; k < K; ++k) {
-        const double c = xh.dot(gram[static_cast<size_t>(k)] * xh) -
-                         2.0 * xh.dot(z.block<4, 1>(4 * k, v)) + traj_norm2[v];
-        cost(k, v) = c > 0.0 ? c : 0.0;
+    MatrixXd z(4 * K, std::min<Eigen::Index>(V, 2 * kBlock));
+    for (size_t b = b0; b < b1; ++b) {
+      const Eigen::Index c0 = static_cast<Eigen::Index>(b) * kBlock;
+      const Eigen::Index c1 = b + 1 == blocks ? V : c0 + kBlock;
+      z.leftCols(c1 - c0).noalias() = w.transpose() * traj.middleCols(c0, c1 - c0);
+      for (Eigen::Index v = c0; v < c1; ++v) {
+        const Vec3f& p = x[static_cast<size_t>(v)];
+        const Eigen::Vector4d xh(p[0], p[1], p[2], 1.0);
+        for (Eigen::Index k = 0; k < K; ++k) {
+          const double c = xh.dot(gram[static_cast<size_t>(k)] * xh) -
+                           2.0 * xh.dot(z.block<4, 1>(4 * k, v - c0)) + traj_norm2[v];
+          cost(k, v) = c > 0.0 ? c : 0.0;
+        }
       }
     }
   });
@@ -382,8 +399,24 @@ struct Problem {
   std::vector<uint32_t> nb_start;  // mesh neighbours, CSR
   std::vector<int32_t> nb;
   const SegmentationOptions& options;
-  mutable MatrixXd z, cost;  // assignment_costs' buffers
+  mutable MatrixXd cost;  // assignment_costs' buffer
+  // The transforms `cost` was made from: the swaps stop on the transforms they started from,
+  // and the smoothing after them needs the same costs.
+  mutable std::vector<AffineFit> cost_fits;
 };
+
+// p.cost for `fits`, made unless it holds them already.
+const MatrixXd& costs_of(const Problem& p, const std::vector<AffineFit>& fits, int clusters) {
+  const bool same =
+      p.cost.rows() == clusters && p.cost_fits.size() == fits.size() &&
+      std::memcmp(p.cost_fits.data(), fits.data(), fits.size() * sizeof(AffineFit)) == 0;
+  if (!same) {
+    assignment_costs(p.x, p.traj, p.traj_norm2, p.frames, fits, clusters, p.cost,
+                     p.options.threads);
+    p.cost_fits = fits;
+  }
+  return p.cost;
+}
 
 // sum_f |M_k(f) xh_v - y_f(v)|^2, directly (no cancellation).
 double direct_cost(const Problem& p, size_t v, const std::vector<AffineFit>& fits, int clusters,
@@ -419,9 +452,7 @@ size_t count_over_vertices(const Problem& p, const std::function<bool(size_t)>& 
 // many labels changed; `own` gets each vertex's cost.
 size_t assign_full(const Problem& p, const std::vector<AffineFit>& fits, int clusters,
                    std::vector<int32_t>& labels, std::vector<double>& own) {
-  assignment_costs(p.x, p.traj, p.traj_norm2, p.frames, fits, clusters, p.z, p.cost,
-                   p.options.threads);
-  const MatrixXd& cost = p.cost;
+  const MatrixXd& cost = costs_of(p, fits, clusters);
   return count_over_vertices(p, [&](size_t v) {
     Eigen::Index arg = 0;
     cost.col(static_cast<Eigen::Index>(v)).minCoeff(&arg);
@@ -554,9 +585,7 @@ double refine_by_swaps(const Problem& p, std::vector<int32_t>& labels, int clust
   };
   record(0, false);
   for (int swap = 0; swap < swaps; ++swap) {
-    assignment_costs(p.x, p.traj, p.traj_norm2, p.frames, fits, clusters, p.z, p.cost,
-                     p.options.threads);
-    const MatrixXd& cost = p.cost;
+    const MatrixXd& cost = costs_of(p, fits, clusters);
     // Per vertex, the best cluster but its own; per cluster, its energy and removal cost.
     std::vector<int32_t> next(p.V, 0);
     std::vector<double> e(K, 0.0), removal(K, 0.0);
@@ -720,9 +749,7 @@ StatusOr<std::vector<int32_t>> segment(const std::vector<Vec3f>& x0c, const floa
   }
   if (swaps > 0) refine_by_swaps(p, labels, clusters, fits, energy, swaps, cp);
   if (options.smoothing_tolerance > 0.0) {
-    assignment_costs(x0c, p.traj, p.traj_norm2, frames, fits, clusters, p.z, p.cost,
-                     options.threads);
-    const MatrixXd& cost = p.cost;
+    const MatrixXd& cost = costs_of(p, fits, clusters);
     smooth_labels(labels, cost, p.nb_start, p.nb, clusters, options.smoothing_tolerance);
   }
   return labels;
