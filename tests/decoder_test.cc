@@ -746,6 +746,17 @@ TEST(BackgroundJob, RunsBesideItsCallerAndIsWaitedFor) {
   EXPECT_EQ(where, std::this_thread::get_id());
 }
 
+TEST(BackgroundJob, SeveralThreadsMayWaitForIt) {
+  for (int round = 0; round < 200; ++round) {
+    std::atomic<int> runs{0};
+    decoder::BackgroundJob job([&] { ++runs; }, 2);
+    std::thread other([&] { job.wait(); });
+    job.wait();
+    other.join();
+    EXPECT_EQ(runs, 1);
+  }
+}
+
 TEST(BackgroundJob, ItsWaiterRunsItWhenNoWorkerIsFree) {
   if (decoder::thread_count(0) != 2)
     GTEST_SKIP() << "the pool has one worker on 2 hardware threads";

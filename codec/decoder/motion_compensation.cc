@@ -40,18 +40,21 @@ void add_residuals(const Signal& signal, T /*sample type*/, int frames, const Mo
 
 }  // namespace
 
-void predict_coords(const MotionContext& m, int frames, std::vector<float>& out, int threads) {
+void predict_frames(const MotionContext& m, size_t begin, size_t end, float* out) {
   const size_t V = m.centred0->size(), frame_size = V * 3;
-  out.resize(frame_size * static_cast<size_t>(frames));
-  parallel_for(static_cast<size_t>(frames), threads, 1, [&](size_t begin, size_t end) {
-    for (size_t k = begin; k < end; ++k) {
-      float* frame = &out[k * frame_size];
-      for (size_t v = 0; v < V; ++v) {
-        const Vec3f p = m.model->predict((*m.centred0)[v], v, static_cast<int>(k) + 1);
-        for (int c = 0; c < 3; ++c) frame[v * 3 + c] = p[c];
-      }
+  for (size_t k = begin; k < end; ++k) {
+    float* frame = out + k * frame_size;
+    for (size_t v = 0; v < V; ++v) {
+      const Vec3f p = m.model->predict((*m.centred0)[v], v, static_cast<int>(k) + 1);
+      for (int c = 0; c < 3; ++c) frame[v * 3 + c] = p[c];
     }
-  });
+  }
+}
+
+void predict_coords(const MotionContext& m, int frames, std::vector<float>& out, int threads) {
+  out.resize(m.centred0->size() * 3 * static_cast<size_t>(frames));
+  parallel_for(static_cast<size_t>(frames), threads, 1,
+               [&](size_t begin, size_t end) { predict_frames(m, begin, end, out.data()); });
 }
 
 void add_coord_residuals(const UnitCoefficients& q, const syntax::ScalableResiduals& h, bool dct,

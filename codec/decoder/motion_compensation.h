@@ -34,6 +34,8 @@ void compensate_coords(const UnitCoefficients& q, const syntax::ScalableResidual
 // The skinning prediction of frames 1..F, out[(f-1) * V * 3 + v * 3 + c] (resized). It needs
 // the model alone: the decoder computes it while the residuals are decoded.
 void predict_coords(const MotionContext& m, int frames, std::vector<float>& out, int threads = 1);
+// Frames begin + 1 .. end of it into `out`, sized for them all.
+void predict_frames(const MotionContext& m, size_t begin, size_t end, float* out);
 
 // `out` holding predict_coords' values, adds the residual unit's samples and the global
 // motion in place. DCT: a float sum; lifting: the double residual plus the prediction,

@@ -186,12 +186,13 @@ class BackgroundJob {
   BackgroundJob(const BackgroundJob&) = delete;
   BackgroundJob& operator=(const BackgroundJob&) = delete;
   ~BackgroundJob() { wait(); }  // the job may use what its caller owns
+  // Several threads may wait at once (state_ does not change until the destructor).
   void wait() {
     if (!state_) return;
-    state_->run();  // unless a worker has taken it
-    std::unique_lock<std::mutex> lock(state_->mutex);
-    state_->changed.wait(lock, [this] { return state_->done; });
-    state_.reset();
+    State& state = *state_;
+    state.run();  // unless a worker has taken it
+    std::unique_lock<std::mutex> lock(state.mutex);
+    state.changed.wait(lock, [&state] { return state.done; });
   }
 
  private:

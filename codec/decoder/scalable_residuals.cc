@@ -25,7 +25,8 @@ UnitCoefficients empty_unit(int nbr, int len) {
 }
 
 Status decode_unit_layer(const UnitRef& unit, int l, UnitCoefficients& u, Diagnostics& diag,
-                         SymbolSink* symbols, const std::string& symbol_prefix) {
+                         SymbolSink* symbols, const std::string& symbol_prefix,
+                         const std::function<std::vector<int32_t>(size_t)>& zeroed) {
   const syntax::ScalableResiduals& h = *unit.header;
   const int nbr = u.nbr, len = u.len, bands = h.NMaxLayers;
   int first = 0, width = 0;
@@ -41,7 +42,7 @@ Status decode_unit_layer(const UnitRef& unit, int l, UnitCoefficients& u, Diagno
   std::function<StatusOr<cabac::ResidualBlock>(const uint8_t*, size_t)> fn =
       [&](const uint8_t* data, size_t size) {
         return cabac::decode_residual_block(data, size, nbr, width, nullptr,
-                                            /*keep_residual=*/false);
+                                            /*keep_residual=*/false, zeroed);
       };
   FAMC_ASSIGN_OR_RETURN(cabac::ResidualBlock block, diag.decode_block(ref, fn));
   if (l > 0) FAMC_COVER(kBandsSeveral);

@@ -4,6 +4,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -44,8 +45,10 @@ StatusOr<UnitCoefficients> decode_unit(const UnitRef& unit, int nbr, int len, in
 // The same one layer at a time (the residual units' layers come interleaved): `u` starts
 // from empty_unit and receives layer l.
 UnitCoefficients empty_unit(int nbr, int len);
+// `zeroed`, when given, supplies the block's zeros (decode_residual_block).
 Status decode_unit_layer(const UnitRef& unit, int l, UnitCoefficients& u, Diagnostics& diag,
-                         SymbolSink* symbols, const std::string& symbol_prefix);
+                         SymbolSink* symbols, const std::string& symbol_prefix,
+                         const std::function<std::vector<int32_t>(size_t)>& zeroed = nullptr);
 
 // The time samples of a unit's vectors, a block of them at a time (any thread): out[k * stride
 // + i * 3 + c] for vectors v0 + i, i < count. `u` must outlive the object.

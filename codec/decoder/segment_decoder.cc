@@ -181,7 +181,8 @@ class SegmentDecoder {
     std::vector<double> lift;
     double at(size_t i) const { return dct.empty() ? lift[i] : dct[i]; }
   };
-  Status decode_residuals();
+  // `coord_zeros`: the zeros of the coordinates' first block (decode_residual_block).
+  Status decode_residuals(const std::function<std::vector<int32_t>(size_t)>& coord_zeros);
   Samples residual_samples(int which);  // 0 coordinates, 1 normals, 2 colours
   static constexpr const char* kUnitNames[3] = {"coordResiduals", "normalResiduals",
                                                 "colorResiduals"};
@@ -263,16 +264,40 @@ StatusOr<DecodedSegment> SegmentDecoder::run() {
     // alone: they are made (and the output's pages faulted in) on a second thread while this
     // one decodes the residuals, whose entropy decoding cannot be split.
     const MotionContext m{&model_, &centred0_, &motion_, &traversal_};
-    std::optional<BackgroundJob> predicted;
-    if (seg_.isCoordAnimated)
-      predicted.emplace(
-          [this, m] {
+    // First the zeros the coordinates' residual levels go into (one band: one block of
+    // V x F x 3 values), wanted once the block's significance map is decoded.
+    std::vector<int32_t> zeros;
+    std::optional<BackgroundJob> zeroing;
+    const size_t coord_values = mesh_.num_vertices() * static_cast<size_t>(frames_) * 3;
+    if (seg_.isCoordAnimated && seg_.coordResiduals.NMaxLayers == 1)
+      zeroing.emplace([&zeros, coord_values] { zeros.assign(coord_values, 0); }, threads_);
+    // Then the traversal and the output buffer, and the prediction in two halves of the
+    // frames: this thread takes what no worker has taken yet once it is done with the
+    // residuals (the second half first).
+    const size_t half = static_cast<size_t>(frames_) / 2;
+    std::optional<BackgroundJob> prepared, predicted[2];
+    if (seg_.isCoordAnimated) {
+      prepared.emplace(
+          [this] {
             if (traversal_.empty()) traversal_ = vertex_traversal(mesh_.faces, labels_);
-            predict_coords(m, frames_, out_.coords);
+            out_.coords.resize(mesh_.num_vertices() * 3 * static_cast<size_t>(frames_));
           },
           threads_);
-    FAMC_TRY(decode_residuals());
-    if (predicted) predicted->wait();
+      const size_t ends[3] = {0, half, static_cast<size_t>(frames_)};
+      for (size_t h = 0; h < 2; ++h)
+        predicted[h].emplace(
+            [this, m, &prepared, begin = ends[h], end = ends[h + 1]] {
+              prepared->wait();
+              predict_frames(m, begin, end, out_.coords.data());
+            },
+            threads_);
+    }
+    FAMC_TRY(decode_residuals([&](size_t n) {
+      if (zeroing) zeroing->wait();
+      return n == zeros.size() ? std::move(zeros) : std::vector<int32_t>();
+    }));
+    for (size_t h = 2; h-- > 0;)
+      if (predicted[h]) predicted[h]->wait();
     FAMC_TRY(reconstruct_coords());
     if (seg_.isNormalAnimated) FAMC_TRY(reconstruct_normals());
     if (seg_.isColorAnimated) FAMC_TRY(reconstruct_colors());
@@ -514,7 +539,8 @@ Status SegmentDecoder::decode_normal_predictors() {
   return Status();
 }
 
-Status SegmentDecoder::decode_residuals() {
+Status SegmentDecoder::decode_residuals(
+    const std::function<std::vector<int32_t>(size_t)>& coord_zeros) {
   // The layers come interleaved (coord l, normal l, colour l), in the coordinate unit's loop.
   const bool animated[3] = {seg_.isCoordAnimated != 0, seg_.isNormalAnimated != 0,
                             seg_.isColorAnimated != 0};
@@ -542,7 +568,7 @@ Status SegmentDecoder::decode_residuals() {
     for (int u = 0; u < 3; ++u)
       if (animated[u] && headers[u]->nbits > 0 && l < static_cast<int>(units_[u].layers.size()))
         FAMC_TRY(decode_unit_layer(units_[u], l, coefficients_[u], diag_, symbols(),
-                                   sym(kUnitNames[u])));
+                                   sym(kUnitNames[u]), u == 0 && l == 0 ? coord_zeros : nullptr));
   return Status();
 }
 

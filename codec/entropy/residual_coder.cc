@@ -73,8 +73,9 @@ int cell_size(int len) {
 
 }  // namespace
 
-StatusOr<ResidualBlock> decode_residual_block(const uint8_t* data, size_t size, int nbr, int len,
-                                              BinObserver* observer, bool keep_residual) {
+StatusOr<ResidualBlock> decode_residual_block(
+    const uint8_t* data, size_t size, int nbr, int len, BinObserver* observer, bool keep_residual,
+    const std::function<std::vector<int32_t>(size_t)>& zeroed) {
   // The decoder checks the band width first (residuals.empty-band); `famc trace` meets an empty
   // band here. nbr < 0 is not a stream's doing: counts come from the static mesh.
   if (nbr < 0 || len < 1)
@@ -84,7 +85,6 @@ StatusOr<ResidualBlock> decode_residual_block(const uint8_t* data, size_t size, 
   b.nbr = nbr;
   b.len = len;
   const size_t n = static_cast<size_t>(nbr) * static_cast<size_t>(len) * 3;
-  b.residual.assign(n, 0);
   Decoder d(data, size);
   d.set_observer(coverage::observer_for(observer, coverage::Block::kResidual));
   Contexts ctx;
@@ -161,7 +161,14 @@ StatusOr<ResidualBlock> decode_residual_block(const uint8_t* data, size_t size, 
         FAMC_COVER(kResidualCutOff2);
     }
 
-    // 3. Absolute levels.
+    // 3. Absolute levels, into zeros (made while the significance map was decoded, where the
+    // caller has them made).
+    if (zeroed) {
+      b.residual = zeroed(n);
+      if (b.residual.size() != n) b.residual.assign(n, 0);
+    } else {
+      b.residual.assign(n, 0);
+    }
     bool overflow = false;
     Status level_error;
     size_t i = 0;

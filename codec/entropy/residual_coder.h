@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "codec/status.h"
@@ -32,10 +33,12 @@ struct ResidualBlock {
 };
 
 class BinObserver;
-// Without `keep_residual`, `residual` is left empty (values takes its memory).
-StatusOr<ResidualBlock> decode_residual_block(const uint8_t* data, size_t size, int nbr, int len,
-                                              BinObserver* observer = nullptr,
-                                              bool keep_residual = true);
+// Without `keep_residual`, `residual` is left empty (values takes its memory). `zeroed(n)`,
+// when given, supplies the n zeros the levels are written into, asked for once the
+// significance map is decoded (a caller may have them made on another thread meanwhile).
+StatusOr<ResidualBlock> decode_residual_block(
+    const uint8_t* data, size_t size, int nbr, int len, BinObserver* observer = nullptr,
+    bool keep_residual = true, const std::function<std::vector<int32_t>(size_t)>& zeroed = nullptr);
 // Encodes `residual`, `gol_par`, `cut_off`, `pred`, `dim` (skip where pred and dim repeat).
 std::vector<uint8_t> encode_residual_block(const ResidualBlock& block);
 
