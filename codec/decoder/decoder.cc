@@ -169,8 +169,7 @@ Status AnimationCollector::begin(const StreamLayout& l) {
 Status AnimationCollector::take_segment(DecodedSegment&& seg) {
   if (!coords.empty() || static_cast<size_t>(seg.frames) != layout.frames) return segment(seg);
   // The coordinates taken; the rest filled as segment() does.
-  std::vector<float> taken = std::move(seg.coords);
-  seg.coords = {};
+  std::vector<float> taken = std::move(seg.coords);  // leaves seg.coords empty
   FAMC_TRY(segment(seg));
   coords = std::move(taken);
   return Status();

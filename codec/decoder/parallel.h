@@ -170,7 +170,6 @@ class SerialWorker {
 // runs in the constructor.
 class BackgroundJob {
  public:
-  BackgroundJob() = default;
   BackgroundJob(std::function<void()> job, int threads) {
     if (threads <= 1) {
       job();

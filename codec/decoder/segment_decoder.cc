@@ -278,9 +278,9 @@ StatusOr<DecodedSegment> SegmentDecoder::run() {
     std::optional<BackgroundJob> prepared, predicted[2];
     if (seg_.isCoordAnimated) {
       prepared.emplace(
-          [this] {
+          [this, coord_values] {
             if (traversal_.empty()) traversal_ = vertex_traversal(mesh_.faces, labels_);
-            out_.coords.resize(mesh_.num_vertices() * 3 * static_cast<size_t>(frames_));
+            out_.coords.resize(coord_values);
           },
           threads_);
       const size_t ends[3] = {0, half, static_cast<size_t>(frames_)};
@@ -292,9 +292,9 @@ StatusOr<DecodedSegment> SegmentDecoder::run() {
             },
             threads_);
     }
-    FAMC_TRY(decode_residuals([&](size_t n) {
+    FAMC_TRY(decode_residuals([&](size_t) {  // decode_residual_block checks the size
       if (zeroing) zeroing->wait();
-      return n == zeros.size() ? std::move(zeros) : std::vector<int32_t>();
+      return std::move(zeros);
     }));
     for (size_t h = 2; h-- > 0;)
       if (predicted[h]) predicted[h]->wait();

@@ -44,7 +44,6 @@ class SignificantList {
     else
       k16_.push_back(static_cast<uint16_t>(k));
   }
-  size_t size() const { return wide_ ? k32_.size() : k16_.size(); }
   // fn(position in the block) for each, in coding order; stops at the first false.
   template <class Fn>
   bool each(const ResidualBlock& b, Fn&& fn) const {
@@ -163,12 +162,8 @@ StatusOr<ResidualBlock> decode_residual_block(
 
     // 3. Absolute levels, into zeros (made while the significance map was decoded, where the
     // caller has them made).
-    if (zeroed) {
-      b.residual = zeroed(n);
-      if (b.residual.size() != n) b.residual.assign(n, 0);
-    } else {
-      b.residual.assign(n, 0);
-    }
+    if (zeroed) b.residual = zeroed(n);
+    if (b.residual.size() != n) b.residual.assign(n, 0);
     bool overflow = false;
     Status level_error;
     size_t i = 0;
