@@ -793,24 +793,35 @@ TEST(DecoderThreads, ThreadCountDoesNotChangeTheResult) {
   if (test::shared_dir().empty()) GTEST_SKIP() << "../shared/conformance is not here";
   // The bench's LD stream has layers of thousands of vertices, decoded on several threads.
   const std::string bench = test::shared_dir() + "/bench/";
+  const std::string data = test::shared_dir() + "/data/reference/";
   for (const auto& [stream, static_mesh] :
        {std::pair<std::string, std::string>{base_of("dog_t0_q12_snr2") + ".famc",
                                             base_of("dog_t0_q12_snr2") + ".static.wrl"},
         {base_of("eagle_t1_np2") + ".famc", base_of("eagle_t1_np2") + ".static.wrl"},
         {bench + "bigarm_t1.famc", bench + "bigarm.static.wrl"},
-        {bench + "bigarm_t2_L3.famc", bench + "bigarm.static.wrl"}}) {
+        {bench + "bigarm_t2_L3.famc", bench + "bigarm.static.wrl"},
+        // LD frames decoded side by side: B frames (bigarm), a linear predictor in seven
+        // segments, each decoded while the sink has the one before (chicken).
+        {data + "chicken_t2_L1_p1.famc", data + "chicken.static.wrl"}}) {
     const std::string& name = stream;
     auto mesh = read_static_mesh(static_mesh);
     ASSERT_TRUE(mesh.ok());
     const auto bytes = test::read_bytes(stream);
-    AnimationCollector one, four;
-    DecodeOptions opt;
-    opt.threads = 1;
-    ASSERT_TRUE(decoder::decode_stream(bytes.data(), bytes.size(), *mesh, opt, one).ok());
-    opt.threads = 4;
-    ASSERT_TRUE(decoder::decode_stream(bytes.data(), bytes.size(), *mesh, opt, four).ok());
-    EXPECT_EQ(one.coords, four.coords) << name;
-    EXPECT_EQ(one.normals, four.normals) << name;
+    for (int temporal_layers : {-1, 2}) {
+      AnimationCollector one, four;
+      DecodeOptions opt;
+      opt.temporal_layers = temporal_layers;
+      opt.threads = 1;
+      auto st = decoder::decode_stream(bytes.data(), bytes.size(), *mesh, opt, one);
+      if (temporal_layers > 0 && !st.ok()) continue;  // not an LD stream of frames
+      ASSERT_TRUE(st.ok()) << name << ": " << st.status().message();
+      opt.threads = 4;
+      opt.overlap_sink = true;
+      ASSERT_TRUE(decoder::decode_stream(bytes.data(), bytes.size(), *mesh, opt, four).ok());
+      EXPECT_EQ(one.coords, four.coords) << name << " temporal layers " << temporal_layers;
+      EXPECT_EQ(one.normals, four.normals) << name;
+      EXPECT_FALSE(one.coords.empty()) << name;
+    }
   }
 }
 

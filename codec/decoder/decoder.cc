@@ -123,10 +123,7 @@ Status run(const uint8_t* data, size_t size, const StaticMesh& mesh, const Decod
     first_frame += static_cast<size_t>(decoded.frames);
     ++report.segments;
     report.frames += static_cast<size_t>(decoded.frames);
-    // Not while an LD segment is decoded: its double-precision signal beside the frames the
-    // sink holds would take the peak memory above the decoder's before issue 15.
-    if (!options.overlap_sink || s + 1 == parsed.size() ||
-        parsed[s + 1].segment.transformType >= 2) {
+    if (!options.overlap_sink || s + 1 == parsed.size()) {
       FAMC_TRY(sink_done());
       FAMC_TRY(sink.take_segment(std::move(decoded)));
       continue;

@@ -95,26 +95,19 @@ void compensate_normals(const std::vector<Vec3f>& normals0, const std::vector<in
   }
 }
 
-StatusOr<std::vector<float>> ld_attribute_samples(const LDSignal& rec, int transform_type,
+StatusOr<std::vector<float>> ld_attribute_samples(std::vector<float> signal, size_t count,
+                                                  int frames, int transform_type,
                                                   const DctBasis& basis,
                                                   const syntax::LiftLDQuant& lift, int threads) {
-  const size_t count = rec.vertices, width = count * 3, F = static_cast<size_t>(rec.frames);
-  std::vector<float> out(width * F);
-  // The reference keeps the LD result in its float animation before anything else.
-  parallel_for(F, threads, 1, [&](size_t begin, size_t end) {
-    for (size_t k = begin; k < end; ++k)
-      for (size_t i = 0; i < count; ++i)
-        for (int c = 0; c < 3; ++c)
-          out[k * width + i * 3 + c] =
-              static_cast<float>(rec.at(static_cast<int>(k), i)[static_cast<size_t>(c)]);
-  });
+  const size_t width = count * 3, F = static_cast<size_t>(frames);
+  std::vector<float> out = std::move(signal);
   if (transform_type == 4) {  // the LD carried the temporal DCT spectrum: invert it
     std::vector<float> samples(out.size());
     inverse_dct(basis, out.data(), width, samples.data(), {}, threads);
     return samples;
   }
   if (transform_type == 3) {  // integer lifting, then dequantisation in double
-    UnitCoefficients u = empty_unit(static_cast<int>(count), rec.frames);
+    UnitCoefficients u = empty_unit(static_cast<int>(count), frames);
     u.q.assign(width * F, 0);
     for (size_t k = 0; k < F; ++k)
       for (size_t i = 0; i < width; ++i) {
@@ -135,20 +128,23 @@ StatusOr<std::vector<float>> ld_attribute_samples(const LDSignal& rec, int trans
   return out;
 }
 
-void add_ld_coords(const LDSignal& rec, const MotionContext& m, std::vector<float>& out,
-                   int threads) {
-  const size_t V = m.centred0->size(), frame_size = V * 3;
-  parallel_for(static_cast<size_t>(rec.frames), threads, 1, [&](size_t begin, size_t end) {
-    for (size_t k = begin; k < end; ++k) {
-      float* frame = &out[k * frame_size];
-      const Vec3d* x = &rec.values[k * rec.vertices];
-      const Vec3f& g = (*m.motion)[k];
-      for (size_t v = 0; v < V; ++v)
-        for (int c = 0; c < 3; ++c)
-          frame[v * 3 + c] =
-              (static_cast<float>(x[v][static_cast<size_t>(c)]) + frame[v * 3 + c]) + g[c];
-    }
-  });
+StatusOr<std::vector<float>> ld_attribute_samples(const LDSignal& rec, int transform_type,
+                                                  const DctBasis& basis,
+                                                  const syntax::LiftLDQuant& lift, int threads) {
+  std::vector<float> signal(rec.values.size() * 3);
+  for (size_t i = 0; i < rec.values.size(); ++i)
+    for (size_t c = 0; c < 3; ++c) signal[i * 3 + c] = static_cast<float>(rec.values[i][c]);
+  return ld_attribute_samples(std::move(signal), rec.vertices, rec.frames, transform_type, basis,
+                              lift, threads);
+}
+
+void add_ld_coords(const Vec3d* x, const MotionContext& m, size_t k, float* frame) {
+  const size_t V = m.centred0->size();
+  const Vec3f& g = (*m.motion)[k];
+  for (size_t v = 0; v < V; ++v)
+    for (int c = 0; c < 3; ++c)
+      frame[v * 3 + c] =
+          (static_cast<float>(x[v][static_cast<size_t>(c)]) + frame[v * 3 + c]) + g[c];
 }
 
 void compensate_ld_coords(std::vector<float> samples, const MotionContext& m, int frames,

@@ -52,18 +52,23 @@ void compensate_normals(const std::vector<Vec3f>& normals0, const std::vector<in
                         const SkinningModel* model, int frames,
                         const std::function<float(size_t, float)>& add, std::vector<float>& out);
 
-// LD segments: the attribute's LD signal (display order) as the float samples motion
+// LD segments: the attribute's LD signal as floats (`signal`, display order, 3 values a
+// vertex, as the reference keeps it in its float animation) turned into the samples motion
 // compensation adds to: as it is (transformType 2), after the inverse DCT (4), or after the
 // inverse integer lifting and dequantisation by `lift` (3).
+StatusOr<std::vector<float>> ld_attribute_samples(std::vector<float> signal, size_t count,
+                                                  int frames, int transform_type,
+                                                  const DctBasis& basis,
+                                                  const syntax::LiftLDQuant& lift, int threads);
+// The same from a whole signal (the encoder's reconstruction).
 StatusOr<std::vector<float>> ld_attribute_samples(const LDSignal& rec, int transform_type,
                                                   const DctBasis& basis,
                                                   const syntax::LiftLDQuant& lift, int threads);
 
-// LD segments of transformType 2, `out` holding predict_coords' values: coordinates = the LD
-// value as float + prediction, then + global motion, in float, in place (as
-// ld_attribute_samples, then compensate_ld_coords).
-void add_ld_coords(const LDSignal& rec, const MotionContext& m, std::vector<float>& out,
-                   int threads = 1);
+// LD segments of transformType 2, `frame` holding predict_coords' values of display frame k
+// (0-based): coordinates = the LD value `x[v]` as float + prediction, then + global motion,
+// in float, in place (as ld_attribute_samples, then compensate_ld_coords).
+void add_ld_coords(const Vec3d* x, const MotionContext& m, size_t k, float* frame);
 
 // LD segments: coordinates = sample + prediction, then + global motion, in float
 // (m.traversal unused: the LD signal is in vertex order). In place: `out` takes the samples'

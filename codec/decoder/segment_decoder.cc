@@ -828,18 +828,33 @@ StatusOr<std::vector<float>> SegmentDecoder::ld_samples(LDAttribute a, size_t co
                                                         BackgroundJob* predicting,
                                                         std::vector<float>* predicted) {
   const bool lossless = seg_.transformType == 3;
-  FAMC_ASSIGN_OR_RETURN(LDSignal rec,
-                        reconstruct_ld_attribute(seg_.LD, contents, *ld_, count, a, step, lossless,
-                                                 opt_.temporal_layers, threads_, feed));
+  // Each frame is taken as it is reconstructed: into the prediction, or as floats.
+  const size_t width = count * 3;
+  std::vector<float> signal;
+  LDFrameSink sink;
+  const MotionContext m{&model_, &centred0_, &motion_, nullptr};
+  if (predicting) {
+    sink = [&](int f, const Vec3d* x) {
+      predicting->wait();  // from any thread, as often
+      add_ld_coords(x, m, static_cast<size_t>(f),
+                    predicted->data() + static_cast<size_t>(f) * width);
+    };
+  } else {
+    signal.resize(width * static_cast<size_t>(frames_));
+    sink = [&](int f, const Vec3d* x) {
+      float* out = signal.data() + static_cast<size_t>(f) * width;
+      for (size_t i = 0; i < count; ++i)
+        for (size_t c = 0; c < 3; ++c) out[i * 3 + c] = static_cast<float>(x[i][c]);
+    };
+  }
+  FAMC_TRY(reconstruct_ld_attribute(seg_.LD, contents, *ld_, count, a, step, lossless,
+                                    opt_.temporal_layers, threads_, feed, &sink)
+               .status());
   // The residuals of the last attribute are not needed beside its samples (the peak memory).
   if (last) std::vector<LDFrameContent>().swap(contents);
-  if (predicting) {
-    predicting->wait();
-    const MotionContext m{&model_, &centred0_, &motion_, nullptr};
-    add_ld_coords(rec, m, *predicted, threads_);
-    return std::move(*predicted);
-  }
-  auto samples = ld_attribute_samples(rec, seg_.transformType, *basis_, lift, threads_);
+  if (predicting) return std::move(*predicted);
+  auto samples = ld_attribute_samples(std::move(signal), count, frames_, seg_.transformType,
+                                      *basis_, lift, threads_);
   if (!samples.ok())  // the values of the whole LD segment
     return Status(samples.status().code(), "LD.mask at byte " +
                                                std::to_string(offset_of("LD.mask")) + ": " +

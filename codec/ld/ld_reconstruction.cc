@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <condition_variable>
+#include <memory>
+#include <mutex>
 #include <string>
 
 #include "codec/coverage/coverage.h"
@@ -40,9 +43,12 @@ enum TermState : uint8_t { kNoTerms, kMeanTerm, kLocalTerm, kOffsetTerm };
 // One frame's terms of every vertex, kept while later frames predict from it, filled by its
 // own decoding or when first needed: a B frame's two references and the frames after it that
 // predict from the same reference then cost one local basis per vertex, not one per use.
+// `shared`: frames decoded side by side read these terms; then none of them fills in what
+// is missing (it computes it for itself), and they stay as the frame's own decoding left them.
 struct FrameTerms {
-  ReferenceTerms* terms;
-  uint8_t* state;  // TermState per vertex
+  ReferenceTerms* terms = nullptr;
+  uint8_t* state = nullptr;  // TermState per vertex
+  bool shared = false;
 };
 
 // kNote: the ways the non-linear predictor goes are noted in `paths` (coverage); without it
@@ -53,19 +59,20 @@ class Predictors {
  public:
   // `at`: where the vertex's terms are kept (its place in the decoding order, so that the
   // frames' terms are read and written in sequence).
-  Predictors(const LDSignal& rec, const std::vector<int32_t>& from, int32_t to, unsigned* paths,
-             FrameTerms* t0 = nullptr, FrameTerms* t1 = nullptr, size_t at = 0)
-      : rec_(rec), from_(from), to_(to), paths_(paths), t0_(t0), t1_(t1), at_(at) {}
+  // `frames[f]`: the values of display frame f (those this prediction reads are there).
+  Predictors(const Vec3d* const* frames, const std::vector<int32_t>& from, int32_t to,
+             unsigned* paths, FrameTerms* t0 = nullptr, FrameTerms* t1 = nullptr, size_t at = 0)
+      : frames_(frames), from_(from), to_(to), paths_(paths), t0_(t0), t1_(t1), at_(at) {}
 
   // Mean of the 'from' vertices at frame f (0 when there are none).
   Vec3d mean(int f) const {
     Vec3d m{0, 0, 0};
     if (from_.empty()) return m;
-    for (int32_t u : from_) m = add(m, rec_.at(f, static_cast<size_t>(u)));
+    for (int32_t u : from_) m = add(m, at(f, u));
     const double n = static_cast<double>(from_.size());
     return {m[0] / n, m[1] / n, m[2] / n};
   }
-  Vec3d value(int f) const { return rec_.at(f, static_cast<size_t>(to_)); }
+  Vec3d value(int f) const { return at(f, to_); }
 
   Vec3d predict(Predictor p, int type, int f, int r0, int r1) {
     switch (p) {
@@ -88,8 +95,7 @@ class Predictors {
         if (type == 0) return mf;
         // This frame's basis serves both references of a B frame.
         if (from_.size() >= 3) {
-          bf_ = local_basis(mf, rec_.at(f, static_cast<size_t>(from_[0])),
-                            rec_.at(f, static_cast<size_t>(from_[1])));
+          bf_ = local_basis(mf, at(f, from_[0]), at(f, from_[1]));
           has_basis_ = true;
         }
         if (type == 1) return rotated(mf, bf_, r0, t0_);
@@ -111,7 +117,22 @@ class Predictors {
     own.state[at_] = state;
   }
 
+  // In its own frame f, once decoded: the vertex's terms as the frames predicting from f
+  // would fill them in, the mean, and with `local` (where it has 3 'from' vertices) the
+  // offset in f's local basis. For frames decoded side by side, which only read them.
+  void complete(int f, FrameTerms& t, bool local) const {
+    ReferenceTerms& e = t.terms[at_];
+    uint8_t& state = t.state[at_];
+    if (state == kNoTerms) {
+      e.mean = mean(f);
+      state = kMeanTerm;
+    }
+    if (local && from_.size() >= 3 && state < kLocalTerm)
+      state = local_offset(f, e.mean, e.local) ? kLocalTerm : kOffsetTerm;
+  }
+
  private:
+  const Vec3d& at(int f, int32_t v) const { return frames_[f][v]; }
   Vec3d keep_mean(const Vec3d& m) {
     mean_ = m;
     has_mean_ = true;
@@ -123,6 +144,7 @@ class Predictors {
     ReferenceTerms& e = t->terms[at_];
     uint8_t& state = t->state[at_];
     if (state == kNoTerms) {
+      if (t->shared) return mean(r);
       e.mean = mean(r);
       state = kMeanTerm;
     }
@@ -139,8 +161,7 @@ class Predictors {
   }
   // The offset from mean mr in reference frame r, through r's local basis (see to_local).
   bool local_offset(int r, const Vec3d& mr, Vec3d& out) const {
-    const size_t u0 = static_cast<size_t>(from_[0]), u1 = static_cast<size_t>(from_[1]);
-    return to_local(sub(value(r), mr), local_basis(mr, rec_.at(r, u0), rec_.at(r, u1)), out);
+    return to_local(sub(value(r), mr), local_basis(mr, at(r, from_[0]), at(r, from_[1])), out);
   }
 
   // P prediction in the local frame: the reference frame's offset from its neighbourhood
@@ -152,7 +173,10 @@ class Predictors {
     }
     Vec3d local;
     bool rotate;
-    if (t) {
+    if (t && t->shared && t->state[at_] < kLocalTerm) {
+      const ReferenceTerms& e = t->terms[at_];
+      rotate = local_offset(r, t->state[at_] == kMeanTerm ? e.mean : mean(r), local);
+    } else if (t) {
       ReferenceTerms& e = t->terms[at_];
       uint8_t& state = t->state[at_];
       if (state == kNoTerms) e.mean = mean(r);
@@ -174,7 +198,7 @@ class Predictors {
     if constexpr (kNote) *paths_ |= path;
   }
 
-  const LDSignal& rec_;
+  const Vec3d* const* frames_;
   const std::vector<int32_t>& from_;
   int32_t to_;
   unsigned* paths_;
@@ -312,6 +336,50 @@ bool in_causal_order(const LayeredDecomposition& d, size_t layers, size_t vertic
   return true;
 }
 
+// Buffers of `size` elements, taken and given back, made when none is free: as many as are
+// in use at once, each made once. Not thread-safe: the caller locks.
+template <typename T>
+class BufferPool {
+ public:
+  explicit BufferPool(size_t size) : size_(size) {}
+  T* take() {
+    if (free_.empty()) {
+      all_.push_back(std::make_unique<T[]>(size_));
+      return all_.back().get();
+    }
+    T* b = free_.back();
+    free_.pop_back();
+    return b;
+  }
+  void give_back(T* b) { free_.push_back(b); }
+
+ private:
+  size_t size_;
+  std::vector<std::unique_ptr<T[]>> all_;
+  std::vector<T*> free_;
+};
+
+// Whether decoding the frames side by side pays: the longest chain of references (frames
+// that must be decoded one after the other) is at most 3/4 of the frames. A chain of P
+// frames is not.
+bool frames_overlap(const syntax::LDSegment& ld, const std::vector<size_t>& ref0,
+                    const std::vector<size_t>& ref1, const std::function<bool(size_t)>& decoded) {
+  const size_t J = ld.frame.size();
+  std::vector<size_t> depth(J, 0);
+  size_t longest = 0, frames = 0;
+  for (size_t j = 0; j < J; ++j) {
+    if (!decoded(j)) continue;
+    const int type = ld.frame[j].frameType;
+    size_t d = 0;
+    if (type >= 1) d = depth[ref0[j]];
+    if (type == 2) d = std::max(d, depth[ref1[j]]);
+    depth[j] = d + 1;
+    longest = std::max(longest, depth[j]);
+    ++frames;
+  }
+  return frames >= 2 && 4 * longest <= 3 * frames;
+}
+
 // Vertices of a layer below which one thread decodes them all (a thread costs tens of us).
 constexpr size_t kParallelVertices = 1024;
 
@@ -319,7 +387,9 @@ constexpr size_t kParallelVertices = 1024;
 
 Vec3d ld_predict(const LDSignal& rec, const std::vector<int32_t>& from, int32_t to, int predictor,
                  int type, int f, int r0, int r1) {
-  return Predictors<false>(rec, from, to, nullptr)
+  std::vector<const Vec3d*> frames(static_cast<size_t>(rec.frames));
+  for (size_t k = 0; k < frames.size(); ++k) frames[k] = &rec.values[k * rec.vertices];
+  return Predictors<false>(frames.data(), from, to, nullptr)
       .predict(static_cast<Predictor>(predictor), type, f, r0, r1);
 }
 
@@ -377,14 +447,13 @@ StatusOr<LDSignal> reconstruct_ld_attribute(const syntax::LDSegment& ld,
                                             const LayeredDecomposition& decomposition,
                                             size_t vertices, LDAttribute attribute, double step,
                                             bool lossless, int temporal_layers, int threads,
-                                            const LDFrameFeed* feed) {
+                                            const LDFrameFeed* feed, const LDFrameSink* sink) {
   FAMC_ASSIGN_OR_RETURN(std::vector<int> display, ld_display_order(ld));
   if (contents.size() != ld.frame.size())
     return Status(StatusCode::kInvalidArgument, "one parsed buffer per LD frame is needed");
   LDSignal rec;
   rec.frames = static_cast<int>(ld.frame.size());
   rec.vertices = vertices;
-  rec.values.assign(static_cast<size_t>(rec.frames) * vertices, Vec3d{0, 0, 0});
   for (const LDLayer& layer : decomposition.layers)
     for (int32_t v : layer.vertices)
       if (v < 0 || static_cast<size_t>(v) >= vertices)
@@ -393,73 +462,108 @@ StatusOr<LDSignal> reconstruct_ld_attribute(const syntax::LDSegment& ld,
                                                         std::to_string(vertices));
 
   const std::vector<int> level = ld_temporal_levels(ld);
-  const std::vector<bool> independent =
-      threads > 1 ? independent_layers(decomposition, vertices) : std::vector<bool>();
   auto decoded = [&](size_t j) { return temporal_layers < 0 || level[j] < temporal_layers; };
-  // The references of every decoded frame (coding order), and the last frame that uses each.
+  // The references of every decoded frame (coding order), and how many decoded frames
+  // predict from each (a B frame with one reference twice counts once).
   const size_t J = ld.frame.size();
-  std::vector<size_t> ref0(J, 0), ref1(J, 0), last_use(J, 0);
+  // `needs`: the terms those frames' modes may ask of it (1 the means: linear; 2 the local
+  // offsets too: non-linear).
+  std::vector<size_t> ref0(J, 0), ref1(J, 0);
+  std::vector<int> uses(J, 0), needs(J, 0);
   for (size_t j = 0; j < J; ++j) {
     const syntax::LDFrame& fr = ld.frame[j];
     if (!decoded(j)) continue;
-    if (fr.frameType >= 1) ref0[j] = j - fr.refFrameNumberOffsetDec0;
-    if (fr.frameType == 2) ref1[j] = j - fr.refFrameNumberOffsetDec1;
-    if (fr.frameType >= 1) last_use[ref0[j]] = j;
-    if (fr.frameType == 2) last_use[ref1[j]] = j;
+    const int mode = mode_of(fr, attribute);
+    const int need = mode == 2 || mode == 3 ? 2 : mode == 0 ? 0 : 1;
+    if (fr.frameType >= 1) ++uses[ref0[j] = j - fr.refFrameNumberOffsetDec0];
+    if (fr.frameType == 2 && (ref1[j] = j - fr.refFrameNumberOffsetDec1) != ref0[j])
+      ++uses[ref1[j]];
+    if (fr.frameType >= 1) needs[ref0[j]] = std::max(needs[ref0[j]], need);
+    if (fr.frameType == 2) needs[ref1[j]] = std::max(needs[ref1[j]], need);
   }
-  // The terms kept of the frames later ones predict from: a few at a time, in slots of one
-  // block (a few large pages to fault in, not many small ones), reused.
-  std::vector<size_t> free_slots;
-  size_t slots = 0;
-  for (size_t j = 0, live = 0; j < J; ++j) {
-    if (!decoded(j)) continue;
-    live += last_use[j] > j;
-    slots = std::max(slots, live);
-    const syntax::LDFrame& fr = ld.frame[j];
-    live -= fr.frameType >= 1 && last_use[ref0[j]] == j && ref0[j] < j;
-    live -= fr.frameType == 2 && last_use[ref1[j]] == j && ref1[j] != ref0[j];
-  }
+  const bool covering = coverage::enabled();
+  // Two ways to use several threads: frames side by side where the references allow it
+  // (each frame on one thread), else the vertices of a layer that do not depend on each other.
+  const bool side_by_side = threads > 1 && !covering && frames_overlap(ld, ref0, ref1, decoded);
+  const std::vector<bool> independent = threads > 1 && !side_by_side
+                                            ? independent_layers(decomposition, vertices)
+                                            : std::vector<bool>();
   // A vertex's terms at its place in the decoding order (layer by layer).
   std::vector<size_t> layer_start(decomposition.layers.size() + 1, 0);
   for (size_t l = 0; l < decomposition.layers.size(); ++l)
     layer_start[l + 1] = layer_start[l] + decomposition.layers[l].vertices.size();
   const size_t places = layer_start.back();
-  std::vector<ReferenceTerms> term_block(slots * places);
-  std::vector<uint8_t> state_block(slots * places);
-  for (size_t s = slots; s-- > 0;) free_slots.push_back(s);
-  std::vector<FrameTerms> term_views(J, FrameTerms{nullptr, nullptr});
-  std::vector<size_t> slot_of(J, 0);
-  size_t causal_layers = ~size_t{0};
-  bool causal = false;
-  for (size_t j = 0; j < J; ++j) {
+
+  // What the frames being decoded share, under `mutex`: the buffers (the values of the frames
+  // still predicted from, with a sink, and the terms kept of them: as many at once as are in
+  // use), which frames are complete, the next frame to take, the first error.
+  std::mutex mutex;
+  std::condition_variable changed;
+  BufferPool<Vec3d> frame_pool(vertices);
+  BufferPool<ReferenceTerms> term_pool(places);
+  BufferPool<uint8_t> state_pool(places);
+  std::vector<Vec3d*> frame_at(J, nullptr);  // display index -> values
+  std::vector<FrameTerms> terms(J);          // coding index -> terms kept
+  std::vector<int> remaining = uses;
+  std::vector<char> complete(J, 0);
+  std::vector<int8_t> causal(decomposition.layers.size() + 1, -1);  // by coded layer count
+  size_t next = 0, error_at = J;
+  Status error;
+  if (!sink) {
+    rec.values.assign(J * vertices, Vec3d{0, 0, 0});
+    for (size_t k = 0; k < J; ++k) frame_at[k] = &rec.values[k * vertices];
+  }
+  auto take_frame = [&](int f) {
+    if (!sink) return;
+    Vec3d* values;
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      values = frame_pool.take();
+      frame_at[static_cast<size_t>(f)] = values;
+    }
+    std::fill_n(values, vertices, Vec3d{0, 0, 0});  // as the whole signal starts
+  };
+  // Under `mutex`: frame j's values and terms go back once no frame to come predicts from it.
+  auto give_back = [&](size_t j) {
+    if (sink) frame_pool.give_back(frame_at[static_cast<size_t>(display[j])]);
+    if (terms[j].terms) {
+      term_pool.give_back(terms[j].terms);
+      state_pool.give_back(terms[j].state);
+      terms[j] = FrameTerms();
+    }
+  };
+
+  auto decode_frame = [&](size_t j) -> Status {
     if (feed) FAMC_TRY(feed->ready(j));
     const syntax::LDFrame& fr = ld.frame[j];
     const int f = display[j];
+    take_frame(f);
+    Vec3d* const out = frame_at[static_cast<size_t>(f)];
     if (!decoded(j)) {
+      if (sink) (*sink)(f, out);
       if (feed) feed->done(j);
-      continue;
+      return Status();
     }
     const int type = fr.frameType;
     const int r0 = type >= 1 ? display[ref0[j]] : 0;
     const int r1 = type == 2 ? display[ref1[j]] : 0;
-    FrameTerms* t0 = type >= 1 && term_views[ref0[j]].terms ? &term_views[ref0[j]] : nullptr;
-    FrameTerms* t1 = type == 2 && term_views[ref1[j]].terms ? &term_views[ref1[j]] : nullptr;
+    FrameTerms* t0 = type >= 1 && terms[ref0[j]].terms ? &terms[ref0[j]] : nullptr;
+    FrameTerms* t1 = type == 2 && terms[ref1[j]].terms ? &terms[ref1[j]] : nullptr;
     const int mode = mode_of(fr, attribute);
     const auto& layers = residuals_of(contents[j], attribute);
     FrameTerms* own = nullptr;
-    if (last_use[j] > j && !free_slots.empty()) {
-      const size_t slot = free_slots.back();
-      free_slots.pop_back();
-      slot_of[j] = slot;
-      term_views[j] = {&term_block[slot * places], &state_block[slot * places]};
-      std::fill_n(term_views[j].state, places, uint8_t{kNoTerms});
-      if (causal_layers != layers.size()) {
-        causal_layers = layers.size();
-        causal = in_causal_order(decomposition, causal_layers, vertices);
+    if (uses[j] > 0) {
+      const size_t coded = std::min(layers.size(), decomposition.layers.size());
+      FrameTerms kept;
+      {
+        std::lock_guard<std::mutex> lock(mutex);
+        kept = {term_pool.take(), state_pool.take(), side_by_side};
+        if (causal[coded] < 0) causal[coded] = in_causal_order(decomposition, coded, vertices);
+        terms[j] = kept;
+        if (causal[coded]) own = &terms[j];
       }
-      if (causal) own = &term_views[j];
+      std::fill_n(kept.state, places, uint8_t{kNoTerms});
     }
-    const bool covering = coverage::enabled();
     if (covering) cover_frame(ld, j, attribute, mode, lossless);
     for (size_t l = 0; l < layers.size() && l < decomposition.layers.size(); ++l) {
       const LDLayer& layer = decomposition.layers[l];
@@ -481,12 +585,13 @@ StatusOr<LDSignal> reconstruct_ld_attribute(const syntax::LDSegment& ld,
         const int p = ld_vertex_predictor(mode, per_vertex && res.pred_bits[i]);
         const int32_t to = layer.vertices[i];
         unsigned paths = 0;
-        Predictors<true> predictors(rec, layer.from[i], to, &paths, t0, t1, layer_start[l] + i);
+        Predictors<true> predictors(frame_at.data(), layer.from[i], to, &paths, t0, t1,
+                                    layer_start[l] + i);
         const Vec3d pred = predictors.predict(static_cast<Predictor>(p), type, f, r0, r1);
         cover_vertex(p, type, lossless, paths, layer.from[i].empty(), per_vertex,
                      per_vertex && res.pred_bits[i]);
         const Vec3d x = ld_reconstruct(pred, &res.r[3 * i], step, lossless);
-        rec.at(f, static_cast<size_t>(to)) = x;
+        out[to] = x;
         if (own) predictors.keep(x, *own);
       }
       if (covering) continue;
@@ -494,10 +599,11 @@ StatusOr<LDSignal> reconstruct_ld_attribute(const syntax::LDSegment& ld,
         for (size_t i = begin; i < end; ++i) {
           const int p = ld_vertex_predictor(mode, per_vertex && res.pred_bits[i]);
           const int32_t to = layer.vertices[i];
-          Predictors<false> predictors(rec, layer.from[i], to, nullptr, t0, t1, layer_start[l] + i);
+          Predictors<false> predictors(frame_at.data(), layer.from[i], to, nullptr, t0, t1,
+                                       layer_start[l] + i);
           const Vec3d pred = predictors.predict(static_cast<Predictor>(p), type, f, r0, r1);
           const Vec3d x = ld_reconstruct(pred, &res.r[3 * i], step, lossless);
-          rec.at(f, static_cast<size_t>(to)) = x;
+          out[to] = x;
           if (own) predictors.keep(x, *own);
         }
       };
@@ -507,14 +613,62 @@ StatusOr<LDSignal> reconstruct_ld_attribute(const syntax::LDSegment& ld,
       else
         decode(0, layer.vertices.size());
     }
-    // The terms no later frame needs go back for reuse.
-    for (size_t r : {ref0[j], ref1[j]})
-      if (type >= 1 && term_views[r].terms && last_use[r] == j) {
-        free_slots.push_back(slot_of[r]);
-        term_views[r] = {nullptr, nullptr};
+    // Side by side, the frames predicting from this one only read its terms: all they may
+    // need is filled in now (once, where they would each compute what is missing).
+    if (side_by_side && terms[j].terms && needs[j] > 0)
+      for (size_t l = 0; l < decomposition.layers.size(); ++l) {
+        const LDLayer& layer = decomposition.layers[l];
+        for (size_t i = 0; i < layer.vertices.size(); ++i)
+          Predictors<false>(frame_at.data(), layer.from[i], layer.vertices[i], nullptr, nullptr,
+                            nullptr, layer_start[l] + i)
+              .complete(f, terms[j], needs[j] == 2);
       }
+    if (sink) (*sink)(f, out);
     if (feed) feed->done(j);
-  }
+    return Status();
+  };
+
+  // Takes the frames in coding order, each once its references are complete, until none is
+  // left or one failed (the first failure in coding order is the one returned).
+  auto run = [&] {
+    for (;;) {
+      size_t j;
+      {
+        std::unique_lock<std::mutex> lock(mutex);
+        if (next == J || error_at < J) return;
+        j = next++;
+        const int type = ld.frame[j].frameType;
+        changed.wait(lock, [&] {
+          return error_at < J || !decoded(j) ||
+                 ((type < 1 || complete[ref0[j]]) && (type != 2 || complete[ref1[j]]));
+        });
+        if (error_at < J) return;
+      }
+      Status st = decode_frame(j);
+      {
+        std::lock_guard<std::mutex> lock(mutex);
+        if (!st.ok()) {
+          if (j < error_at) {
+            error_at = j;
+            error = std::move(st);
+          }
+        } else {
+          complete[j] = 1;
+          if (uses[j] == 0) give_back(j);
+          const int type = ld.frame[j].frameType;
+          if (decoded(j) && type >= 1 && --remaining[ref0[j]] == 0) give_back(ref0[j]);
+          if (decoded(j) && type == 2 && ref1[j] != ref0[j] && --remaining[ref1[j]] == 0)
+            give_back(ref1[j]);
+        }
+      }
+      changed.notify_all();
+    }
+  };
+  if (side_by_side)
+    decoder::parallel_for(2, 2, 1, [&](size_t, size_t) { run(); });
+  else
+    run();
+  if (error_at < J) return error;
   return rec;
 }
 

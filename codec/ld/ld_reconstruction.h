@@ -32,8 +32,9 @@ struct LDSignal {
 
 // `contents[j]`: the parsed buffer of frame j (coding order). `step`: the attribute's
 // quantisation step (ignored when `lossless`). Vertices of layers that are not coded, or in
-// no layer, stay 0. `threads` > 1: the layers whose vertices do not depend on each other are
-// decoded on that many threads (the same values).
+// no layer, stay 0. `threads` > 1: frames are decoded side by side where their references
+// allow it (B frames), else the layers whose vertices do not depend on each other on that
+// many threads (the same values either way).
 // `feed`, when given, has the buffers parsed while the frames before them are reconstructed:
 // frame j is reconstructed after feed->ready(j) returned OK (its error otherwise), and
 // feed->done(j) is called after it, when its buffer is not needed any more.
@@ -41,12 +42,20 @@ struct LDFrameFeed {
   std::function<Status(size_t)> ready;
   std::function<void(size_t)> done;
 };
+// `sink`, when given, takes each frame as soon as it is reconstructed (the frames
+// `temporal_layers` leaves out as zeros), from whichever thread decoded it, two at once when
+// frames are decoded side by side: sink(f, values), f its display index, values its
+// `vertices` values, valid during the call. The signal is then not kept (what is returned
+// has no values): only the frames later ones predict from are held, a few frames' memory in
+// place of the segment's.
+using LDFrameSink = std::function<void(int, const Vec3d*)>;
 StatusOr<LDSignal> reconstruct_ld_attribute(const syntax::LDSegment& ld,
                                             const std::vector<LDFrameContent>& contents,
                                             const LayeredDecomposition& decomposition,
                                             size_t vertices, LDAttribute attribute, double step,
                                             bool lossless, int temporal_layers = -1,
-                                            int threads = 1, const LDFrameFeed* feed = nullptr);
+                                            int threads = 1, const LDFrameFeed* feed = nullptr,
+                                            const LDFrameSink* sink = nullptr);
 
 // The prediction of vertex `to` at display frame `f` from the values already in `rec`
 // (spec §4.3): predictor 0 delta, 1 linear, 2 non-linear (local frame); frame type 0 I,

@@ -61,9 +61,9 @@ int cmd_decode(const Command& c, int argc, char** argv) {
 
   decoder::DecodeOptions opt;
   opt.lenient = lenient;
-  // The next segment decoded while the sink takes one (DCT and lifting; decoder.cc): it holds
-  // a second segment's frames (chicken DCT: peak +3 MiB, still below the decoder's before
-  // issue 15), for 15-25 % less wall time.
+  // The next segment decoded while the sink takes one (decoder.cc): it holds a second
+  // segment's frames (chicken DCT: peak +3 MiB, still below the decoder's before issue 15),
+  // for 15-25 % less wall time.
   opt.overlap_sink = true;
   if (!parse_limit_options(c, a, opt.limits, rc)) return rc;
   if (!a.option("--snr-layers").empty()) {
