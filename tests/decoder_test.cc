@@ -120,11 +120,11 @@ TEST(Md5, KnownDigests) {
 
 TEST(Md5, PiecesGiveEachTextsDigest) {
   std::mt19937 rng(9);
-  // Four lanes and eight (where AVX2 is); counts of texts that fill no group, one, and
-  // leave one short; lengths from nothing to several pieces, so that lanes run out at
-  // different blocks.
-  for (int lanes : {4, 8})
-    for (size_t texts : {size_t{1}, size_t{3}, size_t{8}, size_t{11}})
+  // Four lanes, eight with AVX2 and the widest path (sixteen where AVX-512 is); counts of
+  // texts that fill no group, one, and leave one short; lengths from nothing to several
+  // pieces, so that lanes run out at different blocks.
+  for (int lanes : {4, 8, 0})
+    for (size_t texts : {size_t{1}, size_t{3}, size_t{8}, size_t{11}, size_t{16}, size_t{19}})
       for (size_t piece : {size_t{1}, size_t{64}, size_t{100}, size_t{4096}}) {
         std::vector<std::string> all(texts);
         for (std::string& t : all) {

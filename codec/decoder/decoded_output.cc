@@ -205,9 +205,9 @@ Status FrameHashSink::segment(const DecodedSegment& seg) {
                             return n ? format_values_lines(v, n, out) : 0;
                           });
   };
-  // Split in whole groups of eight frames, as many as hash side by side.
-  parallel_for((frames + 7) / 8, threads_, 1, [&](size_t first_group, size_t end_group) {
-    const size_t begin = 8 * first_group, end = std::min(frames, 8 * end_group);
+  // Split in whole groups of sixteen frames, as many as hash side by side (with AVX-512).
+  parallel_for((frames + 15) / 16, threads_, 1, [&](size_t first_group, size_t end_group) {
+    const size_t begin = 16 * first_group, end = std::min(frames, 16 * end_group);
     const std::vector<std::string> coords = hashes(
         begin, end, seg.vertices, [&](size_t f) { return seg.frame_coords(static_cast<int>(f)); });
     std::vector<std::string> normals;

@@ -104,7 +104,7 @@ namespace {
 
 // `blocks` consecutive 64-byte blocks of each lane's data, the state s[word][lane] updated.
 #if defined(__SSE2__)
-void md5_blocks_x4(uint32_t (*s)[8], const uint8_t* const* data, size_t blocks) {
+void md5_blocks_x4(uint32_t (*s)[16], const uint8_t* const* data, size_t blocks) {
   __m128i a = _mm_loadu_si128(reinterpret_cast<const __m128i*>(s[0])),
           b = _mm_loadu_si128(reinterpret_cast<const __m128i*>(s[1])),
           c = _mm_loadu_si128(reinterpret_cast<const __m128i*>(s[2])),
@@ -134,7 +134,7 @@ void md5_blocks_x4(uint32_t (*s)[8], const uint8_t* const* data, size_t blocks) 
   _mm_storeu_si128(reinterpret_cast<__m128i*>(s[3]), d);
 }
 #else
-void md5_blocks_x4(uint32_t (*s)[8], const uint8_t* const* data, size_t blocks) {
+void md5_blocks_x4(uint32_t (*s)[16], const uint8_t* const* data, size_t blocks) {
   for (int m = 0; m < 4; ++m) {
     uint32_t one[4] = {s[0][m], s[1][m], s[2][m], s[3][m]};
     for (size_t k = 0; k < blocks; ++k) compress(one, data[m] + 64 * k);
@@ -176,7 +176,33 @@ inline void round8(__m256i& a, __m256i& b, __m256i& c, __m256i& d, const __m256i
    ...);
 }
 
-void md5_blocks_x8(uint32_t (*s)[8], const uint8_t* const* data, size_t blocks) {
+// The message words of block k of the eight lanes: w[i] holds word i of each lane, a
+// transposition of the lanes' eight-word halves (loads and shuffles, not 128 single loads).
+inline void message_words8(const uint8_t* const* data, size_t k, __m256i* w) {
+  for (int half = 0; half < 2; ++half) {
+    __m256i r[8];
+    for (int m = 0; m < 8; ++m)
+      r[m] = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(data[m] + 64 * k + 32 * half));
+    __m256i t[8], u[8];
+    for (int m = 0; m < 8; m += 2) {
+      t[m] = _mm256_unpacklo_epi32(r[m], r[m + 1]);      // words 0 1 | 4 5 of lanes m, m+1
+      t[m + 1] = _mm256_unpackhi_epi32(r[m], r[m + 1]);  // words 2 3 | 6 7
+    }
+    for (int g = 0; g < 8; g += 4) {                         // lanes g .. g+3
+      u[g] = _mm256_unpacklo_epi64(t[g], t[g + 2]);          // word 0 | 4
+      u[g + 1] = _mm256_unpackhi_epi64(t[g], t[g + 2]);      // word 1 | 5
+      u[g + 2] = _mm256_unpacklo_epi64(t[g + 1], t[g + 3]);  // word 2 | 6
+      u[g + 3] = _mm256_unpackhi_epi64(t[g + 1], t[g + 3]);  // word 3 | 7
+    }
+    __m256i* out = w + 8 * half;
+    for (int i = 0; i < 4; ++i) {
+      out[i] = _mm256_permute2x128_si256(u[i], u[4 + i], 0x20);
+      out[i + 4] = _mm256_permute2x128_si256(u[i], u[4 + i], 0x31);
+    }
+  }
+}
+
+void md5_blocks_x8(uint32_t (*s)[16], const uint8_t* const* data, size_t blocks) {
   __m256i a = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(s[0])),
           b = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(s[1])),
           c = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(s[2])),
@@ -184,12 +210,7 @@ void md5_blocks_x8(uint32_t (*s)[8], const uint8_t* const* data, size_t blocks) 
   constexpr auto four = std::make_index_sequence<4>();
   for (size_t k = 0; k < blocks; ++k) {
     __m256i w[16];
-    for (int i = 0; i < 16; ++i) {
-      int lane[8];
-      for (int m = 0; m < 8; ++m) std::memcpy(&lane[m], data[m] + 64 * k + 4 * i, 4);
-      w[i] =
-          _mm256_setr_epi32(lane[0], lane[1], lane[2], lane[3], lane[4], lane[5], lane[6], lane[7]);
-    }
+    message_words8(data, k, w);
     const __m256i a0 = a, b0 = b, c0 = c, d0 = d;
     round8<0, 7, 12, 17, 22>(a, b, c, d, w, four);
     round8<1, 5, 9, 14, 20>(a, b, c, d, w, four);
@@ -206,11 +227,74 @@ void md5_blocks_x8(uint32_t (*s)[8], const uint8_t* const* data, size_t blocks) 
   _mm256_storeu_si256(reinterpret_cast<__m256i*>(s[3]), d);
 }
 #pragma GCC pop_options
+
+// Sixteen lanes with AVX-512F: each round's function in one three-input logic instruction
+// (truth tables over (b, c, d) as (A, B, C): F = b ? c : d, G = d ? b : c, H = b ^ c ^ d,
+// I = c ^ (b | ~d)) and rotates; the message words transposed eight lanes at a time (on
+// this machine as fast as gathers, which would need the lanes at 32-bit offsets).
+#pragma GCC push_options
+#pragma GCC target("avx512f")
+// GCC 12's own intrinsics (their _mm512_undefined_epi32 operand) set off this warning.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+template <int R, int S>
+inline __m512i step16(__m512i a, __m512i b, __m512i c, __m512i d, __m512i w, uint32_t k) {
+  __m512i f;
+  if constexpr (R == 0)
+    f = _mm512_ternarylogic_epi32(b, c, d, 0xCA);
+  else if constexpr (R == 1)
+    f = _mm512_ternarylogic_epi32(d, b, c, 0xCA);
+  else if constexpr (R == 2)
+    f = _mm512_ternarylogic_epi32(b, c, d, 0x96);
+  else
+    f = _mm512_ternarylogic_epi32(b, c, d, 0x39);
+  const __m512i x = _mm512_add_epi32(_mm512_add_epi32(a, f),
+                                     _mm512_add_epi32(_mm512_set1_epi32(static_cast<int>(k)), w));
+  return _mm512_add_epi32(b, _mm512_rol_epi32(x, S));
+}
+
+template <int R, int S0, int S1, int S2, int S3, size_t... J>
+inline void round16(__m512i& a, __m512i& b, __m512i& c, __m512i& d, const __m512i* w,
+                    std::index_sequence<J...>) {
+  constexpr auto g = [](int i) { return message_word(R, i); };
+  ((a = step16<R, S0>(a, b, c, d, w[g(16 * R + 4 * J)], kSine[16 * R + 4 * J]),
+    d = step16<R, S1>(d, a, b, c, w[g(16 * R + 4 * J + 1)], kSine[16 * R + 4 * J + 1]),
+    c = step16<R, S2>(c, d, a, b, w[g(16 * R + 4 * J + 2)], kSine[16 * R + 4 * J + 2]),
+    b = step16<R, S3>(b, c, d, a, w[g(16 * R + 4 * J + 3)], kSine[16 * R + 4 * J + 3])),
+   ...);
+}
+
+void md5_blocks_x16(uint32_t (*s)[16], const uint8_t* const* data, size_t blocks) {
+  __m512i a = _mm512_loadu_si512(s[0]), b = _mm512_loadu_si512(s[1]), c = _mm512_loadu_si512(s[2]),
+          d = _mm512_loadu_si512(s[3]);
+  constexpr auto four = std::make_index_sequence<4>();
+  for (size_t k = 0; k < blocks; ++k) {
+    __m512i w[16];
+    __m256i lo[16], hi[16];
+    message_words8(data, k, lo);
+    message_words8(data + 8, k, hi);
+    for (int i = 0; i < 16; ++i) w[i] = _mm512_inserti64x4(_mm512_castsi256_si512(lo[i]), hi[i], 1);
+    const __m512i a0 = a, b0 = b, c0 = c, d0 = d;
+    round16<0, 7, 12, 17, 22>(a, b, c, d, w, four);
+    round16<1, 5, 9, 14, 20>(a, b, c, d, w, four);
+    round16<2, 4, 11, 16, 23>(a, b, c, d, w, four);
+    round16<3, 6, 10, 15, 21>(a, b, c, d, w, four);
+    a = _mm512_add_epi32(a, a0);
+    b = _mm512_add_epi32(b, b0);
+    c = _mm512_add_epi32(c, c0);
+    d = _mm512_add_epi32(d, d0);
+  }
+  _mm512_storeu_si512(s[0], a);
+  _mm512_storeu_si512(s[1], b);
+  _mm512_storeu_si512(s[2], c);
+  _mm512_storeu_si512(s[3], d);
+}
+#pragma GCC diagnostic pop
+#pragma GCC pop_options
 #endif
 
-// Blocks a call hashes at most: a lane with none left reads as many from kZeros.
+// Blocks a call hashes at most: a lane with none left reads as many zeros.
 constexpr size_t kBatch = 64;
-const uint8_t kZeros[64 * kBatch] = {};
 
 }  // namespace
 
@@ -219,30 +303,35 @@ std::vector<std::string> md5_hex_pieces(size_t texts, size_t piece,
                                         int lanes) {
 #if FAMC_MD5_AVX2
   static const bool avx2 = __builtin_cpu_supports("avx2");
+  static const bool avx512 = __builtin_cpu_supports("avx512f");
 #else
-  constexpr bool avx2 = false;
+  constexpr bool avx2 = false, avx512 = false;
 #endif
-  const bool eight = avx2 && lanes >= 8;
-  const size_t width = eight ? 8 : 4;
+  // Each lane's buffer in one arena, the zeros the lanes with no block left hash after them.
+  const size_t stride = (63 + piece + 63) / 64 * 64;
+  const bool sixteen = avx512 && lanes == 0;
+  const bool eight = !sixteen && avx2 && lanes != 4;
+  const size_t width = sixteen ? 16 : eight ? 8 : 4;
   std::vector<std::string> out(texts);
   struct Lane {
-    std::vector<uint8_t> buf;
+    uint8_t* buf = nullptr;
     size_t start = 0, end = 0;  // the bytes not hashed yet
     uint64_t hashed = 0;
     bool more = true;
   };
+  std::vector<uint8_t> arena(width * stride + 64 * kBatch, 0);
+  const uint8_t* zeros = arena.data() + width * stride;
   std::vector<Lane> lane(width);
-  for (Lane& l : lane) l.buf.resize(63 + piece);
   for (size_t first = 0; first < texts; first += width) {
     const size_t n = std::min(width, texts - first);
-    uint32_t s[4][8];
-    for (size_t m = 0; m < 8; ++m) {
+    uint32_t s[4][16];
+    for (size_t m = 0; m < 16; ++m) {
       s[0][m] = 0x67452301;
       s[1][m] = 0xefcdab89;
       s[2][m] = 0x98badcfe;
       s[3][m] = 0x10325476;
     }
-    for (size_t m = 0; m < width; ++m) lane[m] = {std::move(lane[m].buf), 0, 0, 0, m < n};
+    for (size_t m = 0; m < width; ++m) lane[m] = {arena.data() + m * stride, 0, 0, 0, m < n};
     for (;;) {
       // Every lane with less than a block gets its next pieces, its rest moved first.
       size_t blocks = kBatch;
@@ -251,8 +340,8 @@ std::vector<std::string> md5_hex_pieces(size_t texts, size_t piece,
         Lane& l = lane[m];
         while (l.more && l.end - l.start < 64) {
           const size_t rest = l.end - l.start;
-          std::memmove(l.buf.data(), l.buf.data() + l.start, rest);
-          const size_t got = next(first + m, reinterpret_cast<char*>(l.buf.data()) + rest);
+          std::memmove(l.buf, l.buf + l.start, rest);
+          const size_t got = next(first + m, reinterpret_cast<char*>(l.buf) + rest);
           l.start = 0;
           l.end = rest + got;
           l.more = got > 0;
@@ -264,22 +353,24 @@ std::vector<std::string> md5_hex_pieces(size_t texts, size_t piece,
       }
       if (!any) break;
       // The lanes with less than a block hash zeros, their state kept aside.
-      const uint8_t* data[8];
-      uint32_t kept[4][8];
+      const uint8_t* data[16];
+      uint32_t kept[4][16];
       std::memcpy(kept, s, sizeof s);
       for (size_t m = 0; m < width; ++m) {
         const Lane& l = lane[m];
-        data[m] = m < n && l.end - l.start >= 64 ? l.buf.data() + l.start : kZeros;
+        data[m] = m < n && l.end - l.start >= 64 ? l.buf + l.start : zeros;
       }
 #if FAMC_MD5_AVX2
-      if (eight)
+      if (sixteen) {
+        md5_blocks_x16(s, data, blocks);
+      } else if (eight) {
         md5_blocks_x8(s, data, blocks);
-      else
+      } else
 #endif
         md5_blocks_x4(s, data, blocks);
       for (size_t m = 0; m < width; ++m) {
         Lane& l = lane[m];
-        if (data[m] == kZeros) {
+        if (data[m] == zeros) {
           for (int i = 0; i < 4; ++i) s[i][m] = kept[i][m];
           continue;
         }
@@ -290,7 +381,7 @@ std::vector<std::string> md5_hex_pieces(size_t texts, size_t piece,
     for (size_t m = 0; m < n; ++m) {
       const Lane& l = lane[m];
       Md5 rest({s[0][m], s[1][m], s[2][m], s[3][m]}, l.hashed);
-      rest.update(l.buf.data() + l.start, l.end - l.start);
+      rest.update(l.buf + l.start, l.end - l.start);
       out[first + m] = rest.hex();
     }
   }

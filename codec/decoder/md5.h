@@ -32,12 +32,13 @@ class Md5 {
 std::string md5_hex(std::string_view text);
 
 // The digests of `texts` texts made piece by piece, side by side in the lanes of vector
-// registers (eight with AVX2, else four), so that no text need be whole in memory:
-// next(text, out) writes the next piece of that text to `out` (at most `piece` bytes) and
-// returns its length, 0 once the text is done. The same digests as md5_hex. `lanes` 4 keeps
-// to four lanes (for the tests of that path).
+// registers (sixteen with AVX-512, eight with AVX2, else four), so that no text need be whole
+// in memory: next(text, out) writes the next piece of that text to `out` (at most `piece`
+// bytes) and returns its length, 0 once the text is done. The same digests as md5_hex.
+// `lanes` 0: the widest path the processor has; 8 keeps to AVX2's and 4 to four lanes (for
+// the tests of those paths).
 std::vector<std::string> md5_hex_pieces(size_t texts, size_t piece,
                                         const std::function<size_t(size_t, char*)>& next,
-                                        int lanes = 8);
+                                        int lanes = 0);
 
 }  // namespace famc::decoder
