@@ -383,6 +383,46 @@ TEST(SegmentEncoder, RateControlErrorIsTheReconstructionsError) {
   }
 }
 
+TEST(SegmentEncoder, ChosenLdPatchesAreTransmittedAndDecodeToTheReconstruction) {
+  // Mode 2 with 3 layers whose patches the encoder chooses for the motion: the stream carries
+  // the decomposition, decodes to the encoder's reconstruction and conforms; the same bytes on
+  // 1 and 2 threads.
+  const Animation a = synthetic("cloth", 11);
+  std::vector<uint8_t> first;
+  for (int threads : {1, 2}) {
+    encoder::EncodeOptions o;
+    o.threads = threads;
+    encoder::SegmentEncoder se(a, o, 0, static_cast<int>(a.frames));
+    ASSERT_TRUE(se.design_motion_model({}).ok());
+    encoder::CoordQuantisation q;
+    q.ld_layers = 3;
+    q.ld_affine_step_fraction = 0.5;
+    q.ld_chosen_patches = true;
+    auto s = se.encode(2, q, StreamState(), nullptr);
+    ASSERT_TRUE(s.ok()) << s.status().message();
+    EXPECT_EQ(s->seg.LD.layeredDecompositionIsEncoded, 1);
+    EXPECT_EQ(s->seg.LD.numberOfDecomposedLayers, 3u);
+    q.ld_chosen_patches = false;
+    auto derived = se.encode(2, q, StreamState(), nullptr);
+    ASSERT_TRUE(derived.ok()) << derived.status().message();
+    EXPECT_EQ(derived->seg.LD.layeredDecompositionIsEncoded, 0);
+    std::vector<uint8_t> stream;
+    ASSERT_TRUE(write_segment(s->seg, StreamState(), stream).ok());
+    decoder::AnimationCollector frames;
+    frames.mesh = &a.mesh;
+    auto report = decoder::decode_stream(stream.data(), stream.size(), a.mesh, {}, frames);
+    ASSERT_TRUE(report.ok()) << report.status().message();
+    ASSERT_EQ(frames.coords.size(), s->coords.size());
+    EXPECT_EQ(0, std::memcmp(s->coords.data(), frames.coords.data(), s->coords.size() * 4));
+    const ValidationReport v = validate_stream(stream.data(), stream.size(), &a.mesh);
+    EXPECT_TRUE(v.conforms()) << (v.violations.empty() ? "" : v.violations.front().message);
+    if (threads == 1)
+      first = stream;
+    else
+      EXPECT_EQ(stream, first);
+  }
+}
+
 TEST(Encoder, MaxErrorNeverLosesToTheReferenceRuleAtItsOwnError) {
   // The reference's rule (q_coord bits over each axis's largest coefficient) reaches some
   // error E; rate control within E must not come out larger. On the bench animation the

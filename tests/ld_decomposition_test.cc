@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <map>
 #include <regex>
@@ -373,6 +374,77 @@ TEST(LdTransmitted, EncoderSideRoundTrip) {
       }
     }
   }
+}
+
+// n x n vertices (id = n row + column), two triangles per cell: an open patch with interior
+// vertices of valence 6.
+StaticMesh grid(int32_t n) {
+  std::vector<Face> faces;
+  for (int32_t r = 0; r + 1 < n; ++r)
+    for (int32_t c = 0; c + 1 < n; ++c) {
+      const int32_t v = n * r + c;
+      faces.push_back({v, v + 1, v + n + 1});
+      faces.push_back({v, v + n + 1, v + n});
+    }
+  return mesh_of(static_cast<size_t>(n * n), std::move(faces));
+}
+
+TEST(LdChosenDecomposition, FollowsTheCostAndReplaysToValidPatches) {
+  const StaticMesh mesh = grid(9);
+  const size_t V = mesh.num_vertices();
+  // Costs that rank the vertices differently: the patches taken must follow them.
+  const std::vector<std::pair<std::string, PatchCost>> costs = {
+      {"ascending", [](int32_t v, const std::vector<int32_t>&) { return double(v); }},
+      {"descending", [](int32_t v, const std::vector<int32_t>&) { return -double(v); }},
+      {"scrambled", [](int32_t v, const std::vector<int32_t>&) { return double((v * 37) % 81); }},
+      {"ring",
+       [](int32_t v, const std::vector<int32_t>& ring) { return double(ring.size()) + 1e-3 * v; }}};
+  for (int L = 2; L <= 4; ++L)
+    for (double eligible : {1.0, 0.5})
+      for (const auto& [name, cost] : costs) {
+        const std::string what =
+            name + " L " + std::to_string(L) + " eligible " + std::to_string(eligible);
+        auto chosen = choose_transmitted_decomposition(mesh, L, cost, eligible);
+        ASSERT_TRUE(chosen.ok()) << what << ": " << chosen.status().message();
+        auto ld = decompose_from_transmitted(mesh, L, chosen->vertexLayer, chosen->modesPerLayer);
+        ASSERT_TRUE(ld.ok()) << what << ": " << ld.status().message();
+        expect_consistent(*ld, V);
+        // The first pass ranks the valid centres of the full grid.
+        ld::DecimationMesh dm(mesh.faces, static_cast<int32_t>(V));
+        std::vector<std::pair<double, int32_t>> ranked;
+        std::vector<int32_t> ring;
+        for (int32_t v = 0; v < static_cast<int32_t>(V); ++v)
+          if (dm.degree(v) >= 3 && dm.degree(v) <= 6 && dm.one_ring(v, ring))
+            ranked.emplace_back(cost(v, ring), v);
+        std::sort(ranked.begin(), ranked.end());
+        const int32_t finest = L - 1;
+        // The cheapest candidate is always taken, and its collapse applied.
+        EXPECT_EQ(chosen->vertexLayer[ranked[0].second], finest) << what;
+        // Only the eligible share of the candidates can be removed.
+        const size_t cut = static_cast<size_t>(std::ceil(eligible * double(ranked.size())));
+        size_t removed = 0;
+        for (size_t k = 0; k < ranked.size(); ++k)
+          if (chosen->vertexLayer[ranked[k].second] == finest) {
+            ++removed;
+            EXPECT_LT(k, cut) << what << ": vertex " << ranked[k].second << " is past the cut";
+          }
+        EXPECT_EQ(removed, ld->layers[static_cast<size_t>(finest)].vertices.size()) << what;
+        // Independent patches: no vertex of a decimated layer predicted from another of it.
+        for (int l = 1; l < L; ++l) {
+          const LDLayer& layer = ld->layers[static_cast<size_t>(l)];
+          for (const auto& from : layer.from)
+            for (int32_t w : from) EXPECT_NE(ld->vertexLayer[w], l) << what << " layer " << l;
+        }
+      }
+  // Different costs give different decompositions (the choice is the cost's, not a traversal's).
+  auto a = choose_transmitted_decomposition(mesh, 3, costs[0].second);
+  auto b = choose_transmitted_decomposition(mesh, 3, costs[1].second);
+  ASSERT_TRUE(a.ok() && b.ok());
+  EXPECT_NE(a->vertexLayer, b->vertexLayer);
+  EXPECT_EQ(choose_transmitted_decomposition(mesh, 3, costs[0].second, 0).status().code(),
+            StatusCode::kInvalidArgument);
+  EXPECT_EQ(choose_transmitted_decomposition(mesh, 17, costs[0].second).status().code(),
+            StatusCode::kInvalidStream);
 }
 
 TEST(LdTransmitted, Errors) {

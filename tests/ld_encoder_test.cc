@@ -538,6 +538,59 @@ TEST(LdEncoder, EveryModeOrderAndLayeringDecodesToTheEncodersValues) {
   }
 }
 
+TEST(LdEncoder, ChosenPatchesDecodeToTheEncodersValuesOnOneAndTwoThreads) {
+  // A transmitted decomposition of the encoder's choosing (here: the vertices whose signal
+  // strays least from their ring's mean removed first): the decoder rebuilds it from the
+  // layer ids and modes, and decodes to the encoder's values; the same bytes on any threads.
+  const StaticMesh mesh = icosphere(2);
+  const int frames = 13;
+  const size_t V = mesh.num_vertices();
+  const Signals s = signals(mesh, frames, false);
+  const std::vector<Vec3d>& x = s.v[0];
+  const PatchCost cost = [&](int32_t v, const std::vector<int32_t>& ring) {
+    double e = 0;
+    for (size_t f = 0; f < static_cast<size_t>(frames); ++f)
+      for (size_t c = 0; c < 3; ++c) {
+        double m = 0;
+        for (int32_t w : ring) m += x[f * V + static_cast<size_t>(w)][c];
+        const double d = x[f * V + static_cast<size_t>(v)][c] - m / double(ring.size());
+        e += d * d;
+      }
+    return e;
+  };
+  auto derived = derive_transmitted_decomposition(mesh, 3);
+  ASSERT_TRUE(derived.ok());
+  for (double fraction : {1.0, 0.5}) {
+    std::vector<uint8_t> first;
+    for (int threads : {1, 2}) {
+      LDEncodeOptions o;
+      o.layers = 3;
+      o.transmit = true;
+      o.patch_cost = cost;
+      o.patch_fraction = fraction;
+      o.threads = threads;
+      const std::string what =
+          "fraction " + std::to_string(fraction) + ", threads " + std::to_string(threads);
+      auto enc = encoder::encode_ld_segment(mesh, frames, s.in, o);
+      ASSERT_TRUE(enc.ok()) << what << ": " << enc.status().message();
+      EXPECT_EQ(enc->ld.layeredDecompositionIsEncoded, 1);
+      EXPECT_NE(enc->decomposition->vertexLayer, derived->vertexLayer) << what;
+      check_segment(mesh, *enc, s, false, what);
+      // The whole LD segment as written.
+      syntax::LDSegment ld = enc->ld;
+      syntax_rt::SyntaxSizer sizer(true);
+      ASSERT_TRUE(syntax::visit(sizer, ld, true, true, true, frames, 0).ok());
+      std::vector<uint8_t> bytes;
+      syntax_rt::SyntaxWriter writer(bytes);
+      ASSERT_TRUE(syntax::visit(writer, ld, true, true, true, frames, 0).ok());
+      if (threads == 1)
+        first = bytes;
+      else
+        EXPECT_EQ(bytes, first) << what;
+    }
+  }
+}
+
 TEST(LdEncoder, QuickChoiceDecodesAndIsNeverSmaller) {
   // Without the fixed-mode passes (the encoder's configuration search) the segment still
   // decodes to the encoder's values, and the full choice is never larger.

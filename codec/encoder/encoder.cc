@@ -349,8 +349,10 @@ constexpr int kWholeSegmentB = 63;
 struct LDChoice {
   int layers = 0, b = -1;
   double affine_step_fraction = 0;
+  bool chosen_patches = false;  // CoordQuantisation::ld_chosen_patches
   bool operator==(const LDChoice& c) const {
-    return layers == c.layers && b == c.b && affine_step_fraction == c.affine_step_fraction;
+    return layers == c.layers && b == c.b && affine_step_fraction == c.affine_step_fraction &&
+           chosen_patches == c.chosen_patches;
   }
 };
 
@@ -533,6 +535,7 @@ StatusOr<EncodeResult> encode_pass(const Animation& a, const EncodeOptions& o, d
       q.ld_layers = c.layers;
       q.ld_b = c.b;
       q.ld_affine_step_fraction = c.affine_step_fraction;
+      q.ld_chosen_patches = c.chosen_patches;
       StatusOr<EncodedSegment> s =
           searched ? encode_within(se, t, o.max_error, q, state, ld) : se.encode(t, q, state, ld);
       if (!s.ok()) return s.status();
@@ -665,6 +668,7 @@ StatusOr<EncodeResult> encode_pass(const Animation& a, const EncodeOptions& o, d
       size_t bytes = SIZE_MAX;
       size_t model = SIZE_MAX;
       LDChoice choice;
+      size_t quick = SIZE_MAX;  // search_ld: the quick trial's bytes of the configuration found
     };
     // The encode of an attempt (`threads` for its LD coding, 0: the options'), then what it
     // decides, taken in order.
@@ -674,6 +678,7 @@ StatusOr<EncodeResult> encode_pass(const Animation& a, const EncodeOptions& o, d
       q.ld_layers = choice.layers;
       q.ld_b = choice.b;
       q.ld_affine_step_fraction = choice.affine_step_fraction;
+      q.ld_chosen_patches = choice.chosen_patches;
       q.ld_threads = threads;
       const SegmentEncoder& se = *models[m].enc;
       return searched ? encode_within(se, t, o.max_error, q, state, ld)
@@ -682,7 +687,7 @@ StatusOr<EncodeResult> encode_pass(const Animation& a, const EncodeOptions& o, d
     auto attempt_take = [&](int t, size_t m, const LDChoice& choice, StatusOr<EncodedSegment> s,
                             Trial& trial) -> Status {
       if (!s.ok()) return modes.size() == 1 ? s.status() : Status();
-      if (s->bytes < trial.bytes) trial = {s->bytes, m, choice};
+      if (s->bytes < trial.bytes) trial = {s->bytes, m, choice, trial.quick};
       if (!best.ok() || s->bytes < best->bytes) {
         best = std::move(s);
         best_clusters = models[m].enc->clusters();
@@ -768,6 +773,7 @@ StatusOr<EncodeResult> encode_pass(const Animation& a, const EncodeOptions& o, d
       int longest = 0;
       for (const LDChoice& c : ld_choices) longest = std::max(longest, c.b);
       const size_t chosen = trial.model;
+      trial.quick = trial.bytes;
       std::vector<Candidate> finals{{chosen, trial.choice}};
       if (t == 2 && first_choice && n > longest + 2 && trial.choice.b != kWholeSegmentB) {
         finals.push_back(finals[0]);
@@ -849,6 +855,18 @@ StatusOr<EncodeResult> encode_pass(const Animation& a, const EncodeOptions& o, d
         }
         trial = mode_best;
         if (trial.model == SIZE_MAX) continue;
+        // A short animation: the winner's model and B frames also tried with 3 layers whose
+        // patches are chosen for the motion and transmitted (ld_chosen_patches), coded in
+        // full only when its quick trial beats the one the search found, kept if smaller
+        // (famc bench rd's dog: 30,306 -> 29,867 bytes; dance, handstand and eagle keep
+        // theirs: the layer ids and modes cost more than the frames gain).
+        if (t == 2 && short_animation && o.ld_layers == 0 && !o.ld_auto) {
+          LDChoice chosen = trial.choice;
+          chosen.layers = 3;
+          chosen.chosen_patches = true;
+          StatusOr<size_t> quick = quick_trial(t, *models[trial.model].enc, chosen, 0);
+          if (quick.ok() && *quick < trial.quick) FAMC_TRY(attempt(t, trial.model, chosen, trial));
+        }
       }
       if (t == 2) {
         ld_model = trial.model;

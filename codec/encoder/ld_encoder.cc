@@ -610,7 +610,9 @@ StatusOr<LDPlan> plan_ld_segment(const StaticMesh& mesh, int frames, const LDEnc
     // With one layer the decoder derives the base layer whatever is sent: send nothing.
     if (o.transmit && o.layers > 1) {
       FAMC_ASSIGN_OR_RETURN(TransmittedDecomposition t,
-                            derive_transmitted_decomposition(mesh, o.layers));
+                            o.patch_cost ? choose_transmitted_decomposition(
+                                               mesh, o.layers, o.patch_cost, o.patch_fraction)
+                                         : derive_transmitted_decomposition(mesh, o.layers));
       ld.layeredDecompositionIsEncoded = 1;
       ld.compressedPartitionBuffer = cabac::encode_vertex_layers(t.vertexLayer, o.layers);
       ld.simplificationModeBuffer = cabac::encode_simplification_modes(t.modesPerLayer);

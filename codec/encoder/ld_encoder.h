@@ -24,6 +24,11 @@ struct LDEncodeOptions {
   // LD_auto: transmit the vertex layers and simplification modes (only meaningful with
   // layers >= 2; with one layer the decoder derives the base layer anyway and nothing is sent).
   bool transmit = false;
+  // With transmit: the patches chosen by this cost (choose_transmitted_decomposition, the
+  // cheapest `patch_fraction` of the candidates of each pass eligible) instead of the
+  // reference encoder's traversal; empty: the reference's.
+  PatchCost patch_cost;
+  double patch_fraction = 1;
   // LD_P: an I frame every (LD_P + 1) * (LD_B + 1) frames; -1: only the first frame is I.
   int periodic_i = -1;
   // LD_B: B frames between anchors, LD_B + 1 a power of 2. Fewer are used when the offsets

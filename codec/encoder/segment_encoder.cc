@@ -603,9 +603,35 @@ StatusOr<SegmentEncoder::LDFits> SegmentEncoder::ld_fits(const LDFitKey& key, co
   return ld_fits_.emplace(key, std::move(shared)).first->second;
 }
 
+double SegmentEncoder::ld_patch_cost(int32_t v, const std::vector<int32_t>& ring) const {
+  // The linear predictor of a P or B frame takes the ring's mean motion since the reference:
+  // what it leaves of the motion residual frame to frame (with the I frame's spatial
+  // prediction at frame 0).
+  const size_t V = anim_.mesh.num_vertices();
+  const double* r = residual_.data();
+  const double inv = 1.0 / static_cast<double>(ring.size());
+  auto off_mean = [&](size_t k, size_t c) {
+    double m = 0;
+    for (int32_t w : ring) m += r[(k * V + static_cast<size_t>(w)) * 3 + c];
+    return r[(k * V + static_cast<size_t>(v)) * 3 + c] - m * inv;
+  };
+  double cost = 0;
+  for (size_t c = 0; c < 3; ++c) {
+    double prev = off_mean(0, c);
+    cost += prev * prev;
+    for (size_t k = 1; k < static_cast<size_t>(frames_); ++k) {
+      const double cur = off_mean(k, c);
+      cost += (cur - prev) * (cur - prev);
+      prev = cur;
+    }
+  }
+  return std::isfinite(cost) ? cost : std::numeric_limits<double>::max();
+}
+
 StatusOr<LDPlan> SegmentEncoder::ld_plan(const LDEncodeOptions& lo,
                                          const SharedDecomposition& previous) const {
-  const auto key = std::make_tuple(lo.layers, lo.coded_layers, lo.transmit, lo.reuse_previous,
+  const int transmit = !lo.transmit ? 0 : lo.patch_cost ? 2 : 1;
+  const auto key = std::make_tuple(lo.layers, lo.coded_layers, transmit, lo.reuse_previous,
                                    lo.periodic_i, lo.b_frames, lo.close_tail);
   {
     const std::lock_guard<std::mutex> lock(ld_fits_mutex_);
@@ -617,7 +643,7 @@ StatusOr<LDPlan> SegmentEncoder::ld_plan(const LDEncodeOptions& lo,
   {
     const std::lock_guard<std::mutex> lock(ld_fits_mutex_);
     for (const auto& [k, p] : ld_plans_)
-      if (std::get<0>(k) == lo.layers && std::get<2>(k) == lo.transmit &&
+      if (std::get<0>(k) == lo.layers && std::get<2>(k) == transmit &&
           std::get<3>(k) == lo.reuse_previous)
         known = p.decomposition;
   }
@@ -650,6 +676,13 @@ StatusOr<EncodedSegment> SegmentEncoder::encode_ld(int transform, const CoordQua
   lo.layers = std::clamp(q.ld_layers > 0 ? q.ld_layers : opt_.ld_layers, 1, 16);
   lo.coded_layers = opt_.ld_coded_layers;
   lo.transmit = opt_.ld_auto;
+  if (q.ld_chosen_patches && lo.layers > 1) {
+    lo.transmit = true;
+    lo.patch_cost = [this](int32_t v, const std::vector<int32_t>& ring) {
+      return ld_patch_cost(v, ring);
+    };
+    lo.patch_fraction = kChosenPatchFraction;
+  }
   lo.periodic_i = opt_.ld_p;
   lo.b_frames = q.ld_b >= 0 ? q.ld_b : std::max(0, opt_.ld_b);
   lo.pred = opt_.ld_pred;
@@ -682,7 +715,7 @@ StatusOr<EncodedSegment> SegmentEncoder::encode_ld(int transform, const CoordQua
   if (transform == 2 && !explicit_weights_ && q.ld_affine_step_fraction > 0) {
     const LDFitKey key{lo.layers,         static_cast<int>(plan.coded_layers),
                        lo.b_frames,       lo.periodic_i,
-                       lo.reuse_previous, lo.transmit,
+                       lo.reuse_previous, !lo.transmit ? 0 : lo.patch_cost ? 2 : 1,
                        0.5 * coord_step,  window ? coded : 0};
     LDPlan whole = plan;
     if (window) whole.headers = all_headers;

@@ -62,6 +62,9 @@ struct CoordQuantisation {
   int ld_window = 0;
   // Threads of the LD coding (0: the options'); trials that run side by side take one each.
   int ld_threads = 0;
+  // LD with 2 or more layers: the decomposition transmitted, its patches chosen for the
+  // motion (SegmentEncoder::ld_patch_cost) instead of derived from the connectivity.
+  bool ld_chosen_patches = false;
 };
 
 // A residual unit as coded in one band, with the prediction chosen for it (recode_bands).
@@ -149,7 +152,8 @@ class SegmentEncoder {
   // (on `threads`: the same fits on any number).
   struct LDFitKey {
     int layers, coded_layers, b_frames, periodic_i;
-    bool reuse, transmit;
+    bool reuse;
+    int transmit;  // 0 derived, 1 the reference's patches transmitted, 2 chosen ones
     double step;
     int window;  // fit_affines_for_ld's: a quick trial's, or 0
     bool operator<(const LDFitKey& o) const {
@@ -160,6 +164,13 @@ class SegmentEncoder {
   };
   using LDFits = std::shared_ptr<const std::vector<AffineFit>>;
   StatusOr<LDFits> ld_fits(const LDFitKey& key, const LDPlan& plan, int threads) const;
+  // The cost of removing v in a chosen decomposition (choose_transmitted_decomposition): how
+  // far its motion residual strays from its ring's mean, frame to frame.
+  double ld_patch_cost(int32_t v, const std::vector<int32_t>& ring) const;
+  // The eligible fraction of each pass's patch centres (famc bench rd's dog at 3 chosen
+  // layers: 0.4, 0.5, 0.6 give 29,711, 29,719, 29,726 bytes; all eligible, with the modes
+  // choose_mode picks, 30,641 against 29,928 at 0.5).
+  static constexpr double kChosenPatchFraction = 0.5;
   // plan_ld_segment, once per configuration (`previous` is the same for every call).
   StatusOr<LDPlan> ld_plan(const LDEncodeOptions& lo, const SharedDecomposition& previous) const;
 
@@ -186,7 +197,7 @@ class SegmentEncoder {
   std::vector<double> coord_spectrum_;  // its temporal DCT, coefficient-major
   mutable std::mutex ld_fits_mutex_;    // trials run on several threads
   mutable std::map<LDFitKey, LDFits> ld_fits_;
-  mutable std::map<std::tuple<int, int, bool, bool, int, int, bool>, LDPlan> ld_plans_;
+  mutable std::map<std::tuple<int, int, int, bool, int, int, bool>, LDPlan> ld_plans_;
 };
 
 }  // namespace famc::encoder

@@ -1,6 +1,7 @@
 #include "codec/ld/layered_decomposition.h"
 
 #include <algorithm>
+#include <cmath>
 #include <string>
 #include <utility>
 
@@ -164,6 +165,65 @@ StatusOr<TransmittedDecomposition> derive_transmitted_decomposition(const Static
     for (const ld::SimplificationOp& op : ops) {
       out.vertexLayer[op.vertex] = layer;
       out.modesPerLayer[static_cast<size_t>(layer)].push_back(op.mode);
+    }
+  }
+  return out;
+}
+
+StatusOr<TransmittedDecomposition> choose_transmitted_decomposition(const StaticMesh& mesh, int L,
+                                                                    const PatchCost& cost,
+                                                                    double eligible) {
+  if (!(eligible > 0 && eligible <= 1))
+    return Status(StatusCode::kInvalidArgument,
+                  "layered decomposition: the eligible fraction must be in (0, 1]");
+  FAMC_TRY(check_layer_count(L));
+  FAMC_ASSIGN_OR_RETURN(const int32_t conn_size, connectivity_size(mesh));
+  DecimationMesh dm(mesh.faces, conn_size);
+  TransmittedDecomposition out;
+  out.vertexLayer.assign(mesh.num_vertices(), 0);
+  out.modesPerLayer.resize(static_cast<size_t>(L));
+  std::vector<int32_t> ring;
+  std::vector<std::pair<double, int32_t>> candidates;
+  std::vector<uint8_t> face_taken;
+  std::vector<int32_t> centres;
+  for (int k = 0; k + 1 < L; ++k) {
+    const int layer = L - 1 - k;
+    candidates.clear();
+    for (int32_t v = 0; v < dm.num_vertices(); ++v) {
+      if (dm.vertex_removed(v) || dm.degree(v) < 3 || dm.degree(v) > 6) continue;
+      if (!dm.one_ring(v, ring)) continue;
+      candidates.emplace_back(cost(v, ring), v);
+    }
+    std::sort(candidates.begin(), candidates.end());
+    candidates.resize(
+        static_cast<size_t>(std::ceil(eligible * static_cast<double>(candidates.size()))));
+    face_taken.assign(static_cast<size_t>(dm.num_faces()), 0);
+    centres.clear();
+    for (const auto& [c, v] : candidates) {
+      const std::vector<int32_t>& faces = dm.incident_faces(v);
+      bool free = true;
+      for (size_t i = 0; free && i < faces.size(); ++i) free = !face_taken[faces[i]];
+      if (!free) continue;
+      for (int32_t f : faces) face_taken[f] = 1;
+      centres.push_back(v);
+    }
+    // The decoder replays a layer in increasing vertex index: the modes are chosen in that
+    // order, each on the connectivity the ones before it left.
+    std::sort(centres.begin(), centres.end());
+    for (int32_t v : centres) {
+      dm.one_ring(v, ring);
+      // The first collapse allowed: the modes' code (UEG2, one adaptive context) is shortest
+      // for small values; the regular retriangulations only where no collapse is allowed.
+      int32_t mode = -1;
+      for (int32_t m = 0; mode < 0 && m < static_cast<int32_t>(ring.size()); ++m)
+        if (dm.collapse_cost(v, ring, m) >= 0) mode = m;
+      if (mode < 0) mode = ld::choose_mode(dm, v, ring);
+      if (mode < 0) continue;
+      FAMC_ASSIGN_OR_RETURN(const bool applied, dm.simplify(v, mode, ring));
+      // A failed operation changes nothing: the vertex stays for a later pass.
+      if (!applied) continue;
+      out.vertexLayer[v] = layer;
+      out.modesPerLayer[static_cast<size_t>(layer)].push_back(mode);
     }
   }
   return out;

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "codec/mesh/static_mesh.h"
@@ -49,5 +50,17 @@ struct TransmittedDecomposition {
   std::vector<std::vector<int32_t>> modesPerLayer;
 };
 StatusOr<TransmittedDecomposition> derive_transmitted_decomposition(const StaticMesh& mesh, int L);
+
+// LD_auto = 1, encoder side, patches of the encoder's choosing: each pass ranks the valid patch
+// centres (3..6 faces in one fan) by `cost(v, ring)` (ties by index), keeps the cheapest
+// `eligible` fraction of them, takes each of those in turn unless it shares a face with one
+// taken before, and removes them in increasing index (the order the decoder replays), each
+// by its first allowed collapse (the shortest mode code). `ring` is v's current 1-ring, the
+// vertices it will be predicted from. Fewer vertices removed cost fewer runs in the
+// transmitted layer ids.
+using PatchCost = std::function<double(int32_t v, const std::vector<int32_t>& ring)>;
+StatusOr<TransmittedDecomposition> choose_transmitted_decomposition(const StaticMesh& mesh, int L,
+                                                                    const PatchCost& cost,
+                                                                    double eligible = 1);
 
 }  // namespace famc
