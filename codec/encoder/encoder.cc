@@ -695,8 +695,9 @@ StatusOr<EncodeResult> encode_pass(const Animation& a, const EncodeOptions& o, d
     auto attempt = [&](int t, size_t m, const LDChoice& choice, Trial& trial) -> Status {
       return attempt_take(t, m, choice, attempt_encode(t, m, choice, 0), trial);
     };
-    // Quick trials (the LD configurations compared), side by side on the threads.
-    // (None to compare: nothing runs.)
+    // Quick trials (the LD configurations compared), side by side on the threads, each
+    // splitting its frames over the pool as well: the one left when the other ends (their
+    // lengths differ by up to half) takes the idle core. (None to compare: nothing runs.)
     struct Candidate {
       size_t model = 0;
       LDChoice choice;
@@ -719,7 +720,7 @@ StatusOr<EncodeResult> encode_pass(const Animation& a, const EncodeOptions& o, d
       }
       for_each_parallel(run.size(), decoder::thread_count(o.threads), [&](size_t at) {
         const Candidate& c = cands[run[at]];
-        bytes[run[at]] = quick_trial(t, *models[c.model].enc, c.choice, run.size() > 1 ? 1 : 0);
+        bytes[run[at]] = quick_trial(t, *models[c.model].enc, c.choice, 0);
       });
       for (size_t k = 0; k < cands.size(); ++k) {
         if (!bytes[k].ok()) {
@@ -763,8 +764,9 @@ StatusOr<EncodeResult> encode_pass(const Animation& a, const EncodeOptions& o, d
       // frame, a P frame on the last and B frames between) coded in full as well, kept if
       // smaller. Smooth motion gains from it (famc synth's jelly at 500 vertices: 11 %
       // smaller), articulated motion seldom; a quick trial cannot judge it, as its window
-      // holds less than the group. The two encodes are independent: side by side, one
-      // thread each, taken in order.
+      // holds less than the group. The two encodes are independent: side by side, taken in
+      // order, each on all the threads (the pool's pieces go to whichever is left: on horse
+      // one takes 0.72 s of CPU, the other 0.43 s, and one core idled for the difference).
       int longest = 0;
       for (const LDChoice& c : ld_choices) longest = std::max(longest, c.b);
       const size_t chosen = trial.model;
@@ -775,8 +777,7 @@ StatusOr<EncodeResult> encode_pass(const Animation& a, const EncodeOptions& o, d
       }
       std::vector<StatusOr<EncodedSegment>> encoded(finals.size(), Status());
       for_each_parallel(finals.size(), decoder::thread_count(o.threads), [&](size_t k) {
-        encoded[k] =
-            attempt_encode(t, finals[k].model, finals[k].choice, finals.size() > 1 ? 1 : 0);
+        encoded[k] = attempt_encode(t, finals[k].model, finals[k].choice, 0);
       });
       for (size_t k = 0; k < finals.size(); ++k)
         FAMC_TRY(attempt_take(t, finals[k].model, finals[k].choice, std::move(encoded[k]), trial));

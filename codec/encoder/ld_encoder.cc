@@ -688,12 +688,12 @@ StatusOr<LDEncoded> encode_ld_segment(const StaticMesh& mesh, int frames,
         fixed.push_back(m);
   }
   // The fixed-mode passes are independent: side by side, the smallest (the earliest of
-  // equals) kept whatever ran where.
+  // equals) kept whatever ran where; a lone pass (mode 2's) has the threads to itself.
   std::vector<StatusOr<CodedFrames>> passes(fixed.size(), Status());
   decoder::parallel_for(fixed.size(), std::max(1, o.threads), 1, [&](size_t p0, size_t p1) {
     for (size_t p = p0; p < p1; ++p)
       passes[p] = code_frames(headers, in, o.lossless, d, layer_sizes, frames, V, fixed[p],
-                              o.sized_only, 1);
+                              o.sized_only, fixed.size() == 1 ? std::max(1, o.threads) : 1);
   });
   StatusOr<CodedFrames>* won = &greedy;
   for (StatusOr<CodedFrames>& p : passes) {
