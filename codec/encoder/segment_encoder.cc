@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <limits>
+#include <optional>
 
 #include "codec/decoder/global_motion.h"
 #include "codec/decoder/motion_compensation.h"
@@ -159,7 +160,7 @@ Status SegmentEncoder::design_motion_model(std::vector<int32_t> labels, Segmenta
                         fit_cluster_affines(centred0_, y.data(), F, labels_, K));
   rest_ = std::move(rest);
   model_ = decoder::SkinningModel(labels_, K, F);
-  set_affine_transforms(fits, s.affineTransforms, model_);
+  code_affine_transforms(set_affine_transforms(fits, model_), s.affineTransforms);
 
   // Animation weights, dequantised exactly as the decoder does.
   FAMC_ASSIGN_OR_RETURN(std::vector<std::vector<int32_t>> adjacency,
@@ -229,9 +230,9 @@ Status SegmentEncoder::design_motion_model(std::vector<int32_t> labels, Segmenta
   return Status();
 }
 
-void SegmentEncoder::set_affine_transforms(const std::vector<AffineFit>& fits,
-                                           syntax::ScalableResiduals& header,
-                                           decoder::SkinningModel& model, double quantum) const {
+QuantisedUnit SegmentEncoder::set_affine_transforms(const std::vector<AffineFit>& fits,
+                                                    decoder::SkinningModel& model,
+                                                    double quantum) const {
   const int F = frames_, K = clusters_;
   const std::vector<decoder::ClusterRest>& rest = rest_;
   const size_t nbr = 4 * static_cast<size_t>(K);
@@ -267,13 +268,18 @@ void SegmentEncoder::set_affine_transforms(const std::vector<AffineFit>& fits,
     QuantisedUnit u = quantise_dct_unit(*basis_, cp, static_cast<int>(nbr), fine);
     if (u.header.nbits > au.header.nbits) au = std::move(u);
   }
-  header = au.header;
-  header.layer = encode_unit_layers(au);
   const std::vector<float> points = decoder::dct_samples(au.q, au.header, *basis_);
   for (int f = 1; f <= F; ++f)
     model.set_transforms(
         f, decoder::transforms_from_points(
                points.data() + static_cast<size_t>(f - 1) * 12 * static_cast<size_t>(K), rest));
+  return au;
+}
+
+void SegmentEncoder::code_affine_transforms(const QuantisedUnit& unit,
+                                            syntax::ScalableResiduals& header) {
+  header = unit.header;
+  header.layer = encode_unit_layers(unit);
 }
 
 std::vector<double> SegmentEncoder::motion_residual(const decoder::SkinningModel& model,
@@ -290,6 +296,22 @@ std::vector<double> SegmentEncoder::motion_residual(const decoder::SkinningModel
       for (int c = 0; c < 3; ++c)
         residual[(k * V + v) * 3 + static_cast<size_t>(c)] =
             double(yf[v * 3 + static_cast<size_t>(c)]) - double(p[static_cast<size_t>(c)]);
+    }
+  }
+  return residual;
+}
+
+std::vector<Vec3d> SegmentEncoder::motion_residual3(const decoder::SkinningModel& model,
+                                                    int frames) const {
+  const size_t V = anim_.mesh.num_vertices();
+  const std::vector<float>& y = targets_;
+  std::vector<Vec3d> residual(static_cast<size_t>(frames) * V);
+  for (int f = 1; f <= frames; ++f) {
+    const size_t k = static_cast<size_t>(f - 1);
+    const float* yf = &y[k * V * 3];
+    for (size_t v = 0; v < V; ++v) {
+      const Vec3f p = model.predict(centred0_[v], v, f);
+      for (size_t c = 0; c < 3; ++c) residual[k * V + v][c] = double(yf[v * 3 + c]) - double(p[c]);
     }
   }
   return residual;
@@ -679,6 +701,11 @@ StatusOr<EncodedSegment> SegmentEncoder::encode_ld(int transform, const CoordQua
   // The coordinates' signal is the model's residual unless refitted or transformed.
   std::vector<double> signals[3];
   const std::vector<double>* signal[3] = {&residual_, nullptr, nullptr};
+  std::vector<Vec3d> values[3];  // what the LD codes
+  QuantisedUnit affine;
+  // The refitted control points are coded beside the LD (which needs their decoded
+  // transforms only); waited for before `s` is returned.
+  std::optional<decoder::BackgroundJob> affine_coding;
   if (transform == 2 && !explicit_weights_ && q.ld_affine_step_fraction > 0) {
     const LDFitKey key{lo.layers,         static_cast<int>(plan.coded_layers),
                        lo.b_frames,       lo.periodic_i,
@@ -688,12 +715,14 @@ StatusOr<EncodedSegment> SegmentEncoder::encode_ld(int transform, const CoordQua
     if (window) whole.headers = all_headers;
     FAMC_ASSIGN_OR_RETURN(LDFits fits, ld_fits(key, whole, threads));
     refitted = decoder::SkinningModel(labels_, clusters_, frames_);
-    set_affine_transforms(*fits, s.affineTransforms, refitted,
-                          q.ld_affine_step_fraction * coord_step);
+    affine = set_affine_transforms(*fits, refitted, q.ld_affine_step_fraction * coord_step);
+    affine_coding.emplace(
+        [this, &affine, &s] { code_affine_transforms(affine, s.affineTransforms); }, threads);
     refitted.finish();
     model = &refitted;
-    signals[0] = motion_residual(refitted, coded);
-    signal[0] = &signals[0];
+    // Straight into the LD's values (the signal is not transformed in mode 2).
+    values[0] = motion_residual3(refitted, coded);
+    signal[0] = nullptr;
   }
   if (s.isNormalAnimated) {
     normal_residuals(signals[1]);
@@ -726,15 +755,17 @@ StatusOr<EncodedSegment> SegmentEncoder::encode_ld(int transform, const CoordQua
           signals[a][k * V * 3 + i] = u.q.q[(i / 3 * F + k) * 3 + i % 3];
     }
   }
-  std::vector<Vec3d> values[3];
   LDAttributeInput in[3];
   const double steps[3] = {coord_step, 1.0 / std::ldexp(1.0, std::clamp(opt_.q_normal, 0, 40)),
                            1.0 / std::ldexp(1.0, std::clamp(opt_.q_color, 0, 40))};
   for (int a = 0; a < 3; ++a) {
-    if (!signal[a]) continue;
-    const std::vector<double>& x = *signal[a];
-    values[a].resize(CF * V);
-    for (size_t i = 0; i < CF * V; ++i) values[a][i] = {x[3 * i], x[3 * i + 1], x[3 * i + 2]};
+    if (signal[a]) {
+      const std::vector<double>& x = *signal[a];
+      values[a].resize(CF * V);
+      for (size_t i = 0; i < CF * V; ++i) values[a][i] = {x[3 * i], x[3 * i + 1], x[3 * i + 2]};
+    } else if (values[a].empty()) {
+      continue;
+    }
     in[a].values = &values[a];
     in[a].step = steps[a] > 0 ? steps[a] : 1.0;
   }
@@ -776,6 +807,7 @@ StatusOr<EncodedSegment> SegmentEncoder::encode_ld(int transform, const CoordQua
     out.colors.resize(ks.size());
     for (size_t i = 0; i < ks.size(); ++i) out.colors[i] = ks[i] + mesh.colors[(i / 3) % V][i % 3];
   }
+  if (affine_coding) affine_coding->wait();
   return out;
 }
 

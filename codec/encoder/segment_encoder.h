@@ -129,13 +129,16 @@ class SegmentEncoder {
                                      const SharedDecomposition& previous_ld,
                                      EncodedSegment out) const;
   // The control points of `fits` (frame-major, as fit_cluster_affines gives them), quantised
-  // and coded into `header` (level spacing `quantum`, or 0: the options' rule), and the
-  // transforms they decode to set in `model`.
-  void set_affine_transforms(const std::vector<AffineFit>& fits, syntax::ScalableResiduals& header,
-                             decoder::SkinningModel& model, double quantum = 0) const;
+  // (level spacing `quantum`, or 0: the options' rule), and the transforms they decode to set
+  // in `model`; returns the quantised unit, which code_affine_transforms codes (the model
+  // does not depend on the coding, which may run beside what uses it).
+  QuantisedUnit set_affine_transforms(const std::vector<AffineFit>& fits,
+                                      decoder::SkinningModel& model, double quantum = 0) const;
+  static void code_affine_transforms(const QuantisedUnit& unit, syntax::ScalableResiduals& header);
   // targets_ less the prediction of `model` (finished), F x V x 3 in vertex order: of the
-  // first `frames` frames (0: all).
+  // first `frames` frames (0: all); or as one Vec3d per vertex and frame (what the LD codes).
   std::vector<double> motion_residual(const decoder::SkinningModel& model, int frames = 0) const;
+  std::vector<Vec3d> motion_residual3(const decoder::SkinningModel& model, int frames) const;
   void normal_residuals(std::vector<double>& out) const;  // natural order, sample-major
   void color_residuals(std::vector<double>& out) const;
   double coord_error(const std::vector<float>& coords) const;
