@@ -506,33 +506,39 @@ StatusOr<CodedFrames> code_frames(std::vector<syntax::LDFrame> headers,
       coder[a]->prepare(refs[j],
                         pred >= 0 ? predictors_of(pred) : kLDDelta | kLDLinear | kLDNonLinear);
     }
-    decoder::parallel_for(tasks.size(), threads, 1, [&](size_t t0, size_t t1) {
-      for (size_t t = t0; t < t1; ++t) {
-        const auto [a, m] = tasks[t];
-        coded[t] = coder[a]->code(m, cand[a][static_cast<size_t>(m)]);
-      }
-    });
-    for (const Status& st : coded) FAMC_TRY(st);
     auto chosen = [&](const std::array<int, 3>& m) {
       std::array<const Candidate*, 3> c{nullptr, nullptr, nullptr};
       for (size_t a = 0; a < 3; ++a)
         if (coder[a]) c[a] = &cand[a][static_cast<size_t>(m[a])];
       return c;
     };
+    // The size of attribute a's buffer with mode m, the others' modes as in `mode`.
+    auto size_mode = [&](size_t a, size_t m) {
+      std::array<int, 3> trial = mode;
+      trial[a] = static_cast<int>(m);
+      InitChains ch = chains;
+      sizes[m] = write_frame_buffer(chosen(trial), trial, layer_sizes, ch, nullptr, false, true);
+    };
+    // With one attribute to choose for (the usual case: coordinates only), each mode's
+    // candidate is sized where it is coded: one wait for the threads a frame, not two.
+    const bool size_where_coded = pred < 0 && tasks.size() == static_cast<size_t>(kModes);
+    decoder::parallel_for(tasks.size(), threads, 1, [&](size_t t0, size_t t1) {
+      for (size_t t = t0; t < t1; ++t) {
+        const auto [a, m] = tasks[t];
+        coded[t] = coder[a]->code(m, cand[a][static_cast<size_t>(m)]);
+        if (size_where_coded && coded[t].ok()) size_mode(a, static_cast<size_t>(m));
+      }
+    });
+    for (const Status& st : coded) FAMC_TRY(st);
     if (pred < 0) {
       // The exact size of the frame buffer decides, one attribute at a time with the others
       // fixed (the attributes share the context chains, so their choices interact a little).
       for (size_t a = 0; a < 3; ++a) {
         if (!coder[a]) continue;
-        decoder::parallel_for(kModes, threads, 1, [&](size_t m0, size_t m1) {
-          for (size_t m = m0; m < m1; ++m) {
-            std::array<int, 3> trial = mode;
-            trial[a] = static_cast<int>(m);
-            InitChains ch = chains;
-            sizes[m] =
-                write_frame_buffer(chosen(trial), trial, layer_sizes, ch, nullptr, false, true);
-          }
-        });
+        if (!size_where_coded)
+          decoder::parallel_for(kModes, threads, 1, [&](size_t m0, size_t m1) {
+            for (size_t m = m0; m < m1; ++m) size_mode(a, m);
+          });
         size_t best_bytes = SIZE_MAX;
         int best = mode[a];
         for (int m = 0; m < kModes; ++m) {
