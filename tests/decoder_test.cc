@@ -34,6 +34,7 @@
 #include "codec/entropy/weights_coder.h"
 #include "codec/famc_stream.h"
 #include "codec/io/float_text.h"
+#include "codec/io/float_text_paths.h"
 #include "codec/mesh/mesh_io.h"
 #include "tests/symbols_util.h"
 #include "tests/test_util.h"
@@ -106,6 +107,148 @@ TEST(FloatText, LoopsMatchPrintfG9) {
   ASSERT_EQ(std::string(text.data(), format_values_lines(values.data(), count * 3, text.data())),
             expected_lines);
 }
+
+// Each implementation path of the loops on its own (skipped where the processor lacks it),
+// against printf or, for whole binades, against the plain C++ path.
+class FloatTextPaths : public ::testing::TestWithParam<float_text::Path> {
+ protected:
+  void SetUp() override {
+    if (!float_text::path_supported(GetParam())) GTEST_SKIP() << "not on this processor";
+  }
+  // printf's text of values[begin, end) with the separators of the vector format (value i
+  // ends a vector when i % 3 == 2) or the line format.
+  static std::string expected(const std::vector<float>& values, size_t begin, size_t end,
+                              bool vectors) {
+    std::string text;
+    for (size_t i = begin; i < end; ++i) {
+      char ref[64];
+      const int n = std::snprintf(ref, sizeof ref, "%.9g", static_cast<double>(values[i]));
+      text.append(ref, static_cast<size_t>(n));
+      text.push_back(vectors && (i - begin) % 3 != 2 ? ' ' : '\n');
+    }
+    return text;
+  }
+  std::string vectors(const float* values, size_t count) const {
+    std::vector<char> text(vectors_text_capacity(count));
+    return std::string(text.data(),
+                       float_text::format_vectors_text(GetParam(), values, count, text.data()));
+  }
+  std::string lines(const float* values, size_t count) const {
+    std::vector<char> text(values_lines_capacity(count));
+    return std::string(text.data(),
+                       float_text::format_values_lines(GetParam(), values, count, text.data()));
+  }
+};
+
+float from_bits(uint32_t u) {
+  float f;
+  std::memcpy(&f, &u, 4);
+  return f;
+}
+
+// Fast values (fixed notation, binades 2^-13 .. 2^22) with slow ones mixed in at every
+// position of an 8-value step: zeros, subnormals, infinities, NaN, the binades just outside,
+// exponent notation; every start alignment and every tail length.
+TEST_P(FloatTextPaths, MixedStepsMatchPrintfG9) {
+  std::mt19937 rng(23);
+  const float slow[] = {0.0f,     -0.0f,     from_bits(1),  from_bits(0x807FFFFF),
+                        INFINITY, -INFINITY, NAN,           -NAN,
+                        1.1e-4f,  -9.9e-5f,  8388608.0f,    -16777215.0f,
+                        1e9f,     1.5e-30f,  3.4028235e38f, 1.17549435e-38f};
+  std::vector<float> values;
+  for (int i = 0; i < 4000; ++i) {
+    const uint32_t biased = 114 + static_cast<uint32_t>(rng() % 36);
+    values.push_back(from_bits((rng() & 0x80000000u) | biased << 23 | (rng() & 0x7FFFFF)));
+  }
+  // Runs of fast values broken by one or more slow ones, at varying spacing.
+  for (size_t i = 0, gap = 1; i < values.size(); i += gap, gap = 1 + rng() % 23) {
+    values[i] = slow[rng() % 16];
+    if (gap % 5 == 0 && i + 1 < values.size()) values[i + 1] = slow[rng() % 16];
+  }
+  ASSERT_EQ(lines(values.data(), values.size()), expected(values, 0, values.size(), false));
+  ASSERT_EQ(vectors(values.data(), values.size() / 3),
+            expected(values, 0, values.size() / 3 * 3, true));
+  // Every alignment and tail: starts 0 .. 8, lengths 0 .. 40 values (0 .. 13 vectors), over
+  // a stretch of fast values with one slow value at each position in turn.
+  std::vector<float> fast(values.size());
+  for (size_t i = 0; i < fast.size(); ++i)
+    fast[i] = from_bits((rng() & 0x80000000u) | (114 + static_cast<uint32_t>(rng() % 36)) << 23 |
+                        (rng() & 0x7FFFFF));
+  for (size_t start = 0; start <= 8; ++start)
+    for (size_t n = 0; n <= 40; ++n)
+      for (size_t slow_at = 0; slow_at <= n; ++slow_at) {  // n: no slow value
+        std::vector<float> v(fast.begin(), fast.begin() + static_cast<long>(start + n));
+        if (slow_at < n) v[start + slow_at] = slow[(start + n + slow_at) % 16];
+        ASSERT_EQ(lines(v.data() + start, n), expected(v, start, start + n, false))
+            << "start " << start << " length " << n << " slow at " << slow_at;
+        ASSERT_EQ(vectors(v.data() + start, n / 3), expected(v, start, start + n / 3 * 3, true))
+            << "start " << start << " length " << n << " slow at " << slow_at;
+      }
+}
+
+// Around every power of ten and binade edge from 1e-6 to 1e9, both signs: the neighbours
+// that print with one more or one fewer digit before the point or round up to the power.
+TEST_P(FloatTextPaths, PowersOfTenAndBinadeEdgesMatchPrintfG9) {
+  std::vector<float> values;
+  auto around = [&](float f) {
+    float lo = f, hi = f;
+    for (int i = 0; i < 6; ++i) {
+      values.insert(values.end(), {lo, -lo, hi, -hi});
+      lo = std::nextafter(lo, 0.0f);
+      hi = std::nextafter(hi, INFINITY);
+    }
+  };
+  for (int e = -6; e <= 9; ++e) around(static_cast<float>(std::pow(10.0, e)));
+  for (int b = -16; b <= 25; ++b) around(std::ldexp(1.0f, b));
+  for (float f : {9.99999999e-5f, 0.999999999f, 9.9999999f, 99999.9999f, 999999.99f, 8388607.5f,
+                  9999999.5f, 0.5f, 0.25f, 0.125f, 1.5f, 123456.789f})
+    around(f);
+  ASSERT_EQ(lines(values.data(), values.size()), expected(values, 0, values.size(), false));
+  ASSERT_EQ(vectors(values.data(), values.size() / 3),
+            expected(values, 0, values.size() / 3 * 3, true));
+}
+
+// Random bit patterns (every kind of value, mostly slow) and random coordinates (mostly fast).
+TEST_P(FloatTextPaths, RandomValuesMatchPrintfG9) {
+  std::mt19937 rng(29);
+  std::vector<float> values;
+  for (int i = 0; i < 300000; ++i) values.push_back(from_bits(static_cast<uint32_t>(rng())));
+  std::uniform_real_distribution<float> coord(-3000.0f, 3000.0f);
+  for (int i = 0; i < 300000; ++i) values.push_back(coord(rng));
+  ASSERT_EQ(lines(values.data(), values.size()), expected(values, 0, values.size(), false));
+  ASSERT_EQ(vectors(values.data(), values.size() / 3),
+            expected(values, 0, values.size() / 3 * 3, true));
+}
+
+// The first and last fast binades whole (every float in [2^-13, 2^-12) and [2^22, 2^23),
+// both signs), against the plain C++ path (itself against printf above).
+TEST_P(FloatTextPaths, EdgeBinadesMatchGenericPath) {
+  if (GetParam() == float_text::Path::kGeneric) GTEST_SKIP() << "the reference itself";
+  std::vector<float> values(1u << 23);
+  for (uint32_t biased : {114u, 149u})
+    for (uint32_t sign : {0u, 0x80000000u}) {
+      for (uint32_t f = 0; f < values.size(); ++f) values[f] = from_bits(sign | biased << 23 | f);
+      std::vector<char> ours(values_lines_capacity(values.size())), ref(ours.size());
+      const size_t n =
+          float_text::format_values_lines(GetParam(), values.data(), values.size(), ours.data());
+      const size_t m = float_text::format_values_lines(float_text::Path::kGeneric, values.data(),
+                                                       values.size(), ref.data());
+      ASSERT_EQ(std::string(ours.data(), n), std::string(ref.data(), m))
+          << "binade " << biased << " sign " << sign;
+    }
+}
+
+INSTANTIATE_TEST_SUITE_P(, FloatTextPaths,
+                         ::testing::Values(float_text::Path::kGeneric, float_text::Path::kSsse3,
+                                           float_text::Path::kAvx512),
+                         [](const ::testing::TestParamInfo<float_text::Path>& param) {
+                           switch (param.param) {
+                             case float_text::Path::kGeneric: return "generic";
+                             case float_text::Path::kSsse3: return "ssse3";
+                             case float_text::Path::kAvx512: return "avx512";
+                           }
+                           return "unknown";
+                         });
 
 TEST(Md5, KnownDigests) {
   EXPECT_EQ(decoder::md5_hex(""), "d41d8cd98f00b204e9800998ecf8427e");

@@ -1,5 +1,7 @@
 #include "codec/io/float_text.h"
 
+#include "codec/io/float_text_paths.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -391,6 +393,339 @@ bool has_ssse3() {
   static const bool yes = __builtin_cpu_supports("ssse3");
   return yes;
 }
+
+// ---- AVX-512: eight values a step in 64-bit lanes
+//
+// The fixed-notation path of format_float_ssse3 for eight values at once: exponent, product,
+// rounding and digits in lanes, then each value's 16 bytes laid out by a byte shuffle whose
+// control is computed from its point position, sign and length, and stored at its running
+// offset (a prefix sum of the lengths); each text ends with its separator. In a step with
+// values outside the fast binades those take format_float_ssse3 (and the others are copied).
+#if defined(__GNUC__) && !defined(__clang__)
+// GCC 12 takes the intrinsics' _mm512_undefined_epi32 () for uninitialized reads once inlined.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#pragma GCC diagnostic ignored "-Wuninitialized"
+#endif
+#define FAMC_AVX512_TARGET "avx512f,avx512bw,avx512dq,avx512vl,avx512cd"
+
+// 10^(8 - x) (and 10^(7 - x), for values past 10^(x + 1)) for the binade's decimal exponent
+// x = -4 .. 6, at x's low four bits: the two-table lane permute reads only those.
+struct alignas(64) Pow10Lanes {
+  uint64_t v[16];
+};
+constexpr Pow10Lanes make_pow10_lanes(int less) {
+  Pow10Lanes t{};
+  for (int x = -4; x <= 6; ++x) t.v[x & 15] = kPow10u64[8 - x - less];
+  return t;
+}
+constexpr Pow10Lanes kPow10Lanes = make_pow10_lanes(0), kPow10LanesLess = make_pow10_lanes(1);
+
+// Each value's bytes before the shuffle: '0' x4, d0 .. d8 (4 .. 12), '.' (13), its separator
+// (14), '-' (15). The high halves' constant bits (the characters' '0' bits in 8 .. 12 and the
+// three characters) for the separators of a step: lines, or vectors starting at each phase
+// (value index mod 3) of "x y z\n".
+struct alignas(64) SeparatorLanes {
+  uint64_t v[8];
+};
+constexpr SeparatorLanes make_separator_lanes(bool vectors, int phase) {
+  SeparatorLanes t{};
+  for (int i = 0; i < 8; ++i) {
+    const uint64_t sep = vectors && (phase + i) % 3 != 2 ? ' ' : '\n';
+    t.v[i] = 0x3030303030ull | uint64_t{'.'} << 40 | sep << 48 | uint64_t{'-'} << 56;
+  }
+  return t;
+}
+constexpr SeparatorLanes kLineSeparators = make_separator_lanes(false, 0);
+constexpr SeparatorLanes kVectorSeparators[3] = {
+    make_separator_lanes(true, 0), make_separator_lanes(true, 1), make_separator_lanes(true, 2)};
+constexpr char kVectorSeparatorChars[3] = {' ', ' ', '\n'};
+
+__attribute__((target(FAMC_AVX512_TARGET), always_inline)) inline __m512i load_lanes(
+    const uint64_t* v) {
+  return _mm512_load_si512(reinterpret_cast<const void*>(v));
+}
+
+// `count` values one at a time, each followed by its separator, the first at `phase` (its
+// index mod 3, for vectors): the steps' fallback and the tail. Rare: kept out of the loop.
+__attribute__((target("ssse3"), noinline)) char* one_by_one(const float* values, size_t count,
+                                                            bool vectors, int phase, char* p) {
+  const ExponentTable& t = exponent_table();
+  for (size_t j = 0; j < count; ++j) {
+    p += format_float_ssse3(values[j], p, t);
+    *p++ = vectors ? kVectorSeparatorChars[(phase + j) % 3] : '\n';
+  }
+  return p;
+}
+
+// A step with values of both kinds: the fast ones' texts (`texts`: the even values' four,
+// then the odd ones'; `lengths`: a byte each) copied, the others formatted one at a time.
+__attribute__((target("ssse3"), noinline)) char* mixed_step(const float* values, const char* texts,
+                                                            uint64_t lengths, unsigned fast,
+                                                            bool vectors, int phase, char* p) {
+  const ExponentTable& t = exponent_table();
+  for (int j = 0; j < 8; ++j) {
+    if (fast >> j & 1) {
+      std::memcpy(p, texts + (j & 1) * 64 + (j >> 1) * 16, 16);
+      p += ((lengths >> (8 * j)) & 0xFF) + 1;
+    } else {
+      p += format_float_ssse3(values[j], p, t);
+      *p++ = vectors ? kVectorSeparatorChars[(phase + j) % 3] : '\n';
+    }
+  }
+  return p;
+}
+
+// The constants of the steps, in registers for the loop: made opaque to the compiler, which
+// would otherwise build most of them again in every step (two instructions each) and turn
+// some multiplications into shifts and adds.
+struct Avx512Lanes {
+  __m512i one, byte_mask, fast_first, fast_binades, fraction_mask, implicit_bit, s_base, log10_2,
+      log10_2_bias, pow10_lo, pow10_hi, pow10_less_lo, pow10_less_hi, e9, e8, all_ones,
+      half_shift_base, inverse_e8, inverse_e4, e4, inverse_100, hundreds_fold, inverse_10,
+      tens_fold, last_base, four, ascii, half_b, iota, byte_one, byte_point, byte_separator,
+      byte_minus;
+};
+
+__attribute__((target(FAMC_AVX512_TARGET), always_inline)) inline void make_opaque(__m512i& v) {
+  __asm__("" : "+v"(v));
+}
+
+__attribute__((target(FAMC_AVX512_TARGET), always_inline)) inline Avx512Lanes avx512_lanes() {
+  Avx512Lanes k;
+  k.one = _mm512_set1_epi64(1);
+  k.byte_mask = _mm512_set1_epi64(0xFF);
+  k.fast_first = _mm512_set1_epi64(kFastFirstBiased);
+  k.fast_binades = _mm512_set1_epi64(kFastBinades);
+  k.fraction_mask = _mm512_set1_epi64(0x7FFFFF);
+  k.implicit_bit = _mm512_set1_epi64(0x800000);
+  k.s_base = _mm512_set1_epi64(150);
+  k.log10_2 = _mm512_set1_epi64(78913);
+  k.log10_2_bias = _mm512_set1_epi64(127 * 78913);
+  k.pow10_lo = load_lanes(kPow10Lanes.v);
+  k.pow10_hi = load_lanes(kPow10Lanes.v + 8);
+  k.pow10_less_lo = load_lanes(kPow10LanesLess.v);
+  k.pow10_less_hi = load_lanes(kPow10LanesLess.v + 8);
+  k.e9 = _mm512_set1_epi64(kPow10u32[9]);
+  k.e8 = _mm512_set1_epi64(kPow10u32[8]);
+  k.all_ones = _mm512_set1_epi64(-1);
+  k.half_shift_base = _mm512_set1_epi64(85);
+  k.inverse_e8 = _mm512_set1_epi64(1441151881);
+  k.inverse_e4 = _mm512_set1_epi64(3518437209u);
+  k.e4 = _mm512_set1_epi64(10000);
+  k.inverse_100 = _mm512_set1_epi32(5243);
+  k.hundreds_fold = _mm512_set1_epi32(6553599);
+  k.inverse_10 = _mm512_set1_epi16(6554);
+  k.tens_fold = _mm512_set1_epi16(2559);
+  k.last_base = _mm512_set1_epi64(71);
+  k.four = _mm512_set1_epi64(4);
+  k.ascii = _mm512_set1_epi64(0x3030303030303030);
+  k.half_b = _mm512_set1_epi8(8);
+  k.iota = _mm512_set4_epi32(0x0F0E0D0C, 0x0B0A0908, 0x07060504, 0x03020100);
+  k.byte_one = _mm512_set1_epi8(1);
+  k.byte_point = _mm512_set1_epi8(13);
+  k.byte_separator = _mm512_set1_epi8(14);
+  k.byte_minus = _mm512_set1_epi8(15);
+  make_opaque(k.one);
+  make_opaque(k.byte_mask);
+  make_opaque(k.fast_first);
+  make_opaque(k.fast_binades);
+  make_opaque(k.fraction_mask);
+  make_opaque(k.implicit_bit);
+  make_opaque(k.s_base);
+  make_opaque(k.log10_2);
+  make_opaque(k.log10_2_bias);
+  make_opaque(k.pow10_lo);
+  make_opaque(k.pow10_hi);
+  make_opaque(k.pow10_less_lo);
+  make_opaque(k.pow10_less_hi);
+  make_opaque(k.e9);
+  make_opaque(k.e8);
+  make_opaque(k.all_ones);
+  make_opaque(k.half_shift_base);
+  make_opaque(k.inverse_e8);
+  make_opaque(k.inverse_e4);
+  make_opaque(k.e4);
+  make_opaque(k.inverse_100);
+  make_opaque(k.hundreds_fold);
+  make_opaque(k.inverse_10);
+  make_opaque(k.tens_fold);
+  make_opaque(k.last_base);
+  make_opaque(k.four);
+  make_opaque(k.ascii);
+  make_opaque(k.half_b);
+  make_opaque(k.iota);
+  make_opaque(k.byte_one);
+  make_opaque(k.byte_point);
+  make_opaque(k.byte_separator);
+  make_opaque(k.byte_minus);
+  return k;
+}
+
+__attribute__((target(FAMC_AVX512_TARGET), always_inline)) inline void store16(char* at,
+                                                                               __m128i v) {
+  _mm_storeu_si128(reinterpret_cast<__m128i*>(at), v);
+}
+
+// 128-bit lane `lane` of `v` stored at `at`: a masked store of the whole register from `at`
+// less the lane's offset (one instruction; the masked-off bytes are not touched).
+__attribute__((target(FAMC_AVX512_TARGET), always_inline)) inline void store_lane(char* at,
+                                                                                  int lane,
+                                                                                  __m512i v) {
+  _mm512_mask_storeu_epi8(
+      reinterpret_cast<void*>(reinterpret_cast<uintptr_t>(at) - 16 * static_cast<unsigned>(lane)),
+      __mmask64{0xFFFF} << (16 * lane), v);
+}
+
+// The shuffle control of four values (one a 128-bit lane) from their fields, each in the low
+// byte of the lane's low (half 0) or high (half 8) quadword: output byte i takes register
+// byte i + c - (i > point) ('0's, then digits), '.' at the point, the separator at the length,
+// '-' before `negative`.
+__attribute__((target(FAMC_AVX512_TARGET), always_inline)) inline __m512i layout_control(
+    const Avx512Lanes& k, __m512i half, __m512i c, __m512i point, __m512i length,
+    __m512i negative) {
+  const __m512i iota = k.iota;
+  const __m512i pc = _mm512_shuffle_epi8(point, half);
+  __m512i t = _mm512_add_epi8(iota, _mm512_shuffle_epi8(c, half));
+  t = _mm512_mask_sub_epi8(t, _mm512_cmpgt_epi8_mask(iota, pc), t, k.byte_one);
+  t = _mm512_mask_mov_epi8(t, _mm512_cmpeq_epi8_mask(iota, pc), k.byte_point);
+  t = _mm512_mask_mov_epi8(t, _mm512_cmplt_epi8_mask(iota, _mm512_shuffle_epi8(negative, half)),
+                           k.byte_minus);
+  return _mm512_mask_mov_epi8(t, _mm512_cmpeq_epi8_mask(iota, _mm512_shuffle_epi8(length, half)),
+                              k.byte_separator);
+}
+
+// Formats values[0 .. 8) each followed by its separator at `p`; returns the end. `phase`: the
+// first value's index mod 3, for vectors.
+__attribute__((target(FAMC_AVX512_TARGET), always_inline)) inline char* step_avx512(
+    const Avx512Lanes& k, const float* values, bool vectors, int phase, char* p) {
+  const __m512i one = k.one;
+  const __m512i bits =
+      _mm512_cvtepu32_epi64(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(values)));
+  const __m512i biased = _mm512_and_si512(_mm512_srli_epi64(bits, 23), k.byte_mask);
+  const unsigned fast =
+      _mm512_cmplt_epu64_mask(_mm512_sub_epi64(biased, k.fast_first), k.fast_binades);
+  if (__builtin_expect(fast == 0, 0)) return one_by_one(values, 8, vectors, phase, p);
+  // (bits & 0x7FFFFF) | 0x800000
+  const __m512i m = _mm512_ternarylogic_epi64(bits, k.fraction_mask, k.implicit_bit, 0xEA);
+  const __m512i s = _mm512_sub_epi64(k.s_base, biased);
+  // The binade's decimal exponent floor((biased - 127) log10 2), then one more from 10^(x + 1)
+  // on: exactly when the product with 10^(8 - x) reaches 10^9, which then takes 10^(7 - x).
+  const __m512i x0 =
+      _mm512_srai_epi64(_mm512_sub_epi64(_mm512_mul_epu32(biased, k.log10_2), k.log10_2_bias), 18);
+  const __m512i na = _mm512_mullo_epi64(m, _mm512_permutex2var_epi64(k.pow10_lo, x0, k.pow10_hi));
+  const __m512i nb =
+      _mm512_mullo_epi64(m, _mm512_permutex2var_epi64(k.pow10_less_lo, x0, k.pow10_less_hi));
+  const __mmask8 up = _mm512_cmpge_epu64_mask(_mm512_srlv_epi64(na, s), k.e9);
+  const __m512i n = _mm512_mask_blend_epi64(up, na, nb);
+  __m512i x = _mm512_mask_add_epi64(x0, up, x0, one);
+  // Rounded half to even: + 2^(s - 1) - 1 (all ones >> (65 - s)) + the last digit's parity.
+  const __m512i below_half =
+      _mm512_srlv_epi64(k.all_ones, _mm512_sub_epi64(biased, k.half_shift_base));
+  const __m512i parity = _mm512_and_si512(_mm512_srlv_epi64(n, s), one);
+  __m512i d9 = _mm512_srlv_epi64(_mm512_add_epi64(_mm512_add_epi64(n, below_half), parity), s);
+  const __mmask8 carry = _mm512_cmpeq_epi64_mask(d9, k.e9);
+  d9 = _mm512_mask_mov_epi64(d9, carry, k.e8);
+  x = _mm512_mask_add_epi64(x, carry, x, one);
+  // The digits: d0 = d9 / 10^8, the rest's halves abcd, efgh (divisions as multiplications by
+  // 2^-57- and 2^-45-scaled inverses, exact below 2^30), then as eight_digits does, in lanes.
+  const __m512i first = _mm512_srli_epi64(_mm512_mul_epu32(d9, k.inverse_e8), 57);
+  const __m512i rest = _mm512_sub_epi64(d9, _mm512_mul_epu32(first, k.e8));
+  const __m512i abcd = _mm512_srli_epi64(_mm512_mul_epu32(rest, k.inverse_e4), 45);
+  const __m512i efgh = _mm512_sub_epi64(rest, _mm512_mul_epu32(abcd, k.e4));
+  const __m512i halves = _mm512_or_si512(abcd, _mm512_slli_epi64(efgh, 32));
+  // hundreds | (halves - 100 hundreds) << 16, then tens | (quarters - 10 tens) << 8
+  const __m512i hundreds = _mm512_srli_epi16(_mm512_mulhi_epu16(halves, k.inverse_100), 3);
+  const __m512i quarters = _mm512_sub_epi32(_mm512_slli_epi32(halves, 16),
+                                            _mm512_mullo_epi32(hundreds, k.hundreds_fold));
+  const __m512i tens = _mm512_mulhi_epu16(quarters, k.inverse_10);
+  const __m512i digits =
+      _mm512_sub_epi16(_mm512_slli_epi16(quarters, 8), _mm512_mullo_epi16(tens, k.tens_fold));
+  // The last digit kept, 0 .. 8: the byte of d1 .. d8's highest set bit, plus one (0 if none).
+  const __m512i last =
+      _mm512_srli_epi64(_mm512_sub_epi64(k.last_base, _mm512_lzcnt_epi64(digits)), 3);
+  // The layout's fields: `point`, where the '.' goes (after the sign and max(k, 1) = max(x, 0)
+  // + 1 characters); `length` (with the point only when there is a fraction); c, the register
+  // byte output byte 0 takes: d0 (4) for k >= 1, else "0" and -k zeros come first, less the
+  // sign's byte.
+  const __m512i zero = _mm512_setzero_si512();
+  const __m512i negative = _mm512_srli_epi64(bits, 31);
+  const __m512i fraction = _mm512_max_epi64(_mm512_sub_epi64(last, x), zero);
+  const __m512i point =
+      _mm512_add_epi64(_mm512_add_epi64(_mm512_max_epi64(x, zero), negative), one);
+  const __m512i length =
+      _mm512_add_epi64(_mm512_add_epi64(point, fraction), _mm512_min_epi64(fraction, one));
+  const __m512i c = _mm512_sub_epi64(_mm512_add_epi64(_mm512_min_epi64(x, zero), k.four), negative);
+  // Each value's 16 bytes: lo = '0' x4, d0, d1 .. d3; hi = d4 .. d8, '.', separator, '-'.
+  const __m512i lo = _mm512_ternarylogic_epi64(_mm512_slli_epi64(first, 32),
+                                               _mm512_slli_epi64(digits, 40), k.ascii, 0xFE);
+  const __m512i hi =
+      _mm512_or_si512(_mm512_srli_epi64(digits, 24),
+                      load_lanes(vectors ? kVectorSeparators[phase].v : kLineSeparators.v));
+  // Even values in `a`'s lanes, odd ones in `b`'s.
+  const __m512i half_a = _mm512_setzero_si512(), half_b = k.half_b;
+  const __m512i a = _mm512_shuffle_epi8(_mm512_unpacklo_epi64(lo, hi),
+                                        layout_control(k, half_a, c, point, length, negative));
+  const __m512i b = _mm512_shuffle_epi8(_mm512_unpackhi_epi64(lo, hi),
+                                        layout_control(k, half_b, c, point, length, negative));
+  const uint64_t lengths = static_cast<uint64_t>(_mm_cvtsi128_si64(_mm512_cvtepi64_epi8(length)));
+  if (__builtin_expect(fast != 0xFF, 0)) {
+    alignas(64) char texts[128];
+    _mm512_store_si512(texts, a);
+    _mm512_store_si512(texts + 64, b);
+    return mixed_step(values, texts, lengths, fast, vectors, phase, p);
+  }
+  // Where each text starts: the bytes of the lengths (with their separators) summed up by a
+  // multiplication (at most 8 x 16 < 256 a byte).
+  const uint64_t ends = (lengths + 0x0101010101010101ull) * 0x0101010101010101ull;
+  store16(p, _mm512_castsi512_si128(a));
+  store16(p + (ends & 0xFF), _mm512_castsi512_si128(b));
+  for (int j = 1; j < 4; ++j) {
+    store_lane(p + ((ends >> (16 * j - 8)) & 0xFF), j, a);
+    store_lane(p + ((ends >> (16 * j)) & 0xFF), j, b);
+  }
+  return p + (ends >> 56);
+}
+
+// `count` values each followed by its separator: "x y z\n" (vectors) or "v\n". For vectors,
+// three steps a round (8 vectors), so that each step's separators are a constant.
+__attribute__((target(FAMC_AVX512_TARGET), always_inline)) inline size_t text_avx512(
+    const float* values, size_t count, char* out, bool vectors) {
+  const Avx512Lanes k = avx512_lanes();
+  char* p = out;
+  size_t i = 0;
+  const size_t round = vectors ? 24 : 8;
+  for (; i + round <= count; i += round) {
+    p = step_avx512(k, values + i, vectors, 0, p);
+    if (vectors) {
+      p = step_avx512(k, values + i + 8, true, 2, p);
+      p = step_avx512(k, values + i + 16, true, 1, p);
+    }
+  }
+  p = one_by_one(values + i, count - i, vectors, 0, p);
+  return static_cast<size_t>(p - out);
+}
+
+__attribute__((target(FAMC_AVX512_TARGET))) size_t vectors_text_avx512(const float* values,
+                                                                       size_t count, char* out) {
+  return text_avx512(values, 3 * count, out, true);
+}
+
+__attribute__((target(FAMC_AVX512_TARGET))) size_t values_lines_avx512(const float* values,
+                                                                       size_t count, char* out) {
+  return text_avx512(values, count, out, false);
+}
+
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif
+
+bool has_avx512() {
+  static const bool yes = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
+                          __builtin_cpu_supports("avx512dq") &&
+                          __builtin_cpu_supports("avx512vl") && __builtin_cpu_supports("avx512cd");
+  return yes;
+}
 #endif
 
 }  // namespace
@@ -402,18 +737,64 @@ size_t format_float_g9(float value, char* out) {
   return format_float(value, out);
 }
 
-size_t format_vectors_text(const float* values, size_t count, char* out) {
+namespace float_text {
+
+bool path_supported(Path path) {
+  switch (path) {
+    case Path::kGeneric: return true;
 #if FAMC_FLOAT_TEXT_SSSE3
-  if (has_ssse3()) return vectors_text_ssse3(values, count, out);
+    case Path::kSsse3: return has_ssse3();
+    case Path::kAvx512: return has_avx512();
+#else
+    case Path::kSsse3:
+    case Path::kAvx512: return false;
 #endif
-  return vectors_text_generic(values, count, out);
+  }
+  return false;
+}
+
+Path best_path() {
+  if (path_supported(Path::kAvx512)) return Path::kAvx512;
+  if (path_supported(Path::kSsse3)) return Path::kSsse3;
+  return Path::kGeneric;
+}
+
+size_t format_vectors_text(Path path, const float* values, size_t count, char* out) {
+  switch (path) {
+#if FAMC_FLOAT_TEXT_SSSE3
+    case Path::kAvx512: return vectors_text_avx512(values, count, out);
+    case Path::kSsse3: return vectors_text_ssse3(values, count, out);
+#endif
+    default: return vectors_text_generic(values, count, out);
+  }
+}
+
+size_t format_values_lines(Path path, const float* values, size_t count, char* out) {
+  switch (path) {
+#if FAMC_FLOAT_TEXT_SSSE3
+    case Path::kAvx512: return values_lines_avx512(values, count, out);
+    case Path::kSsse3: return values_lines_ssse3(values, count, out);
+#endif
+    default: return values_lines_generic(values, count, out);
+  }
+}
+
+}  // namespace float_text
+
+namespace {
+// Chosen once: the processor does not change.
+const float_text::Path& chosen_path() {
+  static const float_text::Path path = float_text::best_path();
+  return path;
+}
+}  // namespace
+
+size_t format_vectors_text(const float* values, size_t count, char* out) {
+  return float_text::format_vectors_text(chosen_path(), values, count, out);
 }
 
 size_t format_values_lines(const float* values, size_t count, char* out) {
-#if FAMC_FLOAT_TEXT_SSSE3
-  if (has_ssse3()) return values_lines_ssse3(values, count, out);
-#endif
-  return values_lines_generic(values, count, out);
+  return float_text::format_values_lines(chosen_path(), values, count, out);
 }
 
 void append_vectors_text(const float* values, size_t count, std::string& out) {

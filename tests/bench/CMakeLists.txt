@@ -5,3 +5,6 @@ target_compile_definitions(entropy_bench PRIVATE FAMC_SHARED_DIR="${FAMC_SHARED_
 add_executable(decoder_bench decoder_bench.cc ../test_util.cc)
 target_link_libraries(decoder_bench PRIVATE famc_codec benchmark::benchmark)
 target_compile_definitions(decoder_bench PRIVATE FAMC_SHARED_DIR="${FAMC_SHARED_DIR}")
+add_executable(float_text_bench float_text_bench.cc)
+target_link_libraries(float_text_bench PRIVATE famc_codec benchmark::benchmark)
+target_compile_definitions(float_text_bench PRIVATE FAMC_SHARED_DIR="${FAMC_SHARED_DIR}")
