@@ -634,7 +634,9 @@ __attribute__((target(FAMC_AVX512_TARGET), always_inline)) inline char* step_avx
   const __m512i abcd = _mm512_srli_epi64(_mm512_mul_epu32(rest, k.inverse_e4), 45);
   const __m512i efgh = _mm512_sub_epi64(rest, _mm512_mul_epu32(abcd, k.e4));
   const __m512i halves = _mm512_or_si512(abcd, _mm512_slli_epi64(efgh, 32));
-  // hundreds | (halves - 100 hundreds) << 16, then tens | (quarters - 10 tens) << 8
+  // quarters = hundreds | (halves - 100 hundreds) << 16 = halves << 16 - hundreds (100 << 16
+  // less 1), then digits = tens | (quarters - 10 tens) << 8 = quarters << 8 - tens (10 << 8 less
+  // 1): one multiplication each (hundreds by 2^-19-scaled 5243, tens by 2^-16-scaled 6554).
   const __m512i hundreds = _mm512_srli_epi16(_mm512_mulhi_epu16(halves, k.inverse_100), 3);
   const __m512i quarters = _mm512_sub_epi32(_mm512_slli_epi32(halves, 16),
                                             _mm512_mullo_epi32(hundreds, k.hundreds_fold));
