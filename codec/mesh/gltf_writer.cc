@@ -98,7 +98,11 @@ class Builder {
     return fmt::format(",\"min\":{},\"max\":{}", list(lo), list(hi));
   }
 
+  // The buffer's length: `bin`, and the region kept outside it (`outside` bytes at
+  // `outside_at`: the morph targets made in place in the animation's frames).
+  size_t size() const { return bin.size() + outside; }
   std::vector<uint8_t> bin;
+  size_t outside = 0, outside_at = 0;
   std::string views, accessors;
 
  private:
@@ -114,9 +118,9 @@ class Builder {
 
   size_t add(const void* data, size_t bytes, size_t count, const char* type, int component,
              int target, const std::string& min_max) {
-    const size_t offset = bin.size();
-    bin.resize(offset + bytes);
-    if (bytes) std::memcpy(bin.data() + offset, data, bytes);
+    const size_t offset = size(), at = bin.size();
+    bin.resize(at + bytes);
+    if (bytes) std::memcpy(bin.data() + at, data, bytes);
     return describe(offset, bytes, count, type, component, target, min_max);
   }
   size_t describe(size_t offset, size_t bytes, size_t count, const char* type, int component,
@@ -146,12 +150,20 @@ namespace {
 // A GLB file in the pieces it is written in: the header with the JSON chunk's, the JSON (padded
 // with spaces), the BIN chunk's header, the buffer (padded with zeros); or, for .gltf, the JSON
 // text alone.
+// The file in pieces; `frames` (when not null): the morph targets' bytes, made in place in the
+// animation, inside the BIN chunk at `frames_at` of `bin`.
 struct GltfParts {
   std::vector<uint8_t> head, bin_head, bin;
   std::string json;
+  const uint8_t* frames = nullptr;
+  size_t frames_bytes = 0, frames_at = 0;
 };
 
-StatusOr<GltfParts> build_gltf(const Animation& a, const GltfOptions& options) {
+// `in_place`: a.coords, which the morph targets may be made in (a GLB of coordinates alone:
+// the frames' memory is reused, not a fresh buffer of the same size faulted in after the
+// decoding).
+StatusOr<GltfParts> build_gltf(const Animation& a, const GltfOptions& options,
+                               std::vector<float>* in_place = nullptr) {
   FAMC_TRY(validate_animation(a));
   const size_t v = a.vertices(), frames = a.frames;
   // glTF attributes are per vertex: normals and colours only when there is one per vertex.
@@ -202,12 +214,20 @@ StatusOr<GltfParts> build_gltf(const Animation& a, const GltfOptions& options) {
   // bytes on any thread count), then described in that order.
   const size_t slot = v * 12, frame_bytes = (1 + animated_normals + animated_colors) * slot;
   const size_t first = b.bin.size();
-  b.bin.resize(first + frames * frame_bytes);
+  const bool outside = in_place && in_place->data() == a.coords.data() && options.binary &&
+                       !animated_normals && !animated_colors;
+  if (outside) {
+    b.outside = frames * frame_bytes;
+    b.outside_at = first;
+  } else {
+    b.bin.resize(first + frames * frame_bytes);
+  }
   std::vector<std::array<float, 3>> lo(frames), hi(frames);
   decoder::parallel_for(
       frames, decoder::thread_count(options.threads), 1, [&](size_t f0, size_t f1) {
         for (size_t f = f0; f < f1; ++f) {
-          float* out = reinterpret_cast<float*>(b.bin.data() + first + f * frame_bytes);
+          float* out = outside ? in_place->data() + f * v * 3
+                               : reinterpret_cast<float*>(b.bin.data() + first + f * frame_bytes);
           const float* key = a.frame_coords(f);
           lo[f].fill(std::numeric_limits<float>::infinity());
           hi[f].fill(-std::numeric_limits<float>::infinity());
@@ -257,7 +277,7 @@ StatusOr<GltfParts> build_gltf(const Animation& a, const GltfOptions& options) {
   const size_t output = b.add_scalars(w, false);
 
   const std::string name = json_string(options.name);
-  const size_t bin_size = b.bin.size();
+  const size_t bin_size = b.size();
   std::string json = fmt::format(
       "{{\"asset\":{{\"version\":\"2.0\",\"generator\":\"famc\"}},\"scene\":0,"
       "\"scenes\":[{{\"nodes\":[0]}}],\"nodes\":[{{\"mesh\":0,\"name\":{}}}],"
@@ -280,8 +300,8 @@ StatusOr<GltfParts> build_gltf(const Animation& a, const GltfOptions& options) {
   json += "}]}";
   // GLB: header, JSON chunk padded with spaces, BIN chunk padded with zeros (4-byte aligned).
   while (json.size() % 4) json += ' ';
-  while (b.bin.size() % 4) b.bin.push_back(0);
-  const size_t total = 12 + 8 + json.size() + 8 + b.bin.size();
+  while (b.size() % 4) b.bin.push_back(0);
+  const size_t total = 12 + 8 + json.size() + 8 + b.size();
   if (total > std::numeric_limits<uint32_t>::max())
     return Status(StatusCode::kInvalidArgument, "the animation is too large for a GLB file");
   auto u32 = [](std::vector<uint8_t>& out, size_t x) {
@@ -292,18 +312,30 @@ StatusOr<GltfParts> build_gltf(const Animation& a, const GltfOptions& options) {
   u32(parts.head, total);
   u32(parts.head, json.size());
   u32(parts.head, 0x4E4F534A);  // "JSON"
-  u32(parts.bin_head, b.bin.size());
+  u32(parts.bin_head, b.size());
   u32(parts.bin_head, 0x004E4942);  // "BIN\0"
   parts.json = std::move(json);
   parts.bin = std::move(b.bin);
+  if (outside) {
+    parts.frames = reinterpret_cast<const uint8_t*>(in_place->data());
+    parts.frames_bytes = b.outside;
+    parts.frames_at = b.outside_at;
+  }
   return parts;
 }
 
 std::vector<BytePiece> pieces_of(const GltfParts& p) {
-  return {{p.head.data(), p.head.size()},
-          {reinterpret_cast<const uint8_t*>(p.json.data()), p.json.size()},
-          {p.bin_head.data(), p.bin_head.size()},
-          {p.bin.data(), p.bin.size()}};
+  std::vector<BytePiece> out = {{p.head.data(), p.head.size()},
+                                {reinterpret_cast<const uint8_t*>(p.json.data()), p.json.size()},
+                                {p.bin_head.data(), p.bin_head.size()}};
+  if (!p.frames) {
+    out.push_back({p.bin.data(), p.bin.size()});
+    return out;
+  }
+  out.push_back({p.bin.data(), p.frames_at});
+  out.push_back({p.frames, p.frames_bytes});
+  out.push_back({p.bin.data() + p.frames_at, p.bin.size() - p.frames_at});
+  return out;
 }
 
 }  // namespace
@@ -316,7 +348,11 @@ StatusOr<std::vector<uint8_t>> encode_gltf(const Animation& a, const GltfOptions
   return out;
 }
 
-Status write_gltf(const std::string& path, const Animation& a, GltfInterpolation interpolation) {
+namespace {
+
+// `in_place`: see build_gltf.
+Status write_gltf_file(const std::string& path, const Animation& a, GltfInterpolation interpolation,
+                       std::vector<float>* in_place) {
   GltfOptions o;
   o.binary = lower_extension(path) == "glb";
   o.interpolation = interpolation;
@@ -326,9 +362,19 @@ Status write_gltf(const std::string& path, const Animation& a, GltfInterpolation
   stem = stem.substr(0, stem.find_last_of('.'));
   if (!stem.empty()) o.name = stem;
   // Written in its pieces: the frames are not copied once more into one block.
-  auto parts = build_gltf(a, o);
+  auto parts = build_gltf(a, o, in_place);
   if (!parts.ok()) return Status(parts.status().code(), path + ": " + parts.status().message());
   return write_file_atomic(path, pieces_of(*parts));
+}
+
+}  // namespace
+
+Status write_gltf(const std::string& path, const Animation& a, GltfInterpolation interpolation) {
+  return write_gltf_file(path, a, interpolation, nullptr);
+}
+
+Status write_gltf(const std::string& path, Animation&& a, GltfInterpolation interpolation) {
+  return write_gltf_file(path, a, interpolation, &a.coords);
 }
 
 }  // namespace famc

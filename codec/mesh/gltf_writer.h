@@ -51,5 +51,9 @@ StatusOr<std::vector<uint8_t>> encode_gltf(const Animation& a, const GltfOptions
 // Chooses .gltf or .glb from the extension; writes all of the file or nothing.
 Status write_gltf(const std::string& path, const Animation& a,
                   GltfInterpolation interpolation = GltfInterpolation::kLinear);
+// The same bytes; a GLB of animated coordinates alone makes its morph targets in the
+// animation's frames (which it leaves as the targets' deltas): no second buffer of their size.
+Status write_gltf(const std::string& path, Animation&& a,
+                  GltfInterpolation interpolation = GltfInterpolation::kLinear);
 
 }  // namespace famc

@@ -154,8 +154,8 @@ int cmd_decode(const Command& c, int argc, char** argv) {
   if (is_gltf_path(out)) {
     // Uniform keys, one frame a second (the convention of animation_io.h); animated normals
     // and colours go to the morph targets too.
-    const Animation anim = gltf_frames.take_animation(m);
-    if (Status st = write_gltf(out, anim); !st.ok()) return report(st, "decode");
+    Animation anim = gltf_frames.take_animation(m);
+    if (Status st = write_gltf(out, std::move(anim)); !st.ok()) return report(st, "decode");
   }
   if (opt.symbols) {
     Status st = write_file_atomic(a.option("--symbols"), symbols.text());
