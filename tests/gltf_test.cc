@@ -467,5 +467,32 @@ TEST(Gltf, WriteAnimationPicksTheContainer) {
   EXPECT_NE(st.message().find("famc_gltf_bad.gltf"), std::string::npos);
 }
 
+// Writing an animation given up (its frames turned into the morph targets in place, for a GLB
+// of coordinates alone) gives the bytes encode_gltf gives, with and without normals, in both
+// containers.
+TEST(Gltf, WritingAnAnimationGivenUpGivesTheSameBytes) {
+  const std::string dir = ::testing::TempDir();
+  for (const char* shape : {"flag", "tube"}) {
+    SyntheticOptions so;
+    so.frames = 9;
+    so.normals = std::string(shape) == "tube";
+    auto a = synthetic_animation(shape, so);
+    ASSERT_TRUE(a.ok()) << a.status().message();
+    for (const char* name : {"famc_gltf_moved.glb", "famc_gltf_moved.gltf"}) {
+      const std::string path = dir + "/" + name;
+      const bool binary = std::string(name).back() == 'b';
+      GltfOptions o;
+      o.binary = binary;
+      o.name = "famc_gltf_moved";
+      auto expected = encode_gltf(*a, o);
+      ASSERT_TRUE(expected.ok());
+      Animation given_up = *a;
+      ASSERT_TRUE(write_gltf(path, std::move(given_up)).ok());
+      EXPECT_EQ(test::read_bytes(path), *expected) << shape << " " << name;
+      std::remove(path.c_str());
+    }
+  }
+}
+
 }  // namespace
 }  // namespace famc
