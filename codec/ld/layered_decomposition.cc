@@ -151,13 +151,29 @@ StatusOr<LayeredDecomposition> decompose_from_transmitted(
   });
 }
 
-StatusOr<TransmittedDecomposition> derive_transmitted_decomposition(const StaticMesh& mesh, int L) {
+namespace {
+
+// What both ways of making a transmitted decomposition start from: the arguments checked, the
+// connectivity to decimate, and every vertex in the base layer with no modes yet.
+struct TransmittedStart {
+  DecimationMesh dm;
+  TransmittedDecomposition out;
+};
+StatusOr<TransmittedStart> start_transmitted(const StaticMesh& mesh, int L) {
   FAMC_TRY(check_layer_count(L));
   FAMC_ASSIGN_OR_RETURN(const int32_t conn_size, connectivity_size(mesh));
-  DecimationMesh dm(mesh.faces, conn_size);
-  TransmittedDecomposition out;
-  out.vertexLayer.assign(mesh.num_vertices(), 0);
-  out.modesPerLayer.resize(static_cast<size_t>(L));
+  TransmittedStart t{DecimationMesh(mesh.faces, conn_size), {}};
+  t.out.vertexLayer.assign(mesh.num_vertices(), 0);
+  t.out.modesPerLayer.resize(static_cast<size_t>(L));
+  return t;
+}
+
+}  // namespace
+
+StatusOr<TransmittedDecomposition> derive_transmitted_decomposition(const StaticMesh& mesh, int L) {
+  FAMC_ASSIGN_OR_RETURN(TransmittedStart start, start_transmitted(mesh, L));
+  DecimationMesh& dm = start.dm;
+  TransmittedDecomposition& out = start.out;
   for (int k = 0; k + 1 < L; ++k) {
     const int layer = L - 1 - k;
     FAMC_ASSIGN_OR_RETURN(const std::vector<ld::SimplificationOp> ops,
@@ -167,7 +183,7 @@ StatusOr<TransmittedDecomposition> derive_transmitted_decomposition(const Static
       out.modesPerLayer[static_cast<size_t>(layer)].push_back(op.mode);
     }
   }
-  return out;
+  return std::move(out);
 }
 
 StatusOr<TransmittedDecomposition> choose_transmitted_decomposition(const StaticMesh& mesh, int L,
@@ -176,12 +192,9 @@ StatusOr<TransmittedDecomposition> choose_transmitted_decomposition(const Static
   if (!(eligible > 0 && eligible <= 1))
     return Status(StatusCode::kInvalidArgument,
                   "layered decomposition: the eligible fraction must be in (0, 1]");
-  FAMC_TRY(check_layer_count(L));
-  FAMC_ASSIGN_OR_RETURN(const int32_t conn_size, connectivity_size(mesh));
-  DecimationMesh dm(mesh.faces, conn_size);
-  TransmittedDecomposition out;
-  out.vertexLayer.assign(mesh.num_vertices(), 0);
-  out.modesPerLayer.resize(static_cast<size_t>(L));
+  FAMC_ASSIGN_OR_RETURN(TransmittedStart start, start_transmitted(mesh, L));
+  DecimationMesh& dm = start.dm;
+  TransmittedDecomposition& out = start.out;
   std::vector<int32_t> ring;
   std::vector<std::pair<double, int32_t>> candidates;
   std::vector<uint8_t> face_taken;
@@ -226,7 +239,7 @@ StatusOr<TransmittedDecomposition> choose_transmitted_decomposition(const Static
       out.modesPerLayer[static_cast<size_t>(layer)].push_back(mode);
     }
   }
-  return out;
+  return std::move(out);
 }
 
 }  // namespace famc
