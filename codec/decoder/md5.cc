@@ -293,8 +293,9 @@ void md5_blocks_x16(uint32_t (*s)[16], const uint8_t* const* data, size_t blocks
 #pragma GCC pop_options
 #endif
 
-// Blocks a call hashes at most: a lane with none left reads as many zeros.
+// Blocks a call hashes at most: a lane with none left reads as many from kZeros.
 constexpr size_t kBatch = 64;
+const uint8_t kZeros[64 * kBatch] = {};
 
 }  // namespace
 
@@ -307,21 +308,18 @@ std::vector<std::string> md5_hex_pieces(size_t texts, size_t piece,
 #else
   constexpr bool avx2 = false, avx512 = false;
 #endif
-  // Each lane's buffer in one arena, the zeros the lanes with no block left hash after them.
-  const size_t stride = (63 + piece + 63) / 64 * 64;
   const bool sixteen = avx512 && lanes == 0;
   const bool eight = !sixteen && avx2 && lanes != 4;
   const size_t width = sixteen ? 16 : eight ? 8 : 4;
   std::vector<std::string> out(texts);
   struct Lane {
-    uint8_t* buf = nullptr;
+    std::vector<uint8_t> buf;
     size_t start = 0, end = 0;  // the bytes not hashed yet
     uint64_t hashed = 0;
     bool more = true;
   };
-  std::vector<uint8_t> arena(width * stride + 64 * kBatch, 0);
-  const uint8_t* zeros = arena.data() + width * stride;
   std::vector<Lane> lane(width);
+  for (Lane& l : lane) l.buf.resize(63 + piece);
   for (size_t first = 0; first < texts; first += width) {
     const size_t n = std::min(width, texts - first);
     uint32_t s[4][16];
@@ -331,7 +329,7 @@ std::vector<std::string> md5_hex_pieces(size_t texts, size_t piece,
       s[2][m] = 0x98badcfe;
       s[3][m] = 0x10325476;
     }
-    for (size_t m = 0; m < width; ++m) lane[m] = {arena.data() + m * stride, 0, 0, 0, m < n};
+    for (size_t m = 0; m < width; ++m) lane[m] = {std::move(lane[m].buf), 0, 0, 0, m < n};
     for (;;) {
       // Every lane with less than a block gets its next pieces, its rest moved first.
       size_t blocks = kBatch;
@@ -340,8 +338,8 @@ std::vector<std::string> md5_hex_pieces(size_t texts, size_t piece,
         Lane& l = lane[m];
         while (l.more && l.end - l.start < 64) {
           const size_t rest = l.end - l.start;
-          std::memmove(l.buf, l.buf + l.start, rest);
-          const size_t got = next(first + m, reinterpret_cast<char*>(l.buf) + rest);
+          std::memmove(l.buf.data(), l.buf.data() + l.start, rest);
+          const size_t got = next(first + m, reinterpret_cast<char*>(l.buf.data()) + rest);
           l.start = 0;
           l.end = rest + got;
           l.more = got > 0;
@@ -358,7 +356,7 @@ std::vector<std::string> md5_hex_pieces(size_t texts, size_t piece,
       std::memcpy(kept, s, sizeof s);
       for (size_t m = 0; m < width; ++m) {
         const Lane& l = lane[m];
-        data[m] = m < n && l.end - l.start >= 64 ? l.buf + l.start : zeros;
+        data[m] = m < n && l.end - l.start >= 64 ? l.buf.data() + l.start : kZeros;
       }
 #if FAMC_MD5_AVX2
       if (sixteen) {
@@ -370,7 +368,7 @@ std::vector<std::string> md5_hex_pieces(size_t texts, size_t piece,
         md5_blocks_x4(s, data, blocks);
       for (size_t m = 0; m < width; ++m) {
         Lane& l = lane[m];
-        if (data[m] == zeros) {
+        if (data[m] == kZeros) {
           for (int i = 0; i < 4; ++i) s[i][m] = kept[i][m];
           continue;
         }
@@ -381,7 +379,7 @@ std::vector<std::string> md5_hex_pieces(size_t texts, size_t piece,
     for (size_t m = 0; m < n; ++m) {
       const Lane& l = lane[m];
       Md5 rest({s[0][m], s[1][m], s[2][m], s[3][m]}, l.hashed);
-      rest.update(l.buf + l.start, l.end - l.start);
+      rest.update(l.buf.data() + l.start, l.end - l.start);
       out[first + m] = rest.hex();
     }
   }

@@ -132,8 +132,7 @@ StatusOr<std::vector<float>> ld_attribute_samples(const LDSignal& rec, int trans
                                                   const DctBasis& basis,
                                                   const syntax::LiftLDQuant& lift, int threads) {
   std::vector<float> signal(rec.values.size() * 3);
-  for (size_t i = 0; i < rec.values.size(); ++i)
-    for (size_t c = 0; c < 3; ++c) signal[i * 3 + c] = static_cast<float>(rec.values[i][c]);
+  ld_values_as_floats(rec.values.data(), rec.values.size(), signal.data());
   return ld_attribute_samples(std::move(signal), rec.vertices, rec.frames, transform_type, basis,
                               lift, threads);
 }

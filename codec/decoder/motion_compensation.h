@@ -52,6 +52,13 @@ void compensate_normals(const std::vector<Vec3f>& normals0, const std::vector<in
                         const SkinningModel* model, int frames,
                         const std::function<float(size_t, float)>& add, std::vector<float>& out);
 
+// `count` LD values as floats, 3 a vertex: the reference keeps the LD result in its float
+// animation before anything else.
+inline void ld_values_as_floats(const Vec3d* x, size_t count, float* out) {
+  for (size_t i = 0; i < count; ++i)
+    for (size_t c = 0; c < 3; ++c) out[i * 3 + c] = static_cast<float>(x[i][c]);
+}
+
 // LD segments: the attribute's LD signal as floats (`signal`, display order, 3 values a
 // vertex, as the reference keeps it in its float animation) turned into the samples motion
 // compensation adds to: as it is (transformType 2), after the inverse DCT (4), or after the

@@ -842,9 +842,7 @@ StatusOr<std::vector<float>> SegmentDecoder::ld_samples(LDAttribute a, size_t co
   } else {
     signal.resize(width * static_cast<size_t>(frames_));
     sink = [&](int f, const Vec3d* x) {
-      float* out = signal.data() + static_cast<size_t>(f) * width;
-      for (size_t i = 0; i < count; ++i)
-        for (size_t c = 0; c < 3; ++c) out[i * 3 + c] = static_cast<float>(x[i][c]);
+      ld_values_as_floats(x, count, signal.data() + static_cast<size_t>(f) * width);
     };
   }
   FAMC_TRY(reconstruct_ld_attribute(seg_.LD, contents, *ld_, count, a, step, lossless,

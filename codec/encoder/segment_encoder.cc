@@ -282,38 +282,33 @@ void SegmentEncoder::code_affine_transforms(const QuantisedUnit& unit,
   header.layer = encode_unit_layers(unit);
 }
 
-std::vector<double> SegmentEncoder::motion_residual(const decoder::SkinningModel& model,
-                                                    int frames) const {
-  const size_t V = anim_.mesh.num_vertices();
-  const int F = frames > 0 ? frames : frames_;
-  const std::vector<float>& y = targets_;
-  std::vector<double> residual(static_cast<size_t>(F) * V * 3, 0.0);
-  for (int f = 1; f <= F; ++f) {
-    const size_t k = static_cast<size_t>(f - 1);
-    const float* yf = &y[k * V * 3];
-    for (size_t v = 0; v < V; ++v) {
-      const Vec3f p = model.predict(centred0_[v], v, f);
-      for (int c = 0; c < 3; ++c)
-        residual[(k * V + v) * 3 + static_cast<size_t>(c)] =
-            double(yf[v * 3 + static_cast<size_t>(c)]) - double(p[static_cast<size_t>(c)]);
-    }
-  }
-  return residual;
-}
-
-std::vector<Vec3d> SegmentEncoder::motion_residual3(const decoder::SkinningModel& model,
-                                                    int frames) const {
+template <class Put>
+void SegmentEncoder::for_motion_residual(const decoder::SkinningModel& model, int frames,
+                                         Put put) const {
   const size_t V = anim_.mesh.num_vertices();
   const std::vector<float>& y = targets_;
-  std::vector<Vec3d> residual(static_cast<size_t>(frames) * V);
   for (int f = 1; f <= frames; ++f) {
     const size_t k = static_cast<size_t>(f - 1);
     const float* yf = &y[k * V * 3];
     for (size_t v = 0; v < V; ++v) {
       const Vec3f p = model.predict(centred0_[v], v, f);
-      for (size_t c = 0; c < 3; ++c) residual[k * V + v][c] = double(yf[v * 3 + c]) - double(p[c]);
+      for (size_t c = 0; c < 3; ++c) put(k * V + v, c, double(yf[v * 3 + c]) - double(p[c]));
     }
   }
+}
+
+std::vector<double> SegmentEncoder::motion_residual(const decoder::SkinningModel& model,
+                                                    int frames) const {
+  const int F = frames > 0 ? frames : frames_;
+  std::vector<double> residual(static_cast<size_t>(F) * anim_.mesh.num_vertices() * 3, 0.0);
+  for_motion_residual(model, F, [&](size_t i, size_t c, double r) { residual[i * 3 + c] = r; });
+  return residual;
+}
+
+std::vector<Vec3d> SegmentEncoder::motion_residual3(const decoder::SkinningModel& model,
+                                                    int frames) const {
+  std::vector<Vec3d> residual(static_cast<size_t>(frames) * anim_.mesh.num_vertices());
+  for_motion_residual(model, frames, [&](size_t i, size_t c, double r) { residual[i][c] = r; });
   return residual;
 }
 
@@ -650,9 +645,19 @@ double SegmentEncoder::ld_patch_cost(int32_t v, const std::vector<int32_t>& ring
   return std::isfinite(cost) ? cost : std::numeric_limits<double>::max();
 }
 
+namespace {
+
+// How an LD segment's decomposition comes to the decoder, as the caches key it: 0 derived by
+// the decoder, 1 the default patches transmitted, 2 the patches chosen for the motion.
+int decomposition_kind(const LDEncodeOptions& lo) {
+  return !lo.transmit ? 0 : lo.patch_cost ? 2 : 1;
+}
+
+}  // namespace
+
 StatusOr<LDPlan> SegmentEncoder::ld_plan(const LDEncodeOptions& lo,
                                          const SharedDecomposition& previous) const {
-  const int transmit = !lo.transmit ? 0 : lo.patch_cost ? 2 : 1;
+  const int transmit = decomposition_kind(lo);
   const auto key = std::make_tuple(lo.layers, lo.coded_layers, transmit, lo.reuse_previous,
                                    lo.periodic_i, lo.b_frames, lo.close_tail);
   {
@@ -742,7 +747,7 @@ StatusOr<EncodedSegment> SegmentEncoder::encode_ld(int transform, const CoordQua
   if (transform == 2 && !explicit_weights_ && q.ld_affine_step_fraction > 0) {
     const LDFitKey key{lo.layers,         static_cast<int>(plan.coded_layers),
                        lo.b_frames,       lo.periodic_i,
-                       lo.reuse_previous, !lo.transmit ? 0 : lo.patch_cost ? 2 : 1,
+                       lo.reuse_previous, decomposition_kind(lo),
                        0.5 * coord_step,  window ? coded : 0};
     LDPlan whole = plan;
     if (window) whole.headers = all_headers;

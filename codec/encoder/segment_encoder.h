@@ -142,6 +142,9 @@ class SegmentEncoder {
   // first `frames` frames (0: all); or as one Vec3d per vertex and frame (what the LD codes).
   std::vector<double> motion_residual(const decoder::SkinningModel& model, int frames = 0) const;
   std::vector<Vec3d> motion_residual3(const decoder::SkinningModel& model, int frames) const;
+  // put(vertex-frame index k V + v, axis, residual) for each sample of both.
+  template <class Put>
+  void for_motion_residual(const decoder::SkinningModel& model, int frames, Put put) const;
   void normal_residuals(std::vector<double>& out) const;  // natural order, sample-major
   void color_residuals(std::vector<double>& out) const;
   double coord_error(const std::vector<float>& coords) const;
