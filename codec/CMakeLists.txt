@@ -34,6 +34,7 @@ add_library(famc_codec
   ld/ld_frame_buffer.cc
   ld/ld_segment_layers.cc
   ld/ld_reconstruction.cc
+  ld/ld_nonlinear_batch.cc
   coverage/coverage.cc
   coverage/syntax_coverage.cc
   coverage/stream_coverage.cc

@@ -18,6 +18,9 @@ famc_test(entropy_blocks_test SOURCES entropy_blocks_test.cc test_util.cc symbol
 famc_test(cabac_engine_test SOURCES cabac_engine_test.cc)
 famc_test(entropy_roundtrip_test SOURCES entropy_roundtrip_test.cc)
 famc_test(ld_reconstruction_test SOURCES ld_reconstruction_test.cc)
+famc_test(ld_nonlinear_batch_test SOURCES ld_nonlinear_batch_test.cc)
+# Its scalar oracle (local_frame.h, inlined here) must round as the decoder's: no fused ops.
+target_compile_options(ld_nonlinear_batch_test PRIVATE -ffp-contract=off)
 famc_test(conformance_syntax_test SOURCES conformance_syntax_test.cc test_util.cc symbols_util.cc)
 famc_test(mesh_io_test SOURCES mesh_io_test.cc test_util.cc)
 famc_test(ld_decomposition_test SOURCES ld_decomposition_test.cc test_util.cc symbols_util.cc)

@@ -9,6 +9,7 @@
 
 #include "codec/coverage/coverage.h"
 #include "codec/decoder/parallel.h"
+#include "codec/ld/ld_nonlinear_batch.h"
 #include "codec/ld/local_frame.h"
 #include "codec/validate/rules.h"
 
@@ -32,13 +33,11 @@ enum NonLinearPath : unsigned {
   kLDDegenerateFrame = 4  // a canonical (degenerate) local frame: the linear offset
 };
 
-// A vertex's terms in a reference frame, as the predictions of later frames use them: the
-// mean of its 'from' vertices there, and its offset from that mean in that frame's local
-// basis (kLocalTerm), or the offset itself where that basis is canonical (kOffsetTerm).
-struct ReferenceTerms {
-  Vec3d mean, local;
-};
-enum TermState : uint8_t { kNoTerms, kMeanTerm, kLocalTerm, kOffsetTerm };
+using ld::kLocalTerm;
+using ld::kMeanTerm;
+using ld::kNoTerms;
+using ld::kOffsetTerm;
+using ld::ReferenceTerms;
 
 // One frame's terms of every vertex, kept while later frames predict from it, filled by its
 // own decoding or when first needed: a B frame's two references and the frames after it that
@@ -51,6 +50,107 @@ struct FrameTerms {
   bool shared = false;
 };
 
+// A vertex's 'from' vertices, viewed where they are kept: the reconstruction reads them from
+// one array per layer (FlatFrom), in decoding order, where each vertex's own heap list would
+// be a cache miss a vertex and frame.
+struct FromList {
+  const int32_t* p;
+  size_t n;
+  const int32_t* begin() const { return p; }
+  const int32_t* end() const { return p + n; }
+  size_t size() const { return n; }
+  bool empty() const { return n == 0; }
+  int32_t operator[](size_t i) const { return p[i]; }
+};
+
+// A layer's 'from' lists end to end: vertex i's are at [begin[i], begin[i + 1]).
+struct FlatFrom {
+  std::vector<uint32_t> begin;
+  std::vector<int32_t> from;
+  explicit FlatFrom(const LDLayer& layer) : begin(layer.vertices.size() + 1, 0) {
+    size_t n = 0;
+    for (const std::vector<int32_t>& f : layer.from) n += f.size();
+    from.reserve(n);
+    for (size_t i = 0; i < layer.vertices.size(); ++i) {
+      if (i < layer.from.size())
+        from.insert(from.end(), layer.from[i].begin(), layer.from[i].end());
+      begin[i + 1] = static_cast<uint32_t>(from.size());
+    }
+  }
+  FromList operator[](size_t i) const { return {from.data() + begin[i], begin[i + 1] - begin[i]}; }
+};
+
+// A layer's vertices grouped for the vector kernel (ld_nonlinear_batch.h), in levels: a vertex
+// predicted from others of its layer comes a level after theirs (the rest keep their order),
+// and each level is cut into batches of up to kBatchLanes vertices. Empty where the layer
+// cannot be taken out of order: a vertex twice, or predicted from one of its layer decoded
+// after it (or from a vertex out of range).
+struct LayerBatches {
+  std::vector<ld::VertexBatch> batches;
+  std::vector<int32_t> from;      // the batches' 'from' lists, slot-major
+  std::vector<size_t> level_end;  // level k's batches end at batches[level_end[k]]
+};
+
+// `position`: scratch of one entry per vertex, all -1 (and left so).
+LayerBatches batch_layer(const LDLayer& layer, const FlatFrom& from, size_t first_place,
+                         std::vector<int32_t>& position) {
+  const size_t n = layer.vertices.size();
+  const size_t vertices = position.size();
+  bool ok = true;
+  for (size_t i = 0; i < n && ok; ++i) {
+    int32_t& p = position[static_cast<size_t>(layer.vertices[i])];
+    ok = p < 0;
+    p = static_cast<int32_t>(i);
+  }
+  std::vector<uint32_t> level(n, 0);
+  uint32_t levels = n > 0 ? 1 : 0;
+  for (size_t i = 0; i < n && ok; ++i) {
+    for (int32_t u : from[i]) {
+      ok = u >= 0 && static_cast<size_t>(u) < vertices;
+      if (!ok) break;
+      const int32_t p = position[static_cast<size_t>(u)];
+      if (p < 0) continue;
+      ok = static_cast<size_t>(p) < i;
+      if (!ok) break;
+      level[i] = std::max(level[i], level[static_cast<size_t>(p)] + 1);
+    }
+    levels = std::max(levels, level[i] + 1);
+  }
+  for (int32_t v : layer.vertices) position[static_cast<size_t>(v)] = -1;
+  if (!ok) return {};
+  // The vertices by level, each level in layer order.
+  std::vector<size_t> start(levels + 1, 0), order(n);
+  for (size_t i = 0; i < n; ++i) ++start[level[i] + 1];
+  for (uint32_t k = 0; k < levels; ++k) start[k + 1] += start[k];
+  std::vector<size_t> next(start.begin(), start.end() - 1);
+  for (size_t i = 0; i < n; ++i) order[next[level[i]]++] = i;
+  LayerBatches out;
+  out.batches.reserve((n + ld::kBatchLanes - 1) / ld::kBatchLanes + levels);
+  for (uint32_t k = 0; k < levels; ++k) {
+    for (size_t s = start[k]; s < start[k + 1]; s += ld::kBatchLanes) {
+      ld::VertexBatch b;
+      b.lanes = static_cast<int32_t>(std::min<size_t>(ld::kBatchLanes, start[k + 1] - s));
+      for (int lane = 0; lane < ld::kBatchLanes; ++lane) {
+        // Lanes past the last repeat the first vertex (never read or written: masked).
+        const size_t i = order[s + static_cast<size_t>(lane < b.lanes ? lane : 0)];
+        b.to[lane] = layer.vertices[i];
+        b.index[lane] = static_cast<int32_t>(i);
+        b.at[lane] = static_cast<int32_t>(first_place + i);
+        b.count[lane] = lane < b.lanes ? static_cast<int32_t>(from[i].size()) : 0;
+        b.slots = std::max(b.slots, b.count[lane]);
+      }
+      b.from_at = static_cast<uint32_t>(out.from.size());
+      for (int32_t j = 0; j < b.slots; ++j)
+        for (int lane = 0; lane < ld::kBatchLanes; ++lane)
+          out.from.push_back(j < b.count[lane] ? from[static_cast<size_t>(b.index[lane])][j]
+                                               : b.to[0]);
+      out.batches.push_back(b);
+    }
+    out.level_end.push_back(out.batches.size());
+  }
+  return out;
+}
+
 // kNote: the ways the non-linear predictor goes are noted in `paths` (coverage); without it
 // the predictor is as it was before coverage existed, instruction for instruction. `t0` and
 // `t1`: the terms kept of the reference frames (null: computed here).
@@ -60,8 +160,8 @@ class Predictors {
   // `at`: where the vertex's terms are kept (its place in the decoding order, so that the
   // frames' terms are read and written in sequence).
   // `frames[f]`: the values of display frame f (those this prediction reads are there).
-  Predictors(const Vec3d* const* frames, const std::vector<int32_t>& from, int32_t to,
-             unsigned* paths, FrameTerms* t0 = nullptr, FrameTerms* t1 = nullptr, size_t at = 0)
+  Predictors(const Vec3d* const* frames, FromList from, int32_t to, unsigned* paths,
+             FrameTerms* t0 = nullptr, FrameTerms* t1 = nullptr, size_t at = 0)
       : frames_(frames), from_(from), to_(to), paths_(paths), t0_(t0), t1_(t1), at_(at) {}
 
   // Mean of the 'from' vertices at frame f (0 when there are none).
@@ -199,7 +299,7 @@ class Predictors {
   }
 
   const Vec3d* const* frames_;
-  const std::vector<int32_t>& from_;
+  FromList from_;
   int32_t to_;
   unsigned* paths_;
   FrameTerms *t0_, *t1_;
@@ -389,7 +489,7 @@ Vec3d ld_predict(const LDSignal& rec, const std::vector<int32_t>& from, int32_t 
                  int type, int f, int r0, int r1) {
   std::vector<const Vec3d*> frames(static_cast<size_t>(rec.frames));
   for (size_t k = 0; k < frames.size(); ++k) frames[k] = &rec.values[k * rec.vertices];
-  return Predictors<false>(frames.data(), from, to, nullptr)
+  return Predictors<false>(frames.data(), FromList{from.data(), from.size()}, to, nullptr)
       .predict(static_cast<Predictor>(predictor), type, f, r0, r1);
 }
 
@@ -493,6 +593,25 @@ StatusOr<LDSignal> reconstruct_ld_attribute(const syntax::LDSegment& ld,
   for (size_t l = 0; l < decomposition.layers.size(); ++l)
     layer_start[l + 1] = layer_start[l] + decomposition.layers[l].vertices.size();
   const size_t places = layer_start.back();
+  std::vector<FlatFrom> flat_from;
+  flat_from.reserve(decomposition.layers.size());
+  for (const LDLayer& layer : decomposition.layers) flat_from.emplace_back(layer);
+  // The vector kernel, for the frames whose every vertex is predicted non-linearly (mode 2);
+  // its indices (3 a value, 6 a term) fit in 32 bits.
+  bool batching = !covering && ld::nonlinear_batch_enabled() &&
+                  vertices <= static_cast<size_t>(INT32_MAX / 3) &&
+                  places <= static_cast<size_t>(INT32_MAX / 6);
+  if (batching) {
+    batching = false;
+    for (size_t j = 0; j < J && !batching; ++j)
+      batching = decoded(j) && mode_of(ld.frame[j], attribute) == 2;
+  }
+  std::vector<LayerBatches> batches(batching ? decomposition.layers.size() : 0);
+  if (batching) {
+    std::vector<int32_t> position(vertices, -1);
+    for (size_t l = 0; l < batches.size(); ++l)
+      batches[l] = batch_layer(decomposition.layers[l], flat_from[l], layer_start[l], position);
+  }
 
   // What the frames being decoded share, under `mutex`: the buffers (the values of the frames
   // still predicted from, with a sink, and the terms kept of them: as many at once as are in
@@ -585,7 +704,7 @@ StatusOr<LDSignal> reconstruct_ld_attribute(const syntax::LDSegment& ld,
         const int p = ld_vertex_predictor(mode, per_vertex && res.pred_bits[i]);
         const int32_t to = layer.vertices[i];
         unsigned paths = 0;
-        Predictors<true> predictors(frame_at.data(), layer.from[i], to, &paths, t0, t1,
+        Predictors<true> predictors(frame_at.data(), flat_from[l][i], to, &paths, t0, t1,
                                     layer_start[l] + i);
         const Vec3d pred = predictors.predict(static_cast<Predictor>(p), type, f, r0, r1);
         cover_vertex(p, type, lossless, paths, layer.from[i].empty(), per_vertex,
@@ -595,11 +714,12 @@ StatusOr<LDSignal> reconstruct_ld_attribute(const syntax::LDSegment& ld,
         if (own) predictors.keep(x, *own);
       }
       if (covering) continue;
+      const bool threaded = !independent.empty() && independent[l];
       auto decode = [&](size_t begin, size_t end) {
         for (size_t i = begin; i < end; ++i) {
           const int p = ld_vertex_predictor(mode, per_vertex && res.pred_bits[i]);
           const int32_t to = layer.vertices[i];
-          Predictors<false> predictors(frame_at.data(), layer.from[i], to, nullptr, t0, t1,
+          Predictors<false> predictors(frame_at.data(), flat_from[l][i], to, nullptr, t0, t1,
                                        layer_start[l] + i);
           const Vec3d pred = predictors.predict(static_cast<Predictor>(p), type, f, r0, r1);
           const Vec3d x = ld_reconstruct(pred, &res.r[3 * i], step, lossless);
@@ -607,19 +727,57 @@ StatusOr<LDSignal> reconstruct_ld_attribute(const syntax::LDSegment& ld,
           if (own) predictors.keep(x, *own);
         }
       };
+      if (batching && mode == 2 && !batches[l].batches.empty()) {
+        const LayerBatches& lb = batches[l];
+        ld::BatchFrame a;
+        a.frames = frame_at.data();
+        a.f = f;
+        a.type = type;
+        a.r0 = r0;
+        a.r1 = r1;
+        if (t0) a.terms0 = t0->terms, a.state0 = t0->state;
+        if (t1) a.terms1 = t1->terms, a.state1 = t1->state;
+        if (own) a.own_terms = own->terms, a.own_state = own->state;
+        a.residuals = res.r.data();
+        a.from = lb.from.data();
+        a.step = step;
+        a.lossless = lossless;
+        a.out = out;
+        // A batch the kernel declines (a reference's terms not kept) goes one vertex at a time.
+        auto run = [&](size_t begin, size_t end) {
+          for (size_t k = begin; k < end; ++k) {
+            const ld::VertexBatch& b = lb.batches[k];
+            const ld::VertexBatch* ahead = k + 2 < end ? &lb.batches[k + 2] : nullptr;
+            if (ld::decode_nonlinear_batch(a, b, ahead)) continue;
+            for (int32_t lane = 0; lane < b.lanes; ++lane)
+              decode(static_cast<size_t>(b.index[lane]), static_cast<size_t>(b.index[lane]) + 1);
+          }
+        };
+        size_t begin = 0;
+        for (size_t end : lb.level_end) {
+          if (threaded && (end - begin) * ld::kBatchLanes >= kParallelVertices)
+            decoder::parallel_for(end - begin, threads, kParallelVertices / (2 * ld::kBatchLanes),
+                                  [&](size_t s, size_t e) { run(begin + s, begin + e); });
+          else
+            run(begin, end);
+          begin = end;
+        }
+        continue;
+      }
       // Each vertex's value (and terms) the same whichever thread computes it.
-      if (!independent.empty() && independent[l] && layer.vertices.size() >= kParallelVertices)
+      if (threaded && layer.vertices.size() >= kParallelVertices)
         decoder::parallel_for(layer.vertices.size(), threads, kParallelVertices / 2, decode);
       else
         decode(0, layer.vertices.size());
     }
     // Side by side, the frames predicting from this one only read its terms: all they may
-    // need is filled in now (once, where they would each compute what is missing).
-    if (side_by_side && terms[j].terms && needs[j] > 0)
+    // need is filled in now (once, where they would each compute what is missing). The
+    // vector kernel too reads them only (it declines where one is missing).
+    if ((side_by_side || batching) && terms[j].terms && needs[j] > 0)
       for (size_t l = 0; l < decomposition.layers.size(); ++l) {
         const LDLayer& layer = decomposition.layers[l];
         for (size_t i = 0; i < layer.vertices.size(); ++i)
-          Predictors<false>(frame_at.data(), layer.from[i], layer.vertices[i], nullptr, nullptr,
+          Predictors<false>(frame_at.data(), flat_from[l][i], layer.vertices[i], nullptr, nullptr,
                             nullptr, layer_start[l] + i)
               .complete(f, terms[j], needs[j] == 2);
       }
