@@ -15,7 +15,11 @@
 #include <string>
 #include <vector>
 
+#include <sys/stat.h>
+
+#include "codec/decoder/decoded_output.h"
 #include "codec/mesh/animation_io.h"
+#include "codec/mesh/mesh_io.h"
 #include "codec/mesh/synthetic_animation.h"
 #include "tests/test_util.h"
 
@@ -491,6 +495,88 @@ TEST(Gltf, WritingAnAnimationGivenUpGivesTheSameBytes) {
       EXPECT_EQ(test::read_bytes(path), *expected) << shape << " " << name;
       std::remove(path.c_str());
     }
+  }
+}
+
+bool exists(const std::string& path) {
+  struct stat st;
+  return ::stat(path.c_str(), &st) == 0;
+}
+
+// A GLB written as its frames come (in any order, a few at a time) has the bytes of the whole
+// animation's; frames written twice or missing, and values that are not finite, are errors
+// that leave no file.
+TEST(Gltf, GlbWrittenAsItsFramesComeHasTheWholeAnimationsBytes) {
+  const std::string dir = ::testing::TempDir();
+  for (const char* shape : {"flag", "tube"}) {
+    SyntheticOptions so;
+    so.frames = 9;
+    so.normals = std::string(shape) == "tube";
+    auto a = synthetic_animation(shape, so);
+    ASSERT_TRUE(a.ok()) << a.status().message();
+    a->normals.clear();  // the mesh's normals, not animated
+    GltfOptions o;
+    o.binary = true;
+    o.name = "famc_glb_streamed";
+    auto expected = encode_gltf(*a, o);
+    ASSERT_TRUE(expected.ok());
+    const std::string path = dir + "/famc_glb_streamed.glb";
+    auto w = GlbWriter::open(path, a->mesh, a->frames, a->keys, a->duration);
+    ASSERT_TRUE(w.ok()) << w.status().message();
+    for (auto [first, count] : {std::pair<size_t, size_t>{5, 4}, {0, 2}, {2, 3}})
+      ASSERT_TRUE((*w)->write_frames(first, count, a->frame_coords(first)).ok());
+    EXPECT_FALSE(exists(path));  // not before finish
+    ASSERT_TRUE((*w)->finish().ok());
+    EXPECT_EQ(test::read_bytes(path), *expected) << shape;
+    std::remove(path.c_str());
+
+    auto twice = GlbWriter::open(path, a->mesh, a->frames, a->keys, a->duration);
+    ASSERT_TRUE(twice.ok());
+    ASSERT_TRUE((*twice)->write_frames(0, 4, a->frame_coords(0)).ok());
+    const Status again = (*twice)->write_frames(3, 2, a->frame_coords(3));
+    EXPECT_NE(again.message().find("frame 3 twice"), std::string::npos) << again.message();
+    const Status missing = (*twice)->finish();
+    EXPECT_NE(missing.message().find("frame 4 was never written"), std::string::npos)
+        << missing.message();
+    twice->reset();
+    EXPECT_FALSE(exists(path));
+
+    std::vector<float> bad(a->frame_coords(0), a->frame_coords(0) + 2 * a->vertices() * 3);
+    bad[a->vertices() * 3 + 7] = std::nanf("");
+    auto nan = GlbWriter::open(path, a->mesh, a->frames, a->keys, a->duration);
+    ASSERT_TRUE(nan.ok());
+    const Status st = (*nan)->write_frames(0, 2, bad.data());
+    EXPECT_NE(st.message().find("frame 1: vertices 2 is not finite"), std::string::npos)
+        << st.message();
+    nan->reset();
+    EXPECT_FALSE(exists(path));
+  }
+}
+
+// The decoder's glTF sink gives the file write_gltf makes of the collected frames: streamed
+// (coordinates alone) and collected (animated normals, colours), over several segments.
+TEST(Gltf, DecoderSinkWritesTheCollectedAnimationsFile) {
+  const std::string dir = ::testing::TempDir();
+  for (const char* name : {"tube-dct-ld", "tube-lift", "twist-c-ld", "flag-nc-dct"}) {
+    const std::string base = std::string(FAMC_SOURCE_DIR) + "/streams/encoded/" + name;
+    auto mesh = read_static_mesh(base + ".static.wrl");
+    ASSERT_TRUE(mesh.ok()) << mesh.status().message();
+    const std::vector<uint8_t> bytes = test::read_bytes(base + ".famc");
+    decoder::DecodeOptions opt;
+    opt.overlap_sink = true;
+    const std::string a = dir + "/famc_sink_a", b = dir + "/famc_sink_b";
+    ::mkdir(a.c_str(), 0755);
+    ::mkdir(b.c_str(), 0755);
+    decoder::GltfSink sink(a + "/out.glb", *mesh);
+    ASSERT_TRUE(decoder::decode_stream(bytes.data(), bytes.size(), *mesh, opt, sink).ok());
+    decoder::AnimationCollector frames;
+    frames.mesh = &*mesh;
+    ASSERT_TRUE(decoder::decode_stream(bytes.data(), bytes.size(), *mesh, opt, frames).ok());
+    ASSERT_GT(frames.layout.segments, 1u) << name;
+    ASSERT_TRUE(write_gltf(b + "/out.glb", frames.take_animation(*mesh)).ok());
+    EXPECT_EQ(test::read_bytes(a + "/out.glb"), test::read_bytes(b + "/out.glb")) << name;
+    std::remove((a + "/out.glb").c_str());
+    std::remove((b + "/out.glb").c_str());
   }
 }
 

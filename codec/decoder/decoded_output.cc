@@ -186,6 +186,53 @@ void MeshFramesSink::abort() {
 
 // ---- hashes ----
 
+GltfSink::GltfSink(std::string path, const StaticMesh& mesh, int threads)
+    : path_(std::move(path)), mesh_(mesh), threads_(threads) {
+  frames_.mesh = &mesh;
+}
+
+GltfSink::~GltfSink() = default;
+
+Status GltfSink::begin(const StreamLayout& layout) {
+  if (layout.vertices != mesh_.num_vertices())
+    return Status(StatusCode::kInvalidArgument,
+                  path_ + ": the stream has " + std::to_string(layout.vertices) +
+                      " vertices, the mesh " + std::to_string(mesh_.num_vertices()));
+  // Animated normals and colours go to the morph targets too, from the whole animation.
+  if (lower_extension(path_) != "glb" || layout.normals_animated || layout.colors_animated)
+    return frames_.begin(layout);
+  FAMC_ASSIGN_OR_RETURN(
+      glb_,
+      GlbWriter::open(path_, mesh_, layout.frames, uniform_keys(layout.frames),
+                      static_cast<double>(layout.frames), GltfInterpolation::kLinear, threads_));
+  return Status();
+}
+
+Status GltfSink::segment(const DecodedSegment& seg) {
+  if (!glb_) return frames_.segment(seg);
+  return glb_->write_frames(seg.first_frame, static_cast<size_t>(seg.frames), seg.coords.data());
+}
+
+Status GltfSink::take_segment(DecodedSegment&& seg) {
+  if (!glb_) return frames_.take_segment(std::move(seg));
+  return segment(seg);
+}
+
+Status GltfSink::finish() {
+  if (glb_) {
+    const Status st = glb_->finish();
+    glb_.reset();
+    return st;
+  }
+  return write_gltf(path_, frames_.take_animation(mesh_));
+}
+
+void GltfSink::abort() {
+  glb_.reset();  // its temporary file goes with it
+  frames_ = AnimationCollector();
+  frames_.mesh = &mesh_;
+}
+
 FrameHashSink::FrameHashSink(FILE* out, int threads) : out_(out), threads_(thread_count(threads)) {}
 
 Status FrameHashSink::segment(const DecodedSegment& seg) {

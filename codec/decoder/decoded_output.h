@@ -14,6 +14,7 @@
 #include "codec/decoder/parallel.h"
 #include "codec/io/file_io.h"
 #include "codec/io/text_buffer.h"
+#include "codec/mesh/gltf_writer.h"
 #include "codec/mesh/mesh_io.h"
 #include "codec/mesh/static_mesh.h"
 
@@ -70,6 +71,27 @@ class MeshFramesSink : public FrameSink {
   char type_ = 'd';  // the pattern's conversion
   StaticMesh frame_;
   PendingFiles pending_;  // the frames written so far, renamed onto theirs by finish()
+};
+
+// A glTF file (.glb or .gltf, gltf_writer.h): a GLB of animated coordinates is written as the
+// segments come (GlbWriter), the others collected and written by finish(). Uniform keys, a
+// second a frame (as AnimationCollector::take_animation).
+class GltfSink : public FrameSink {
+ public:
+  GltfSink(std::string path, const StaticMesh& mesh, int threads = 0);
+  ~GltfSink() override;
+  Status begin(const StreamLayout& layout) override;
+  Status segment(const DecodedSegment& seg) override;
+  Status take_segment(DecodedSegment&& seg) override;
+  Status finish() override;
+  void abort() override;
+
+ private:
+  std::string path_;
+  const StaticMesh& mesh_;
+  int threads_;
+  std::unique_ptr<GlbWriter> glb_;  // when streamed
+  AnimationCollector frames_;       // otherwise
 };
 
 // "frame F coords MD5 [normals MD5]" per frame; the MD5s are those of the reference dumps'

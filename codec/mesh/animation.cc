@@ -13,14 +13,32 @@ std::vector<float> uniform_keys(size_t frames) {
   return keys;
 }
 
-Status validate_animation(const Animation& a) {
-  auto bad = [](const std::string& msg) { return Status(StatusCode::kInvalidArgument, msg); };
-  FAMC_TRY(validate_static_mesh(a.mesh));
-  const size_t frames = a.frames, v = a.vertices();
+namespace {
+Status bad(const std::string& msg) {
+  return Status(StatusCode::kInvalidArgument, msg);
+}
+}  // namespace
+
+Status validate_animation_shape(const StaticMesh& mesh, size_t frames,
+                                const std::vector<float>& keys, double duration) {
+  FAMC_TRY(validate_static_mesh(mesh));
   if (frames == 0) return bad("the animation has no frame");
-  if (v == 0) return bad("the animation has no vertex");
-  if (a.keys.size() != frames)
-    return bad(fmt::format("{} keys for {} frames", a.keys.size(), frames));
+  if (mesh.num_vertices() == 0) return bad("the animation has no vertex");
+  if (keys.size() != frames) return bad(fmt::format("{} keys for {} frames", keys.size(), frames));
+  for (size_t f = 0; f < frames; ++f) {
+    if (!(keys[f] >= 0 && keys[f] <= 1))
+      return bad(fmt::format("key {} ({}) is outside [0, 1]", f, keys[f]));
+    if (f > 0 && keys[f] < keys[f - 1])
+      return bad(fmt::format("key {} ({}) is below key {} ({})", f, keys[f], f - 1, keys[f - 1]));
+  }
+  if (!(std::isfinite(duration) && duration > 0))
+    return bad(fmt::format("duration {} is not > 0", duration));
+  return Status();
+}
+
+Status validate_animation(const Animation& a) {
+  FAMC_TRY(validate_animation_shape(a.mesh, a.frames, a.keys, a.duration));
+  const size_t frames = a.frames, v = a.vertices();
   auto sized = [&](const std::vector<float>& values, size_t count, const char* what,
                    bool optional) {
     if (optional && values.empty()) return Status();
@@ -37,15 +55,6 @@ Status validate_animation(const Animation& a) {
   FAMC_TRY(sized(a.coords, v, "vertices", false));
   FAMC_TRY(sized(a.normals, a.mesh.normals.size(), "normals", true));
   FAMC_TRY(sized(a.colors, a.mesh.colors.size(), "colours", true));
-  for (size_t f = 0; f < frames; ++f) {
-    if (!(a.keys[f] >= 0 && a.keys[f] <= 1))
-      return bad(fmt::format("key {} ({}) is outside [0, 1]", f, a.keys[f]));
-    if (f > 0 && a.keys[f] < a.keys[f - 1])
-      return bad(
-          fmt::format("key {} ({}) is below key {} ({})", f, a.keys[f], f - 1, a.keys[f - 1]));
-  }
-  if (!(std::isfinite(a.duration) && a.duration > 0))
-    return bad(fmt::format("duration {} is not > 0", a.duration));
   return Status();
 }
 

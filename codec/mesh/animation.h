@@ -33,6 +33,9 @@ struct Animation {
 // keys non-decreasing in [0, 1], duration > 0, every value finite, the mesh valid
 // (kInvalidArgument otherwise).
 Status validate_animation(const Animation& a);
+// The same rules but for the frames' values: the mesh, frame count, keys and duration.
+Status validate_animation_shape(const StaticMesh& mesh, size_t frames,
+                                const std::vector<float>& keys, double duration);
 
 // The keys of F evenly spaced frames: f / (F - 1), and {0} for F = 1.
 std::vector<float> uniform_keys(size_t frames);

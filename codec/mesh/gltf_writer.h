@@ -24,6 +24,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -55,5 +56,32 @@ Status write_gltf(const std::string& path, const Animation& a,
 // animation's frames (which it leaves as the targets' deltas): no second buffer of their size.
 Status write_gltf(const std::string& path, Animation&& a,
                   GltfInterpolation interpolation = GltfInterpolation::kLinear);
+
+// A GLB of animated coordinates written as its frames come, with the bytes write_gltf gives
+// the whole animation: its layout is fixed before the first frame (a GLB's JSON chunk always
+// has the room its bounds could take at most, padded with spaces), each frame's morph target
+// goes where it belongs as it comes, and the JSON once every frame's bounds are known. The
+// file is made beside `path` and renamed onto it by finish(): all of it or nothing.
+class GlbWriter {
+ public:
+  // `keys` and `duration` as an Animation's (validate_animation's rules).
+  static StatusOr<std::unique_ptr<GlbWriter>> open(
+      const std::string& path, const StaticMesh& mesh, size_t frames, std::vector<float> keys,
+      double duration, GltfInterpolation interpolation = GltfInterpolation::kLinear,
+      int threads = 0);
+  ~GlbWriter();
+  GlbWriter(const GlbWriter&) = delete;
+  GlbWriter& operator=(const GlbWriter&) = delete;
+
+  // Frames [first, first + count), frame-major (count x vertices x 3 floats), each once.
+  Status write_frames(size_t first, size_t count, const float* coords);
+  // Once every frame is written: the JSON, then the rename.
+  Status finish();
+
+ private:
+  struct State;
+  explicit GlbWriter(std::unique_ptr<State> state);
+  std::unique_ptr<State> state_;
+};
 
 }  // namespace famc

@@ -86,7 +86,7 @@ int cmd_decode(const Command& c, int argc, char** argv) {
   std::string pattern;
   if (!out.empty()) {
     if (ends_with(out, ".txt") || is_gltf_path(out)) {
-      // made once the mesh is read (glTF: collected, written after decoding)
+      // made once the mesh is read
     } else if (out.find('%') != std::string::npos) {
       pattern = out;
     } else if (ends_with(out, "/") || is_directory(out)) {
@@ -126,10 +126,11 @@ int cmd_decode(const Command& c, int argc, char** argv) {
   const StaticMesh& m = lod ? lod->mesh : **mesh;
 
   decoder::TeeSink sinks;
-  decoder::AnimationCollector gltf_frames;
-  gltf_frames.mesh = &m;
   if (is_gltf_path(out)) {
-    sinks.add(&gltf_frames);
+    // Uniform keys, one frame a second (the convention of animation_io.h); animated normals
+    // and colours go to the morph targets too.
+    file_sink = std::make_unique<decoder::GltfSink>(out, m);
+    sinks.add(file_sink.get());
   } else if (!out.empty()) {
     if (pattern.empty())
       file_sink = std::make_unique<decoder::CanonicalTextSink>(out, m);
@@ -151,12 +152,6 @@ int cmd_decode(const Command& c, int argc, char** argv) {
   for (const decoder::Violation& v : result->violations)
     std::fprintf(stderr, "famc decode: %s: rule broken, decoding went on: %s\n", stream.c_str(),
                  decoder::describe(v).c_str());
-  if (is_gltf_path(out)) {
-    // Uniform keys, one frame a second (the convention of animation_io.h); animated normals
-    // and colours go to the morph targets too.
-    Animation anim = gltf_frames.take_animation(m);
-    if (Status st = write_gltf(out, std::move(anim)); !st.ok()) return report(st, "decode");
-  }
   if (opt.symbols) {
     Status st = write_file_atomic(a.option("--symbols"), symbols.text());
     if (!st.ok()) return report(st, "decode");
