@@ -31,6 +31,12 @@ DecimationMesh::DecimationMesh(const std::vector<Face>& faces, int32_t num_verti
       vertex_removed_(static_cast<size_t>(num_vertices), 0),
       incident_(static_cast<size_t>(num_vertices)) {
   // One entry per corner, so the lists come out sorted and a degenerate face counts twice.
+  // Sized first: one allocation a vertex, not one a doubling.
+  std::vector<int32_t> degree(static_cast<size_t>(num_vertices), 0);
+  for (const Face& face : faces_)
+    for (int32_t v : face) ++degree[static_cast<size_t>(v)];
+  for (size_t v = 0; v < incident_.size(); ++v)
+    incident_[v].reserve(static_cast<size_t>(degree[v]));
   for (size_t f = 0; f < faces_.size(); ++f) {
     for (int32_t v : faces_[f]) incident_[v].push_back(static_cast<int32_t>(f));
   }
@@ -55,6 +61,7 @@ void DecimationMesh::wedges(const std::vector<int32_t>& faces, int32_t anchor,
 bool DecimationMesh::order_fan(std::vector<Wedge>& fan) const {
   if (fan.empty()) return false;
   const size_t n = fan.size();
+  if (n <= 64) return order_small_fan(fan);
   std::vector<uint8_t>& added = fan_added_;
   std::vector<size_t>& forward = fan_forward_;
   std::vector<size_t>& backward = fan_backward_;  // prepended wedges, nearest first
@@ -94,6 +101,49 @@ bool DecimationMesh::order_fan(std::vector<Wedge>& fan) const {
   return true;
 }
 
+// order_fan for up to 64 wedges: the same scans, with the wedges taken kept in a bit mask and
+// the chain in fixed arrays (the fans of a mesh are a few wedges: this is most of the
+// decomposition's time otherwise).
+bool DecimationMesh::order_small_fan(std::vector<Wedge>& fan) const {
+  const size_t n = fan.size();
+  uint64_t added = 1;
+  size_t forward[64], backward[64];
+  size_t nf = 1, nb = 0;
+  forward[0] = 0;
+  for (bool grew = true; grew;) {
+    grew = false;
+    const Wedge& last = fan[forward[nf - 1]];
+    for (size_t i = 0; i < n; ++i) {
+      if (!((added >> i) & 1) && ccw_next(last, fan[i])) {
+        forward[nf++] = i;
+        added |= uint64_t{1} << i;
+        grew = true;
+        break;
+      }
+    }
+  }
+  for (bool grew = true; grew && nf + nb < n;) {
+    grew = false;
+    const Wedge& first = fan[nb ? backward[nb - 1] : forward[0]];
+    for (size_t i = 0; i < n; ++i) {
+      if (!((added >> i) & 1) && cw_next(first, fan[i])) {
+        backward[nb++] = i;
+        added |= uint64_t{1} << i;
+        grew = true;
+        break;
+      }
+    }
+  }
+  if (nf + nb != n) return false;
+  std::vector<Wedge>& ordered = fan_ordered_;
+  ordered.resize(n);
+  size_t at = 0;
+  for (size_t k = nb; k-- > 0;) ordered[at++] = fan[backward[k]];
+  for (size_t k = 0; k < nf; ++k) ordered[at++] = fan[forward[k]];
+  fan.swap(ordered);
+  return true;
+}
+
 bool DecimationMesh::is_closed_fan(const std::vector<Wedge>& fan) {
   if (fan.empty()) return false;
   for (size_t k = 0; k + 1 < fan.size(); ++k) {
@@ -106,10 +156,13 @@ bool DecimationMesh::fan_ring(int32_t v, std::vector<int32_t>& ring) const {
   ring.clear();
   std::vector<Wedge>& fan = fan_wedges_;
   wedges(incident_[v], v, fan);
-  if (!order_fan(fan)) return false;
+  const bool ordered = order_fan(fan);
+  const bool closed = is_closed_fan(fan);
+  keep_closed(v, closed);
+  if (!ordered) return false;
   for (const Wedge& w : fan) ring.push_back(w.left);
   // An open fan also ends with the far vertex of its last face.
-  if (is_closed_fan(fan)) {
+  if (closed) {
     FAMC_COVER(kLdRingClosed);
   } else {
     FAMC_COVER(kLdRingOpen);
@@ -150,12 +203,11 @@ void DecimationMesh::edge_neighbours(int32_t f, std::vector<int32_t>& out) const
   for (int32_t v : a) {
     for (int32_t g : incident_[v]) {
       // Counts equal (corner, corner) pairs, as the reference does: a duplicate face (3) is not
-      // a neighbour.
+      // a neighbour, nor is f itself (3, or 5 or 9 when degenerate).
+      if (g == f) continue;
       const Face& b = faces_[g];
       int shared = 0;
-      for (int32_t x : a) {
-        for (int32_t y : b) shared += (x == y) ? 1 : 0;
-      }
+      for (int32_t x : a) shared += (x == b[0]) + (x == b[1]) + (x == b[2]);
       if (shared == 2) out.push_back(g);
     }
   }
@@ -173,11 +225,24 @@ std::vector<Face> DecimationMesh::live_faces() const {
 
 bool DecimationMesh::regular_allowed(int32_t v, size_t valence, int32_t target) const {
   if (!are_neighbours(v, target) || valence != 6) return false;
+  return fan_closed(v);
+}
+
+bool DecimationMesh::fan_closed(int32_t v) const {
+  if (closed_vertex_ == v && closed_at_ == changes_) return closed_;
   // The fan order is used when it exists; otherwise the faces stay in index order.
   std::vector<Wedge>& fan = fan_wedges_;
   wedges(incident_[v], v, fan);
   order_fan(fan);
-  return is_closed_fan(fan);
+  const bool closed = is_closed_fan(fan);
+  keep_closed(v, closed);
+  return closed;
+}
+
+void DecimationMesh::keep_closed(int32_t v, bool closed) const {
+  closed_vertex_ = v;
+  closed_ = closed;
+  closed_at_ = changes_;
 }
 
 int32_t DecimationMesh::ring_cost(int32_t v, const std::vector<int32_t>& ring, int32_t target,
@@ -261,6 +326,7 @@ bool DecimationMesh::degenerate(int32_t f) const {
 }
 
 void DecimationMesh::unlink_face(int32_t f) {
+  ++changes_;
   for (int32_t v : faces_[f]) {
     std::vector<int32_t>& list = incident_[v];
     list.erase(std::remove(list.begin(), list.end(), f), list.end());
@@ -277,6 +343,7 @@ void DecimationMesh::remove_face(int32_t f) {
 // name target twice are removed. Faces that become duplicates of others are kept.
 bool DecimationMesh::collapse(int32_t v, int32_t target) {
   if (!are_neighbours(v, target)) return false;
+  ++changes_;
   for (int32_t f : incident_[v]) replace_vertex(faces_[f], v, target);
   std::vector<int32_t>& list = incident_[target];
   list.insert(list.end(), incident_[v].begin(), incident_[v].end());
@@ -322,6 +389,7 @@ Status DecimationMesh::flip(int32_t f0, int32_t f1, int32_t anchor) {
   replace_vertex(faces_[f1], anchor, a.left);
   for (int32_t w : faces_[f0]) insert_sorted(incident_[w], f0);
   for (int32_t w : faces_[f1]) insert_sorted(incident_[w], f1);
+  ++changes_;
   return Status::ok_status();
 }
 

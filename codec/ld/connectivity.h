@@ -73,10 +73,16 @@ class DecimationMesh {
     return f.valid && g.valid && f.left == g.right && f.right != g.left;
   }
   bool order_fan(std::vector<Wedge>& fan) const;
+  bool order_small_fan(std::vector<Wedge>& fan) const;
   static bool is_closed_fan(const std::vector<Wedge>& fan);
   void sorted_ring(int32_t v, std::vector<int32_t>& ring) const;
   bool fan_ring(int32_t v, std::vector<int32_t>& ring) const;
   bool are_neighbours(int32_t v, int32_t w) const;
+  // Whether v's fan (ordered where it can be) is closed: what the regular mode needs. Kept for
+  // the last vertex asked (or whose ring was made) until the mesh changes: choosing a mode
+  // and applying it ask it three times in a row.
+  bool fan_closed(int32_t v) const;
+  void keep_closed(int32_t v, bool closed) const;
   bool regular_allowed(int32_t v, size_t valence, int32_t target) const;
   int32_t ring_cost(int32_t v, const std::vector<int32_t>& ring, int32_t target,
                     bool regular) const;
@@ -96,6 +102,10 @@ class DecimationMesh {
   mutable std::vector<Wedge> fan_wedges_, fan_ordered_;
   mutable std::vector<size_t> fan_forward_, fan_backward_;
   mutable std::vector<uint8_t> fan_added_;
+  uint64_t changes_ = 0;  // counts the changes to faces_ and incident_
+  mutable int32_t closed_vertex_ = -1;
+  mutable bool closed_ = false;
+  mutable uint64_t closed_at_ = 0;
 };
 
 }  // namespace famc::ld
