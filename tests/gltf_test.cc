@@ -503,9 +503,9 @@ bool exists(const std::string& path) {
   return ::stat(path.c_str(), &st) == 0;
 }
 
-// A GLB written as its frames come (in any order, a few at a time) has the bytes of the whole
-// animation's; frames written twice or missing, and values that are not finite, are errors
-// that leave no file.
+// A GLB written as its frames come (in any order, a few at a time, copied or in place) has the
+// bytes of the whole animation's; frames written twice or missing, and values that are not finite,
+// are errors that leave no file.
 TEST(Gltf, GlbWrittenAsItsFramesComeHasTheWholeAnimationsBytes) {
   const std::string dir = ::testing::TempDir();
   for (const char* shape : {"flag", "tube"}) {
@@ -523,8 +523,11 @@ TEST(Gltf, GlbWrittenAsItsFramesComeHasTheWholeAnimationsBytes) {
     const std::string path = dir + "/famc_glb_streamed.glb";
     auto w = GlbWriter::open(path, a->mesh, a->frames, a->keys, a->duration);
     ASSERT_TRUE(w.ok()) << w.status().message();
-    for (auto [first, count] : {std::pair<size_t, size_t>{5, 4}, {0, 2}, {2, 3}})
+    for (auto [first, count] : {std::pair<size_t, size_t>{5, 4}, {0, 2}})
       ASSERT_TRUE((*w)->write_frames(first, count, a->frame_coords(first)).ok());
+    // Frames 2..4 made into their targets in place, in a copy given up.
+    std::vector<float> given_up(a->frame_coords(2), a->frame_coords(5));
+    ASSERT_TRUE((*w)->write_frames_in_place(2, 3, given_up.data()).ok());
     EXPECT_FALSE(exists(path));  // not before finish
     ASSERT_TRUE((*w)->finish().ok());
     EXPECT_EQ(test::read_bytes(path), *expected) << shape;

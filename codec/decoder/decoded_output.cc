@@ -215,7 +215,9 @@ Status GltfSink::segment(const DecodedSegment& seg) {
 
 Status GltfSink::take_segment(DecodedSegment&& seg) {
   if (!glb_) return frames_.take_segment(std::move(seg));
-  return segment(seg);
+  // The segment is ours: its morph targets are made in its frames.
+  return glb_->write_frames_in_place(seg.first_frame, static_cast<size_t>(seg.frames),
+                                     seg.coords.data());
 }
 
 Status GltfSink::finish() {

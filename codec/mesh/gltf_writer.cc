@@ -557,6 +557,14 @@ StatusOr<std::unique_ptr<GlbWriter>> GlbWriter::open(const std::string& path,
 }
 
 Status GlbWriter::write_frames(size_t first, size_t count, const float* coords) {
+  return write(first, count, coords, nullptr);
+}
+
+Status GlbWriter::write_frames_in_place(size_t first, size_t count, float* coords) {
+  return write(first, count, coords, coords);
+}
+
+Status GlbWriter::write(size_t first, size_t count, const float* coords, float* in_place) {
   State& s = *state_;
   const size_t v = s.shape.vertices, frames = s.shape.frames;
   if (first > frames || count > frames - first)
@@ -580,15 +588,16 @@ Status GlbWriter::write_frames(size_t first, size_t count, const float* coords) 
                     fmt::format("{}: frame {}: vertices {} is not finite", s.path,
                                 first + i / (v * 3), i / 3 % v));
   const size_t frame_bytes = s.shape.frame_bytes();
-  s.buffer.resize(count * frame_bytes);
-  decoder::parallel_for(
-      count, decoder::thread_count(s.options.threads), 1, [&](size_t f0, size_t f1) {
-        for (size_t k = f0; k < f1; ++k)
-          frame_deltas(s.shape, coords + k * v * 3, nullptr, nullptr,
-                       reinterpret_cast<float*>(s.buffer.data() + k * frame_bytes), s.lo[first + k],
-                       s.hi[first + k]);
-      });
-  FAMC_TRY(s.put(s.frames_at + first * frame_bytes, s.buffer.data(), s.buffer.size()));
+  if (!in_place) s.buffer.resize(count * frame_bytes);
+  uint8_t* targets = in_place ? reinterpret_cast<uint8_t*>(in_place) : s.buffer.data();
+  decoder::parallel_for(count, decoder::thread_count(s.options.threads), 1,
+                        [&](size_t f0, size_t f1) {
+                          for (size_t k = f0; k < f1; ++k)
+                            frame_deltas(s.shape, coords + k * v * 3, nullptr, nullptr,
+                                         reinterpret_cast<float*>(targets + k * frame_bytes),
+                                         s.lo[first + k], s.hi[first + k]);
+                        });
+  FAMC_TRY(s.put(s.frames_at + first * frame_bytes, targets, count * frame_bytes));
   for (size_t f = first; f < first + count; ++f) s.written[f] = 1;
   return Status();
 }

@@ -75,12 +75,16 @@ class GlbWriter {
 
   // Frames [first, first + count), frame-major (count x vertices x 3 floats), each once.
   Status write_frames(size_t first, size_t count, const float* coords);
+  // The same, the morph targets made in `coords` (which they overwrite): no buffer of their
+  // size faulted in.
+  Status write_frames_in_place(size_t first, size_t count, float* coords);
   // Once every frame is written: the JSON, then the rename.
   Status finish();
 
  private:
   struct State;
   explicit GlbWriter(std::unique_ptr<State> state);
+  Status write(size_t first, size_t count, const float* coords, float* in_place);
   std::unique_ptr<State> state_;
 };
 

@@ -17,6 +17,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <iterator>
 #include <string>
 #include <vector>
 
@@ -147,20 +148,30 @@ int bench_decode(const Command& c, int argc, char** argv) {
     const Output outputs[] = {{"-o X.txt", {"-o", dir + "/x.txt"}},
                               {"-o X.glb", {"-o", dir + "/x.glb"}},
                               {"--frame-hashes", {"--frame-hashes"}}};
+    // The outputs in turn, run after run, so that the machine's drift (its speed swings by a
+    // third over minutes here) falls on all of them alike: the glTF and hash rows are ratios
+    // to the text's.
+    constexpr size_t kOutputs = std::size(outputs);
+    Runs all_runs[kOutputs];
+    double peaks[kOutputs] = {};
+    std::string errors[kOutputs];
+    for (int run = 0; run < common.runs; ++run)
+      for (size_t k = 0; k < kOutputs; ++k) {
+        if (!errors[k].empty()) continue;
+        std::vector<std::string> args{"decode", stream, "--static-mesh", mesh};
+        args.insert(args.end(), outputs[k].args.begin(), outputs[k].args.end());
+        const Child ch = run_self(args, dir + "/stderr");
+        if (!ch.error.empty()) errors[k] = ch.error;
+        all_runs[k].add(ch.wall, ch.cpu);
+        peaks[k] = std::max(peaks[k], ch.peak_mib);
+      }
     Runs text;
     double text_peak = 0;
-    for (const Output& o : outputs) {
-      Runs runs;
-      double peak = 0;
-      std::string error;
-      std::vector<std::string> args{"decode", stream, "--static-mesh", mesh};
-      args.insert(args.end(), o.args.begin(), o.args.end());
-      for (int run = 0; run < common.runs && error.empty(); ++run) {
-        const Child ch = run_self(args, dir + "/stderr");
-        if (!ch.error.empty()) error = ch.error;
-        runs.add(ch.wall, ch.cpu);
-        peak = std::max(peak, ch.peak_mib);
-      }
+    for (size_t k = 0; k < kOutputs; ++k) {
+      const Output& o = outputs[k];
+      const Runs& runs = all_runs[k];
+      const double peak = peaks[k];
+      const std::string& error = errors[k];
       std::string row = "    {\"stream\": " + json_string(s.name) +
                         ", \"output\": " + json_string(o.name) +
                         ", \"runs\": " + std::to_string(common.runs);
