@@ -471,16 +471,21 @@ TEST(Gltf, WriteAnimationPicksTheContainer) {
   EXPECT_NE(st.message().find("famc_gltf_bad.gltf"), std::string::npos);
 }
 
+// A short synthetic animation: the tube with normals, the flag without.
+StatusOr<Animation> nine_frames(const char* shape) {
+  SyntheticOptions so;
+  so.frames = 9;
+  so.normals = std::string(shape) == "tube";
+  return synthetic_animation(shape, so);
+}
+
 // Writing an animation given up (its frames turned into the morph targets in place, for a GLB
 // of coordinates alone) gives the bytes encode_gltf gives, with and without normals, in both
 // containers.
 TEST(Gltf, WritingAnAnimationGivenUpGivesTheSameBytes) {
   const std::string dir = ::testing::TempDir();
   for (const char* shape : {"flag", "tube"}) {
-    SyntheticOptions so;
-    so.frames = 9;
-    so.normals = std::string(shape) == "tube";
-    auto a = synthetic_animation(shape, so);
+    auto a = nine_frames(shape);
     ASSERT_TRUE(a.ok()) << a.status().message();
     for (const char* name : {"famc_gltf_moved.glb", "famc_gltf_moved.gltf"}) {
       const std::string path = dir + "/" + name;
@@ -509,10 +514,7 @@ bool exists(const std::string& path) {
 TEST(Gltf, GlbWrittenAsItsFramesComeHasTheWholeAnimationsBytes) {
   const std::string dir = ::testing::TempDir();
   for (const char* shape : {"flag", "tube"}) {
-    SyntheticOptions so;
-    so.frames = 9;
-    so.normals = std::string(shape) == "tube";
-    auto a = synthetic_animation(shape, so);
+    auto a = nine_frames(shape);
     ASSERT_TRUE(a.ok()) << a.status().message();
     a->normals.clear();  // the mesh's normals, not animated
     GltfOptions o;
