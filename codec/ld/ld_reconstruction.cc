@@ -735,9 +735,18 @@ StatusOr<LDSignal> reconstruct_ld_attribute(const syntax::LDSegment& ld,
         a.type = type;
         a.r0 = r0;
         a.r1 = r1;
-        if (t0) a.terms0 = t0->terms, a.state0 = t0->state;
-        if (t1) a.terms1 = t1->terms, a.state1 = t1->state;
-        if (own) a.own_terms = own->terms, a.own_state = own->state;
+        if (t0) {
+          a.terms0 = t0->terms;
+          a.state0 = t0->state;
+        }
+        if (t1) {
+          a.terms1 = t1->terms;
+          a.state1 = t1->state;
+        }
+        if (own) {
+          a.own_terms = own->terms;
+          a.own_state = own->state;
+        }
         a.residuals = res.r.data();
         a.from = lb.from.data();
         a.step = step;
