@@ -811,6 +811,39 @@ TEST_F(DecoderRules, CanonicalTextIsTheReferenceFileAndNothingIsLeftOnFailure) {
   ::rmdir(dir.c_str());
 }
 
+// The text file's blocks are reserved from an estimate of its length (12 bytes a value) and
+// the file cut to what was written: text longer and shorter than the estimate comes out whole.
+TEST_F(DecoderRules, CanonicalTextIsWholeWhateverItsLengthAgainstTheEstimate) {
+  const std::string dir = temp_dir();
+  StaticMesh mesh;
+  mesh.coords.assign(10, Vec3f{0, 0, 0});
+  for (float value : {-1.23456789e-30f, 0.0f}) {
+    decoder::StreamLayout layout;
+    layout.segments = 1;
+    layout.frames = 2;
+    layout.vertices = 10;
+    decoder::DecodedSegment seg;
+    seg.frames = 2;
+    seg.vertices = 10;
+    seg.coords.assign(2 * 10 * 3, value);
+    std::string expected = "frames 2 vertices 10\n";
+    char line[64];
+    std::snprintf(line, sizeof line, "%.9g %.9g %.9g\n", value, value, value);
+    for (int i = 0; i < 20; ++i) expected += line;
+    const std::string path = dir + "/out.txt";
+    {
+      decoder::CanonicalTextSink sink(path, mesh);
+      ASSERT_TRUE(sink.begin(layout).ok());
+      ASSERT_TRUE(sink.segment(seg).ok());
+      ASSERT_TRUE(sink.finish().ok());
+    }
+    EXPECT_EQ(test::read_text(path), expected) << value;
+    ::unlink(path.c_str());
+  }
+  EXPECT_TRUE(files_in(dir).empty());
+  ::rmdir(dir.c_str());
+}
+
 TEST_F(DecoderRules, OneMeshPerFrameAllOrNothing) {
   const std::string dir = temp_dir();
   const StaticMesh mesh = mesh_of("dance_t1_seg4");

@@ -3,6 +3,7 @@
 #include "codec/io/temporary_file.h"
 
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -34,6 +35,20 @@ TEST(TemporaryFile, IsCreatedBesideItsDestinationAndCommittedOntoIt) {
   EXPECT_EQ(test::read_text(dir / "out.txt"), "frames 1\n");
   remove_temporary_files();  // a committed file is no longer the registry's
   EXPECT_EQ(dir.files(), std::vector<std::string>{"out.txt"});
+}
+
+TEST(TemporaryFile, APreallocatedFileIsCutToWhatWasWritten) {
+  TempDir dir;
+  auto t = TemporaryFile::create_beside(dir / "out.txt");
+  ASSERT_TRUE(t.ok()) << t.status().message();
+  if (!preallocate(t->fd(), 1 << 20)) GTEST_SKIP() << "the file system cannot preallocate";
+  struct stat st;
+  ASSERT_EQ(::fstat(t->fd(), &st), 0);
+  EXPECT_EQ(st.st_size, 1 << 20);
+  write_text(*t, "frames 1\n");
+  ASSERT_EQ(::ftruncate(t->fd(), 9), 0);
+  ASSERT_TRUE(t->commit(dir / "out.txt").ok());
+  EXPECT_EQ(test::read_text(dir / "out.txt"), "frames 1\n");
 }
 
 TEST(TemporaryFile, NotCommittedIsRemoved) {

@@ -73,6 +73,11 @@ Status CanonicalTextSink::begin(const StreamLayout& layout) {
     if (!out_) return io_error(path_, "cannot open");
   } else {
     FAMC_ASSIGN_OR_RETURN(tmp_, TemporaryFile::create_beside(path_));
+    // About 12 bytes a value (%.9g and a separator): its blocks reserved up front.
+    const uint64_t values =
+        3 * (uint64_t{layout.frames} * layout.vertices +
+             (layout.normals_animated ? uint64_t{layout.frames} * layout.normals : 0));
+    preallocated_ = preallocate(tmp_.fd(), 64 + 12 * values);
     const int fd = tmp_.release_fd();
     out_ = ::fdopen(fd, "wb");
     if (!out_) {
@@ -116,6 +121,11 @@ Status CanonicalTextSink::finish() {
   }
   FILE* f = out_;
   out_ = nullptr;
+  // The reservation cut to what was written (more or less than the estimate).
+  if (preallocated_ && (std::fflush(f) != 0 || ::ftruncate(fileno(f), ::ftello(f)) != 0)) {
+    std::fclose(f);
+    return io_error(path_, "cannot write");
+  }
   if (std::fclose(f) != 0) return io_error(path_, "cannot write");
   if (!tmp_.exists()) return Status();  // written in place
   return tmp_.commit(path_);

@@ -32,7 +32,8 @@ class CanonicalTextSink : public FrameSink {
 
  private:
   std::string path_;
-  TemporaryFile tmp_;  // none when path_ is a device or pipe, written in place
+  TemporaryFile tmp_;          // none when path_ is a device or pipe, written in place
+  bool preallocated_ = false;  // its blocks reserved: truncated to the text by finish()
   const StaticMesh& mesh_;
   StreamLayout layout_;
   FILE* out_ = nullptr;

@@ -175,6 +175,15 @@ void TemporaryFile::remove() {
   release(std::exchange(slot_, -1));
 }
 
+bool preallocate(int fd, uint64_t bytes) {
+  if (bytes == 0 || bytes > static_cast<uint64_t>(INT64_MAX)) return false;
+  if (::fallocate(fd, 0, 0, static_cast<off_t>(bytes)) == 0) return true;
+  // Part of it may be reserved: the file starts empty as before (a failure changes nothing).
+  const int emptied = ::ftruncate(fd, 0);
+  (void)emptied;
+  return false;
+}
+
 void remove_temporary_files() {
   for (const std::atomic<Slot*>& chunk : g_chunks) {
     Slot* slots = chunk.load(std::memory_order_acquire);

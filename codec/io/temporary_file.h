@@ -2,6 +2,7 @@
 // the process is interrupted: a command stopped by Ctrl-C or SIGTERM leaves no partial output.
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <utility>
 
@@ -48,6 +49,12 @@ class TemporaryFile {
 // Removes every temporary file not yet committed or removed. Async-signal-safe: only unlink(2)
 // and atomic loads.
 void remove_temporary_files();
+
+// Reserves the blocks of a file about to be written from its start, `bytes` of them: ext4's
+// allocation page by page (delayed allocation) is most of a large write's kernel time on the
+// machines famc is measured on. Its size becomes `bytes` (truncate it to what was written).
+// False, the file left empty, where the file system cannot; nothing is written in its stead.
+bool preallocate(int fd, uint64_t bytes);
 
 // On SIGINT, SIGTERM and SIGHUP: remove_temporary_files(), then the signal's default action
 // (the process ends as killed by it). For programs; the library never installs it itself.

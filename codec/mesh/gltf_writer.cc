@@ -550,6 +550,9 @@ StatusOr<std::unique_ptr<GlbWriter>> GlbWriter::open(const std::string& path,
   st->frames_at =
       widest.head.size() + widest.json.size() + widest.bin_head.size() + widest.frames_at;
   FAMC_ASSIGN_OR_RETURN(st->file, TemporaryFile::create_beside(path));
+  // The file's exact size, every byte of which is written: its blocks reserved up front.
+  preallocate(st->file.fd(), widest.head.size() + widest.json.size() + widest.bin_head.size() +
+                                 widest.bin.size() + widest.frames_bytes);
   st->lo.resize(frames);
   st->hi.resize(frames);
   st->written.assign(frames, 0);
