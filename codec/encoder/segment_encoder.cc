@@ -377,22 +377,23 @@ QuantisedUnit SegmentEncoder::coord_unit(int transform, const CoordQuantisation&
   const int V = static_cast<int>(anim_.vertices());
   const UnitQuantiser uq = coord_quantiser(opt_, q);
   if (transform != 1) return quantise_lifting_unit(coord_values_, V, frames_, uq);
-  const QuantisedUnit rounded = quantise_dct_spectrum(coord_spectrum_, V, frames_, uq);
-  if (!(q.bound > 0) || prediction_.empty()) return rounded;
+  auto rounded = [&] { return quantise_dct_spectrum(coord_spectrum_, V, frames_, uq); };
+  if (!(q.bound > 0) || prediction_.empty()) return rounded();
   // The moves run in double; the decoder's float arithmetic can add a few roundings at the
   // largest coordinate. Aim that much inside, check exactly, and where a sample still falls
   // outside, move again from the exact errors with a wider margin. Where a signal cannot be
-  // brought within the bound, the rounding stands (the caller sees its error).
-  QuantisedUnit u = rounded;
+  // brought within the bound, the rounding stands (the caller sees its error): made again
+  // then, rather than copied on every call (the unit is tens of megabytes on large meshes).
+  QuantisedUnit u = rounded();
   double margin = std::ldexp(largest_coordinate(), -22);
   std::vector<double> errors;
   dct_error(u, &errors);
   for (int pass = 0; pass < 4; ++pass) {
-    if (!bound_dct_levels(*basis_, q.bound - margin, errors, u, !q.repair_only)) return rounded;
+    if (!bound_dct_levels(*basis_, q.bound - margin, errors, u, !q.repair_only)) return rounded();
     if (dct_error(u, &errors) <= q.bound) return u;
     margin *= 4;
   }
-  return rounded;
+  return rounded();
 }
 
 double SegmentEncoder::residual_error(int transform, const CoordQuantisation& q) const {
