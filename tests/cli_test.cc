@@ -227,6 +227,27 @@ TEST(Cli, DecodeWritesThroughAPipe) {
             "invalid\npipe.txt\n");
 }
 
+// The same for a GLB (one the decoder would otherwise write as it decodes, in place): what
+// comes through the pipe is the file a regular output gets.
+TEST(Cli, DecodeWritesAGlbThroughAPipe) {
+  const std::string dir = temp_dir() + "/glb-pipe";
+  ::mkdir(dir.c_str(), 0755);
+  ::mkdir((dir + "/a").c_str(), 0755);
+  ::mkdir((dir + "/b").c_str(), 0755);
+  const std::string stream = std::string(FAMC_SOURCE_DIR) + "/streams/encoded/tube-dct-ld.famc";
+  const std::string fifo = dir + "/a/out.glb", copy = dir + "/copy.glb";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  const CliRun r = famc("decode " + stream + " -o " + fifo + "; wait",
+                        "timeout 60 cat " + fifo + " >" + copy + " & ");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  struct stat st {};
+  ASSERT_EQ(::stat(fifo.c_str(), &st), 0);
+  EXPECT_TRUE(S_ISFIFO(st.st_mode));
+  ASSERT_EQ(famc("decode " + stream + " -o " + dir + "/b/out.glb").exit_code, 0);
+  EXPECT_EQ(test::read_bytes(copy), test::read_bytes(dir + "/b/out.glb"));
+  EXPECT_EQ(listing(dir + "/a"), "out.glb\n");
+}
+
 TEST(Cli, EncodeThenDecodeGivesTheEncodersReconstruction) {
   const std::string dir = temp_dir() + "/encode";
   ::mkdir(dir.c_str(), 0755);

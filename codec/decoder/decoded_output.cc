@@ -208,8 +208,10 @@ Status GltfSink::begin(const StreamLayout& layout) {
     return Status(StatusCode::kInvalidArgument,
                   path_ + ": the stream has " + std::to_string(layout.vertices) +
                       " vertices, the mesh " + std::to_string(mesh_.num_vertices()));
-  // Animated normals and colours go to the morph targets too, from the whole animation.
-  if (lower_extension(path_) != "glb" || layout.normals_animated || layout.colors_animated)
+  // Animated normals and colours go to the morph targets too, from the whole animation; a
+  // pipe or device takes the file in order (written through by write_gltf), not in place.
+  if (lower_extension(path_) != "glb" || layout.normals_animated || layout.colors_animated ||
+      is_special_file(path_))
     return frames_.begin(layout);
   FAMC_ASSIGN_OR_RETURN(
       glb_,
