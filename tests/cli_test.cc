@@ -208,19 +208,25 @@ TEST(Cli, InterruptedDecodeLeavesNoOutput) {
   }
 }
 
-// A pipe named as the output is written through, not replaced by a regular file (nor would
-// /dev/null be).
-TEST(Cli, DecodeWritesThroughAPipe) {
-  const std::string dir = temp_dir() + "/pipe";
-  ASSERT_EQ(famc("demo -o " + dir).exit_code, 0);
-  const std::string fifo = dir + "/pipe.txt", copy = dir + "/copy.txt";
+// Decodes `stream` into a pipe made at `fifo`, read into `copy`; the pipe must stay one.
+void decode_through_a_pipe(const std::string& stream, const std::string& fifo,
+                           const std::string& copy) {
   ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
-  const CliRun r = famc("decode " + dir + "/demo.famc -o " + fifo + "; wait",
+  const CliRun r = famc("decode " + stream + " -o " + fifo + "; wait",
                         "timeout 60 cat " + fifo + " >" + copy + " & ");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   struct stat st {};
   ASSERT_EQ(::stat(fifo.c_str(), &st), 0);
   EXPECT_TRUE(S_ISFIFO(st.st_mode));
+}
+
+// A pipe named as the output is written through, not replaced by a regular file (nor would
+// /dev/null be).
+TEST(Cli, DecodeWritesThroughAPipe) {
+  const std::string dir = temp_dir() + "/pipe";
+  ASSERT_EQ(famc("demo -o " + dir).exit_code, 0);
+  const std::string copy = dir + "/copy.txt";
+  ASSERT_NO_FATAL_FAILURE(decode_through_a_pipe(dir + "/demo.famc", dir + "/pipe.txt", copy));
   EXPECT_EQ(test::read_text(copy), test::read_text(dir + "/demo.decoded.txt"));
   EXPECT_EQ(listing(dir),
             "copy.txt\ndemo.decoded.txt\ndemo.famc\ndemo.static.wrl\ndemo.trace.tsv\n"
@@ -235,14 +241,8 @@ TEST(Cli, DecodeWritesAGlbThroughAPipe) {
   ::mkdir((dir + "/a").c_str(), 0755);
   ::mkdir((dir + "/b").c_str(), 0755);
   const std::string stream = std::string(FAMC_SOURCE_DIR) + "/streams/encoded/tube-dct-ld.famc";
-  const std::string fifo = dir + "/a/out.glb", copy = dir + "/copy.glb";
-  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
-  const CliRun r = famc("decode " + stream + " -o " + fifo + "; wait",
-                        "timeout 60 cat " + fifo + " >" + copy + " & ");
-  ASSERT_EQ(r.exit_code, 0) << r.err;
-  struct stat st {};
-  ASSERT_EQ(::stat(fifo.c_str(), &st), 0);
-  EXPECT_TRUE(S_ISFIFO(st.st_mode));
+  const std::string copy = dir + "/copy.glb";
+  ASSERT_NO_FATAL_FAILURE(decode_through_a_pipe(stream, dir + "/a/out.glb", copy));
   ASSERT_EQ(famc("decode " + stream + " -o " + dir + "/b/out.glb").exit_code, 0);
   EXPECT_EQ(test::read_bytes(copy), test::read_bytes(dir + "/b/out.glb"));
   EXPECT_EQ(listing(dir + "/a"), "out.glb\n");

@@ -57,82 +57,34 @@ void DecimationMesh::wedges(const std::vector<int32_t>& faces, int32_t anchor,
 }
 
 // Grows a fan from the first wedge: first CCW (always taking the first listed wedge that continues
-// it), then CW at its front. Reorders `fan` only when that takes every wedge.
+// it), then CW at its front. Reorders `fan` only when that takes every wedge. The chains are
+// written in place in scratch arrays (the fans of a mesh are a few wedges, and this is most of
+// the decomposition's time).
 bool DecimationMesh::order_fan(std::vector<Wedge>& fan) const {
   if (fan.empty()) return false;
   const size_t n = fan.size();
-  if (n <= 64) return order_small_fan(fan);
   std::vector<uint8_t>& added = fan_added_;
   std::vector<size_t>& forward = fan_forward_;
   std::vector<size_t>& backward = fan_backward_;  // prepended wedges, nearest first
   added.assign(n, 0);
-  forward.assign(1, 0);
-  backward.clear();
-  added[0] = 1;
-  for (bool grew = true; grew;) {
-    grew = false;
-    for (size_t i = 0; i < n; ++i) {
-      if (!added[i] && ccw_next(fan[forward.back()], fan[i])) {
-        forward.push_back(i);
-        added[i] = 1;
-        grew = true;
-        break;
-      }
-    }
-  }
-  for (bool grew = true; grew;) {
-    grew = false;
-    const size_t first = backward.empty() ? forward.front() : backward.back();
-    for (size_t i = 0; i < n; ++i) {
-      if (!added[i] && cw_next(fan[first], fan[i])) {
-        backward.push_back(i);
-        added[i] = 1;
-        grew = true;
-        break;
-      }
-    }
-  }
-  if (forward.size() + backward.size() != n) return false;
-  std::vector<Wedge>& ordered = fan_ordered_;
-  ordered.clear();
-  for (auto it = backward.rbegin(); it != backward.rend(); ++it) ordered.push_back(fan[*it]);
-  for (size_t i : forward) ordered.push_back(fan[i]);
-  fan.swap(ordered);
-  return true;
-}
-
-// order_fan for up to 64 wedges: the same scans, with the wedges taken kept in a bit mask and
-// the chain in fixed arrays (the fans of a mesh are a few wedges: this is most of the
-// decomposition's time otherwise).
-bool DecimationMesh::order_small_fan(std::vector<Wedge>& fan) const {
-  const size_t n = fan.size();
-  uint64_t added = 1;
-  size_t forward[64], backward[64];
+  forward.resize(n);
+  backward.resize(n);
   size_t nf = 1, nb = 0;
   forward[0] = 0;
-  for (bool grew = true; grew;) {
-    grew = false;
-    const Wedge& last = fan[forward[nf - 1]];
-    for (size_t i = 0; i < n; ++i) {
-      if (!((added >> i) & 1) && ccw_next(last, fan[i])) {
-        forward[nf++] = i;
-        added |= uint64_t{1} << i;
-        grew = true;
-        break;
+  added[0] = 1;
+  // Appends to `chain` the first wedge not yet taken that follows `end` (next(end, wedge)).
+  auto grow = [&](size_t end, auto next, std::vector<size_t>& chain, size_t& length) {
+    for (size_t i = 0; i < n; ++i)
+      if (!added[i] && next(fan[end], fan[i])) {
+        chain[length++] = i;
+        added[i] = 1;
+        return true;
       }
-    }
+    return false;
+  };
+  while (grow(forward[nf - 1], ccw_next, forward, nf)) {
   }
-  for (bool grew = true; grew && nf + nb < n;) {
-    grew = false;
-    const Wedge& first = fan[nb ? backward[nb - 1] : forward[0]];
-    for (size_t i = 0; i < n; ++i) {
-      if (!((added >> i) & 1) && cw_next(first, fan[i])) {
-        backward[nb++] = i;
-        added |= uint64_t{1} << i;
-        grew = true;
-        break;
-      }
-    }
+  while (nf + nb < n && grow(nb ? backward[nb - 1] : forward[0], cw_next, backward, nb)) {
   }
   if (nf + nb != n) return false;
   std::vector<Wedge>& ordered = fan_ordered_;

@@ -73,7 +73,6 @@ class DecimationMesh {
     return f.valid && g.valid && f.left == g.right && f.right != g.left;
   }
   bool order_fan(std::vector<Wedge>& fan) const;
-  bool order_small_fan(std::vector<Wedge>& fan) const;
   static bool is_closed_fan(const std::vector<Wedge>& fan);
   void sorted_ring(int32_t v, std::vector<int32_t>& ring) const;
   bool fan_ring(int32_t v, std::vector<int32_t>& ring) const;

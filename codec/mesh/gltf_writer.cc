@@ -543,10 +543,11 @@ StatusOr<std::unique_ptr<GlbWriter>> GlbWriter::open(const std::string& path,
   st->shape = shape_of(mesh, frames, std::move(keys), duration, false, false);
   if (Status s = check_size(frames, mesh.num_vertices(), mesh.faces.size(), false, false); !s.ok())
     return fail(s);
-  FAMC_ASSIGN_OR_RETURN(st->room, json_room(st->shape, st->options));
-  // Where the frames go: the parts before them do not depend on their bounds.
+  // Where the frames go: the parts before them do not depend on their bounds, and the JSON
+  // with the widest bounds is the room the real one gets.
   FAMC_ASSIGN_OR_RETURN(GltfParts widest,
-                        assemble_gltf(st->shape, st->options, nullptr, nullptr, st->room));
+                        assemble_gltf(st->shape, st->options, nullptr, nullptr, 0));
+  st->room = widest.json.size();
   st->frames_at =
       widest.head.size() + widest.json.size() + widest.bin_head.size() + widest.frames_at;
   FAMC_ASSIGN_OR_RETURN(st->file, TemporaryFile::create_beside(path));
